@@ -1,0 +1,68 @@
+// SPDX-License-Identifier: MIT
+// Process and measurement models of the quaternion EKFs, as templates so that the tests can
+// differentiate them with Eigen::AutoDiffScalar and compare against the hand-written Jacobians.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "mocap/filters/quaternion.hpp"
+
+namespace mocap::filters {
+
+/// Earth-frame vector v_E seen in the sensor frame, C(q)ᵀ v_E, written in the homogeneous quadratic
+/// form (q0² − q1² − q2² + q3² on the diagonal, as the paper prints h₁) so that its Jacobian is also
+/// right off the unit sphere, where the EKF's additive update leaves q. With v_E = up this is h₁
+/// (eq. 14), with v_E = m_E it is h₂ (eq. 22).
+template <class T>
+Vec3<T> h_vector(const Vec4<T>& q, const Vec3<T>& v) {
+  const T w = q(0), x = q(1), y = q(2), z = q(3);
+  return Vec3<T>((w * w + x * x - y * y - z * z) * v(0) + 2.0 * (x * y + w * z) * v(1) +
+                     2.0 * (x * z - w * y) * v(2),
+                 2.0 * (x * y - w * z) * v(0) + (w * w - x * x + y * y - z * z) * v(1) +
+                     2.0 * (y * z + w * x) * v(2),
+                 2.0 * (x * z + w * y) * v(0) + 2.0 * (y * z - w * x) * v(1) +
+                     (w * w - x * x - y * y + z * z) * v(2));
+}
+
+/// ∂h_vector/∂q (3×4): H₁ for v = up, H₂ for v = m_E. h_vector is homogeneous of degree 2, so
+/// h_vector(q, v) = ½ H(q, v) q, which the tests also check.
+inline Eigen::Matrix<double, 3, 4> h_vector_jacobian(const Quat& q, const Eigen::Vector3d& v) {
+  const double w = q(0), x = q(1), y = q(2), z = q(3);
+  const double a = v(0), b = v(1), c = v(2);
+  Eigen::Matrix<double, 3, 4> h;
+  h << w * a + z * b - y * c, x * a + y * b + z * c, -y * a + x * b - w * c, -z * a + w * b + x * c,  //
+      -z * a + w * b + x * c, y * a - x * b + w * c, x * a + y * b + z * c, -w * a - z * b + y * c,   //
+      y * a - x * b + w * c, z * a - w * b - x * c, w * a + z * b - y * c, x * a + y * b + z * c;
+  return 2.0 * h;
+}
+
+/// Ω(ω) with q ⊗ [0, ω] = Ω(ω) q, for a body rate ω in the sensor frame (eq. 13).
+template <class T>
+Eigen::Matrix<T, 4, 4> omega_matrix(const Vec3<T>& w) {
+  Eigen::Matrix<T, 4, 4> m;
+  m << T(0), -w(0), -w(1), -w(2),  //
+      w(0), T(0), w(2), -w(1),     //
+      w(1), -w(2), T(0), w(0),     //
+      w(2), w(1), -w(0), T(0);
+  return m;
+}
+
+/// Ξ(q) with q ⊗ [0, ω] = Ξ(q) ω: how gyro noise enters the quaternion (Q of eq. 15).
+template <class T>
+Eigen::Matrix<T, 4, 3> xi_matrix(const Vec4<T>& q) {
+  Eigen::Matrix<T, 4, 3> m;
+  m << -q(1), -q(2), -q(3),  //
+      q(0), -q(3), q(2),     //
+      q(3), q(0), -q(1),     //
+      -q(2), q(1), q(0);
+  return m;
+}
+
+/// First-order transition A = I + (dt/2) Ω(ω) of eq. 13: q⁻ = A q. Its Jacobian with respect to ω,
+/// (dt/2) Ξ(q), is what carries the gyro noise into Q.
+template <class T>
+Eigen::Matrix<T, 4, 4> transition(const Vec3<T>& w, double dt) {
+  return Eigen::Matrix<T, 4, 4>::Identity() + (0.5 * dt) * omega_matrix(w);
+}
+
+}  // namespace mocap::filters

@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "mocap/filters/conventions.hpp"
+
+namespace mocap::filters {
+
+template <class T>
+using Vec3 = Eigen::Matrix<T, 3, 1>;
+template <class T>
+using Vec4 = Eigen::Matrix<T, 4, 1>;
+template <class T>
+using Mat3 = Eigen::Matrix<T, 3, 3>;
+
+/// Hamilton product p ⊗ q of [w, x, y, z] quaternions.
+template <class T>
+Vec4<T> quat_mul(const Vec4<T>& p, const Vec4<T>& q) {
+  return Vec4<T>(p(0) * q(0) - p(1) * q(1) - p(2) * q(2) - p(3) * q(3),
+                 p(0) * q(1) + p(1) * q(0) + p(2) * q(3) - p(3) * q(2),
+                 p(0) * q(2) - p(1) * q(3) + p(2) * q(0) + p(3) * q(1),
+                 p(0) * q(3) + p(1) * q(2) - p(2) * q(1) + p(3) * q(0));
+}
+
+template <class T>
+Vec4<T> quat_conj(const Vec4<T>& q) {
+  return Vec4<T>(q(0), -q(1), -q(2), -q(3));
+}
+
+/// Rotation matrix of a unit quaternion: v_E = C(q) v_S (the paper's eq. 4, S_b^n).
+template <class T>
+Mat3<T> rotation_matrix(const Vec4<T>& q) {
+  const T w = q(0), x = q(1), y = q(2), z = q(3);
+  Mat3<T> c;
+  c << 1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y),  //
+      2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x),    //
+      2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y);
+  return c;
+}
+
+/// v_E = q ⊗ [0, v_S] ⊗ q*, for a unit quaternion.
+template <class T>
+Vec3<T> rotate(const Vec4<T>& q, const Vec3<T>& v) {
+  return rotation_matrix(q) * v;
+}
+
+/// Quaternion of a rotation by |rotvec| radians about rotvec's direction (the exponential map).
+Quat quat_from_rotation_vector(const Eigen::Vector3d& rotvec);
+
+/// Rotation vector (axis · angle, angle in [0, π]) of a unit quaternion: the logarithm map.
+Eigen::Vector3d rotation_vector(const Quat& q);
+
+/// Unit quaternion with w ≥ 0, so that q and −q (the same rotation) compare equal.
+Quat canonical(const Quat& q);
+
+/// Angle in radians of the rotation between two unit quaternions, sign-invariant.
+double angle_between(const Quat& a, const Quat& b);
+
+/// The one place where Eigen's (x, y, z, w) coefficient order meets ours.
+inline Eigen::Quaterniond to_eigen(const Quat& q) { return Eigen::Quaterniond(q(0), q(1), q(2), q(3)); }
+inline Quat from_eigen(const Eigen::Quaterniond& q) { return Quat(q.w(), q.x(), q.y(), q.z()); }
+
+}  // namespace mocap::filters

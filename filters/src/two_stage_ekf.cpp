@@ -1,0 +1,126 @@
+// SPDX-License-Identifier: MIT
+#include "mocap/filters/two_stage_ekf.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "mocap/filters/ekf_models.hpp"
+#include "mocap/filters/quaternion.hpp"
+#include "mocap/filters/sample_step.hpp"
+#include "mocap/filters/vector_observations.hpp"
+
+namespace mocap::filters {
+
+namespace {
+using P = TwoStageEkfParams;
+constexpr auto kFields = [] {
+  std::array<ParamField<P>, 8> fields{};
+  const auto noise = ekf_noise_fields<P>();
+  std::copy(noise.begin(), noise.end(), fields.begin());
+  fields.back() = {"decoupling", "literal (eqs. 21/26) or geometric (earth-frame rotations)", &P::decoupling};
+  return fields;
+}();
+}  // namespace
+
+std::span<const ParamField<P>> TwoStageEkfParams::fields() { return kFields; }
+
+std::vector<ParamError> TwoStageEkfParams::validate() const {
+  std::vector<ParamError> errors;
+  validate_into(errors);
+  return errors;
+}
+
+TwoStageEkf::TwoStageEkf(const TwoStageEkfParams& params)
+    : params_(params),
+      up_E_(up_axis(params.earth_frame)),
+      north_E_(north_axis(params.earth_frame)),
+      P0_(Eigen::Matrix4d::Identity() * params.initial_covariance) {}
+
+void TwoStageEkf::initialise(const Eigen::Vector3d& acc_S, const Eigen::Vector3d& mag_S) {
+  state_.q_StoE = orientation_from_vectors(acc_S, mag_S, params_.earth_frame);
+  state_.P = P0_;
+  state_.initialised = true;
+}
+
+void TwoStageEkf::update(const ImuSample& sample) {
+  diag_ = {};
+  const SampleStep step = SampleStep::decide(state_.initialised, state_.last_stamp_ns, sample);
+  diag_.skipped = step.kind == SampleStep::Kind::kSkip;
+  if (diag_.skipped) return;
+  state_.last_stamp_ns = sample.stamp_ns;
+  if (step.kind == SampleStep::Kind::kInitialise) {
+    initialise(sample.acc_S, sample.mag_S);
+    return;
+  }
+  diag_.dt = step.dt;
+  predict(sample.gyr_S, step.dt);
+  if (has_accel(sample)) correct_accel(sample.acc_S);
+  if (sample.has_mag()) correct_mag(sample.mag_S);
+}
+
+void TwoStageEkf::predict(const Eigen::Vector3d& gyr_S, double dt) {
+  Quat& q = state_.q_StoE;
+  const Eigen::Matrix4d a = transition(gyr_S, dt);                      // eq. 13
+  const Eigen::Matrix<double, 4, 3> g = (0.5 * dt) * xi_matrix(q);      // ∂(A q)/∂ω
+  const double var_w = params_.gyro_noise * params_.gyro_noise;
+  state_.P = a * state_.P * a.transpose() + var_w * g * g.transpose();  // eq. 15
+  q = (a * q).normalized();                                             // eqs. 13, 3
+}
+
+void TwoStageEkf::correct_accel(const Eigen::Vector3d& acc_S) {
+  const double norm = acc_S.norm();
+  const double r1 = params_.accel_variance(norm);
+  const Quat& q = state_.q_StoE;
+  const Eigen::Matrix<double, 3, 4> h1 = h_vector_jacobian(q, up_E_);
+  const Eigen::Matrix3d s = h1 * state_.P * h1.transpose() + r1 * Eigen::Matrix3d::Identity();
+  const Eigen::Matrix<double, 4, 3> k1 = state_.P * h1.transpose() * s.inverse();  // eq. 19
+  const Eigen::Vector3d residual = acc_S / norm - h_vector(q, up_E_);             // eq. 20
+  state_.P = (Eigen::Matrix4d::Identity() - k1 * h1) * state_.P;                   // eq. 23
+  apply_correction(k1 * residual, true);
+  diag_.accel_used = true;
+  diag_.r1_trace = 3.0 * r1;
+}
+
+void TwoStageEkf::correct_mag(const Eigen::Vector3d& mag_S) {
+  const Eigen::Vector3d m_S = mag_S.normalized();
+  const Quat& q = state_.q_StoE;
+  const Eigen::Vector3d m_E = mag_reference(q, m_S, params_.earth_frame);
+  const double r2 = params_.mag_noise * params_.mag_noise;
+  const Eigen::Matrix<double, 3, 4> h2 = h_vector_jacobian(q, m_E);
+  const Eigen::Matrix3d s = h2 * state_.P * h2.transpose() + r2 * Eigen::Matrix3d::Identity();
+  const Eigen::Matrix<double, 4, 3> k2 = state_.P * h2.transpose() * s.inverse();  // eq. 24
+  const Eigen::Vector3d residual = m_S - h_vector(q, m_E);                        // eq. 25
+  state_.P = (Eigen::Matrix4d::Identity() - k2 * h2) * state_.P;  // eq. 27 (printed with K₁: it means K₂)
+  apply_correction(k2 * residual, false);
+  diag_.mag_used = true;
+  diag_.r2_trace = 3.0 * r2;
+}
+
+void TwoStageEkf::apply_correction(const Eigen::Vector4d& dq, bool tilt) {
+  Quat& q = state_.q_StoE;
+  if (params_.decoupling == Decoupling::kLiteral) {
+    Eigen::Vector4d masked = dq;
+    if (tilt) {
+      masked(3) = 0.0;  // eq. 21
+    } else {
+      masked(1) = 0.0;  // eq. 26
+      masked(2) = 0.0;
+    }
+    q = (q + masked).normalized();  // eq. 3
+    return;
+  }
+  // q + Δq = (1 + Δq ⊗ q*) ⊗ q: the vector part of Δq ⊗ q* is half the correction's rotation vector in
+  // the earth frame; its x/y part tilts, its z part turns the heading.
+  Eigen::Vector4d delta = quat_mul<double>(dq, quat_conj<double>(q));
+  delta(0) = 1.0;
+  if (tilt) {
+    delta(3) = 0.0;
+  } else {
+    delta(1) = 0.0;
+    delta(2) = 0.0;
+  }
+  q = quat_mul<double>(delta, q).normalized();
+}
+
+}  // namespace mocap::filters
