@@ -1,2 +1,11 @@
 # Clients: offline tools (eval, bench) build without DDS; the DDS clients come with MOCAP_BUILD_SERVER.
 add_subdirectory(common)
+add_subdirectory(eval)
+if(MOCAP_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+if(MOCAP_BUILD_SERVER)
+  add_subdirectory(replay)
+  add_subdirectory(record)
+  add_subdirectory(echo)
+endif()

@@ -1,0 +1,25 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Where tests find committed test data and the BROAD development trials (CI has ../shared beside the repo).
+set(MOCAP_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
+set(MOCAP_BROAD_DIR_DEFAULT "${PROJECT_SOURCE_DIR}/../shared/data/broad")
+
+# mocap_add_test(NAME LABEL SOURCES... LIBS ...): one gtest executable, discovered per test case.
+function(mocap_add_test name label)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main mocap::warnings)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/tests/support)
+  target_compile_definitions(${name} PRIVATE
+    MOCAP_TEST_DATA_DIR="${MOCAP_TEST_DATA_DIR}"
+    MOCAP_BROAD_DIR_DEFAULT="${MOCAP_BROAD_DIR_DEFAULT}")
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(filters)
+add_subdirectory(clients)
+if(MOCAP_BUILD_SERVER)
+  add_subdirectory(server)
+  add_subdirectory(dds)
+endif()
