@@ -20,6 +20,8 @@ namespace mocap::filters {
 struct TwoStageEkfParams : EkfNoiseParams {
   Decoupling decoupling = Decoupling::kGeometric;  ///< literal eqs. 21/26 or earth-frame rotations
 
+  /// The paper's filter with every addition of ours switched off (today: the defaults).
+  static TwoStageEkfParams paper() { return {}; }
   /// The fields by name, for set_param / get_param.
   static std::span<const ParamField<TwoStageEkfParams>> fields();
   /// Errors for out-of-range values (negative noise, ...), by field name.
