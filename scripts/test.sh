@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# Installs what is missing, builds everything with warnings as errors, checks the source rules and runs
+# every test. This is the README's test command and what CI runs.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+./scripts/install-deps.sh
+cmake -S . -B build -G Ninja -DMOCAP_WERROR=ON
+cmake --build build
+./scripts/check-sources.sh
+ctest --test-dir build --output-on-failure -j2
