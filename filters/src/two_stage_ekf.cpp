@@ -5,7 +5,9 @@
 #include <array>
 #include <cmath>
 
+#include "mocap/filters/decoupled_correction.hpp"
 #include "mocap/filters/ekf_models.hpp"
+#include "mocap/filters/kalman_update.hpp"
 #include "mocap/filters/quaternion.hpp"
 #include "mocap/filters/sample_step.hpp"
 #include "mocap/filters/vector_observations.hpp"
@@ -70,57 +72,28 @@ void TwoStageEkf::predict(const Eigen::Vector3d& gyr_S, double dt) {
 
 void TwoStageEkf::correct_accel(const Eigen::Vector3d& acc_S) {
   const double norm = acc_S.norm();
-  const double r1 = params_.accel_variance(norm);
-  const Quat& q = state_.q_StoE;
+  const double r1 = params_.accel_variance(norm);  // eq. 16
+  Quat& q = state_.q_StoE;
   const Eigen::Matrix<double, 3, 4> h1 = h_vector_jacobian(q, up_E_);
-  const Eigen::Matrix3d s = h1 * state_.P * h1.transpose() + r1 * Eigen::Matrix3d::Identity();
-  const Eigen::Matrix<double, 4, 3> k1 = state_.P * h1.transpose() * s.inverse();  // eq. 19
-  const Eigen::Vector3d residual = acc_S / norm - h_vector(q, up_E_);             // eq. 20
-  state_.P = (Eigen::Matrix4d::Identity() - k1 * h1) * state_.P;                   // eq. 23
-  apply_correction(k1 * residual, true);
+  const Eigen::Vector3d residual = acc_S / norm - h_vector(q, up_E_);  // eq. 20
+  const Eigen::Vector4d dq = kalman_update<4, 3>(state_.P, h1, Eigen::Vector3d::Constant(r1), residual);
+  q = apply_decoupled_correction(q, dq, params_.decoupling, CorrectionPart::kTilt);  // eq. 21
   diag_.accel_used = true;
   diag_.r1_trace = 3.0 * r1;
 }
 
 void TwoStageEkf::correct_mag(const Eigen::Vector3d& mag_S) {
   const Eigen::Vector3d m_S = mag_S.normalized();
-  const Quat& q = state_.q_StoE;
+  Quat& q = state_.q_StoE;
   const Eigen::Vector3d m_E = mag_reference(q, m_S, params_.earth_frame);
   const double r2 = params_.mag_noise * params_.mag_noise;
   const Eigen::Matrix<double, 3, 4> h2 = h_vector_jacobian(q, m_E);
-  const Eigen::Matrix3d s = h2 * state_.P * h2.transpose() + r2 * Eigen::Matrix3d::Identity();
-  const Eigen::Matrix<double, 4, 3> k2 = state_.P * h2.transpose() * s.inverse();  // eq. 24
-  const Eigen::Vector3d residual = m_S - h_vector(q, m_E);                        // eq. 25
-  state_.P = (Eigen::Matrix4d::Identity() - k2 * h2) * state_.P;  // eq. 27 (printed with K₁: it means K₂)
-  apply_correction(k2 * residual, false);
+  const Eigen::Vector3d residual = m_S - h_vector(q, m_E);  // eq. 25
+  // eq. 27 is printed with K₁; it means K₂.
+  const Eigen::Vector4d dq = kalman_update<4, 3>(state_.P, h2, Eigen::Vector3d::Constant(r2), residual);
+  q = apply_decoupled_correction(q, dq, params_.decoupling, CorrectionPart::kHeading);  // eq. 26
   diag_.mag_used = true;
   diag_.r2_trace = 3.0 * r2;
-}
-
-void TwoStageEkf::apply_correction(const Eigen::Vector4d& dq, bool tilt) {
-  Quat& q = state_.q_StoE;
-  if (params_.decoupling == Decoupling::kLiteral) {
-    Eigen::Vector4d masked = dq;
-    if (tilt) {
-      masked(3) = 0.0;  // eq. 21
-    } else {
-      masked(1) = 0.0;  // eq. 26
-      masked(2) = 0.0;
-    }
-    q = (q + masked).normalized();  // eq. 3
-    return;
-  }
-  // q + Δq = (1 + Δq ⊗ q*) ⊗ q: the vector part of Δq ⊗ q* is half the correction's rotation vector in
-  // the earth frame; its x/y part tilts, its z part turns the heading.
-  Eigen::Vector4d delta = quat_mul<double>(dq, quat_conj<double>(q));
-  delta(0) = 1.0;
-  if (tilt) {
-    delta(3) = 0.0;
-  } else {
-    delta(1) = 0.0;
-    delta(2) = 0.0;
-  }
-  q = quat_mul<double>(delta, q).normalized();
 }
 
 }  // namespace mocap::filters

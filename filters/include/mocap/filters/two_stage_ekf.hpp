@@ -71,8 +71,6 @@ class TwoStageEkf {
   [[nodiscard]] const TwoStageEkfParams& params() const { return params_; }
 
  private:
-  void apply_correction(const Eigen::Vector4d& dq, bool tilt);
-
   TwoStageEkfParams params_;
   Eigen::Vector3d up_E_;
   Eigen::Vector3d north_E_;
