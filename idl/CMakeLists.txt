@@ -1,1 +1,20 @@
-# filled by its issue
+include(${PROJECT_SOURCE_DIR}/cmake/MocapIdl.cmake)
+
+# Wire types, generated at build time into the build tree.
+mocap_add_idl(mocap_idl ${CMAKE_CURRENT_SOURCE_DIR}/mocap
+  Common.idl ImuSample.idl SegmentState.idl ServerStatus.idl)
+add_library(mocap::idl ALIAS mocap_idl)
+
+# QoS/transport choices as plain data, usable without Fast DDS (the server's config loader).
+add_library(mocap_dds_spec INTERFACE)
+add_library(mocap::dds_spec ALIAS mocap_dds_spec)
+target_include_directories(mocap_dds_spec INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+
+# The small DDS helper library: RAII participant, QoS/transport mapping, topic names.
+add_library(mocap_dds STATIC
+  src/participant.cpp
+  src/qos.cpp)
+add_library(mocap::dds ALIAS mocap_dds)
+target_include_directories(mocap_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(mocap_dds PUBLIC mocap::dds_spec mocap::idl fastrtps PRIVATE mocap::warnings)
+target_compile_features(mocap_dds PUBLIC cxx_std_20)

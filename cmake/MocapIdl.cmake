@@ -1,0 +1,40 @@
+# mocap_add_idl(TARGET IDL_DIR FILES...): generates C++ for the IDL files into the build tree with
+# fastddsgen (never committed) and builds them into the static library TARGET.
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_program(MOCAP_FASTDDSGEN fastddsgen REQUIRED)
+
+# The generated headers #error on a Fast DDS API mismatch; checking here names the cause earlier.
+execute_process(COMMAND ${MOCAP_FASTDDSGEN} -version OUTPUT_VARIABLE _mocap_gen_version
+                ERROR_VARIABLE _mocap_gen_version RESULT_VARIABLE _mocap_gen_rc)
+if(NOT _mocap_gen_rc EQUAL 0 OR NOT _mocap_gen_version MATCHES "version 2\\.")
+  message(FATAL_ERROR "fastddsgen 2.x (Debian 12: 2.3, paired with Fast DDS 2.9) required, got: ${_mocap_gen_version}")
+endif()
+string(STRIP "${_mocap_gen_version}" _mocap_gen_version)
+message(STATUS "IDL generator: ${_mocap_gen_version}")
+
+function(mocap_add_idl target idl_dir)
+  set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  set(idl_paths)
+  set(outputs)
+  foreach(idl ${ARGN})
+    get_filename_component(name ${idl} NAME_WE)
+    list(APPEND idl_paths ${idl_dir}/${idl})
+    list(APPEND outputs ${gen_dir}/${name}.h ${gen_dir}/${name}.cxx
+                        ${gen_dir}/${name}PubSubTypes.h ${gen_dir}/${name}PubSubTypes.cxx)
+  endforeach()
+  # One command for all files: fastddsgen also regenerates included files, so separate commands
+  # would write the same outputs concurrently.
+  add_custom_command(
+    OUTPUT ${outputs}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
+    COMMAND ${MOCAP_FASTDDSGEN} -replace -d ${gen_dir} -I ${idl_dir} ${idl_paths}
+    DEPENDS ${idl_paths}
+    COMMENT "fastddsgen ${ARGN}"
+    VERBATIM)
+  add_library(${target} STATIC ${outputs})
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${gen_dir}>)
+  target_link_libraries(${target} PUBLIC fastrtps fastcdr)
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()

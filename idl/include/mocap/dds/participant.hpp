@@ -1,0 +1,66 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <chrono>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "mocap/dds/qos_spec.hpp"
+
+namespace mocap::dds {
+
+/// A DDS entity could not be created; what() names it.
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Owns one DomainParticipant with one publisher and one subscriber; every entity made through it is
+/// deleted with it (delete_contained_entities), so users hold plain non-owning pointers.
+class Participant {
+ public:
+  Participant(int domain, const TransportSpec& transport, const std::string& name);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  /// A writer on `topic` for the generated type PubSub (e.g. mocap::ImuSamplePubSubType).
+  template <class PubSub>
+  eprosima::fastdds::dds::DataWriter* make_writer(const std::string& topic, const QosSpec& qos) {
+    return make_writer(topic_for(topic, eprosima::fastdds::dds::TypeSupport(new PubSub())), qos);
+  }
+  template <class PubSub>
+  eprosima::fastdds::dds::DataReader* make_reader(const std::string& topic, const QosSpec& qos) {
+    return make_reader(topic_for(topic, eprosima::fastdds::dds::TypeSupport(new PubSub())), qos);
+  }
+
+  [[nodiscard]] eprosima::fastdds::dds::DomainParticipant* get() const { return participant_; }
+
+ private:
+  eprosima::fastdds::dds::Topic* topic_for(const std::string& name, eprosima::fastdds::dds::TypeSupport type);
+  eprosima::fastdds::dds::DataWriter* make_writer(eprosima::fastdds::dds::Topic* topic, const QosSpec& qos);
+  eprosima::fastdds::dds::DataReader* make_reader(eprosima::fastdds::dds::Topic* topic, const QosSpec& qos);
+
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+};
+
+/// Waits until the writer has at least `count` matched readers; false on timeout.
+bool wait_for_readers(eprosima::fastdds::dds::DataWriter& writer, int count,
+                      std::chrono::milliseconds timeout);
+/// Waits until the reader has at least `count` matched writers; false on timeout.
+bool wait_for_writers(eprosima::fastdds::dds::DataReader& reader, int count,
+                      std::chrono::milliseconds timeout);
+
+}  // namespace mocap::dds

@@ -1,0 +1,52 @@
+// SPDX-License-Identifier: MIT
+// QoS and transport choices as plain data, with no Fast DDS include: the server's config loader fills
+// these from YAML (the one source of truth) without depending on DDS; qos.hpp maps them to Fast DDS.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace mocap::dds {
+
+enum class Reliability { kBestEffort, kReliable };
+enum class History { kKeepLast, kKeepAll };
+enum class Durability { kVolatile, kTransientLocal };
+
+/// QoS of one topic, used alike for its writers and readers.
+struct QosSpec {
+  Reliability reliability = Reliability::kBestEffort;
+  History history = History::kKeepLast;
+  /// keep_last: samples kept per instance; keep_all: samples in flight per instance (the reliable
+  /// window; keep it below the SHM port queue, about 400, or drops stall until the next heartbeat).
+  int depth = 1;
+  Durability durability = Durability::kVolatile;
+  /// Reliable writers: the default 3 s heartbeat stalls a reader for seconds after any drop.
+  int heartbeat_ms = 5;
+  /// Reliable keep_all writers: how long write() may block on a full window before it fails.
+  int max_blocking_ms = 1000;
+  /// Keys per writer/reader; Fast DDS silently drops keys beyond its default of 10.
+  int max_instances = 256;
+};
+
+enum class TransportKind {
+  kShm,              ///< shared memory only: same host, fastest, no network traffic at all
+  kUdp,              ///< UDPv4 on whitelisted interfaces, discovery by initial peers
+  kDiscoveryServer,  ///< UDPv4 client of a Fast DDS discovery server
+};
+
+struct TransportSpec {
+  TransportKind kind = TransportKind::kShm;
+  std::vector<std::string> interfaces{"127.0.0.1"};     ///< UDP interface whitelist
+  std::vector<std::string> initial_peers{"127.0.0.1"};  ///< UDP unicast discovery peers
+  std::string server_address = "127.0.0.1";             ///< discovery server
+  int server_port = 11811;
+  /// fast-discovery-server -i 0 uses this prefix.
+  std::string server_guid_prefix = "44.53.00.5f.45.50.52.4f.53.49.4d.41";
+};
+
+const char* to_string(Reliability v);
+const char* to_string(History v);
+const char* to_string(Durability v);
+const char* to_string(TransportKind v);
+
+}  // namespace mocap::dds

@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: MIT
+#include "mocap/dds/participant.hpp"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <thread>
+
+#include "mocap/dds/qos.hpp"
+
+namespace mocap::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+Participant::Participant(int domain, const TransportSpec& transport, const std::string& name) {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  participant_ =
+      factory->create_participant(static_cast<fdds::DomainId_t>(domain), participant_qos(transport, name));
+  if (participant_ == nullptr) {
+    throw DdsError("cannot create DDS participant '" + name + "' on domain " + std::to_string(domain) +
+                   " with transport " + to_string(transport.kind));
+  }
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    participant_->delete_contained_entities();
+    factory->delete_participant(participant_);
+    throw DdsError("cannot create the publisher/subscriber of participant '" + name + "'");
+  }
+}
+
+Participant::~Participant() {
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+fdds::Topic* Participant::topic_for(const std::string& name, fdds::TypeSupport type) {
+  if (auto it = topics_.find(name); it != topics_.end()) return it->second;
+  const std::string type_name = type.get_type_name();
+  if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError("cannot register type " + type_name);
+  }
+  auto* topic = participant_->create_topic(name, type_name, fdds::TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) throw DdsError("cannot create topic '" + name + "' of type " + type_name);
+  topics_.emplace(name, topic);
+  return topic;
+}
+
+fdds::DataWriter* Participant::make_writer(fdds::Topic* topic, const QosSpec& qos) {
+  auto* writer = publisher_->create_datawriter(topic, writer_qos(qos));
+  if (writer == nullptr)
+    throw DdsError("cannot create a writer on '" + topic->get_name() + "' (QoS rejected)");
+  return writer;
+}
+
+fdds::DataReader* Participant::make_reader(fdds::Topic* topic, const QosSpec& qos) {
+  auto* reader = subscriber_->create_datareader(topic, reader_qos(qos));
+  if (reader == nullptr)
+    throw DdsError("cannot create a reader on '" + topic->get_name() + "' (QoS rejected)");
+  return reader;
+}
+
+namespace {
+
+template <class Matched>
+bool poll_until(std::chrono::milliseconds timeout, Matched matched) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!matched()) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+}  // namespace
+
+bool wait_for_readers(fdds::DataWriter& writer, int count, std::chrono::milliseconds timeout) {
+  return poll_until(timeout, [&] {
+    fdds::PublicationMatchedStatus status;
+    writer.get_publication_matched_status(status);
+    return status.current_count >= count;
+  });
+}
+
+bool wait_for_writers(fdds::DataReader& reader, int count, std::chrono::milliseconds timeout) {
+  return poll_until(timeout, [&] {
+    fdds::SubscriptionMatchedStatus status;
+    reader.get_subscription_matched_status(status);
+    return status.current_count >= count;
+  });
+}
+
+}  // namespace mocap::dds

@@ -1,0 +1,124 @@
+// SPDX-License-Identifier: MIT
+#include "mocap/dds/qos.hpp"
+
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <stdexcept>
+
+namespace mocap::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace frtps = eprosima::fastrtps::rtps;
+
+const char* to_string(Reliability v) { return v == Reliability::kReliable ? "reliable" : "best_effort"; }
+const char* to_string(History v) { return v == History::kKeepAll ? "keep_all" : "keep_last"; }
+const char* to_string(Durability v) {
+  return v == Durability::kTransientLocal ? "transient_local" : "volatile";
+}
+const char* to_string(TransportKind v) {
+  switch (v) {
+    case TransportKind::kShm:
+      return "shm";
+    case TransportKind::kUdp:
+      return "udp";
+    case TransportKind::kDiscoveryServer:
+      return "discovery_server";
+  }
+  return "?";
+}
+
+namespace {
+
+frtps::Locator_t udp_locator(const std::string& address, int port) {
+  frtps::Locator_t locator;
+  locator.kind = LOCATOR_KIND_UDPv4;
+  if (!frtps::IPLocator::setIPv4(locator, address)) {
+    throw std::invalid_argument("not an IPv4 address: '" + address + "'");
+  }
+  if (port > 0) locator.port = static_cast<uint32_t>(port);
+  return locator;
+}
+
+std::shared_ptr<eprosima::fastdds::rtps::UDPv4TransportDescriptor> udp_transport(const TransportSpec& t) {
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  for (const auto& address : t.interfaces) udp->interfaceWhiteList.push_back(address);
+  return udp;
+}
+
+template <class Qos>
+void apply_common(Qos& qos, const QosSpec& spec) {
+  qos.reliability().kind = spec.reliability == Reliability::kReliable ? fdds::RELIABLE_RELIABILITY_QOS
+                                                                      : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind = spec.durability == Durability::kTransientLocal
+                              ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS
+                              : fdds::VOLATILE_DURABILITY_QOS;
+  qos.history().kind =
+      spec.history == History::kKeepAll ? fdds::KEEP_ALL_HISTORY_QOS : fdds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = spec.depth;
+  // Fast DDS rejects max_samples < max_instances * max_samples_per_instance.
+  qos.resource_limits().max_instances = spec.max_instances;
+  qos.resource_limits().max_samples_per_instance = spec.depth;
+  qos.resource_limits().max_samples = spec.max_instances * spec.depth;
+  qos.resource_limits().allocated_samples = std::min(qos.resource_limits().max_samples, 100);
+}
+
+}  // namespace
+
+fdds::DomainParticipantQos participant_qos(const TransportSpec& transport, const std::string& name) {
+  fdds::DomainParticipantQos qos;
+  qos.name(name);
+  qos.transport().use_builtin_transports = false;
+  switch (transport.kind) {
+    case TransportKind::kShm:
+      qos.transport().user_transports.push_back(
+          std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+      break;
+    case TransportKind::kUdp:
+      qos.transport().user_transports.push_back(udp_transport(transport));
+      for (const auto& peer : transport.initial_peers) {
+        qos.wire_protocol().builtin.initialPeersList.push_back(udp_locator(peer, 0));
+      }
+      break;
+    case TransportKind::kDiscoveryServer: {
+      qos.transport().user_transports.push_back(udp_transport(transport));
+      auto& discovery = qos.wire_protocol().builtin.discovery_config;
+      discovery.discoveryProtocol = frtps::DiscoveryProtocol_t::CLIENT;
+      eprosima::fastdds::rtps::RemoteServerAttributes server;
+      if (!server.ReadguidPrefix(transport.server_guid_prefix.c_str())) {
+        throw std::invalid_argument("not a GUID prefix: '" + transport.server_guid_prefix + "'");
+      }
+      server.metatrafficUnicastLocatorList.push_back(
+          udp_locator(transport.server_address, transport.server_port));
+      discovery.m_DiscoveryServers.push_back(server);
+      break;
+    }
+  }
+  return qos;
+}
+
+fdds::DataWriterQos writer_qos(const QosSpec& spec) {
+  fdds::DataWriterQos qos;
+  apply_common(qos, spec);
+  if (spec.reliability == Reliability::kReliable) {
+    const auto hb = std::chrono::milliseconds(spec.heartbeat_ms);
+    qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(
+        static_cast<int32_t>(hb.count() / 1000), static_cast<uint32_t>((hb.count() % 1000) * 1000000));
+    qos.reliability().max_blocking_time =
+        eprosima::fastrtps::Duration_t(static_cast<double>(spec.max_blocking_ms) * 1e-3);
+  }
+  return qos;
+}
+
+fdds::DataReaderQos reader_qos(const QosSpec& spec) {
+  fdds::DataReaderQos qos;
+  apply_common(qos, spec);
+  return qos;
+}
+
+}  // namespace mocap::dds
