@@ -3,6 +3,7 @@
 // models (and central differences as a backup), on and off the unit sphere.
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <random>
 #include <unsupported/Eigen/AutoDiff>
 #include <vector>
