@@ -1,1 +1,17 @@
-# filled by its issue
+# Clients: the CSV layout, the BROAD metrics, and mocap-eval run as a program.
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Python3 COMPONENTS Interpreter)
+
+mocap_add_test(clients_common_test clients
+  SOURCES broad_metrics_test.cpp trial_csv_test.cpp
+  LIBS mocap::clients_common)
+
+mocap_add_test(mocap_eval_test clients
+  SOURCES mocap_eval_test.cpp
+  LIBS mocap::clients_common nlohmann_json::nlohmann_json)
+# The test runs the program, so it must be built first; the compile definition alone does not order them.
+add_dependencies(mocap_eval_test mocap-eval)
+target_compile_definitions(mocap_eval_test PRIVATE
+  MOCAP_EVAL_EXE="$<TARGET_FILE:mocap-eval>"
+  MOCAP_PYTHON3="${Python3_EXECUTABLE}"
+  MOCAP_BROAD_METRICS_PY="${PROJECT_SOURCE_DIR}/tools/broad_metrics.py")
