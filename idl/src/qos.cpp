@@ -16,23 +16,6 @@ namespace mocap::dds {
 namespace fdds = eprosima::fastdds::dds;
 namespace frtps = eprosima::fastrtps::rtps;
 
-const char* to_string(Reliability v) { return v == Reliability::kReliable ? "reliable" : "best_effort"; }
-const char* to_string(History v) { return v == History::kKeepAll ? "keep_all" : "keep_last"; }
-const char* to_string(Durability v) {
-  return v == Durability::kTransientLocal ? "transient_local" : "volatile";
-}
-const char* to_string(TransportKind v) {
-  switch (v) {
-    case TransportKind::kShm:
-      return "shm";
-    case TransportKind::kUdp:
-      return "udp";
-    case TransportKind::kDiscoveryServer:
-      return "discovery_server";
-  }
-  return "?";
-}
-
 namespace {
 
 frtps::Locator_t udp_locator(const std::string& address, int port) {

@@ -44,9 +44,24 @@ struct TransportSpec {
   std::string server_guid_prefix = "44.53.00.5f.45.50.52.4f.53.49.4d.41";
 };
 
-const char* to_string(Reliability v);
-const char* to_string(History v);
-const char* to_string(Durability v);
-const char* to_string(TransportKind v);
+// The YAML spellings (config/README.md).
+inline const char* to_string(Reliability v) {
+  return v == Reliability::kReliable ? "reliable" : "best_effort";
+}
+inline const char* to_string(History v) { return v == History::kKeepAll ? "keep_all" : "keep_last"; }
+inline const char* to_string(Durability v) {
+  return v == Durability::kTransientLocal ? "transient_local" : "volatile";
+}
+inline const char* to_string(TransportKind v) {
+  switch (v) {
+    case TransportKind::kShm:
+      return "shm";
+    case TransportKind::kUdp:
+      return "udp";
+    case TransportKind::kDiscoveryServer:
+      return "discovery_server";
+  }
+  return "?";
+}
 
 }  // namespace mocap::dds

@@ -1,0 +1,76 @@
+// SPDX-License-Identifier: MIT
+// Printing the effective configuration, kept apart from parsing it.
+#include "mocap/filters/param_field.hpp"
+#include "mocap/server/config.hpp"
+
+namespace mocap::server {
+
+namespace {
+
+void add(std::vector<std::string>& out, const std::string& key, const std::string& value) {
+  out.push_back(key + " = " + value);
+}
+
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& s : items) out += (out.empty() ? "" : ",") + s;
+  return "[" + out + "]";
+}
+
+void add_qos(std::vector<std::string>& out, const std::string& path, const dds::QosSpec& q) {
+  add(out, path + ".reliability", dds::to_string(q.reliability));
+  add(out, path + ".history", dds::to_string(q.history));
+  add(out, path + ".depth", std::to_string(q.depth));
+  add(out, path + ".durability", dds::to_string(q.durability));
+  add(out, path + ".heartbeat_ms", std::to_string(q.heartbeat_ms));
+  add(out, path + ".max_blocking_ms", std::to_string(q.max_blocking_ms));
+  add(out, path + ".max_instances", std::to_string(q.max_instances));
+}
+
+void add_filter(std::vector<std::string>& out, const std::string& path, const filters::FilterParams& params) {
+  add(out, path + ".type", std::string(filters::filter_name(params)));
+  for (const auto& [name, value] : filters::list_params(params)) add(out, path + "." + name, value);
+}
+
+}  // namespace
+
+std::vector<std::string> describe_config(const ServerConfig& c) {
+  std::vector<std::string> out;
+  add(out, "source", c.source);
+  add(out, "server.name", c.name);
+  add(out, "server.skeleton_rate_hz", filters::format_value(c.skeleton_rate_hz));
+  add(out, "server.status_period_s", filters::format_value(c.status_period_s));
+  add(out, "server.stale_after_s", filters::format_value(c.stale_after_s));
+  add(out, "dds.domain", std::to_string(c.domain));
+  add(out, "dds.transport", dds::to_string(c.transport.kind));
+  if (c.transport.kind != dds::TransportKind::kShm) {
+    add(out, "dds.udp.interfaces", join(c.transport.interfaces));
+  }
+  if (c.transport.kind == dds::TransportKind::kUdp) {
+    add(out, "dds.udp.initial_peers", join(c.transport.initial_peers));
+  }
+  if (c.transport.kind == dds::TransportKind::kDiscoveryServer) {
+    add(out, "dds.discovery_server.address", c.transport.server_address);
+    add(out, "dds.discovery_server.port", std::to_string(c.transport.server_port));
+    add(out, "dds.discovery_server.guid_prefix", c.transport.server_guid_prefix);
+  }
+  add_qos(out, "topics.imu", c.topics.imu);
+  add_qos(out, "topics.segment", c.topics.segment);
+  add_qos(out, "topics.skeleton", c.topics.skeleton);
+  add_qos(out, "topics.status", c.topics.status);
+  add(out, "ingest.gyro_max", filters::format_value(c.ingest.gyro_max));
+  add(out, "ingest.accel_max", filters::format_value(c.ingest.accel_max));
+  add(out, "ingest.dt_max_s", filters::format_value(c.ingest.dt_max_s));
+  add_filter(out, "filter", c.filter);
+  add(out, "skeleton.name", c.skeleton.name);
+  for (const auto& s : c.skeleton.segments) {
+    const std::string path = "skeleton.segments." + s.name;
+    add(out, path + ".sensor", s.sensor);
+    add(out, path + ".parent", s.parent.empty() ? "~" : s.parent);
+    add(out, path + ".length", filters::format_value(s.length));
+    add_filter(out, path + ".filter", s.filter);
+  }
+  return out;
+}
+
+}  // namespace mocap::server

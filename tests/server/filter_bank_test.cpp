@@ -1,0 +1,96 @@
+// SPDX-License-Identifier: MIT
+#include "mocap/server/filter_bank.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "mocap/filters/quaternion.hpp"
+
+namespace mocap::server {
+namespace {
+
+ServerConfig two_segments() {
+  return load_config_text(R"(
+server: { stale_after_s: 0.5 }
+skeleton:
+  segments:
+    - { name: pelvis, sensor: s1 }
+    - { name: thigh, sensor: s2, parent: pelvis }
+)",
+                          "inline");
+}
+
+filters::ImuSample moving_sample(int i) {
+  filters::ImuSample s;
+  s.stamp_ns = static_cast<std::int64_t>(i) * 5'000'000;
+  s.gyr_S = {0.3, -0.1, 0.2 * std::sin(i * 0.01)};
+  s.acc_S = {0.5, 0.2, 9.7};
+  s.mag_S = {15.0, 10.0, -40.0};
+  return s;
+}
+
+TEST(FilterBank, RoutesBySensorAndCountsUnknownOnce) {
+  const auto config = two_segments();
+  FilterBank bank(config);
+  ASSERT_EQ(bank.size(), 2u);
+  const auto r = bank.push("s2", 0, moving_sample(0), 0);
+  ASSERT_TRUE(r.segment.has_value());
+  EXPECT_EQ(bank.segment(*r.segment).name, "thigh");
+  EXPECT_EQ(bank.estimate(*r.segment, 0).accepted, 1u);
+  EXPECT_EQ(bank.estimate(0, 0).accepted, 0u);
+
+  const auto u1 = bank.push("ghost", 0, moving_sample(1), 0);
+  const auto u2 = bank.push("ghost", 1, moving_sample(2), 0);
+  EXPECT_FALSE(u1.segment.has_value());
+  EXPECT_TRUE(u1.first_unknown);
+  EXPECT_FALSE(u2.first_unknown);
+  EXPECT_EQ(bank.unknown_sensor_samples(), 2u);
+  EXPECT_EQ(bank.last_unknown_sensor(), "ghost");
+}
+
+// A rejected sample never reaches its filter and never disturbs another sensor.
+TEST(FilterBank, BadSamplesStayOnTheirSensor) {
+  const auto config = two_segments();
+  FilterBank bank(config);
+  auto reference = filters::make_filter(config.skeleton.segments[0].filter);
+  for (int i = 0; i < 400; ++i) {
+    const auto good = moving_sample(i);
+    reference->update(good);
+    EXPECT_TRUE(accepted(bank.push("s1", static_cast<std::uint32_t>(i), good, 0).verdict));
+    auto bad = good;
+    if (i % 3 == 0) bad.gyr_S.x() = std::numeric_limits<double>::quiet_NaN();
+    if (i % 7 == 0) bad.stamp_ns -= 20'000'000;
+    bank.push("s2", static_cast<std::uint32_t>(i), bad, 0);
+  }
+  const auto pelvis = bank.estimate(0, 0);
+  const auto thigh = bank.estimate(1, 0);
+  EXPECT_EQ((pelvis.q_SegtoE - reference->orientation()).norm(), 0.0);
+  EXPECT_EQ(pelvis.rejected, 0u);
+  EXPECT_GT(thigh.rejected, 100u);
+  EXPECT_EQ(thigh.accepted + thigh.rejected, 400u);
+  EXPECT_TRUE(thigh.q_SegtoE.allFinite());
+}
+
+TEST(FilterBank, JointIsRelativeToParentAndHealthFollowsTime) {
+  const auto config = two_segments();
+  FilterBank bank(config);
+  EXPECT_EQ(bank.estimate(0, 0).health, Health::kInitialising);
+  for (int i = 0; i < 50; ++i) {
+    bank.push("s1", static_cast<std::uint32_t>(i), moving_sample(i), 1'000'000'000);
+    auto other = moving_sample(i);
+    other.gyr_S = -other.gyr_S;
+    bank.push("s2", static_cast<std::uint32_t>(i), other, 1'000'000'000);
+  }
+  const auto pelvis = bank.estimate(0, 1'200'000'000);
+  const auto thigh = bank.estimate(1, 1'200'000'000);
+  EXPECT_EQ(pelvis.health, Health::kOk);
+  EXPECT_EQ(pelvis.q_joint, pelvis.q_SegtoE);
+  const filters::Quat recomposed = filters::quat_mul(pelvis.q_SegtoE, thigh.q_joint);
+  EXPECT_LT((recomposed - thigh.q_SegtoE).norm(), 1e-12);
+  EXPECT_EQ(bank.estimate(0, 1'600'000'000).health, Health::kStale);
+}
+
+}  // namespace
+}  // namespace mocap::server
