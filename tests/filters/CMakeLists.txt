@@ -7,3 +7,5 @@ mocap_add_test(mocap_quaternion_test filters SOURCES quaternion_test.cpp LIBS mo
 mocap_add_test(mocap_euler_test filters SOURCES euler_test.cpp LIBS mocap::filters mocap::test_support)
 mocap_add_test(mocap_ekf_models_jacobian_test filters
   SOURCES ekf_models_jacobian_test.cpp LIBS mocap::filters mocap::test_support)
+mocap_add_test(mocap_two_stage_ekf_test filters SOURCES two_stage_ekf_test.cpp LIBS mocap::filters mocap::test_support)
+mocap_add_test(mocap_ekf_noise_params_test filters SOURCES ekf_noise_params_test.cpp LIBS mocap::filters)

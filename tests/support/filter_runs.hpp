@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "quat_matchers.hpp"
@@ -43,6 +44,21 @@ ErrorStats error_stats(const std::vector<Quat>& estimates, const std::vector<Qua
   }
   stats.rms = std::sqrt(sum_sq / static_cast<double>(last - first));
   return stats;
+}
+
+/// Initialises the filter from `first` (its first usable sample), then moves its orientation to `start`,
+/// keeping the rest of the state: an offset start for convergence tests.
+template <class Filter>
+void initialise_at(Filter& filter, const ImuSample& first, const Quat& start) {
+  filter.update(first);
+  auto state = filter.state();
+  state.q_StoE = start;
+  filter.set_state(state);
+}
+
+/// Names the ENU/NED instances of parameterised tests.
+inline std::string frame_name(const ::testing::TestParamInfo<EarthFrame>& info) {
+  return info.param == EarthFrame::kEnu ? "Enu" : "Ned";
 }
 
 inline double inclination_error(const Quat& estimate, const Quat& truth) {
