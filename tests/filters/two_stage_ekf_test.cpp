@@ -13,6 +13,7 @@
 #include <random>
 #include <vector>
 
+#include "filter_checks.hpp"
 #include "filter_runs.hpp"
 #include "matrix_matchers.hpp"
 #include "mocap/filters/euler.hpp"
@@ -27,7 +28,7 @@ using test::correction_rotation;
 using test::heading_angle;
 using test::inclination_angle;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using test::kDeg;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 TwoStageEkfParams paper_params(Decoupling decoupling, EarthFrame frame = EarthFrame::kEnu) {
@@ -170,90 +171,41 @@ TEST(TwoStageEkfLiteral, StageTwoKeepsInclinationWhenLevelButNotWhenTilted) {
   EXPECT_GT(tilted.stage2_inclination, 0.5 * kDeg);
 }
 
-const Quat kTruth = from_euler({20.0 * kDeg, -35.0 * kDeg, 120.0 * kDeg});
-/// 30° about an oblique earth axis: wrong in tilt and heading.
-const Quat kOffsetStart = quat_mul<double>(about_axis(Eigen::Vector3d(1.0, 2.0, 3.0), 30.0 * kDeg), kTruth);
-
-test::SimulatedTrace static_trace(EarthFrame frame, bool with_mag, double seconds) {
-  test::MotionSpec spec;
-  spec.trajectory = test::static_pose(kTruth);
-  spec.frame = frame;
-  spec.with_mag = with_mag;
-  spec.duration_s = seconds;
-  return test::simulate(spec);
-}
+const Quat kTruth = test::check_truth();
+const Quat kOffsetStart = test::check_offset_start();
 
 class TwoStageEkfFrames : public ::testing::TestWithParam<EarthFrame> {};
 INSTANTIATE_TEST_SUITE_P(Frames, TwoStageEkfFrames, ::testing::Values(EarthFrame::kEnu, EarthFrame::kNed),
                          test::frame_name);
 
 TEST_P(TwoStageEkfFrames, FirstSampleInitialisesToTheTrueOrientation) {
-  for (const Quat& q : test::random_unit_quats(100, 41)) {
-    for (bool with_mag : {true, false}) {
-      TwoStageEkf ekf(paper_params(Decoupling::kGeometric, GetParam()));
-      ekf.update(test::static_sample(q, GetParam(), 1000, with_mag));
-      ASSERT_TRUE(ekf.state().initialised);
-      EXPECT_EQ(ekf.state().last_stamp_ns, 1000);
-      if (with_mag) {
-        ASSERT_QUAT_NEAR(ekf.state().q_StoE, q, 1e-12);
-      } else {
-        ASSERT_QUAT_NEAR_EXCEPT_HEADING(ekf.state().q_StoE, q, 1e-12);
-      }
-    }
-  }
+  test::expect_initialises_to_truth<TwoStageEkf>(paper_params(Decoupling::kGeometric), GetParam());
 }
 
 // From 30° off, geometric mode is within 0.003° after 20 s; literal mode keeps a few degrees of tilt
 // error after its first updates (the masked part of each correction is lost while P shrinks as if it
 // had been applied) and needs about 60 s to reach 0.005°.
 TEST_P(TwoStageEkfFrames, StaticSensorConvergesFromAnOffsetStart) {
-  for (Decoupling decoupling : {Decoupling::kGeometric, Decoupling::kLiteral}) {
-    const test::SimulatedTrace trace = static_trace(GetParam(), true, 60.0);
-    TwoStageEkf ekf(paper_params(decoupling, GetParam()));
-    test::initialise_at(ekf, trace.samples.front(), kOffsetStart);
-    ASSERT_GT(test::rotation_angle(ekf.state().q_StoE, kTruth), 29.0 * kDeg);
-    const std::vector<Quat> out = test::run_filter(ekf, {trace.samples.begin() + 1, trace.samples.end()});
-    EXPECT_QUAT_NEAR(out.back(), kTruth, 1e-3) << "decoupling " << format_value(decoupling);
-  }
+  test::expect_static_convergence<TwoStageEkf>(paper_params(Decoupling::kGeometric), GetParam(), true, 20.0,
+                                               1e-3);
+  test::expect_static_convergence<TwoStageEkf>(paper_params(Decoupling::kLiteral), GetParam(), true, 60.0,
+                                               1e-3);
 }
 
 TEST_P(TwoStageEkfFrames, AccelerometerOnlyConvergesExceptHeading) {
-  const test::SimulatedTrace trace = static_trace(GetParam(), false, 20.0);
-  TwoStageEkf ekf(paper_params(Decoupling::kGeometric, GetParam()));
-  test::initialise_at(ekf, trace.samples.front(), kOffsetStart);
-  const std::vector<Quat> out = test::run_filter(ekf, {trace.samples.begin() + 1, trace.samples.end()});
-  EXPECT_QUAT_NEAR_EXCEPT_HEADING(out.back(), kTruth, 1e-3);
+  const Quat end = test::expect_static_convergence<TwoStageEkf>(paper_params(Decoupling::kGeometric),
+                                                                GetParam(), false, 20.0, 1e-3);
   // Nothing observes heading, and geometric stage 1 never turns it.
-  EXPECT_NEAR(heading_angle(correction_rotation(out.back(), kOffsetStart)), 0.0, 1e-9);
+  EXPECT_NEAR(heading_angle(correction_rotation(end, kOffsetStart)), 0.0, 1e-9);
 }
 
 TEST(TwoStageEkf, StaysUnitNormOverALongNoisyRun) {
-  test::MotionSpec spec;
-  spec.trajectory = test::wobble(kTruth, Eigen::Vector3d(0.8, 0.5, 1.5), Eigen::Vector3d(0.3, 0.21, 0.13));
-  spec.duration_s = 300.0;
-  spec.gyro_noise = 0.01;
-  spec.accel_noise = 0.2;
-  spec.mag_noise = 1.0;
-  spec.gyro_bias = Eigen::Vector3d(0.01, -0.02, 0.005);
-  spec.accel_stretches = {{100.0, 130.0, Eigen::Vector3d(6.0, -4.0, 3.0), 0.7}};
-  const test::SimulatedTrace trace = test::simulate(spec);
-  for (Decoupling decoupling : {Decoupling::kGeometric, Decoupling::kLiteral}) {
-    TwoStageEkf ekf(paper_params(decoupling));
-    for (const ImuSample& s : trace.samples) {
-      ekf.update(s);
-      ASSERT_NEAR(ekf.state().q_StoE.norm(), 1.0, 1e-12) << "at stamp " << s.stamp_ns;
-    }
-  }
+  test::expect_unit_norm_over_noisy_run<TwoStageEkf>(paper_params(Decoupling::kGeometric));
+  test::expect_unit_norm_over_noisy_run<TwoStageEkf>(paper_params(Decoupling::kLiteral));
 }
 
 TEST(TwoStageEkf, RestoredSnapshotContinuesIdentically) {
-  test::MotionSpec spec;
-  spec.trajectory = test::wobble(kTruth, Eigen::Vector3d(0.8, 0.5, 1.5), Eigen::Vector3d(0.3, 0.21, 0.13));
-  spec.duration_s = 10.0;
-  spec.gyro_noise = 0.01;
-  spec.accel_noise = 0.2;
-  spec.mag_noise = 1.0;
-  const test::SimulatedTrace trace = test::simulate(spec);
+  const test::SimulatedTrace trace = test::noisy_wobble_trace(10.0);
   const std::size_t split = 400;
   for (Decoupling decoupling : {Decoupling::kGeometric, Decoupling::kLiteral}) {
     TwoStageEkf unbroken(paper_params(decoupling));
