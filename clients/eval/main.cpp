@@ -4,9 +4,9 @@
 // Exit codes: 0 done, 1 a file could not be read or written, 2 a bad command line or parameter.
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -135,7 +135,7 @@ std::vector<std::string> trial_names(const std::vector<Trial>& trials) {
   return names;
 }
 
-int evaluate(const Options& opt, const filters::FilterParams& params, const std::vector<Trial>& trials) {
+void evaluate(const Options& opt, const filters::FilterParams& params, const std::vector<Trial>& trials) {
   if (!opt.out_dir.empty()) fs::create_directories(opt.out_dir);
   std::vector<BroadRmse> results(trials.size());
   eval::parallel_for(trials.size(), [&](std::size_t i) {
@@ -156,11 +156,11 @@ int evaluate(const Options& opt, const filters::FilterParams& params, const std:
     doc["mean"] = eval::metrics_json(mean);
     eval::write_json(opt.json_file, doc);
   }
-  return 0;
 }
 
-int sweep(const Options& opt, const filters::FilterParams& base, const std::vector<Trial>& trials) {
-  const auto names = trial_names(trials);
+/// The sweep's combinations from --sweep on top of `base`, or the problems with them.
+std::optional<std::vector<eval::Candidate>> build_candidates(const Options& opt,
+                                                             const filters::FilterParams& base) {
   std::vector<eval::SweepAxis> axes;
   std::vector<std::string> errors;
   for (const auto& text : opt.sweeps) {
@@ -170,8 +170,18 @@ int sweep(const Options& opt, const filters::FilterParams& base, const std::vect
       errors.push_back("--sweep '" + text + "': expected NAME=V1,V2,...");
     }
   }
-  const auto candidates =
+  auto candidates =
       errors.empty() ? eval::make_candidates(base, axes, errors) : std::vector<eval::Candidate>{};
+  if (!errors.empty()) {
+    print_errors(errors);
+    return std::nullopt;
+  }
+  return candidates;
+}
+
+int sweep(const Options& opt, const filters::FilterParams& base,
+          const std::vector<eval::Candidate>& candidates, const std::vector<Trial>& trials) {
+  std::vector<std::string> errors;
   for (const auto& t : trials) {
     if (!t.has_truth) errors.push_back("--sweep needs ground truth, and " + t.name + " has none");
   }
@@ -184,6 +194,7 @@ int sweep(const Options& opt, const filters::FilterParams& base, const std::vect
   const auto results = eval::run_sweep(candidates, trials);
   eval::print_sweep(std::cout, base, results);
   if (!opt.json_file.empty()) {
+    const auto names = trial_names(trials);
     auto doc = eval::filter_json(base);
     doc["trials"] = names;
     auto& combos = doc["combinations"] = nlohmann::ordered_json::array();
@@ -239,9 +250,16 @@ int main(int argc, char** argv) {
     print_errors(errors);
     return kExitUsage;
   }
+  std::optional<std::vector<eval::Candidate>> candidates;
+  if (!opt.sweeps.empty()) {
+    candidates = build_candidates(opt, *params);
+    if (!candidates) return kExitUsage;
+  }
   try {
     const auto trials = read_trials(opt.trials);
-    return opt.sweeps.empty() ? evaluate(opt, *params, trials) : sweep(opt, *params, trials);
+    if (candidates) return sweep(opt, *params, *candidates, trials);
+    evaluate(opt, *params, trials);
+    return 0;
   } catch (const std::exception& e) {
     // CsvError's text already is "FILE:LINE: message".
     std::cerr << "mocap-eval: " << e.what() << '\n';

@@ -2,7 +2,9 @@
 #include "report.hpp"
 
 #include <algorithm>
+#include <array>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
@@ -13,9 +15,9 @@ namespace {
 
 std::string format_deg(double v) {
   if (std::isnan(v)) return "n/a";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3f", v);
-  return buf;
+  std::array<char, 32> buf{};
+  std::snprintf(buf.data(), buf.size(), "%.3f", v);
+  return buf.data();
 }
 
 std::string pad_left(const std::string& s, std::size_t width) {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace mocap::clients::eval {
 
@@ -82,7 +83,7 @@ std::vector<SweepResult> run_sweep(const std::vector<Candidate>& candidates,
   });
   for (auto& r : results) r.mean = mean_rmse(r.trials);
   const auto key = [](const SweepResult& r) {
-    return std::isnan(r.mean.total_deg) ? HUGE_VAL : r.mean.total_deg;
+    return std::isnan(r.mean.total_deg) ? std::numeric_limits<double>::infinity() : r.mean.total_deg;
   };
   std::stable_sort(results.begin(), results.end(),
                    [&](const SweepResult& a, const SweepResult& b) { return key(a) < key(b); });
