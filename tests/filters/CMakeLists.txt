@@ -13,3 +13,5 @@ mocap_add_test(mocap_single_ekf_test filters SOURCES single_ekf_test.cpp LIBS mo
 mocap_add_test(mocap_madgwick_test filters SOURCES madgwick_test.cpp LIBS mocap::filters mocap::test_support)
 mocap_add_test(mocap_orientation_filter_test filters
   SOURCES orientation_filter_test.cpp LIBS mocap::filters mocap::test_support)
+# Its own executable: it replaces the global operator new.
+mocap_add_test(mocap_no_alloc_test filters SOURCES no_alloc_test.cpp LIBS mocap::filters mocap::test_support)
