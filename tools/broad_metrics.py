@@ -117,7 +117,8 @@ def main():
     parser.add_argument("--json", metavar="FILE", help="also write the metrics as JSON")
     args = parser.parse_args()
     try:
-        trials = {os.path.splitext(os.path.basename(t))[0]: rmse_of_pair(t, e) for t, e in pairs(args.truth, args.out)}
+        trials = {os.path.splitext(os.path.basename(t))[0]: rmse_of_pair(t, e)
+                  for t, e in pairs(args.truth, args.out)}
     except (InputError, OSError) as e:
         print(f"broad_metrics.py: {e}", file=sys.stderr)
         return 1
@@ -127,7 +128,8 @@ def main():
     mean["samples"] = sum(m["samples"] for m in valid)
     mean_label = f"mean of {len(valid)} trials"
     width = max(len(n) for n in list(trials) + [mean_label])
-    print(f"{'trial':<{width}} {'samples':>9} {'total':>11} {'heading':>11} {'inclination':>11}   (RMSE, deg)")
+    print(f"{'trial':<{width}} {'samples':>9} " + " ".join(f"{k.split('_')[0]:>11}" for k in keys)
+          + "   (RMSE, deg)")
     for name, m in list(trials.items()) + [(mean_label, mean)]:
         print(f"{name:<{width}} {m['samples']:>9} " + " ".join(f"{fmt(m[k]):>11}" for k in keys))
     if args.json:
