@@ -13,3 +13,16 @@ add_library(mocap::server_core ALIAS mocap_server_core)
 target_include_directories(mocap_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mocap_server_core PUBLIC mocap::filters mocap::dds_spec PRIVATE yaml-cpp mocap::warnings)
 target_compile_features(mocap_server_core PUBLIC cxx_std_20)
+
+# The DDS side: participant, readers, writers, conversions, the Daemon.
+add_library(mocap_server_dds STATIC
+  src/dds/conversions.cpp
+  src/dds/daemon.cpp)
+add_library(mocap::server_dds ALIAS mocap_server_dds)
+target_include_directories(mocap_server_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(mocap_server_dds PUBLIC mocap::server_core mocap::dds spdlog::spdlog Threads::Threads
+                      PRIVATE mocap::warnings)
+
+add_executable(mocapd src/main.cpp)
+target_link_libraries(mocapd PRIVATE mocap::server_dds CLI11::CLI11 spdlog::spdlog mocap::warnings)
+target_compile_definitions(mocapd PRIVATE MOCAP_VERSION="${PROJECT_VERSION}")

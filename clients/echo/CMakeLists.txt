@@ -1,1 +1,2 @@
-# filled by its issue
+add_executable(mocap-echo main.cpp)
+target_link_libraries(mocap-echo PRIVATE mocap::clients_dds mocap::warnings)

@@ -1,1 +1,3 @@
-# filled by its issue
+find_package(spdlog REQUIRED)
+add_executable(mocap-replay main.cpp)
+target_link_libraries(mocap-replay PRIVATE mocap::clients_dds mocap::clients_common spdlog::spdlog mocap::warnings)

@@ -1,0 +1,35 @@
+// SPDX-License-Identifier: MIT
+// What the DDS clients share: the --config/--domain options (QoS and transport come from the same YAML
+// as mocapd's, the one source of truth), the wire conversions, and SIGINT/SIGTERM as a stop flag.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <optional>
+#include <string>
+
+#include "ImuSample.h"
+#include "SegmentState.h"
+#include "mocap/filters/imu_sample.hpp"
+#include "mocap/server/config.hpp"
+
+namespace mocap::clients {
+
+struct DdsOptions {
+  std::string config_path;
+  std::optional<int> domain;
+
+  /// Adds --config and --domain to `app`.
+  void add_to(CLI::App& app);
+  /// The configuration named by --config (built-in defaults without it), with --domain applied.
+  /// Throws server::ConfigErrors.
+  [[nodiscard]] server::ServerConfig load() const;
+};
+
+mocap::ImuSample to_wire(const std::string& sensor_id, std::uint32_t seq, const filters::ImuSample& sample);
+filters::Quat orientation_of(const mocap::SegmentState& state);
+
+/// SIGINT and SIGTERM set a flag instead of killing the process, so clients can finish their files.
+void install_stop_signals();
+[[nodiscard]] bool stop_requested();
+
+}  // namespace mocap::clients

@@ -1,0 +1,64 @@
+// SPDX-License-Identifier: MIT
+#include "mocap/clients/dds_client.hpp"
+
+#include <atomic>
+#include <csignal>
+
+namespace mocap::clients {
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void on_stop_signal(int /*signal*/) { g_stop.store(true); }
+
+mocap::Vector3 to_wire(const Eigen::Vector3d& v) {
+  mocap::Vector3 out;
+  out.x(v.x());
+  out.y(v.y());
+  out.z(v.z());
+  return out;
+}
+
+}  // namespace
+
+void DdsOptions::add_to(CLI::App& app) {
+  app.add_option("-c,--config", config_path, "mocapd YAML configuration: domain, transport and topic QoS")
+      ->check(CLI::ExistingFile);
+  app.add_option("--domain", domain, "override dds.domain (0..232)")->check(CLI::Range(0, 232));
+}
+
+server::ServerConfig DdsOptions::load() const {
+  server::ServerConfig config;
+  if (!config_path.empty()) config = server::load_config(config_path);
+  if (domain) config.domain = *domain;
+  return config;
+}
+
+mocap::ImuSample to_wire(const std::string& sensor_id, std::uint32_t seq, const filters::ImuSample& sample) {
+  mocap::ImuSample out;
+  out.sensor_id(sensor_id);
+  out.seq(seq);
+  out.stamp_ns(sample.stamp_ns);
+  out.gyro(to_wire(sample.gyr_S));
+  out.accel(to_wire(sample.acc_S));
+  out.mag(to_wire(sample.mag_S));
+  return out;
+}
+
+filters::Quat orientation_of(const mocap::SegmentState& state) {
+  const auto& q = state.orientation();
+  return {q.w(), q.x(), q.y(), q.z()};
+}
+
+void install_stop_signals() {
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+bool stop_requested() { return g_stop.load(); }
+
+}  // namespace mocap::clients

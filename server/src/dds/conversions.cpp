@@ -1,0 +1,77 @@
+// SPDX-License-Identifier: MIT
+#include "conversions.hpp"
+
+namespace mocap::server {
+
+namespace {
+
+Eigen::Vector3d from_wire(const mocap::Vector3& v) { return {v.x(), v.y(), v.z()}; }
+
+mocap::Quaternion to_wire(const filters::Quat& q) {
+  mocap::Quaternion out;
+  out.w(q(0));
+  out.x(q(1));
+  out.y(q(2));
+  out.z(q(3));
+  return out;
+}
+
+mocap::SegmentHealth to_wire(Health h) {
+  switch (h) {
+    case Health::kInitialising:
+      return mocap::SEGMENT_INITIALISING;
+    case Health::kOk:
+      return mocap::SEGMENT_OK;
+    case Health::kStale:
+      return mocap::SEGMENT_STALE;
+  }
+  return mocap::SEGMENT_STALE;
+}
+
+}  // namespace
+
+filters::ImuSample from_wire(const mocap::ImuSample& wire) {
+  filters::ImuSample s;
+  s.stamp_ns = wire.stamp_ns();
+  s.gyr_S = from_wire(wire.gyro());
+  s.acc_S = from_wire(wire.accel());
+  s.mag_S = from_wire(wire.mag());
+  return s;
+}
+
+mocap::SegmentState to_wire(const SegmentEstimate& e) {
+  mocap::SegmentState out;
+  out.segment(e.segment->name);
+  out.sensor_id(e.segment->sensor);
+  out.stamp_ns(e.stamp_ns);
+  out.orientation(to_wire(e.q_SegtoE));
+  mocap::EulerZyx euler;
+  euler.roll(e.euler.roll);
+  euler.pitch(e.euler.pitch);
+  euler.yaw(e.euler.yaw);
+  out.euler(euler);
+  out.joint(to_wire(e.q_joint));
+  out.health(to_wire(e.health));
+  out.accepted(e.accepted);
+  out.rejected(e.rejected);
+  return out;
+}
+
+mocap::SensorStatus to_wire(const SegmentConfig& segment, const IngestCheck& ingest, double rate_hz) {
+  const IngestCounters& c = ingest.counters();
+  mocap::SensorStatus out;
+  out.sensor_id(segment.sensor);
+  out.segment(segment.name);
+  out.accepted(c.accepted);
+  out.rejected_non_finite(c.rejected_non_finite);
+  out.rejected_out_of_range(c.rejected_out_of_range);
+  out.rejected_stamp_order(c.rejected_stamp_order);
+  out.sequence_gaps(c.sequence_gaps);
+  out.gap_resets(c.gap_resets);
+  out.mag_dropped(c.mag_dropped);
+  out.rate_hz(rate_hz);
+  out.last_error(ingest.last_error());
+  return out;
+}
+
+}  // namespace mocap::server

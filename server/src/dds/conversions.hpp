@@ -1,0 +1,20 @@
+// SPDX-License-Identifier: MIT
+// The only place where generated IDL types meet filters/server types.
+#pragma once
+
+#include <string>
+
+#include "ImuSample.h"
+#include "SegmentState.h"
+#include "ServerStatus.h"
+#include "mocap/filters/imu_sample.hpp"
+#include "mocap/server/filter_bank.hpp"
+
+namespace mocap::server {
+
+filters::ImuSample from_wire(const mocap::ImuSample& wire);
+mocap::SegmentState to_wire(const SegmentEstimate& estimate);
+/// The counters of one segment's sensor; `rate_hz` is computed by the caller over its period.
+mocap::SensorStatus to_wire(const SegmentConfig& segment, const IngestCheck& ingest, double rate_hz);
+
+}  // namespace mocap::server

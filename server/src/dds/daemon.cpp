@@ -1,0 +1,192 @@
+// SPDX-License-Identifier: MIT
+#include "daemon.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fastdds/dds/core/LoanableSequence.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <stdexcept>
+
+#include "ImuSamplePubSubTypes.h"
+#include "SegmentStatePubSubTypes.h"
+#include "ServerStatusPubSubTypes.h"
+#include "conversions.hpp"
+#include "mocap/dds/topics.hpp"
+
+namespace mocap::server {
+
+namespace fdds = eprosima::fastdds::dds;
+
+namespace {
+
+constexpr std::int32_t kTakeBatch = 256;
+
+std::int64_t steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+std::int64_t wall_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+Daemon::Daemon(const ServerConfig& config)
+    : config_(config),
+      bank_(config_),
+      participant_(config_.domain, config_.transport, config_.name),
+      imu_reader_(participant_.make_reader<mocap::ImuSamplePubSubType>(dds::kImuTopic, config_.topics.imu)),
+      segment_writer_(participant_.make_writer<mocap::SegmentStatePubSubType>(dds::kSegmentTopic,
+                                                                              config_.topics.segment)),
+      skeleton_writer_(participant_.make_writer<mocap::SkeletonFramePubSubType>(dds::kSkeletonTopic,
+                                                                                config_.topics.skeleton)),
+      status_writer_(
+          participant_.make_writer<mocap::ServerStatusPubSubType>(dds::kStatusTopic, config_.topics.status)),
+      accepted_at_last_status_(bank_.size(), 0),
+      rejection_logged_(bank_.size(), false) {
+  if (pipe2(stop_pipe_, O_CLOEXEC) != 0) {
+    throw std::runtime_error(std::string("cannot create the stop pipe: ") + std::strerror(errno));
+  }
+}
+
+Daemon::~Daemon() {
+  close(stop_pipe_[0]);
+  close(stop_pipe_[1]);
+}
+
+void Daemon::stop() {
+  stop_requested_.store(true);
+  const char byte = 1;
+  // A full pipe already holds a wake-up, so a short write loses nothing.
+  [[maybe_unused]] const auto n = write(stop_pipe_[1], &byte, 1);
+}
+
+void Daemon::run() {
+  std::thread ingest([this] { ingest_loop(); });
+  pollfd fd{stop_pipe_[0], POLLIN, 0};
+  while (!stop_requested_.load()) {
+    // EINTR is the signal that called stop(): the loop condition sees it.
+    poll(&fd, 1, -1);
+  }
+  spdlog::info("stopping: draining what was received");
+  drain_and_exit_.set_trigger_value(true);
+  ingest.join();
+}
+
+void Daemon::ingest_loop() {
+  fdds::WaitSet waitset;
+  auto& data_condition = imu_reader_->get_statuscondition();
+  data_condition.set_enabled_statuses(fdds::StatusMask::data_available());
+  waitset.attach_condition(data_condition);
+  waitset.attach_condition(drain_and_exit_);
+
+  const auto skeleton_period = std::chrono::nanoseconds(std::llround(1e9 / config_.skeleton_rate_hz));
+  const auto status_period = std::chrono::nanoseconds(std::llround(config_.status_period_s * 1e9));
+  auto next_skeleton = Clock::now() + skeleton_period;
+  auto next_status = Clock::now() + status_period;
+  auto last_status = Clock::now();
+  publish_status(config_.status_period_s);
+  while (!drain_and_exit_.get_trigger_value()) {
+    const auto next = std::min(next_skeleton, next_status);
+    const auto wait = std::chrono::duration_cast<std::chrono::nanoseconds>(next - Clock::now());
+    fdds::ConditionSeq active;
+    waitset.wait(active, eprosima::fastrtps::Duration_t(
+                             0, static_cast<uint32_t>(std::max<std::int64_t>(
+                                    0, std::min<std::int64_t>(wait.count(), 999'999'999)))));
+    drain();
+    const auto now = Clock::now();
+    if (now >= next_skeleton) {
+      publish_skeleton(steady_ns());
+      next_skeleton = now + skeleton_period;
+    }
+    if (now >= next_status) {
+      publish_status(std::chrono::duration<double>(now - last_status).count());
+      last_status = now;
+      next_status = now + status_period;
+    }
+  }
+  // Whatever the readers hold when stop arrives is still processed and published.
+  std::size_t drained = 0;
+  while (const std::size_t n = drain()) drained += n;
+  publish_skeleton(steady_ns());
+  publish_status(std::chrono::duration<double>(Clock::now() - last_status).count());
+  spdlog::info("drained {} samples at exit; {} publish failures", drained, publish_failures_);
+  for (auto* writer : {segment_writer_, skeleton_writer_, status_writer_}) {
+    writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  }
+}
+
+std::size_t Daemon::drain() {
+  std::size_t total = 0;
+  while (true) {
+    fdds::LoanableSequence<mocap::ImuSample> samples;
+    fdds::SampleInfoSeq infos;
+    if (imu_reader_->take(samples, infos, kTakeBatch) != ReturnCode_t::RETCODE_OK) return total;
+    const std::int64_t now = steady_ns();
+    for (fdds::LoanableCollection::size_type i = 0; i < samples.length(); ++i) {
+      if (!infos[i].valid_data) continue;
+      ++total;
+      const mocap::ImuSample& wire = samples[i];
+      const PushResult r = bank_.push(wire.sensor_id(), wire.seq(), from_wire(wire), now);
+      if (!r.segment) {
+        if (r.first_unknown)
+          spdlog::warn("unknown sensor '{}': its samples are counted and dropped", wire.sensor_id());
+        continue;
+      }
+      if (!accepted(r.verdict)) {
+        const auto level = rejection_logged_[*r.segment] ? spdlog::level::debug : spdlog::level::warn;
+        rejection_logged_[*r.segment] = true;
+        spdlog::log(level, "sensor '{}': sample rejected ({}): {}", wire.sensor_id(), to_string(r.verdict),
+                    bank_.ingest(*r.segment).last_error());
+        continue;
+      }
+      if (r.verdict == Verdict::kAcceptedAfterGap) {
+        spdlog::warn("sensor '{}': stamp gap above ingest.dt_max_s, filter restarted", wire.sensor_id());
+      }
+      auto state = to_wire(bank_.estimate(*r.segment, now));
+      if (!segment_writer_->write(&state)) ++publish_failures_;
+    }
+    imu_reader_->return_loan(samples, infos);
+  }
+}
+
+void Daemon::publish_skeleton(std::int64_t now_ns) {
+  mocap::SkeletonFrame frame;
+  frame.skeleton(config_.skeleton.name);
+  std::int64_t stamp = 0;
+  for (std::size_t i = 0; i < bank_.size(); ++i) {
+    auto state = to_wire(bank_.estimate(i, now_ns));
+    stamp = std::max(stamp, state.stamp_ns());
+    frame.segments().push_back(std::move(state));
+  }
+  frame.stamp_ns(stamp);
+  if (!skeleton_writer_->write(&frame)) ++publish_failures_;
+}
+
+void Daemon::publish_status(double period_s) {
+  mocap::ServerStatus status;
+  status.server(config_.name);
+  status.wall_ns(wall_ns());
+  status.unknown_sensor_samples(bank_.unknown_sensor_samples());
+  status.last_unknown_sensor(bank_.last_unknown_sensor());
+  for (std::size_t i = 0; i < bank_.size(); ++i) {
+    const auto accepted_now = bank_.ingest(i).counters().accepted;
+    const double rate =
+        period_s > 0.0 ? static_cast<double>(accepted_now - accepted_at_last_status_[i]) / period_s : 0.0;
+    accepted_at_last_status_[i] = accepted_now;
+    status.sensors().push_back(to_wire(bank_.segment(i), bank_.ingest(i), rate));
+  }
+  if (!status_writer_->write(&status)) ++publish_failures_;
+}
+
+}  // namespace mocap::server

@@ -1,0 +1,55 @@
+// SPDX-License-Identifier: MIT
+// mocapd's DDS side, in the shape of Fast DDS's Application: the constructor builds everything or
+// throws naming what failed, run() blocks, stop() may be called from a signal handler.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <fastdds/dds/core/condition/GuardCondition.hpp>
+#include <thread>
+#include <vector>
+
+#include "mocap/dds/participant.hpp"
+#include "mocap/server/config.hpp"
+#include "mocap/server/filter_bank.hpp"
+
+namespace mocap::server {
+
+class Daemon {
+ public:
+  explicit Daemon(const ServerConfig& config);
+  ~Daemon();
+  Daemon(const Daemon&) = delete;
+  Daemon& operator=(const Daemon&) = delete;
+
+  /// Ingests and publishes until stop(); then drains what was received, publishes it and returns.
+  void run();
+  /// Async-signal-safe: an atomic store and a write() to a self-pipe.
+  void stop();
+
+ private:
+  using Clock = std::chrono::steady_clock;
+
+  void ingest_loop();
+  /// take()s every available sample in batches; returns how many were taken.
+  std::size_t drain();
+  void publish_skeleton(std::int64_t now_ns);
+  void publish_status(double period_s);
+
+  ServerConfig config_;  // owned: bank_ points into it
+  FilterBank bank_;
+  dds::Participant participant_;
+  eprosima::fastdds::dds::DataReader* imu_reader_;
+  eprosima::fastdds::dds::DataWriter* segment_writer_;
+  eprosima::fastdds::dds::DataWriter* skeleton_writer_;
+  eprosima::fastdds::dds::DataWriter* status_writer_;
+  eprosima::fastdds::dds::GuardCondition drain_and_exit_;
+  std::atomic<bool> stop_requested_{false};
+  int stop_pipe_[2] = {-1, -1};
+  std::vector<std::uint64_t> accepted_at_last_status_;
+  std::vector<bool> rejection_logged_;
+  std::uint64_t publish_failures_ = 0;
+};
+
+}  // namespace mocap::server
