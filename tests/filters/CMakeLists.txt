@@ -15,3 +15,7 @@ mocap_add_test(mocap_orientation_filter_test filters
   SOURCES orientation_filter_test.cpp LIBS mocap::filters mocap::test_support)
 # Its own executable: it replaces the global operator new.
 mocap_add_test(mocap_no_alloc_test filters SOURCES no_alloc_test.cpp LIBS mocap::filters mocap::test_support)
+mocap_add_test(mocap_two_stage_ekf_reference_test filters
+  SOURCES two_stage_ekf_reference_test.cpp ${PROJECT_SOURCE_DIR}/tests/reference/two_stage_ekf_reference.cpp
+  LIBS mocap::filters mocap::test_support)
+target_include_directories(mocap_two_stage_ekf_reference_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/reference)
