@@ -8,6 +8,7 @@ add_library(mocap_filters STATIC
   src/orientation_filter.cpp
   src/param_field.cpp
   src/quaternion.cpp
+  src/robust_two_stage_ekf.cpp
   src/single_ekf.cpp
   src/two_stage_ekf.cpp
   src/vector_observations.cpp)

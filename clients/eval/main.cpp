@@ -27,7 +27,7 @@ namespace {
 
 constexpr int kExitIo = 1;
 constexpr int kExitUsage = 2;
-constexpr std::string_view kDefaultFilter = "two_stage_ekf";
+constexpr std::string_view kDefaultFilter = filters::kFilterNames[0];
 
 struct Options {
   std::string filter{kDefaultFilter};

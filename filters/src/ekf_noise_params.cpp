@@ -10,9 +10,8 @@ double EkfNoiseParams::accel_variance(double acc_norm) const {
 }
 
 void EkfNoiseParams::validate_into(std::vector<ParamError>& errors) const {
-  constexpr auto fields = ekf_noise_fields<EkfNoiseParams>();
-  require_non_negative<EkfNoiseParams>(*this, fields, errors);
-  if (accel_noise == 0.0 && k_a == 0.0) errors.push_back({"accel_noise", "and k_a cannot both be 0 (R1 = 0)"});
+  if (accel_noise == 0.0 && k_a == 0.0)
+    errors.push_back({"accel_noise", "and k_a cannot both be 0 (R1 = 0)"});
   if (mag_noise == 0.0) errors.push_back({"mag_noise", "must be > 0 (R2 = 0)"});
   if (initial_covariance == 0.0) errors.push_back({"initial_covariance", "must be > 0"});
 }

@@ -47,8 +47,8 @@ std::string filter_names_list() {
 }
 
 std::optional<std::string> set_param(FilterParams& params, std::string_view name, std::string_view text) {
-  return std::visit(
-      [&](auto& p) { return set_param<std::decay_t<decltype(p)>>(p.fields(), p, name, text); }, params);
+  return std::visit([&](auto& p) { return set_param<std::decay_t<decltype(p)>>(p.fields(), p, name, text); },
+                    params);
 }
 
 std::vector<std::pair<std::string, std::string>> list_params(const FilterParams& params) {
@@ -79,6 +79,9 @@ std::vector<ParamError> validate(const FilterParams& params) {
 
 std::unique_ptr<OrientationFilter> make_filter(const FilterParams& params) {
   struct Maker {
+    std::unique_ptr<OrientationFilter> operator()(const RobustTwoStageEkfParams& p) const {
+      return std::make_unique<FilterAdapter<RobustTwoStageEkf>>(p);
+    }
     std::unique_ptr<OrientationFilter> operator()(const TwoStageEkfParams& p) const {
       return std::make_unique<FilterAdapter<TwoStageEkf>>(p);
     }

@@ -15,6 +15,7 @@ std::span<const ParamField<SingleEkfParams>> SingleEkfParams::fields() { return 
 
 std::vector<ParamError> SingleEkfParams::validate() const {
   std::vector<ParamError> errors;
+  require_non_negative(*this, fields(), errors);
   validate_into(errors);
   return errors;
 }

@@ -29,6 +29,7 @@ std::span<const ParamField<P>> TwoStageEkfParams::fields() { return kFields; }
 
 std::vector<ParamError> TwoStageEkfParams::validate() const {
   std::vector<ParamError> errors;
+  require_non_negative(*this, fields(), errors);
   validate_into(errors);
   return errors;
 }
@@ -63,8 +64,8 @@ void TwoStageEkf::update(const ImuSample& sample) {
 
 void TwoStageEkf::predict(const Eigen::Vector3d& gyr_S, double dt) {
   Quat& q = state_.q_StoE;
-  const Eigen::Matrix4d a = transition(gyr_S, dt);                      // eq. 13
-  const Eigen::Matrix<double, 4, 3> g = (0.5 * dt) * xi_matrix(q);      // ∂(A q)/∂ω
+  const Eigen::Matrix4d a = transition(gyr_S, dt);                  // eq. 13
+  const Eigen::Matrix<double, 4, 3> g = (0.5 * dt) * xi_matrix(q);  // ∂(A q)/∂ω
   const double var_w = params_.gyro_noise * params_.gyro_noise;
   state_.P = a * state_.P * a.transpose() + var_w * g * g.transpose();  // eq. 15
   q = (a * q).normalized();                                             // eqs. 13, 3

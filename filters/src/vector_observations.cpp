@@ -9,7 +9,8 @@ namespace mocap::filters {
 
 Quat orientation_from_vectors(const Eigen::Vector3d& acc_S, const Eigen::Vector3d& mag_S, EarthFrame frame) {
   const Eigen::Vector3d up_S = acc_S.normalized();
-  const Eigen::Vector3d east_dir_S = mag_S.allFinite() ? Eigen::Vector3d(mag_S.cross(up_S)) : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d east_dir_S =
+      mag_S.allFinite() ? Eigen::Vector3d(mag_S.cross(up_S)) : Eigen::Vector3d::Zero();
   // A field within ~0.6° of the vertical leaves north undefined.
   if (east_dir_S.norm() < 1e-2 * mag_S.norm() || !(east_dir_S.norm() > 0.0)) {
     return from_eigen(Eigen::Quaterniond::FromTwoVectors(up_S, up_axis(frame)));

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 
 #include "mocap/filters/quaternion.hpp"
 
@@ -16,12 +17,10 @@ namespace mocap::filters {
 template <class T>
 Vec3<T> h_vector(const Vec4<T>& q, const Vec3<T>& v) {
   const T w = q(0), x = q(1), y = q(2), z = q(3);
-  return Vec3<T>((w * w + x * x - y * y - z * z) * v(0) + 2.0 * (x * y + w * z) * v(1) +
-                     2.0 * (x * z - w * y) * v(2),
-                 2.0 * (x * y - w * z) * v(0) + (w * w - x * x + y * y - z * z) * v(1) +
-                     2.0 * (y * z + w * x) * v(2),
-                 2.0 * (x * z + w * y) * v(0) + 2.0 * (y * z - w * x) * v(1) +
-                     (w * w - x * x - y * y + z * z) * v(2));
+  return Vec3<T>(
+      (w * w + x * x - y * y - z * z) * v(0) + 2.0 * (x * y + w * z) * v(1) + 2.0 * (x * z - w * y) * v(2),
+      2.0 * (x * y - w * z) * v(0) + (w * w - x * x + y * y - z * z) * v(1) + 2.0 * (y * z + w * x) * v(2),
+      2.0 * (x * z + w * y) * v(0) + 2.0 * (y * z - w * x) * v(1) + (w * w - x * x - y * y + z * z) * v(2));
 }
 
 /// ∂h_vector/∂q (3×4): H₁ for v = up, H₂ for v = m_E. h_vector is homogeneous of degree 2, so
@@ -63,6 +62,16 @@ Eigen::Matrix<T, 4, 3> xi_matrix(const Vec4<T>& q) {
 template <class T>
 Eigen::Matrix<T, 4, 4> transition(const Vec3<T>& w, double dt) {
   return Eigen::Matrix<T, 4, 4>::Identity() + (0.5 * dt) * omega_matrix(w);
+}
+
+/// Exact transition exp((dt/2) Ω(ω)) = cos(θ/2) I + sin(θ/2)/‖ω‖ Ω(ω), θ = ‖ω‖ dt: the rotation by
+/// ω·dt without eq. 13's first-order error, which grows with the rate (≈ θ³/48 per step).
+inline Eigen::Matrix4d transition_exact(const Eigen::Vector3d& w, double dt) {
+  const double rate = w.norm();
+  const double half = 0.5 * rate * dt;
+  // sin(θ/2)/‖ω‖ → dt/2 as ‖ω‖ → 0; the series is exact to double precision below 1e-4 rad.
+  const double k = half < 1e-4 ? 0.5 * dt * (1.0 - half * half / 6.0) : std::sin(half) / rate;
+  return std::cos(half) * Eigen::Matrix4d::Identity() + k * omega_matrix(w);
 }
 
 }  // namespace mocap::filters

@@ -23,7 +23,8 @@ struct EkfNoiseParams {
   /// R₁ of eq. 16 for an accelerometer reading of norm `acc_norm` (m/s²): k_a·|‖a‖ − g| + σ_a²
   /// (the |·| is ours: as printed, R₁ goes negative whenever ‖a‖ < ‖g‖, in free fall or a jump).
   [[nodiscard]] double accel_variance(double acc_norm) const;
-  /// Appends the errors of these fields (negative noise, R₁ or R₂ that can be 0).
+  /// Appends the errors that need more than one field or a strict bound: R₁, R₂ or P that can be 0.
+  /// The sign of each field is checked by require_non_negative over the derived struct's fields.
   void validate_into(std::vector<ParamError>& errors) const;
 };
 

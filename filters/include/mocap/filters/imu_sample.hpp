@@ -1,16 +1,15 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <limits>
-
-#include <Eigen/Core>
 
 namespace mocap::filters {
 
 /// One raw IMU sample as filters see it: no transport type ever reaches a filter.
 struct ImuSample {
-  std::int64_t stamp_ns = 0;  ///< sensor clock; filters take dt from consecutive stamps
+  std::int64_t stamp_ns = 0;                        ///< sensor clock; filters take dt from consecutive stamps
   Eigen::Vector3d gyr_S = Eigen::Vector3d::Zero();  ///< angular rate, rad/s, sensor frame
   Eigen::Vector3d acc_S = Eigen::Vector3d::Zero();  ///< specific force, m/s², sensor frame
   /// Magnetic field, any unit (only its direction is used); NaN in any component means "absent".

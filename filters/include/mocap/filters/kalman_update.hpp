@@ -10,7 +10,8 @@ namespace mocap::filters {
 /// K = P Hᵀ (H P Hᵀ + R)⁻¹, P ← (I − K H) P. Returns the state correction K·residual; R is diagonal.
 /// Fixed sizes throughout, so no heap allocation.
 template <int N, int M>
-Eigen::Matrix<double, N, 1> kalman_update(Eigen::Matrix<double, N, N>& P, const Eigen::Matrix<double, M, N>& H,
+Eigen::Matrix<double, N, 1> kalman_update(Eigen::Matrix<double, N, N>& P,
+                                          const Eigen::Matrix<double, M, N>& H,
                                           const Eigen::Matrix<double, M, 1>& r_diag,
                                           const Eigen::Matrix<double, M, 1>& residual) {
   Eigen::Matrix<double, M, M> s = H * P * H.transpose();

@@ -4,11 +4,10 @@
 // equations in this project's conventions (any earth frame, the same h(q) as the EKFs).
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <span>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "mocap/filters/conventions.hpp"
 #include "mocap/filters/imu_sample.hpp"

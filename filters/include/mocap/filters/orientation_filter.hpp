@@ -13,16 +13,20 @@
 
 #include "mocap/filters/imu_sample.hpp"
 #include "mocap/filters/madgwick.hpp"
+#include "mocap/filters/robust_two_stage_ekf.hpp"
 #include "mocap/filters/single_ekf.hpp"
 #include "mocap/filters/two_stage_ekf.hpp"
 
 namespace mocap::filters {
 
 /// The Params of one filter; the alternative chosen is the filter's kind.
-using FilterParams = std::variant<TwoStageEkfParams, SingleEkfParams, MadgwickParams>;
+using FilterParams =
+    std::variant<RobustTwoStageEkfParams, TwoStageEkfParams, SingleEkfParams, MadgwickParams>;
 
-/// The names the kinds go by in YAML and on command lines, in FilterParams' order.
-inline constexpr std::string_view kFilterNames[] = {"two_stage_ekf", "single_ekf", "madgwick"};
+/// The names the kinds go by in YAML and on command lines, in FilterParams' order; the first is the
+/// default wherever a filter is not named.
+inline constexpr std::string_view kFilterNames[] = {"robust_two_stage_ekf", "two_stage_ekf", "single_ekf",
+                                                    "madgwick"};
 
 /// Default Params of the filter called `name`, or nullopt for an unknown name.
 std::optional<FilterParams> default_params(std::string_view name);

@@ -67,7 +67,8 @@ template <class P>
 std::optional<std::string> get_param(std::span<const ParamField<P>> fields, const P& params,
                                      std::string_view name) {
   for (const auto& f : fields) {
-    if (name == f.name) return std::visit([&](auto member) { return format_value(params.*member); }, f.member);
+    if (name == f.name)
+      return std::visit([&](auto member) { return format_value(params.*member); }, f.member);
   }
   return std::nullopt;
 }

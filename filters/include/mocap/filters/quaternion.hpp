@@ -35,7 +35,7 @@ Mat3<T> rotation_matrix(const Vec4<T>& q) {
   const T w = q(0), x = q(1), y = q(2), z = q(3);
   Mat3<T> c;
   c << 1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y),  //
-      2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x),    //
+      2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x),   //
       2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y);
   return c;
 }

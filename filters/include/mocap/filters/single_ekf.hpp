@@ -4,11 +4,10 @@
 // as TwoStageEkf, so that accuracy and cost compare like for like.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <span>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "mocap/filters/ekf_noise_params.hpp"
 #include "mocap/filters/imu_sample.hpp"

@@ -3,11 +3,10 @@
 // (see filters/README.md for the reading of its equations and where this code deviates).
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <span>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "mocap/filters/conventions.hpp"
 #include "mocap/filters/ekf_noise_params.hpp"
@@ -30,10 +29,10 @@ struct TwoStageEkfParams : EkfNoiseParams {
 
 /// Everything that changes per sample. Copyable: set_state() of a snapshot continues identically.
 struct TwoStageEkfState {
-  Quat q_StoE{1.0, 0.0, 0.0, 0.0};  ///< [w x y z]; v_E = q ⊗ v_S ⊗ q*
+  Quat q_StoE{1.0, 0.0, 0.0, 0.0};                  ///< [w x y z]; v_E = q ⊗ v_S ⊗ q*
   Eigen::Matrix4d P = Eigen::Matrix4d::Identity();  ///< covariance of q
-  std::int64_t last_stamp_ns = 0;  ///< stamp of the last sample used
-  bool initialised = false;        ///< false until a sample with a usable accelerometer arrived
+  std::int64_t last_stamp_ns = 0;                   ///< stamp of the last sample used
+  bool initialised = false;  ///< false until a sample with a usable accelerometer arrived
 };
 
 /// Facts about the last update that the server turns into logs and status; the filter never logs.

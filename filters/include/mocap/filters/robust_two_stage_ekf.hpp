@@ -1,0 +1,123 @@
+// SPDX-License-Identifier: MIT
+// The two-stage EKF with what real sensors need and the paper leaves out (filters/README.md, "Beyond the
+// paper"): gyro bias in the state (a 7-state EKF), rest detection, an accelerometer low-pass in an almost
+// inertial frame, an acceleration gate with recovery, and magnetic disturbance rejection. The two stages
+// stay: stage 1 corrects tilt from the accelerometer, stage 2 heading from the magnetometer. Each addition
+// has a switch, so that RobustTwoStageEkfParams::paper() is TwoStageEkf again (up to the exact transition).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "mocap/filters/ekf_noise_params.hpp"
+#include "mocap/filters/imu_sample.hpp"
+#include "mocap/filters/low_pass.hpp"
+#include "mocap/filters/param_field.hpp"
+
+namespace mocap::filters {
+
+struct RobustTwoStageEkfParams : EkfNoiseParams {
+  /// The noise defaults this filter was tuned with on BROAD (README "Accuracy"): one set for all trials.
+  /// k_a = 0: on BROAD the adaptive R₁ of eq. 16 only hurts once the accelerometer is low-passed.
+  RobustTwoStageEkfParams() {
+    gyro_noise = 0.025;
+    accel_noise = 0.03;
+    k_a = 0.0;
+    mag_noise = 0.3;
+  }
+
+  Decoupling decoupling = Decoupling::kGeometric;  ///< literal eqs. 21/26 or earth-frame rotations
+  bool exact_transition = true;   ///< closed-form exp(dt/2·Ω) instead of eq. 13's first order
+  double gyro_bias_noise = 6e-5;  ///< σ_b, bias random walk (rad/s/√s); 0 with initial_bias_sigma 0: off
+  double initial_bias_sigma = 0.01;  ///< σ of the bias after initialisation (rad/s)
+  /// Stage 1 measures the accelerometer low-passed with this time constant (s) in a gyro-propagated,
+  /// almost inertial frame, where gravity stands still and linear acceleration averages out; 0 = raw.
+  double accel_filter_tau = 2.0;
+  double accel_gate = 0.0;             ///< m/s²: skip stage 1 while |‖a‖ − g| exceeds it; 0 = no gate
+  double accel_recovery_time = 2.0;    ///< s: a gate closed this long opens anyway, so tilt is never starved
+  bool rest_detection = true;          ///< learn the bias from the gyro while the sensor is at rest
+  double rest_gyro_threshold = 0.035;  ///< rad/s: bias-corrected rate below this counts as still
+  double rest_accel_threshold = 0.5;   ///< m/s²: accelerometer within this of its recent mean is still
+  double rest_time = 1.5;              ///< s of stillness before "at rest"
+  double rest_bias_noise = 0.01;       ///< σ of the zero-rate pseudo-measurement at rest (rad/s)
+  bool use_mag = true;                 ///< false: 6D, heading from the gyro alone
+  bool mag_rejection = true;           ///< skip stage 2 while norm or dip leave their learned values
+  double mag_norm_tolerance = 0.1;     ///< relative deviation of ‖m‖ from the reference that rejects
+  double mag_dip_tolerance = 0.17;     ///< rad: deviation of the dip angle that rejects
+  double mag_recovery_time = 20.0;     ///< s: a new field steady this long becomes the reference
+
+  /// Every addition switched off and first-order transition: the paper's filter.
+  static RobustTwoStageEkfParams paper();
+  static std::span<const ParamField<RobustTwoStageEkfParams>> fields();
+  [[nodiscard]] std::vector<ParamError> validate() const;
+};
+
+/// Learned magnetic field: norm and dip (rad) while undisturbed.
+struct MagFieldReference {
+  double norm = 0.0;
+  double dip = 0.0;
+};
+
+struct RobustTwoStageEkfState {
+  Quat q_StoE{1.0, 0.0, 0.0, 0.0};                       ///< [w x y z]; v_E = q ⊗ v_S ⊗ q*
+  Eigen::Vector3d gyr_bias_S = Eigen::Vector3d::Zero();  ///< estimated gyro bias (rad/s)
+  Eigen::Matrix<double, 7, 7> P = Eigen::Matrix<double, 7, 7>::Identity();  ///< covariance of [q; b]
+  std::int64_t last_stamp_ns = 0;
+  bool initialised = false;
+  Quat q_StoI{1.0, 0.0, 0.0, 0.0};  ///< gyro-only integration: the almost inertial frame I
+  LowPassState acc_I_lp;            ///< memory of the accelerometer low-pass in I
+  bool acc_lp_primed = false;       ///< acc_I_lp was set to the first filtered sample
+  Eigen::Vector3d acc_rest_mean_S = Eigen::Vector3d::Zero();  ///< recent accelerometer mean, for rest
+  double rest_duration = 0.0;                                 ///< s the sensor has been still
+  double accel_gated_duration = 0.0;                          ///< s stage 1 has been gated
+  std::optional<MagFieldReference> mag_reference;             ///< learned while undisturbed
+  MagFieldReference mag_candidate;  ///< a disturbed field, tracked while it holds steady
+  double mag_candidate_duration = 0.0;
+};
+
+struct RobustTwoStageEkfDiagnostics {
+  double dt = 0.0;
+  double r1_trace = 0.0;
+  double r2_trace = 0.0;
+  bool accel_used = false;
+  bool accel_gated = false;
+  bool mag_used = false;
+  bool mag_rejected = false;
+  bool at_rest = false;
+  bool skipped = false;
+};
+
+class RobustTwoStageEkf {
+ public:
+  explicit RobustTwoStageEkf(const RobustTwoStageEkfParams& params = {});
+
+  void update(const ImuSample& sample);
+
+  [[nodiscard]] const RobustTwoStageEkfState& state() const { return state_; }
+  void set_state(const RobustTwoStageEkfState& state) { state_ = state; }
+  void reset() { state_ = {}; }
+  [[nodiscard]] const RobustTwoStageEkfDiagnostics& diagnostics() const { return diag_; }
+  [[nodiscard]] const RobustTwoStageEkfParams& params() const { return params_; }
+
+ private:
+  void initialise(const ImuSample& sample);
+  void predict(const Eigen::Vector3d& gyr_S, double dt);
+  Eigen::Vector3d filtered_accel(const Eigen::Vector3d& acc_S, double dt);
+  void detect_rest(const ImuSample& sample, double dt);
+  void correct_rest(const Eigen::Vector3d& gyr_S);
+  void correct_accel(const Eigen::Vector3d& acc_S, double dt);
+  bool accept_mag(const Eigen::Vector3d& mag_S, double dt);
+  void correct_mag(const Eigen::Vector3d& mag_S);
+
+  RobustTwoStageEkfParams params_;
+  Eigen::Vector3d up_E_;
+  std::optional<SecondOrderLowPass> acc_lp_;  ///< coefficients for acc_lp_dt_
+  double acc_lp_dt_ = 0.0;
+  RobustTwoStageEkfState state_;
+  RobustTwoStageEkfDiagnostics diag_;
+};
+
+}  // namespace mocap::filters
