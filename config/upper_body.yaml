@@ -10,7 +10,7 @@ topics:                   # live sensors: newest sample wins, nothing is retrans
   skeleton: { reliability: reliable, history: keep_last, depth: 1, durability: transient_local }
   status:   { reliability: reliable, history: keep_last, depth: 1, durability: transient_local }
 earth_frame: enu
-filter: { type: two_stage_ekf }
+filter: { type: robust_two_stage_ekf }
 skeleton:
   name: upper1
   segments:

@@ -44,7 +44,9 @@ int main(int argc, char** argv) {
   double speed = 1.0;
   int wait_readers = 1;
   double wait_timeout_s = 10.0;
-  app.add_option("-s,--sensor", sensors, "sensor_id for each file, in order (one per file)")->required();
+  app.add_option("-s,--sensor", sensors, "sensor_id for each file, in order (repeat: one per file)")
+      ->required()
+      ->allow_extra_args(false);
   app.add_option("files", files, "trial CSV files")->required()->check(CLI::ExistingFile);
   app.add_option("--speed", speed, "1 = recorded pace, 2 = twice as fast, 0 = as fast as possible")
       ->check(CLI::NonNegativeNumber);

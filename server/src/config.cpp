@@ -34,6 +34,9 @@ ConfigErrors::ConfigErrors(std::vector<ConfigError> errors)
 
 namespace {
 
+/// The filter of a configuration without filter.type: the project's default, as in mocap-eval.
+constexpr std::string_view kDefaultFilter = filters::kFilterNames[0];
+
 /// Walks the YAML tree once, filling the structs and collecting every error with its line.
 class Loader {
  public:
@@ -226,7 +229,7 @@ class Loader {
   /// then the global earth_frame, then every key, each by its C++ field name.
   filters::FilterParams load_filter(const YAML::Node& node, const std::string& path,
                                     const std::optional<filters::FilterParams>& base) {
-    filters::FilterParams params = base.value_or(*filters::default_params(filters::kFilterNames[0]));
+    filters::FilterParams params = base.value_or(*filters::default_params(kDefaultFilter));
     const bool has_node = node && !node.IsNull();
     if (has_node && !node.IsMap()) {
       error(node, path, "expected a mapping");

@@ -1,1 +1,16 @@
-# filled by its issue
+# Label "dds": SHM only, one domain range per test (tests/dds/dds_test_support.hpp).
+mocap_add_test(mocap_dds_tests dds
+  SOURCES loopback_test.cpp pipeline_test.cpp
+  LIBS mocap::server_dds mocap::clients_common)
+target_include_directories(mocap_dds_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/server/support)
+target_compile_definitions(mocap_dds_tests PRIVATE
+  MOCAP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+  MOCAPD_EXE="$<TARGET_FILE:mocapd>"
+  MOCAP_REPLAY_EXE="$<TARGET_FILE:mocap-replay>"
+  MOCAP_RECORD_EXE="$<TARGET_FILE:mocap-record>"
+  MOCAP_ECHO_EXE="$<TARGET_FILE:mocap-echo>")
+add_dependencies(mocap_dds_tests mocapd mocap-replay mocap-record mocap-echo)
+if(TARGET mocap-eval)
+  target_compile_definitions(mocap_dds_tests PRIVATE MOCAP_EVAL_EXE="$<TARGET_FILE:mocap-eval>")
+  add_dependencies(mocap_dds_tests mocap-eval)
+endif()

@@ -141,7 +141,7 @@ TEST(ConfigPrint, OneLinePerKey) {
   };
   EXPECT_TRUE(has("dds.transport = shm"));
   EXPECT_TRUE(has("topics.imu.history = keep_all"));
-  EXPECT_TRUE(has("filter.type = two_stage_ekf"));
+  EXPECT_TRUE(has("filter.type = robust_two_stage_ekf"));
   EXPECT_TRUE(has("skeleton.segments.imu.sensor = broad"));
 }
 

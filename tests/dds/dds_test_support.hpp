@@ -1,0 +1,130 @@
+// SPDX-License-Identifier: MIT
+// Shared by the DDS tests: per-test domain ids, scratch directories, the mocapd/replay/record chain.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "child_process.hpp"
+#include "mocap/clients/trial_csv.hpp"
+
+namespace mocap::test {
+
+/// Every test gets its own range of 20 domains (base 100 + 20 × index); the pid picks one inside it so
+/// that the same test run by two ctest processes at once (two build trees) rarely meets itself.
+inline int test_domain(int index) { return 100 + 20 * index + static_cast<int>(getpid() % 20); }
+
+inline std::filesystem::path broad_dir() {
+  const char* env = std::getenv("MOCAP_BROAD_DIR");
+  return env ? env : MOCAP_BROAD_DIR_DEFAULT;
+}
+
+/// A fresh scratch directory, removed when the test passes (kept for reading when it fails).
+class ScratchDir {
+ public:
+  ScratchDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = std::filesystem::temp_directory_path() /
+            ("mocap-" + std::string(info->name()) + "-" + std::to_string(getpid()));
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~ScratchDir() {
+    if (!::testing::Test::HasFailure()) std::filesystem::remove_all(path_);
+  }
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+/// mocapd on config/broad_replay.yaml plus the clients around it, all on one test domain.
+class Chain {
+ public:
+  Chain(const ScratchDir& dir, int domain)
+      : dir_(dir.path()),
+        domain_(std::to_string(domain)),
+        config_(std::string(MOCAP_CONFIG_DIR) + "/broad_replay.yaml") {}
+
+  void start_daemon() {
+    daemon_ = std::make_unique<ChildProcess>(
+        std::vector<std::string>{MOCAPD_EXE, "--config", config_, "--domain", domain_, "--log-level", "info"},
+        dir_ / "mocapd.log");
+  }
+
+  /// Starts mocap-record for `segment`, waiting until it has matched mocapd's writer.
+  ChildProcess& start_record(const std::string& segment, std::size_t count) {
+    const auto ready = dir_ / (segment + ".ready");
+    records_.push_back(std::make_unique<ChildProcess>(
+        std::vector<std::string>{MOCAP_RECORD_EXE, "--config", config_, "--domain", domain_, "--segment",
+                                 segment, "--out", (dir_ / (segment + ".csv")).string(), "--count",
+                                 std::to_string(count), "--timeout", "60", "--ready-file", ready.string()},
+        dir_ / (segment + ".record.log")));
+    EXPECT_TRUE(wait_for_file(ready, std::chrono::seconds(15)))
+        << "mocap-record for " << segment << " never matched";
+    return *records_.back();
+  }
+
+  /// Runs mocap-replay as fast as possible over (sensor id, file) pairs; returns its exit code.
+  std::optional<int> replay(const std::vector<std::pair<std::string, std::filesystem::path>>& sources) {
+    std::vector<std::string> argv{MOCAP_REPLAY_EXE, "--config", config_, "--domain", domain_, "--speed", "0"};
+    for (const auto& [sensor, file] : sources) {
+      argv.push_back("--sensor");
+      argv.push_back(sensor);
+    }
+    for (const auto& [sensor, file] : sources) argv.push_back(file.string());
+    ChildProcess replay(argv, dir_ / "replay.log");
+    const auto rc = replay.wait(std::chrono::seconds(60));
+    if (rc != 0) ADD_FAILURE() << "mocap-replay: " << replay.output();
+    return rc;
+  }
+
+  /// SIGTERM to mocapd, which must drain and exit 0.
+  void stop_daemon() {
+    daemon_->signal(SIGTERM);
+    const auto rc = daemon_->wait(std::chrono::seconds(15));
+    EXPECT_EQ(rc, 0) << daemon_->output();
+  }
+
+  [[nodiscard]] std::filesystem::path recorded(const std::string& segment) const {
+    return dir_ / (segment + ".csv");
+  }
+  [[nodiscard]] const std::string& config() const { return config_; }
+  [[nodiscard]] ChildProcess& daemon() { return *daemon_; }
+
+ private:
+  std::filesystem::path dir_;
+  std::string domain_;
+  std::string config_;
+  std::unique_ptr<ChildProcess> daemon_;
+  std::vector<std::unique_ptr<ChildProcess>> records_;
+};
+
+/// Both files hold the same number of rows, with equal t (to 1 ns) and quaternions within `tol`.
+inline void expect_same_orientations(const std::filesystem::path& actual,
+                                     const std::filesystem::path& expected, double tol) {
+  const auto a = clients::read_orientation_csv(actual);
+  const auto e = clients::read_orientation_csv(expected);
+  ASSERT_EQ(a.size(), e.size()) << actual << " vs " << expected;
+  double worst = 0.0;
+  std::size_t worst_row = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_NEAR(a[i].t, e[i].t, 1e-9) << "row " << i;
+    const double d = (a[i].q_StoE - e[i].q_StoE).cwiseAbs().maxCoeff();
+    if (!(d <= worst)) {
+      worst = d;
+      worst_row = i;
+    }
+  }
+  EXPECT_LE(worst, tol) << "worst row " << worst_row;
+}
+
+}  // namespace mocap::test

@@ -1,0 +1,215 @@
+// SPDX-License-Identifier: MIT
+// Multi-process tests: mocapd, mocap-replay, mocap-record and mocap-echo as built, on SHM, one domain each.
+#include <gtest/gtest.h>
+
+#include <fastdds/dds/core/LoanableSequence.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fstream>
+#include <functional>
+#include <sstream>
+
+#include "ServerStatusPubSubTypes.h"
+#include "dds_test_support.hpp"
+#include "mocap/dds/participant.hpp"
+#include "mocap/dds/topics.hpp"
+#include "mocap/server/config.hpp"
+
+namespace mocap::test {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+
+/// Reads mocap/status as a late joiner until `done` holds for a sample; the last sample seen is returned.
+std::optional<mocap::ServerStatus> await_status(int domain, const std::string& config_path,
+                                                const std::function<bool(const mocap::ServerStatus&)>& done,
+                                                std::chrono::milliseconds timeout) {
+  const auto config = server::load_config(config_path);
+  dds::Participant participant(domain, config.transport, "status-probe");
+  auto* reader =
+      participant.make_reader<mocap::ServerStatusPubSubType>(dds::kStatusTopic, config.topics.status);
+  std::optional<mocap::ServerStatus> last;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    mocap::ServerStatus status;
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&status, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      last = status;
+      if (done(status)) return last;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return last;
+}
+
+/// The first `rows` data lines of a BROAD trial (with its header) as a new file.
+std::filesystem::path head_of(const std::filesystem::path& trial, std::size_t rows,
+                              const std::filesystem::path& out) {
+  std::ifstream in(trial);
+  std::ofstream o(out);
+  std::string line;
+  for (std::size_t i = 0; i <= rows && std::getline(in, line); ++i) o << line << '\n';
+  return out;
+}
+
+/// mocap-eval --out on `trial` with the filter of config/broad_replay.yaml (its defaults): the offline
+/// estimate, the reference for what mocapd must publish.
+std::filesystem::path evaluate_offline(const std::filesystem::path& trial, const std::filesystem::path& dir) {
+  const auto config = server::load_config(std::string(MOCAP_CONFIG_DIR) + "/broad_replay.yaml");
+  const std::string filter(filters::filter_name(config.filter));
+  const auto out_dir = dir / ("eval-" + trial.stem().string());
+  ChildProcess eval({MOCAP_EVAL_EXE, "--filter", filter, "--out", out_dir.string(), trial.string()},
+                    dir / "eval.log");
+  EXPECT_EQ(eval.wait(std::chrono::seconds(60)), 0) << eval.output();
+  return out_dir / trial.filename();
+}
+
+class Pipeline : public ::testing::Test {
+ protected:
+  void SetUp() override {
+#ifndef MOCAP_EVAL_EXE
+    GTEST_SKIP() << "mocap-eval was not built: no offline reference to compare with";
+#endif
+    if (!std::filesystem::exists(broad_dir() / "02_undisturbed_slow_rotation_B.csv")) {
+      GTEST_SKIP() << "BROAD not found in " << broad_dir()
+                   << " (set MOCAP_BROAD_DIR to ../shared/data/broad)";
+    }
+    shm_before_ = fastdds_shm_files();
+  }
+  void TearDown() override {
+    if (IsSkipped()) return;
+    const auto leftovers = shm_leftovers(shm_before_);
+    EXPECT_EQ(leftovers, std::vector<std::string>{}) << "fastrtps_* files left in /dev/shm";
+    remove_shm_files(leftovers);
+  }
+  std::set<std::string> shm_before_;
+};
+
+// A whole BROAD trial through replay → mocapd → record equals the offline filter to 1e-9, and SIGTERM
+// drains and exits 0.
+TEST_F(Pipeline, BroadTrialMatchesOfflineEvaluation) {
+  ScratchDir dir;
+  const auto trial = broad_dir() / "02_undisturbed_slow_rotation_B.csv";
+  const std::size_t rows = clients::read_trial_csv(trial).rows.size();
+  {
+    Chain chain(dir, test_domain(1));
+    chain.start_daemon();
+    auto& record = chain.start_record("imu", rows);
+    ASSERT_EQ(chain.replay({{"broad", trial}}), 0);
+    ASSERT_EQ(record.wait(std::chrono::seconds(60)), 0) << record.output();
+    chain.stop_daemon();
+    EXPECT_NE(chain.daemon().output().find("stopped"), std::string::npos);
+    expect_same_orientations(chain.recorded("imu"), evaluate_offline(trial, dir.path()), 1e-9);
+  }
+}
+
+// Bad samples on one sensor are counted by reason, never reach its filter and never disturb another
+// sensor; an unknown sensor is counted and logged once.
+TEST_F(Pipeline, BadInputIsRejectedPerSensor) {
+  ScratchDir dir;
+  const auto clean =
+      head_of(broad_dir() / "07_undisturbed_fast_rotation_B.csv", 3000, dir.path() / "clean.csv");
+  const auto ghost = head_of(clean, 200, dir.path() / "ghost.csv");
+  const auto bad = dir.path() / "bad.csv";
+  std::uint64_t non_finite = 0;
+  std::uint64_t out_of_range = 0;
+  std::uint64_t stamp_order = 0;
+  {
+    std::ifstream in(clean);
+    std::ofstream out(bad);
+    std::string line;
+    std::getline(in, line);
+    out << line << '\n';
+    for (int i = 0; std::getline(in, line); ++i) {
+      out << line << '\n';
+      const std::string t = line.substr(0, line.find(','));
+      const std::string rest = line.substr(line.find(','));
+      const double tv = std::stod(t);
+      if (i % 50 == 10) {  // NaN gyro between two samples
+        out << tv + 0.001 << ",nan" << rest.substr(rest.find(',', 1)) << '\n';
+        ++non_finite;
+      }
+      if (i % 70 == 20) {  // 100 rad/s on x
+        out << tv + 0.001 << ",100" << rest.substr(rest.find(',', 1)) << '\n';
+        ++out_of_range;
+      }
+      if (i % 90 == 30) {  // a duplicate and an old stamp
+        out << t << rest << '\n' << tv - 0.5 << rest << '\n';
+        stamp_order += 2;
+      }
+    }
+  }
+  Chain chain(dir, test_domain(2));
+  chain.start_daemon();
+  auto& record_good = chain.start_record("imu", 3000);
+  auto& record_bad = chain.start_record("imu2", 3000);
+  ASSERT_EQ(chain.replay({{"broad", clean}, {"broad2", bad}, {"ghost", ghost}}), 0);
+  ASSERT_EQ(record_good.wait(std::chrono::seconds(30)), 0) << record_good.output();
+  ASSERT_EQ(record_bad.wait(std::chrono::seconds(30)), 0) << record_bad.output();
+
+  const auto status = await_status(
+      test_domain(2), chain.config(),
+      [](const mocap::ServerStatus& s) { return s.unknown_sensor_samples() == 200; },
+      std::chrono::seconds(5));
+  ASSERT_TRUE(status.has_value()) << "no ServerStatus received";
+  EXPECT_EQ(status->unknown_sensor_samples(), 200u);
+  EXPECT_EQ(status->last_unknown_sensor(), "ghost");
+  ASSERT_EQ(status->sensors().size(), 2u);
+  const auto& good = status->sensors()[0];
+  const auto& hurt = status->sensors()[1];
+  EXPECT_EQ(good.sensor_id(), "broad");
+  EXPECT_EQ(good.accepted(), 3000u);
+  EXPECT_EQ(good.rejected_non_finite() + good.rejected_out_of_range() + good.rejected_stamp_order(), 0u);
+  EXPECT_EQ(hurt.sensor_id(), "broad2");
+  EXPECT_EQ(hurt.accepted(), 3000u);
+  EXPECT_EQ(hurt.rejected_non_finite(), non_finite);
+  EXPECT_EQ(hurt.rejected_out_of_range(), out_of_range);
+  EXPECT_EQ(hurt.rejected_stamp_order(), stamp_order);
+  EXPECT_FALSE(hurt.last_error().empty());
+  chain.stop_daemon();
+  const std::string log = chain.daemon().output();
+  const auto first = log.find("unknown sensor 'ghost'");
+  EXPECT_NE(first, std::string::npos) << log;
+  EXPECT_EQ(log.find("unknown sensor 'ghost'", first + 1), std::string::npos) << "logged more than once";
+
+  // Both filters saw exactly the clean samples.
+  const auto reference = evaluate_offline(clean, dir.path());
+  expect_same_orientations(chain.recorded("imu"), reference, 1e-9);
+  expect_same_orientations(chain.recorded("imu2"), reference, 1e-9);
+}
+
+// A viewer that joins after the data has passed still gets the last skeleton and status at once
+// (TRANSIENT_LOCAL), from a separate process.
+TEST_F(Pipeline, LateJoinerSeesLastState) {
+  ScratchDir dir;
+  const auto trial =
+      head_of(broad_dir() / "02_undisturbed_slow_rotation_B.csv", 1000, dir.path() / "short.csv");
+  Chain chain(dir, test_domain(3));
+  chain.start_daemon();
+  auto& record = chain.start_record("imu", 1000);
+  ASSERT_EQ(chain.replay({{"broad", trial}}), 0);
+  ASSERT_EQ(record.wait(std::chrono::seconds(30)), 0) << record.output();
+  std::this_thread::sleep_for(
+      std::chrono::milliseconds(700));  // > one status period (0.5 s): final counts out
+
+  const auto start = std::chrono::steady_clock::now();
+  ChildProcess echo({MOCAP_ECHO_EXE, "--config", chain.config(), "--domain", std::to_string(test_domain(3)),
+                     "--topic", "skeleton", "--count", "1", "--timeout", "5"},
+                    dir.path() / "echo.log");
+  ASSERT_EQ(echo.wait(std::chrono::seconds(10)), 0) << echo.output();
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(3));
+  const std::string out = echo.output();
+  EXPECT_NE(out.find("skeleton broad"), std::string::npos) << out;
+  EXPECT_NE(out.find("imu          t=3.4965"), std::string::npos) << out;  // last stamp of 1000 rows
+  EXPECT_NE(out.find("accepted=1000 "), std::string::npos) << out;
+
+  const auto status = await_status(
+      test_domain(3), chain.config(), [](const mocap::ServerStatus&) { return true; },
+      std::chrono::seconds(2));
+  ASSERT_TRUE(status.has_value()) << "a late joiner got no ServerStatus";
+  EXPECT_EQ(status->sensors()[0].accepted(), 1000u);
+  chain.stop_daemon();
+}
+
+}  // namespace
+}  // namespace mocap::test

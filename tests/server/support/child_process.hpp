@@ -1,0 +1,138 @@
+// SPDX-License-Identifier: MIT
+// Launching the built executables from tests: output to files, a deadline on every wait, and the child
+// always killed when the test ends early (the destructor), so a failing test leaves no process behind.
+#pragma once
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace mocap::test {
+
+class ChildProcess {
+ public:
+  /// Starts `argv[0]` with stdout and stderr going to `log` (both, interleaved).
+  ChildProcess(std::vector<std::string> argv, const std::filesystem::path& log) : log_(log) {
+    std::vector<char*> args;
+    for (auto& a : argv) args.push_back(a.data());
+    args.push_back(nullptr);
+    pid_ = fork();
+    if (pid_ == 0) {
+      const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+      if (fd >= 0) {
+        dup2(fd, 1);
+        dup2(fd, 2);
+      }
+      execv(args[0], args.data());
+      _exit(127);
+    }
+  }
+  /// SIGTERM first, so a Fast DDS process can remove its /dev/shm files; SIGKILL if that is not enough.
+  ~ChildProcess() {
+    if (!running()) return;
+    kill(pid_, SIGTERM);
+    if (!wait(std::chrono::seconds(3))) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+  [[nodiscard]] bool running() const { return pid_ > 0 && !status_; }
+  void signal(int sig) const {
+    if (pid_ > 0 && !status_) kill(pid_, sig);
+  }
+
+  /// The exit code, or nullopt on timeout (or death by a signal: -signal).
+  std::optional<int> wait(std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (!status_) {
+      int raw = 0;
+      const pid_t r = waitpid(pid_, &raw, WNOHANG);
+      if (r == pid_) {
+        status_ = WIFEXITED(raw) ? WEXITSTATUS(raw) : -WTERMSIG(raw);
+        break;
+      }
+      if (std::chrono::steady_clock::now() >= deadline) return std::nullopt;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return status_;
+  }
+
+  [[nodiscard]] std::string output() const {
+    std::ifstream in(log_);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+ private:
+  std::filesystem::path log_;
+  pid_t pid_ = -1;
+  std::optional<int> status_;
+};
+
+/// Waits until `path` exists; false on timeout.
+inline bool wait_for_file(const std::filesystem::path& path, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!std::filesystem::exists(path)) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
+/// Fast DDS shared-memory files in /dev/shm.
+inline std::set<std::string> fastdds_shm_files() {
+  std::set<std::string> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/dev/shm", ec)) {
+    const auto name = e.path().filename().string();
+    if (name.find("fastrtps_") != std::string::npos) out.insert(name);
+  }
+  return out;
+}
+
+/// Files that appeared since `before` and that no live process has mapped or open: what our exited
+/// processes left behind. Files in use belong to processes still running (e.g. parallel tests).
+inline std::vector<std::string> shm_leftovers(const std::set<std::string>& before) {
+  std::set<std::string> candidates;
+  for (const auto& f : fastdds_shm_files()) {
+    if (!before.contains(f)) candidates.insert(f);
+  }
+  std::error_code ec;
+  for (const auto& proc : std::filesystem::directory_iterator("/proc", ec)) {
+    if (candidates.empty()) break;
+    std::ifstream maps(proc.path() / "maps");
+    std::string line;
+    while (std::getline(maps, line)) {
+      if (const auto pos = line.find("/dev/shm/"); pos != std::string::npos)
+        candidates.erase(line.substr(pos + 9));
+    }
+    for (const auto& fd : std::filesystem::directory_iterator(proc.path() / "fd", ec)) {
+      const auto target = std::filesystem::read_symlink(fd.path(), ec).string();
+      if (target.starts_with("/dev/shm/")) candidates.erase(target.substr(9));
+    }
+  }
+  return {candidates.begin(), candidates.end()};
+}
+
+/// Removes files found by shm_leftovers, so that one failing test does not litter /dev/shm.
+inline void remove_shm_files(const std::vector<std::string>& names) {
+  std::error_code ec;
+  for (const auto& name : names) std::filesystem::remove(std::filesystem::path("/dev/shm") / name, ec);
+}
+
+}  // namespace mocap::test
