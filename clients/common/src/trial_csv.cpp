@@ -29,7 +29,8 @@ std::vector<std::string_view> split(std::string_view line) {
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = line.find(',', start);
-    out.push_back(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
+    out.push_back(
+        line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
     if (comma == std::string_view::npos) return out;
     start = comma + 1;
   }
@@ -56,14 +57,16 @@ void read_rows(const std::filesystem::path& path, std::span<const std::string_vi
   const auto header = split(line);
   const std::size_t with_optional = required.size() + optional.size();
   if (header.size() != required.size() && header.size() != with_optional) {
-    fail(path, 1, "header has " + std::to_string(header.size()) + " columns, expected " +
-                      std::to_string(required.size()) + " or " + std::to_string(with_optional));
+    fail(path, 1,
+         "header has " + std::to_string(header.size()) + " columns, expected " +
+             std::to_string(required.size()) + " or " + std::to_string(with_optional));
   }
   for (std::size_t i = 0; i < header.size(); ++i) {
     const std::string_view want = i < required.size() ? required[i] : optional[i - required.size()];
     if (header[i] != want) {
-      fail(path, 1, "column " + std::to_string(i + 1) + " is '" + std::string(header[i]) + "', expected '" +
-                        std::string(want) + "'");
+      fail(path, 1,
+           "column " + std::to_string(i + 1) + " is '" + std::string(header[i]) + "', expected '" +
+               std::string(want) + "'");
     }
   }
   has_optional = header.size() == with_optional;
@@ -80,8 +83,8 @@ void read_rows(const std::filesystem::path& path, std::span<const std::string_vi
     for (std::size_t i = 0; i < fields.size(); ++i) {
       const auto v = parse_number(fields[i]);
       if (!v) {
-        fail(path, line_no, "column '" + std::string(header[i]) + "': '" + std::string(fields[i]) +
-                                "' is not a number");
+        fail(path, line_no,
+             "column '" + std::string(header[i]) + "': '" + std::string(fields[i]) + "' is not a number");
       }
       values[i] = *v;
     }
@@ -104,21 +107,22 @@ std::int64_t seconds_to_stamp_ns(double t) { return std::llround(t * 1e9); }
 Trial read_trial_csv(const std::filesystem::path& path) {
   Trial trial;
   trial.name = path.stem().string();
-  read_rows(path, kImuColumns, kTruthColumns, trial.has_truth, [&](const std::vector<double>& v, std::size_t) {
-    TrialRow row;
-    row.t = v[0];
-    row.sample.stamp_ns = seconds_to_stamp_ns(v[0]);
-    row.sample.gyr_S = {v[1], v[2], v[3]};
-    row.sample.acc_S = {v[4], v[5], v[6]};
-    row.sample.mag_S = {v[7], v[8], v[9]};
-    if (trial.has_truth) {
-      row.truth_StoE = {v[10], v[11], v[12], v[13]};
-      row.movement = v[14] == 1.0;
-    } else {
-      row.truth_StoE.setConstant(kNaN);
-    }
-    trial.rows.push_back(row);
-  });
+  read_rows(path, kImuColumns, kTruthColumns, trial.has_truth,
+            [&](const std::vector<double>& v, std::size_t) {
+              TrialRow row;
+              row.t = v[0];
+              row.sample.stamp_ns = seconds_to_stamp_ns(v[0]);
+              row.sample.gyr_S = {v[1], v[2], v[3]};
+              row.sample.acc_S = {v[4], v[5], v[6]};
+              row.sample.mag_S = {v[7], v[8], v[9]};
+              if (trial.has_truth) {
+                row.truth_StoE = {v[10], v[11], v[12], v[13]};
+                row.movement = v[14] == 1.0;
+              } else {
+                row.truth_StoE.setConstant(kNaN);
+              }
+              trial.rows.push_back(row);
+            });
   return trial;
 }
 

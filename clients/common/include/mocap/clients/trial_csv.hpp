@@ -27,15 +27,15 @@ class CsvError : public std::runtime_error {
 std::int64_t seconds_to_stamp_ns(double t);
 
 struct TrialRow {
-  double t = 0.0;                 ///< s, as written in the file
-  filters::ImuSample sample;      ///< stamp_ns = seconds_to_stamp_ns(t); mag NaN where absent
-  filters::Quat truth_StoE;       ///< optical ground truth, NaN where occluded or absent
-  bool movement = false;          ///< part of the movement phase used by the BROAD metrics
+  double t = 0.0;             ///< s, as written in the file
+  filters::ImuSample sample;  ///< stamp_ns = seconds_to_stamp_ns(t); mag NaN where absent
+  filters::Quat truth_StoE;   ///< optical ground truth, NaN where occluded or absent
+  bool movement = false;      ///< part of the movement phase used by the BROAD metrics
 };
 
 struct Trial {
-  std::string name;               ///< file stem, e.g. 02_undisturbed_slow_rotation_B
-  bool has_truth = false;         ///< the file has the opt_q* and movement columns
+  std::string name;        ///< file stem, e.g. 02_undisturbed_slow_rotation_B
+  bool has_truth = false;  ///< the file has the opt_q* and movement columns
   std::vector<TrialRow> rows;
 };
 
