@@ -57,6 +57,11 @@ fdds::DomainParticipantQos participant_qos(const TransportSpec& transport, const
   fdds::DomainParticipantQos qos;
   qos.name(name);
   qos.transport().use_builtin_transports = false;
+  // A late joiner otherwise sometimes waits for the 3 s periodic announcement: the few initial ones
+  // can reach a peer before its receive ports are ready.
+  auto& announcements = qos.wire_protocol().builtin.discovery_config.initial_announcements;
+  announcements.count = 10;
+  announcements.period = eprosima::fastrtps::Duration_t(0, 50'000'000);
   switch (transport.kind) {
     case TransportKind::kShm:
       qos.transport().user_transports.push_back(

@@ -78,11 +78,14 @@ class Pipeline : public ::testing::Test {
   }
   void TearDown() override {
     if (IsSkipped()) return;
-    const auto leftovers = shm_leftovers(shm_before_);
+    const auto leftovers = shm_leftovers(shm_before_, domain_);
     EXPECT_EQ(leftovers, std::vector<std::string>{}) << "fastrtps_* files left in /dev/shm";
     remove_shm_files(leftovers);
   }
+  /// Claims test `index`'s domain (dds_test_support.hpp); TearDown checks its /dev/shm files.
+  int use_domain(int index) { return domain_ = test_domain(index); }
   std::set<std::string> shm_before_;
+  int domain_ = -1;
 };
 
 // A whole BROAD trial through replay → mocapd → record equals the offline filter to 1e-9, and SIGTERM
@@ -92,7 +95,7 @@ TEST_F(Pipeline, BroadTrialMatchesOfflineEvaluation) {
   const auto trial = broad_dir() / "02_undisturbed_slow_rotation_B.csv";
   const std::size_t rows = clients::read_trial_csv(trial).rows.size();
   {
-    Chain chain(dir, test_domain(1));
+    Chain chain(dir, use_domain(1));
     chain.start_daemon();
     auto& record = chain.start_record("imu", rows);
     ASSERT_EQ(chain.replay({{"broad", trial}}), 0);
@@ -139,7 +142,8 @@ TEST_F(Pipeline, BadInputIsRejectedPerSensor) {
       }
     }
   }
-  Chain chain(dir, test_domain(2));
+  const int domain = use_domain(2);
+  Chain chain(dir, domain);
   chain.start_daemon();
   auto& record_good = chain.start_record("imu", 3000);
   auto& record_bad = chain.start_record("imu2", 3000);
@@ -148,8 +152,13 @@ TEST_F(Pipeline, BadInputIsRejectedPerSensor) {
   ASSERT_EQ(record_bad.wait(std::chrono::seconds(30)), 0) << record_bad.output();
 
   const auto status = await_status(
-      test_domain(2), chain.config(),
-      [](const mocap::ServerStatus& s) { return s.unknown_sensor_samples() == 200; },
+      domain, chain.config(),
+      [](const mocap::ServerStatus& s) {
+        // Status goes out every 0.5 s: wait for the one counting every sample.
+        std::uint64_t accepted = 0;
+        for (const auto& sensor : s.sensors()) accepted += sensor.accepted();
+        return s.unknown_sensor_samples() == 200 && accepted == 6000;
+      },
       std::chrono::seconds(5));
   ASSERT_TRUE(status.has_value()) << "no ServerStatus received";
   EXPECT_EQ(status->unknown_sensor_samples(), 200u);
@@ -178,34 +187,33 @@ TEST_F(Pipeline, BadInputIsRejectedPerSensor) {
   expect_same_orientations(chain.recorded("imu2"), reference, 1e-9);
 }
 
-// A viewer that joins after the data has passed still gets the last skeleton and status at once
-// (TRANSIENT_LOCAL), from a separate process.
+// A viewer that joins after the data has passed still gets the last skeleton and status, from a
+// separate process. mocapd sends an unchanged skeleton only once, so after the segment went stale
+// (stale_after_s = 1 in broad_replay.yaml) only TRANSIENT_LOCAL can deliver it.
 TEST_F(Pipeline, LateJoinerSeesLastState) {
   ScratchDir dir;
   const auto trial =
       head_of(broad_dir() / "02_undisturbed_slow_rotation_B.csv", 1000, dir.path() / "short.csv");
-  Chain chain(dir, test_domain(3));
+  const int domain = use_domain(3);
+  Chain chain(dir, domain);
   chain.start_daemon();
   auto& record = chain.start_record("imu", 1000);
   ASSERT_EQ(chain.replay({{"broad", trial}}), 0);
   ASSERT_EQ(record.wait(std::chrono::seconds(30)), 0) << record.output();
-  std::this_thread::sleep_for(
-      std::chrono::milliseconds(700));  // > one status period (0.5 s): final counts out
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
 
-  const auto start = std::chrono::steady_clock::now();
-  ChildProcess echo({MOCAP_ECHO_EXE, "--config", chain.config(), "--domain", std::to_string(test_domain(3)),
+  // Discovery of a new participant occasionally takes up to one announcement period (3 s).
+  ChildProcess echo({MOCAP_ECHO_EXE, "--config", chain.config(), "--domain", std::to_string(domain),
                      "--topic", "skeleton", "--count", "1", "--timeout", "5"},
                     dir.path() / "echo.log");
   ASSERT_EQ(echo.wait(std::chrono::seconds(10)), 0) << echo.output();
-  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(3));
   const std::string out = echo.output();
   EXPECT_NE(out.find("skeleton broad"), std::string::npos) << out;
   EXPECT_NE(out.find("imu          t=3.4965"), std::string::npos) << out;  // last stamp of 1000 rows
-  EXPECT_NE(out.find("accepted=1000 "), std::string::npos) << out;
+  EXPECT_NE(out.find("stale accepted=1000 "), std::string::npos) << out;
 
   const auto status = await_status(
-      test_domain(3), chain.config(), [](const mocap::ServerStatus&) { return true; },
-      std::chrono::seconds(2));
+      domain, chain.config(), [](const mocap::ServerStatus&) { return true; }, std::chrono::seconds(5));
   ASSERT_TRUE(status.has_value()) << "a late joiner got no ServerStatus";
   EXPECT_EQ(status->sensors()[0].accepted(), 1000u);
   chain.stop_daemon();

@@ -53,7 +53,8 @@ Daemon::Daemon(const ServerConfig& config)
       status_writer_(
           participant_.make_writer<mocap::ServerStatusPubSubType>(dds::kStatusTopic, config_.topics.status)),
       accepted_at_last_status_(bank_.size(), 0),
-      rejection_logged_(bank_.size(), false) {
+      rejection_logged_(bank_.size(), false),
+      last_skeleton_(bank_.size(), SkeletonMark{~std::uint64_t{0}, Health::kInitialising}) {
   if (pipe2(stop_pipe_, O_CLOEXEC) != 0) {
     throw std::runtime_error(std::string("cannot create the stop pipe: ") + std::strerror(errno));
   }
@@ -106,7 +107,7 @@ void Daemon::ingest_loop() {
     drain();
     const auto now = Clock::now();
     if (now >= next_skeleton) {
-      publish_skeleton(steady_ns());
+      publish_skeleton(steady_ns(), false);
       next_skeleton = now + skeleton_period;
     }
     if (now >= next_status) {
@@ -118,7 +119,7 @@ void Daemon::ingest_loop() {
   // Whatever the readers hold when stop arrives is still processed and published.
   std::size_t drained = 0;
   while (const std::size_t n = drain()) drained += n;
-  publish_skeleton(steady_ns());
+  publish_skeleton(steady_ns(), true);
   publish_status(std::chrono::duration<double>(Clock::now() - last_status).count());
   spdlog::info("drained {} samples at exit; {} publish failures", drained, publish_failures_);
   for (auto* writer : {segment_writer_, skeleton_writer_, status_writer_}) {
@@ -160,14 +161,23 @@ std::size_t Daemon::drain() {
   }
 }
 
-void Daemon::publish_skeleton(std::int64_t now_ns) {
+void Daemon::publish_skeleton(std::int64_t now_ns, bool force) {
+  // An unchanged skeleton is not sent again: a late joiner gets the last one from TRANSIENT_LOCAL.
+  bool changed = force;
+  std::vector<SegmentEstimate> estimates;
+  for (std::size_t i = 0; i < bank_.size(); ++i) {
+    estimates.push_back(bank_.estimate(i, now_ns));
+    const SkeletonMark mark{estimates.back().accepted + estimates.back().rejected, estimates.back().health};
+    changed = changed || mark != last_skeleton_[i];
+    last_skeleton_[i] = mark;
+  }
+  if (!changed) return;
   mocap::SkeletonFrame frame;
   frame.skeleton(config_.skeleton.name);
   std::int64_t stamp = 0;
-  for (std::size_t i = 0; i < bank_.size(); ++i) {
-    auto state = to_wire(bank_.estimate(i, now_ns));
-    stamp = std::max(stamp, state.stamp_ns());
-    frame.segments().push_back(std::move(state));
+  for (const auto& e : estimates) {
+    stamp = std::max(stamp, e.stamp_ns);
+    frame.segments().push_back(to_wire(e));
   }
   frame.stamp_ns(stamp);
   if (!skeleton_writer_->write(&frame)) ++publish_failures_;

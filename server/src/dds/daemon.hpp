@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "mocap/dds/participant.hpp"
@@ -34,7 +35,8 @@ class Daemon {
   void ingest_loop();
   /// take()s every available sample in batches; returns how many were taken.
   std::size_t drain();
-  void publish_skeleton(std::int64_t now_ns);
+  /// Publishes the SkeletonFrame if any segment changed since the last one (or if `force`).
+  void publish_skeleton(std::int64_t now_ns, bool force);
   void publish_status(double period_s);
 
   ServerConfig config_;  // owned: bank_ points into it
@@ -50,6 +52,9 @@ class Daemon {
   std::vector<std::uint64_t> accepted_at_last_status_;
   std::vector<bool> rejection_logged_;
   std::uint64_t publish_failures_ = 0;
+  /// What the last SkeletonFrame said per segment: samples judged, health.
+  using SkeletonMark = std::pair<std::uint64_t, Health>;
+  std::vector<SkeletonMark> last_skeleton_;
 };
 
 }  // namespace mocap::server

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -105,12 +106,22 @@ inline std::set<std::string> fastdds_shm_files() {
   return out;
 }
 
-/// Files that appeared since `before` and that no live process has mapped or open: what our exited
-/// processes left behind. Files in use belong to processes still running (e.g. parallel tests).
-inline std::vector<std::string> shm_leftovers(const std::set<std::string>& before) {
+/// The DDS port (7400 + 250 × domain + offset) a Fast DDS port file is named after, or -1.
+inline int shm_port_of(const std::string& name) {
+  const auto pos = name.find("fastrtps_port");
+  if (pos == std::string::npos) return -1;
+  return std::atoi(name.c_str() + pos + 13);
+}
+
+/// Port files of `domain` (fastrtps_port*, their lock files and mutexes) that appeared since `before`
+/// and that no live process has mapped or open: what our processes left behind. Only files named
+/// after this domain's ports count, since tests in other domains may be running at the same time.
+inline std::vector<std::string> shm_leftovers(const std::set<std::string>& before, int domain) {
+  const int first_port = 7400 + 250 * domain;
   std::set<std::string> candidates;
   for (const auto& f : fastdds_shm_files()) {
-    if (!before.contains(f)) candidates.insert(f);
+    const int port = shm_port_of(f);
+    if (!before.contains(f) && port >= first_port && port < first_port + 250) candidates.insert(f);
   }
   std::error_code ec;
   for (const auto& proc : std::filesystem::directory_iterator("/proc", ec)) {
