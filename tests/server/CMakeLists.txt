@@ -2,3 +2,10 @@ mocap_add_test(mocap_server_core_tests server
   SOURCES config_test.cpp ingest_test.cpp filter_bank_test.cpp
   LIBS mocap::server_core mocap::clients_common)
 target_compile_definitions(mocap_server_core_tests PRIVATE MOCAP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+# mocapd's command line (--check-config, --help): runs the built executable, creates no DDS entity.
+mocap_add_test(mocapd_cli_tests server SOURCES mocapd_cli_test.cpp)
+target_compile_definitions(mocapd_cli_tests PRIVATE
+  MOCAP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" MOCAPD_EXE="$<TARGET_FILE:mocapd>")
+target_compile_features(mocapd_cli_tests PRIVATE cxx_std_20)
+add_dependencies(mocapd_cli_tests mocapd)
