@@ -65,4 +65,8 @@ inline double inclination_error(const Quat& estimate, const Quat& truth) {
   return inclination_angle(correction_rotation(estimate, truth));
 }
 
+inline double heading_error(const Quat& estimate, const Quat& truth) {
+  return heading_angle(correction_rotation(estimate, truth));
+}
+
 }  // namespace mocap::test

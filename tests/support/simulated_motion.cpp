@@ -22,7 +22,7 @@ Eigen::Vector3d linear_acceleration_E(const MotionSpec& spec, double t) {
   Eigen::Vector3d a = Eigen::Vector3d::Zero();
   for (const AccelStretch& s : spec.accel_stretches) {
     if (t >= s.start_s && t < s.end_s)
-      a += std::sin(2.0 * std::numbers::pi * s.freq_hz * (t - s.start_s)) * s.amplitude_E;
+      a += std::sin(2.0 * std::numbers::pi * s.freq_hz * (t - s.start_s) + s.phase_rad) * s.amplitude_E;
   }
   return a;
 }

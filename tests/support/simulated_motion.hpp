@@ -27,13 +27,16 @@ Trajectory static_pose(const Quat& q);
 /// bound.
 Trajectory wobble(const Quat& q0, const Eigen::Vector3d& amplitude_rad, const Eigen::Vector3d& freq_hz);
 
-/// Linear acceleration (earth frame) a(t) = amplitude_E · sin(2π·freq_hz·(t − start_s)) for start_s ≤ t <
-/// end_s.
+/// Linear acceleration (earth frame) a(t) = amplitude_E · sin(2π·freq_hz·(t − start_s) + phase_rad) for
+/// start_s ≤ t < end_s.
 struct AccelStretch {
   double start_s = 0.0;
   double end_s = 0.0;
   Eigen::Vector3d amplitude_E = Eigen::Vector3d::Zero();  ///< m/s²
   double freq_hz = 1.0;
+  /// 0: the velocity swings between 0 and 2·|a|/ω, so the sensor drifts off; π/2: it swings about 0, as
+  /// in back-and-forth motion.
+  double phase_rad = 0.0;
 };
 
 inline constexpr double kDefaultDip = 1.0;  ///< rad (57°), roughly central Europe

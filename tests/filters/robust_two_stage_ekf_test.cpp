@@ -1,0 +1,555 @@
+// SPDX-License-Identifier: MIT
+// What RobustTwoStageEkf adds to the two-stage EKF, each addition checked against simulated truth and
+// against the filter with it switched off: the gyro bias estimate, rest detection, the inertial-frame
+// accelerometer low-pass, the acceleration gate, magnetic disturbance rejection and recovery, 6D use.
+// Then what every filter must do (decoupled stages, convergence, unit norm, snapshots), and paper()
+// against TwoStageEkf.
+#include "mocap/filters/robust_two_stage_ekf.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <numbers>
+#include <utility>
+#include <vector>
+
+#include "filter_checks.hpp"
+#include "filter_runs.hpp"
+#include "mocap/filters/quaternion.hpp"
+#include "mocap/filters/two_stage_ekf.hpp"
+#include "quat_matchers.hpp"
+#include "simulated_motion.hpp"
+
+namespace mocap::filters {
+namespace {
+
+using test::correction_rotation;
+using test::heading_angle;
+using test::inclination_angle;
+using test::kDeg;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kRateHz = 100.0;  // MotionSpec's default, which every trace here keeps
+const Eigen::Vector3d kTrueBias(0.01, -0.02, 0.015);
+
+/// Index of the sample at t seconds into a trace.
+std::size_t at(double t) { return static_cast<std::size_t>(std::llround(t * kRateHz)); }
+double time_of(std::size_t i) { return static_cast<double>(i) / kRateHz; }
+
+/// `motion` with its clock stopped during each pause [start, end) (sorted, disjoint): the sensor holds
+/// its pose there and moves on from it afterwards.
+test::Trajectory with_pauses(test::Trajectory motion, std::vector<std::pair<double, double>> pauses) {
+  return [motion = std::move(motion), pauses = std::move(pauses)](double t) {
+    double clock = t;
+    for (const auto& [start, end] : pauses) clock -= std::clamp(t, start, end) - start;
+    return motion(clock);
+  };
+}
+
+/// Slow motion about all axes with the noise of a real sensor: the base of most traces here.
+test::MotionSpec noisy_motion(double seconds) {
+  test::MotionSpec spec;
+  spec.trajectory =
+      test::wobble(test::check_truth(), Eigen::Vector3d(0.6, 0.4, 1.0), Eigen::Vector3d(0.23, 0.17, 0.11));
+  spec.duration_s = seconds;
+  // Stamp 0 first: from any other stamp the filter's first step is too long (FirstStepIsOneSampleLong).
+  spec.start_stamp_ns = 0;
+  spec.gyro_noise = 0.005;
+  spec.accel_noise = 0.05;
+  spec.mag_noise = 0.5;
+  return spec;
+}
+
+/// noisy_motion with kTrueBias on the gyro and rests at 20-30 s and 50-60 s.
+test::SimulatedTrace bias_trace(double seconds, bool with_mag) {
+  test::MotionSpec spec = noisy_motion(seconds);
+  spec.trajectory = with_pauses(spec.trajectory, {{20.0, 30.0}, {50.0, 60.0}});
+  spec.gyro_bias = kTrueBias;
+  spec.with_mag = with_mag;
+  return test::simulate(spec);
+}
+
+/// Calls edit(sample, truth) for the samples in [start_s, end_s).
+template <class Edit>
+void edit_stretch(test::SimulatedTrace& trace, double start_s, double end_s, const Edit& edit) {
+  for (std::size_t i = at(start_s); i < std::min(at(end_s), trace.samples.size()); ++i) {
+    edit(trace.samples[i], trace.truth[i]);
+  }
+}
+
+/// In [start_s, end_s) the magnetometer reads change(m_E) instead of the earth-frame field m_E.
+template <class Change>
+void change_field(test::SimulatedTrace& trace, double start_s, double end_s, const Change& change) {
+  edit_stretch(trace, start_s, end_s, [&](ImuSample& s, const Quat& truth) {
+    const Eigen::Matrix3d c = rotation_matrix<double>(truth);
+    s.mag_S = c.transpose() * change(Eigen::Vector3d(c * s.mag_S));
+  });
+}
+
+/// What the filter said after each sample.
+struct FilterRun {
+  std::vector<Quat> q;
+  std::vector<Eigen::Vector3d> bias;
+  std::vector<RobustTwoStageEkfDiagnostics> diag;
+};
+
+FilterRun run_robust(const RobustTwoStageEkfParams& params, const std::vector<ImuSample>& samples) {
+  RobustTwoStageEkf ekf(params);
+  FilterRun r;
+  for (const ImuSample& s : samples) {
+    ekf.update(s);
+    r.q.push_back(ekf.state().q_StoE);
+    r.bias.push_back(ekf.state().gyr_bias_S);
+    r.diag.push_back(ekf.diagnostics());
+  }
+  return r;
+}
+
+RobustTwoStageEkfParams without_bias_estimation() {
+  RobustTwoStageEkfParams p;
+  p.gyro_bias_noise = 0.0;
+  p.initial_bias_sigma = 0.0;
+  return p;
+}
+
+TEST(RobustTwoStageEkfBias, EstimateConvergesToTheTrueGyroBias) {
+  const test::SimulatedTrace trace = bias_trace(90.0, true);
+  const FilterRun r = run_robust({}, trace.samples);
+  const auto error_at = [&](double t) { return (r.bias[at(t) - 1] - kTrueBias).norm(); };
+  std::cout << "gyro bias error (rad/s, true bias norm " << kTrueBias.norm() << "): " << error_at(20.0)
+            << " after 20 s of motion, " << error_at(30.0) << " after the first rest, " << error_at(50.0)
+            << " after more motion, " << error_at(90.0) << " at the end\n";
+  EXPECT_LT(error_at(30.0), 0.005);
+  EXPECT_LT(error_at(90.0), 5e-4);
+}
+
+/// After 20 s of motion with rest detection off: the largest bias error in units of the filter's own σ
+/// per axis, and the error's norm (rad/s).
+std::pair<double, double> motion_only_bias_error(RobustTwoStageEkfParams params) {
+  test::MotionSpec spec = noisy_motion(20.0);
+  spec.gyro_bias = kTrueBias;
+  params.rest_detection = false;
+  RobustTwoStageEkf ekf(params);
+  test::run_filter(ekf, test::simulate(spec).samples);
+  const Eigen::Vector3d error = ekf.state().gyr_bias_S - kTrueBias;
+  const Eigen::Vector3d sigma = ekf.state().P.bottomRightCorner<3, 3>().diagonal().cwiseSqrt();
+  std::cout << "bias error after 20 s of motion (accel_filter_tau " << params.accel_filter_tau
+            << "): " << error.transpose() << " rad/s, filter sigma " << sigma.transpose() << "\n";
+  return {error.cwiseQuotient(sigma).cwiseAbs().maxCoeff(), error.norm()};
+}
+
+TEST(RobustTwoStageEkfBias, InMotionTheEstimateAgreesWithItsCovarianceOnRawAccelerometer) {
+  RobustTwoStageEkfParams raw;
+  raw.accel_filter_tau = 0.0;
+  const auto [sigmas, norm] = motion_only_bias_error(raw);
+  EXPECT_LT(sigmas, 3.0);  // measured 0.8
+  EXPECT_LT(norm, 0.002);  // measured 8e-4
+}
+
+// SUSPECTED FILTER PROBLEM (filters/, not fixed here): with the default accel_filter_tau = 2 the bias
+// estimate in motion moves away from the truth while its σ shrinks. Measured after 20 s: error
+// (-0.0098, -0.0054, -0.0149) rad/s against σ (0.0009, 0.0008, 0.0011), i.e. 6-13 σ, norm 0.0186 (the
+// true bias is 0.027); with tau = 0 it is 0.0008 within 1 σ (the test above). Stage 1 treats the
+// low-passed accelerometer as a white measurement of the current tilt, but the low-pass lags gravity's
+// drift in the frame I (propagated with the biased gyro) by seconds, so the bias feedback sees old,
+// correlated residuals. Rest detection hides it where the sensor rests.
+TEST(RobustTwoStageEkfBias, DISABLED_InMotionTheEstimateAgreesWithItsCovarianceWithTheDefaultLowPass) {
+  const auto [sigmas, norm] = motion_only_bias_error({});
+  EXPECT_LT(sigmas, 3.0);
+  EXPECT_LT(norm, 0.002);
+}
+
+/// Heading error (rad) at the end of 30 s of motion without magnetometer, after 60 s with it.
+double heading_error_after_mag_loss(const RobustTwoStageEkfParams& params) {
+  test::SimulatedTrace trace = bias_trace(90.0, true);
+  edit_stretch(trace, 60.0, 90.0, [](ImuSample& s, const Quat&) { s.mag_S.setConstant(kNaN); });
+  const FilterRun r = run_robust(params, trace.samples);
+  return test::heading_error(r.q.back(), trace.truth.back());
+}
+
+TEST(RobustTwoStageEkfBias, EstimatedBiasKeepsTheHeadingWhileTheMagnetometerIsAbsent) {
+  const double estimated = heading_error_after_mag_loss({});
+  const double ignored = heading_error_after_mag_loss(without_bias_estimation());
+  std::cout << "heading error after 30 s without magnetometer: bias estimated " << estimated / kDeg
+            << " deg, bias ignored " << ignored / kDeg << " deg, ratio " << ignored / estimated << "\n";
+  EXPECT_GT(ignored, 4.0 * estimated);  // measured 8.9
+}
+
+TEST(RobustTwoStageEkfRest, StaticSensorIsAtRestFromRestTimeOn) {
+  test::MotionSpec spec = noisy_motion(5.0);
+  spec.trajectory = test::static_pose(test::check_truth());
+  const FilterRun r = run_robust({}, test::simulate(spec).samples);
+  const double rest_time = RobustTwoStageEkfParams{}.rest_time;
+  for (std::size_t i = 0; i < r.diag.size(); ++i) {
+    // rest_duration adds up one dt per sample after the first, so it reaches rest_time within a sample.
+    if (i < at(rest_time)) {
+      ASSERT_FALSE(r.diag[i].at_rest) << "t = " << time_of(i);
+    }
+    if (i > at(rest_time)) {
+      ASSERT_TRUE(r.diag[i].at_rest) << "t = " << time_of(i);
+    }
+  }
+}
+
+TEST(RobustTwoStageEkfRest, AtRestOnlyAfterRestTimeOfStillness) {
+  test::MotionSpec spec = noisy_motion(50.0);
+  spec.trajectory = with_pauses(spec.trajectory, {{20.0, 30.0}});
+  const FilterRun r = run_robust({}, test::simulate(spec).samples);
+  // The gyro of the sample at 20 s still measures the motion before it; the one at 30 s does not yet.
+  const auto still = [](std::size_t i) { return i > at(20.0) && i <= at(30.0); };
+  std::size_t first_rest = at(30.0);
+  for (std::size_t i = at(20.0); i < at(30.0) && first_rest == at(30.0); ++i) {
+    if (r.diag[i].at_rest) first_rest = i;
+  }
+  const double delay = time_of(first_rest) - 20.0;
+  std::cout << "at rest " << delay << " s after the motion stopped\n";
+  // Beyond rest_time the accelerometer's recent mean (a first-order lag of rest_time) must first come
+  // within rest_accel_threshold of the new pose: measured 5.86 s in all.
+  EXPECT_GE(delay, RobustTwoStageEkfParams{}.rest_time);
+  EXPECT_LE(delay, 7.0);
+  for (std::size_t i = 0; i < r.diag.size(); ++i) {
+    if (!still(i)) {
+      ASSERT_FALSE(r.diag[i].at_rest) << "moving at t = " << time_of(i);
+    }
+    if (still(i) && i >= first_rest) {
+      ASSERT_TRUE(r.diag[i].at_rest) << "still at t = " << time_of(i);
+    }
+  }
+}
+
+struct OscillationCase {
+  double freq_hz;
+  double phase_rad;  ///< of the acceleration: π/2 back and forth, 0 drifting off (AccelStretch)
+  double min_ratio;  ///< of the raw filter's tilt error to the low-passed one's
+};
+
+/// RMS tilt error (rad) over 10 s of 0.5 g horizontal oscillating acceleration and the 5 s after.
+double tilt_error_under_oscillation(const OscillationCase& c, double accel_filter_tau) {
+  test::MotionSpec spec = noisy_motion(40.0);
+  spec.accel_stretches = {
+      {20.0, 30.0, 0.5 * kStandardGravity * Eigen::Vector3d(0.8, 0.6, 0.0), c.freq_hz, c.phase_rad}};
+  const test::SimulatedTrace trace = test::simulate(spec);
+  RobustTwoStageEkfParams params;
+  params.accel_filter_tau = accel_filter_tau;
+  RobustTwoStageEkf ekf(params);
+  const std::vector<Quat> out = test::run_filter(ekf, trace.samples);
+  return test::error_stats(out, trace.truth, at(20.0), at(35.0), test::inclination_error).rms;
+}
+
+// Measured tilt RMS, raw vs low-passed (deg): back and forth 4.15 vs 0.36 at 0.5 Hz, 2.14 vs 0.14 at
+// 1 Hz; drifting off 4.62 vs 1.64 and 2.40 vs 0.82. A drifting sensor's acceleration has a mean over the
+// filter's seconds-long window (its velocity), which no low-pass can tell from gravity.
+TEST(RobustTwoStageEkfAccelLowPass, KeepsTheTiltUnderOscillatingAcceleration) {
+  constexpr double kBackAndForth = std::numbers::pi / 2.0;
+  for (const OscillationCase& c :
+       {OscillationCase{0.5, kBackAndForth, 6.0}, OscillationCase{1.0, kBackAndForth, 6.0},
+        OscillationCase{0.5, 0.0, 2.0}, OscillationCase{1.0, 0.0, 2.0}}) {
+    const double filtered = tilt_error_under_oscillation(c, 2.0);
+    const double raw = tilt_error_under_oscillation(c, 0.0);
+    std::cout << "tilt RMS under 0.5 g at " << c.freq_hz << " Hz, phase " << c.phase_rad
+              << ": accel_filter_tau 2 " << filtered / kDeg << " deg, raw " << raw / kDeg << " deg, ratio "
+              << raw / filtered << "\n";
+    EXPECT_GT(raw, c.min_ratio * filtered) << c.freq_hz << " Hz, phase " << c.phase_rad;
+  }
+}
+
+TEST(RobustTwoStageEkfMag, RejectsADisturbanceAndKeepsTheHeading) {
+  test::SimulatedTrace trace = test::simulate(noisy_motion(50.0));
+  // A magnet passing by for 10 s, shorter than mag_recovery_time: the field turns 30° in heading and
+  // grows by half.
+  const Eigen::Matrix3d turn =
+      rotation_matrix<double>(quat_from_rotation_vector(30.0 * kDeg * up_axis(EarthFrame::kEnu)));
+  change_field(trace, 20.0, 30.0, [&](const Eigen::Vector3d& m) { return Eigen::Vector3d(1.5 * turn * m); });
+  const FilterRun rejecting = run_robust({}, trace.samples);
+  RobustTwoStageEkfParams trusting;
+  trusting.mag_rejection = false;
+  const FilterRun trusted = run_robust(trusting, trace.samples);
+  const auto heading_max = [&](const FilterRun& r, double from, double to) {
+    return test::error_stats(r.q, trace.truth, at(from), at(to), test::heading_error).max;
+  };
+  std::cout << "max heading error during the disturbance: rejecting "
+            << heading_max(rejecting, 20.0, 30.0) / kDeg << " deg, trusting "
+            << heading_max(trusted, 20.0, 30.0) / kDeg << " deg; after it, rejecting "
+            << heading_max(rejecting, 30.0, 50.0) / kDeg << " deg\n";
+  EXPECT_LT(heading_max(rejecting, 20.0, 30.0), 2.0 * kDeg);  // measured 0.87
+  EXPECT_GT(heading_max(trusted, 20.0, 30.0), 10.0 * kDeg);   // measured 15.9
+  EXPECT_LT(heading_max(rejecting, 30.0, 50.0), 2.0 * kDeg);  // measured 0.83
+  for (std::size_t i = 1; i < rejecting.diag.size(); ++i) {
+    const bool disturbed = i >= at(20.0) && i < at(30.0);
+    ASSERT_EQ(rejecting.diag[i].mag_rejected, disturbed) << "t = " << time_of(i);
+    ASSERT_EQ(rejecting.diag[i].mag_used, !disturbed) << "t = " << time_of(i);
+  }
+}
+
+TEST(RobustTwoStageEkfMag, AcceptsANewSteadyFieldAfterTheRecoveryTimeWithoutAHeadingJump) {
+  test::SimulatedTrace trace = test::simulate(noisy_motion(60.0));
+  // A magnet put down nearby at 20 s and left there: the field gains 20 µT (40 %) downwards, which
+  // changes norm and dip but not the heading it indicates.
+  change_field(trace, 20.0, 60.0, [](const Eigen::Vector3d& m) {
+    return Eigen::Vector3d(m - 20.0 * up_axis(EarthFrame::kEnu));
+  });
+  const FilterRun r = run_robust({}, trace.samples);
+  std::size_t accepted = at(20.0);
+  while (accepted < r.diag.size() && r.diag[accepted].mag_rejected) ++accepted;
+  const double recovery = RobustTwoStageEkfParams{}.mag_recovery_time;
+  std::cout << "new field accepted after " << time_of(accepted) - 20.0 << " s\n";
+  ASSERT_NEAR(time_of(accepted), 20.0 + recovery, 0.02);
+  for (std::size_t i = accepted; i < r.diag.size(); ++i) {
+    ASSERT_FALSE(r.diag[i].mag_rejected) << "t = " << time_of(i);
+  }
+  double largest_step = 0.0;
+  for (std::size_t i = accepted - at(1.0); i < accepted + at(5.0); ++i) {
+    largest_step = std::max(largest_step, std::abs(test::heading_error(r.q[i + 1], trace.truth[i + 1]) -
+                                                   test::heading_error(r.q[i], trace.truth[i])));
+  }
+  const double before = test::heading_error(r.q[accepted - 1], trace.truth[accepted - 1]);
+  const double after = test::error_stats(r.q, trace.truth, accepted, r.q.size(), test::heading_error).max;
+  std::cout << "heading error before acceptance " << before / kDeg << " deg, max after " << after / kDeg
+            << " deg, largest change per sample around it " << largest_step / kDeg << " deg\n";
+  EXPECT_LT(largest_step, 0.05 * kDeg);  // measured 0.011
+  EXPECT_LT(after, 2.0 * kDeg);          // measured 1.09, as before (1.08)
+}
+
+TEST(RobustTwoStageEkfAccelGate, SkipsStageOneUnderStrongAccelerationUntilTheRecoveryTime) {
+  test::SimulatedTrace trace = test::simulate(noisy_motion(40.0));
+  // 6 s of constant push upwards and sideways: |‖a‖ − g| = 3.7 m/s², and the accelerometer points 10.6°
+  // away from the vertical.
+  const Eigen::Vector3d push_E(2.5, 0.0, 3.5);
+  edit_stretch(trace, 20.0, 26.0, [&](ImuSample& s, const Quat& truth) {
+    s.acc_S += rotation_matrix<double>(truth).transpose() * push_E;
+  });
+  RobustTwoStageEkfParams params;
+  params.accel_filter_tau = 0.0;  // the gate judges the low-passed accelerometer; raw, its onset is sharp
+  params.accel_gate = 2.0;
+  const FilterRun gated = run_robust(params, trace.samples);
+  params.accel_gate = 0.0;
+  const FilterRun open = run_robust(params, trace.samples);
+  const double reopen = 20.0 + params.accel_recovery_time;
+  for (std::size_t i = 1; i < gated.diag.size(); ++i) {
+    const double t = time_of(i);
+    // The gate's clock adds one dt per sample, so it reaches the recovery time within a sample.
+    if (std::abs(t - reopen) < 1.5 / kRateHz) continue;
+    const bool closed = t >= 20.0 && t < reopen;
+    ASSERT_EQ(gated.diag[i].accel_gated, closed) << "t = " << t;
+    ASSERT_EQ(gated.diag[i].accel_used, !closed) << "t = " << t;
+    ASSERT_FALSE(open.diag[i].accel_gated);
+  }
+  const auto tilt_at = [&](const FilterRun& r, double t) {
+    return test::inclination_error(r.q[at(t)], trace.truth[at(t)]);
+  };
+  std::cout << "tilt error when the gate reopens: gated " << tilt_at(gated, reopen - 0.05) / kDeg
+            << " deg, without gate " << tilt_at(open, reopen - 0.05) / kDeg << " deg\n";
+  EXPECT_LT(tilt_at(gated, reopen - 0.05), 0.1 * tilt_at(open, reopen - 0.05));  // measured 0.11 vs 9.5
+}
+
+/// A state from the middle of a noisy run, so that P has bias cross-covariances.
+RobustTwoStageEkfState state_in_use(const RobustTwoStageEkfParams& params) {
+  RobustTwoStageEkf ekf(params);
+  test::run_filter(ekf, test::noisy_wobble_trace(10.0).samples);
+  return ekf.state();
+}
+
+/// q after one update from `state` on `sample`.
+Quat after_update(const RobustTwoStageEkfParams& params, const RobustTwoStageEkfState& state,
+                  const ImuSample& sample) {
+  RobustTwoStageEkf ekf(params);
+  ekf.set_state(state);
+  ekf.update(sample);
+  return ekf.state().q_StoE;
+}
+
+// Each stage is isolated by the same update without it: without accelerometer (stage 1 off) or with
+// use_mag = false (stage 2 off). Predict, rest detection and the other stage are the same in both.
+TEST(RobustTwoStageEkfGeometric, StageOneLeavesTheHeadingAndStageTwoTheTilt) {
+  RobustTwoStageEkfParams nine_d;
+  nine_d.mag_rejection = false;  // any field is a measurement here
+  RobustTwoStageEkfParams six_d = nine_d;
+  six_d.use_mag = false;
+  const auto qs = test::random_unit_quats(200, 51);
+  const auto accels = test::random_vectors(200, kStandardGravity, 52);
+  const auto fields = test::random_vectors(200, 48.0, 53);
+  RobustTwoStageEkfState state = state_in_use(nine_d);
+  double largest_tilt = 0.0, largest_heading = 0.0;
+  for (std::size_t i = 0; i < qs.size(); ++i) {
+    state.q_StoE = qs[i];
+    ImuSample s;
+    s.stamp_ns = state.last_stamp_ns + 10'000'000;
+    s.gyr_S = Eigen::Vector3d(0.3, -0.2, 0.1);
+    s.acc_S = accels[i];
+    ImuSample no_accel = s;
+    no_accel.acc_S.setZero();
+    const Quat stage1 =
+        correction_rotation(after_update(nine_d, state, s), after_update(nine_d, state, no_accel));
+    ASSERT_LE(heading_angle(stage1), 1e-12) << "q = " << test::describe(qs[i]);
+    largest_tilt = std::max(largest_tilt, inclination_angle(stage1));
+    s.mag_S = fields[i];
+    const Quat stage2 = correction_rotation(after_update(nine_d, state, s), after_update(six_d, state, s));
+    ASSERT_LE(inclination_angle(stage2), 1e-12) << "q = " << test::describe(qs[i]);
+    largest_heading = std::max(largest_heading, heading_angle(stage2));
+  }
+  EXPECT_GT(largest_tilt, 1.0 * kDeg) << "stage 1 must do something";
+  // One heading step is small with the tuned mag_noise (0.3): measured at most 0.0013 rad.
+  EXPECT_GT(largest_heading, 1e-4) << "stage 2 must do something";
+}
+
+class RobustTwoStageEkfFrames : public ::testing::TestWithParam<EarthFrame> {};
+INSTANTIATE_TEST_SUITE_P(Frames, RobustTwoStageEkfFrames,
+                         ::testing::Values(EarthFrame::kEnu, EarthFrame::kNed), test::frame_name);
+
+// Fails on the stamp only (expected 1000, got 0): see DISABLED_FirstStepIsOneSampleLong.
+TEST_P(RobustTwoStageEkfFrames, DISABLED_FirstSampleInitialisesToTheTrueOrientation) {
+  test::expect_initialises_to_truth<RobustTwoStageEkf>(RobustTwoStageEkfParams{}, GetParam());
+}
+
+TEST_P(RobustTwoStageEkfFrames, StaticSensorConvergesFromAnOffsetStart) {
+  // Slower than TwoStageEkf (0.003° after 20 s): the tuned mag_noise is six times the paper's. Measured
+  // after 60 s: 0.015° (ENU), 0.055° (NED).
+  test::expect_static_convergence<RobustTwoStageEkf>(RobustTwoStageEkfParams{}, GetParam(), true, 60.0,
+                                                     0.1 * kDeg);
+}
+
+// With use_mag = false the magnetometer in the samples is ignored: the tilt converges and the heading
+// stays where the offset start put it.
+TEST_P(RobustTwoStageEkfFrames, WithoutMagnetometerConvergesExceptHeading) {
+  RobustTwoStageEkfParams params;
+  params.use_mag = false;
+  params.earth_frame = GetParam();
+  const test::SimulatedTrace trace = test::static_trace(test::check_truth(), GetParam(), true, 20.0);
+  RobustTwoStageEkf ekf(params);
+  test::initialise_at(ekf, trace.samples.front(), test::check_offset_start());
+  const std::vector<Quat> out = test::run_filter(ekf, {trace.samples.begin() + 1, trace.samples.end()});
+  EXPECT_QUAT_NEAR_EXCEPT_HEADING(out.back(), test::check_truth(), 1e-3);
+  EXPECT_LT(heading_angle(correction_rotation(out.back(), test::check_offset_start())), 1e-12);
+}
+
+TEST(RobustTwoStageEkf6D, HeadingDriftIsBoundedByTheBiasError) {
+  const test::SimulatedTrace trace = bias_trace(60.0, false);
+  RobustTwoStageEkfParams params;
+  params.use_mag = false;
+  RobustTwoStageEkfParams frozen = without_bias_estimation();
+  frozen.use_mag = false;
+  // Over the motion between the two rests, 30-50 s: the heading error can only grow by the vertical
+  // part of the bias error.
+  const auto drift = [&](const FilterRun& r) {
+    const Quat error_before = correction_rotation(r.q[at(30.0)], trace.truth[at(30.0)]);
+    const Quat error_after = correction_rotation(r.q[at(50.0)], trace.truth[at(50.0)]);
+    return heading_angle(correction_rotation(error_after, error_before));
+  };
+  const FilterRun estimated = run_robust(params, trace.samples);
+  const FilterRun ignored = run_robust(frozen, trace.samples);
+  double bias_error_integral = 0.0;
+  for (std::size_t i = at(30.0); i < at(50.0); ++i) {
+    bias_error_integral += (estimated.bias[i] - kTrueBias).norm() / kRateHz;
+  }
+  std::cout << "6D heading drift over 20 s of motion: bias estimated " << drift(estimated) / kDeg
+            << " deg (integral of the bias error " << bias_error_integral / kDeg << " deg), bias ignored "
+            << drift(ignored) / kDeg << " deg\n";
+  // Measured: 8.5° against an integral of 11.3°; bias ignored 12.9°. Only this much better because the
+  // 6D bias estimate leaves the first rest still 0.011 rad/s off (see the DISABLED_ bias test above).
+  EXPECT_LE(drift(estimated), bias_error_integral + 0.5 * kDeg);
+  EXPECT_LT(drift(estimated), 0.8 * drift(ignored));
+}
+
+TEST(RobustTwoStageEkf, StaysUnitNormOverALongNoisyRun) {
+  RobustTwoStageEkfParams literal;
+  literal.decoupling = Decoupling::kLiteral;
+  RobustTwoStageEkfParams six_d;
+  six_d.use_mag = false;
+  for (const RobustTwoStageEkfParams& p : {RobustTwoStageEkfParams{}, literal, six_d}) {
+    test::expect_unit_norm_over_noisy_run<RobustTwoStageEkf>(p);
+  }
+}
+
+void expect_same_state(const RobustTwoStageEkfState& a, const RobustTwoStageEkfState& b) {
+  EXPECT_EQ(a.q_StoE, b.q_StoE);
+  EXPECT_EQ(a.gyr_bias_S, b.gyr_bias_S);
+  EXPECT_EQ(a.P, b.P);
+  EXPECT_EQ(a.last_stamp_ns, b.last_stamp_ns);
+  EXPECT_EQ(a.q_StoI, b.q_StoI);
+  EXPECT_EQ(a.acc_I_lp.s1, b.acc_I_lp.s1);
+  EXPECT_EQ(a.acc_I_lp.s2, b.acc_I_lp.s2);
+  EXPECT_EQ(a.acc_rest_mean_S, b.acc_rest_mean_S);
+  EXPECT_EQ(a.rest_duration, b.rest_duration);
+  ASSERT_EQ(a.mag_reference.has_value(), b.mag_reference.has_value());
+  EXPECT_EQ(a.mag_reference->norm, b.mag_reference->norm);
+  EXPECT_EQ(a.mag_reference->dip, b.mag_reference->dip);
+  EXPECT_EQ(a.mag_candidate_duration, b.mag_candidate_duration);
+}
+
+TEST(RobustTwoStageEkf, RestoredSnapshotContinuesIdentically) {
+  // Split during the first rest, with the accelerometer low-pass and the rest clock running.
+  const test::SimulatedTrace trace = bias_trace(40.0, true);
+  const std::size_t split = at(25.0);
+  RobustTwoStageEkf unbroken;
+  test::run_filter(unbroken, {trace.samples.begin(), trace.samples.begin() + split});
+  const RobustTwoStageEkfState snapshot = unbroken.state();
+  ASSERT_GT(snapshot.rest_duration, 0.0);
+  const std::vector<Quat> expected =
+      test::run_filter(unbroken, {trace.samples.begin() + split, trace.samples.end()});
+
+  RobustTwoStageEkf restored;
+  restored.set_state(snapshot);
+  const std::vector<Quat> actual =
+      test::run_filter(restored, {trace.samples.begin() + split, trace.samples.end()});
+  ASSERT_EQ(actual.size(), expected.size());
+  for (std::size_t i = 0; i < actual.size(); ++i) ASSERT_EQ(actual[i], expected[i]) << "sample " << split + i;
+  expect_same_state(restored.state(), unbroken.state());
+}
+
+// BUG (filters/, not fixed here): initialise() resets state_ after update() stored the stamp, so
+// last_stamp_ns is 0 after the first sample and the first predict runs over the first stamp itself as
+// dt (1.01 s here, the sensor clock's age in the server): the gyro is integrated, P and the rest clock
+// grow by that long. TwoStageEkf keeps the stamp. Traces starting at stamp 0 (BROAD, noisy_motion) do
+// not see it.
+TEST(RobustTwoStageEkf, DISABLED_FirstStepIsOneSampleLong) {
+  RobustTwoStageEkf ekf;
+  ekf.update(test::static_sample(test::check_truth(), EarthFrame::kEnu, 1'000'000'000));
+  EXPECT_EQ(ekf.state().last_stamp_ns, 1'000'000'000);
+  ekf.update(test::static_sample(test::check_truth(), EarthFrame::kEnu, 1'010'000'000));
+  EXPECT_NEAR(ekf.diagnostics().dt, 0.01, 1e-12);
+}
+
+TwoStageEkfParams two_stage_params(const RobustTwoStageEkfParams& robust) {
+  TwoStageEkfParams p;
+  static_cast<EkfNoiseParams&>(p) = robust;
+  p.decoupling = robust.decoupling;
+  return p;
+}
+
+/// Largest angle (rad) between paper() and TwoStageEkf with the same noise and decoupling over a hard
+/// noisy trace.
+double paper_gap(Decoupling decoupling) {
+  RobustTwoStageEkfParams params = RobustTwoStageEkfParams::paper();
+  params.decoupling = decoupling;
+  RobustTwoStageEkf robust(params);
+  TwoStageEkf plain(two_stage_params(params));
+  std::vector<ImuSample> samples = test::noisy_wobble_trace(60.0).samples;
+  // From stamp 0, so that DISABLED_FirstStepIsOneSampleLong does not mask everything else.
+  const std::int64_t first_stamp = samples.front().stamp_ns;
+  for (ImuSample& s : samples) s.stamp_ns -= first_stamp;
+  const std::vector<Quat> a = test::run_filter(robust, samples);
+  const std::vector<Quat> b = test::run_filter(plain, samples);
+  return test::error_stats(a, b, 0, a.size(), test::rotation_angle).max;
+}
+
+TEST(RobustTwoStageEkfPaper, LiteralModeIsTwoStageEkf) {
+  const double gap = paper_gap(Decoupling::kLiteral);
+  std::cout << "paper() against TwoStageEkf, literal: " << gap << " rad\n";
+  EXPECT_LT(gap, 1e-12);
+}
+
+// MISMATCH (filters/, not fixed here): in geometric mode stage 2 is always the scalar heading
+// measurement, which has no switch, while TwoStageEkf updates with the paper's 3-vector residual; the two
+// K and P differ, and paper() (geometric by default) is not TwoStageEkf as the header promises. Measured
+// gap 1.5e-3 rad over this trace; literal mode (3-vector form in both) agrees to 5e-15.
+TEST(RobustTwoStageEkfPaper, DISABLED_GeometricModeIsTwoStageEkf) {
+  const double gap = paper_gap(Decoupling::kGeometric);
+  std::cout << "paper() against TwoStageEkf, geometric: " << gap << " rad\n";
+  EXPECT_LT(gap, 1e-12);
+}
+
+}  // namespace
+}  // namespace mocap::filters
