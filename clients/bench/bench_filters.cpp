@@ -1,13 +1,14 @@
 // SPDX-License-Identifier: MIT
-// Time per update of TwoStageEkf (geometric and literal), SingleEkf and Madgwick, in one run so that
-// the paper's cost claim (two-stage: 652 multiplications against 857 for the single 6×4 EKF) can be
-// checked as a ratio on the same machine. Inputs come from a precomputed simulated trace, so only the
-// update is timed.
+// Time per update of RobustTwoStageEkf (default and paper()), TwoStageEkf (geometric and literal),
+// SingleEkf and Madgwick, in one run so that the paper's cost claim (two-stage: 652 multiplications
+// against 857 for the single 6×4 EKF) and the price of the robust additions can be checked as ratios on
+// the same machine. Inputs come from a precomputed simulated trace, so only the update is timed.
 #include <benchmark/benchmark.h>
 
 #include <vector>
 
 #include "mocap/filters/madgwick.hpp"
+#include "mocap/filters/robust_two_stage_ekf.hpp"
 #include "mocap/filters/single_ekf.hpp"
 #include "mocap/filters/two_stage_ekf.hpp"
 #include "simulated_motion.hpp"
@@ -59,6 +60,16 @@ TwoStageEkfParams two_stage(Decoupling decoupling) {
   return p;
 }
 
+RobustTwoStageEkfParams robust(bool use_mag) {
+  RobustTwoStageEkfParams p;
+  p.use_mag = use_mag;
+  return p;
+}
+
+void robust_two_stage_9d(benchmark::State& s) { run_updates<RobustTwoStageEkf>(s, robust(true), true); }
+void robust_two_stage_paper_9d(benchmark::State& s) {
+  run_updates<RobustTwoStageEkf>(s, RobustTwoStageEkfParams::paper(), true);
+}
 void two_stage_geometric_9d(benchmark::State& s) {
   run_updates<TwoStageEkf>(s, two_stage(Decoupling::kGeometric), true);
 }
@@ -67,6 +78,7 @@ void two_stage_literal_9d(benchmark::State& s) {
 }
 void single_ekf_9d(benchmark::State& s) { run_updates<SingleEkf>(s, SingleEkfParams{}, true); }
 void madgwick_9d(benchmark::State& s) { run_updates<Madgwick>(s, MadgwickParams{}, true); }
+void robust_two_stage_6d(benchmark::State& s) { run_updates<RobustTwoStageEkf>(s, robust(false), false); }
 void two_stage_geometric_6d(benchmark::State& s) {
   run_updates<TwoStageEkf>(s, two_stage(Decoupling::kGeometric), false);
 }
@@ -76,10 +88,13 @@ void two_stage_literal_6d(benchmark::State& s) {
 void single_ekf_6d(benchmark::State& s) { run_updates<SingleEkf>(s, SingleEkfParams{}, false); }
 void madgwick_6d(benchmark::State& s) { run_updates<Madgwick>(s, MadgwickParams{}, false); }
 
+BENCHMARK(robust_two_stage_9d);
+BENCHMARK(robust_two_stage_paper_9d);
 BENCHMARK(two_stage_geometric_9d);
 BENCHMARK(two_stage_literal_9d);
 BENCHMARK(single_ekf_9d);
 BENCHMARK(madgwick_9d);
+BENCHMARK(robust_two_stage_6d);
 BENCHMARK(two_stage_geometric_6d);
 BENCHMARK(two_stage_literal_6d);
 BENCHMARK(single_ekf_6d);

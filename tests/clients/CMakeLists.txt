@@ -15,3 +15,7 @@ target_compile_definitions(mocap_eval_test PRIVATE
   MOCAP_EVAL_EXE="$<TARGET_FILE:mocap-eval>"
   MOCAP_PYTHON3="${Python3_EXECUTABLE}"
   MOCAP_BROAD_METRICS_PY="${PROJECT_SOURCE_DIR}/tools/broad_metrics.py")
+
+# BROAD regression (label "broad"): the default filter's accuracy on the development trials; skips
+# without them.
+mocap_add_test(mocap_broad_regression_test broad SOURCES broad_regression_test.cpp LIBS mocap::clients_common)

@@ -10,6 +10,7 @@
 
 #include "filter_checks.hpp"
 #include "mocap/filters/madgwick.hpp"
+#include "mocap/filters/robust_two_stage_ekf.hpp"
 #include "mocap/filters/single_ekf.hpp"
 #include "mocap/filters/two_stage_ekf.hpp"
 
@@ -84,6 +85,16 @@ TEST(NoAllocation, TwoStageEkfLiteral) {
   p.decoupling = Decoupling::kLiteral;
   EXPECT_EQ((allocations_per_run<TwoStageEkf>(p, true)), 0);
   EXPECT_EQ((allocations_per_run<TwoStageEkf>(p, false)), 0);
+}
+
+TEST(NoAllocation, RobustTwoStageEkf) {
+  EXPECT_EQ((allocations_per_run<RobustTwoStageEkf>(RobustTwoStageEkfParams{}, true)), 0);
+  EXPECT_EQ((allocations_per_run<RobustTwoStageEkf>(RobustTwoStageEkfParams{}, false)), 0);
+  RobustTwoStageEkfParams literal;
+  literal.decoupling = Decoupling::kLiteral;
+  literal.accel_gate = 2.0;
+  EXPECT_EQ((allocations_per_run<RobustTwoStageEkf>(literal, true)), 0);
+  EXPECT_EQ((allocations_per_run<RobustTwoStageEkf>(RobustTwoStageEkfParams::paper(), true)), 0);
 }
 
 TEST(NoAllocation, SingleEkf) {
