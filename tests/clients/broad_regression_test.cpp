@@ -22,9 +22,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The default filter's mean RMSEs (deg) over the 12 trials as claimed by commit 9195424 ("BROAD mean
-// 1.863/1.632/0.737 deg"), reproduced by `mocap-eval ../shared/data/broad/*.csv`. The margins allow for
-// compilers and libm; a real regression costs more.
+// The default filter's mean RMSEs (deg) over the 12 trials as the docs claim them (docs/accuracy.md,
+// "robust_two_stage_ekf, defaults"; first in commit 9195424), from `mocap-eval ../shared/data/broad/*.csv`.
+// The margins allow for compilers and libm; a real regression costs more.
 constexpr double kClaimedMeanTotalDeg = 1.863;
 constexpr double kClaimedMeanInclinationDeg = 0.737;
 constexpr double kTotalMarginDeg = 0.02;
