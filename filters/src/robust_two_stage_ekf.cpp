@@ -20,7 +20,7 @@ using Mat7 = Eigen::Matrix<double, 7, 7>;
 using Vec7 = Eigen::Matrix<double, 7, 1>;
 
 constexpr auto kFields = [] {
-  constexpr std::array<ParamField<P>, 17> extra{{
+  constexpr std::array<ParamField<P>, 18> extra{{
       {"decoupling", "literal (eqs. 21/26) or geometric (earth-frame rotations)", &P::decoupling},
       {"exact_transition", "closed-form exp(dt/2 Omega) instead of first order", &P::exact_transition},
       {"gyro_bias_noise", "bias random walk (rad/s/sqrt(s)); 0 freezes the bias", &P::gyro_bias_noise},
@@ -33,6 +33,7 @@ constexpr auto kFields = [] {
       {"rest_accel_threshold", "accel deviation below which it is still (m/s^2)", &P::rest_accel_threshold},
       {"rest_time", "stillness needed for rest (s)", &P::rest_time},
       {"rest_bias_noise", "sigma of the zero-rate measurement at rest (rad/s)", &P::rest_bias_noise},
+      {"scalar_heading", "stage 2 measures heading only, not the paper's 3-vector", &P::scalar_heading},
       {"use_mag", "false: 6D, no magnetometer", &P::use_mag},
       {"mag_rejection", "skip stage 2 while the field is disturbed", &P::mag_rejection},
       {"mag_norm_tolerance", "relative norm deviation that rejects", &P::mag_norm_tolerance},
@@ -71,6 +72,7 @@ RobustTwoStageEkfParams RobustTwoStageEkfParams::paper() {
   p.accel_gate = 0.0;
   p.rest_detection = false;
   p.mag_rejection = false;
+  p.scalar_heading = false;
   return p;
 }
 
@@ -93,11 +95,12 @@ void RobustTwoStageEkf::update(const ImuSample& sample) {
   const SampleStep step = SampleStep::decide(state_.initialised, state_.last_stamp_ns, sample);
   diag_.skipped = step.kind == SampleStep::Kind::kSkip;
   if (diag_.skipped) return;
-  state_.last_stamp_ns = sample.stamp_ns;
   if (step.kind == SampleStep::Kind::kInitialise) {
     initialise(sample);
+    state_.last_stamp_ns = sample.stamp_ns;
     return;
   }
+  state_.last_stamp_ns = sample.stamp_ns;
   diag_.dt = step.dt;
   predict(sample.gyr_S, step.dt);
   if (params_.rest_detection) {
@@ -145,7 +148,8 @@ void RobustTwoStageEkf::predict(const Eigen::Vector3d& gyr_S, double dt) {
 
 void RobustTwoStageEkf::detect_rest(const ImuSample& sample, double dt) {
   Eigen::Vector3d& mean = state_.acc_rest_mean_S;
-  mean += std::min(1.0, dt / params_.rest_time) * (sample.acc_S - mean);
+  // The mean settles within about a quarter of rest_time, so a rest is seen about rest_time after it begins.
+  mean += std::min(1.0, 4.0 * dt / params_.rest_time) * (sample.acc_S - mean);
   const bool still = (sample.gyr_S - state_.gyr_bias_S).norm() < params_.rest_gyro_threshold &&
                      (sample.acc_S - mean).norm() < params_.rest_accel_threshold;
   state_.rest_duration = still ? state_.rest_duration + dt : 0.0;
@@ -239,7 +243,7 @@ void RobustTwoStageEkf::correct_mag(const Eigen::Vector3d& mag_S) {
   Quat& q = state_.q_StoE;
   const double r2 = params_.mag_noise * params_.mag_noise;
   Vec7 dx;
-  if (params_.decoupling == Decoupling::kLiteral) {
+  if (!params_.scalar_heading) {
     const Eigen::Vector3d m_E = mag_reference(q, m_S, params_.earth_frame);
     Eigen::Matrix<double, 3, 7> h = Eigen::Matrix<double, 3, 7>::Zero();
     h.leftCols<4>() = h_vector_jacobian(q, m_E);
@@ -247,9 +251,7 @@ void RobustTwoStageEkf::correct_mag(const Eigen::Vector3d& mag_S) {
                              Eigen::Vector3d(m_S - h_vector(q, m_E)));
     diag_.r2_trace = 3.0 * r2;
   } else {
-    // Stage 2 as a heading measurement. Against the 3-vector residual, whose tilt part is zero by
-    // construction of m_E, the update would also shrink P's tilt variance and so pin the tilt to its
-    // current value against stage 1; a scalar heading observation leaves the tilt covariance alone.
+    // A scalar heading observation leaves the tilt covariance alone (see scalar_heading).
     const Eigen::Vector3d b_E = rotate(q, m_S);
     const Eigen::Vector3d north = north_axis(params_.earth_frame);
     const double horizontal = (b_E - b_E.dot(up_E_) * up_E_).norm();

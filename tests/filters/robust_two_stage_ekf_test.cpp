@@ -399,8 +399,7 @@ class RobustTwoStageEkfFrames : public ::testing::TestWithParam<EarthFrame> {};
 INSTANTIATE_TEST_SUITE_P(Frames, RobustTwoStageEkfFrames,
                          ::testing::Values(EarthFrame::kEnu, EarthFrame::kNed), test::frame_name);
 
-// Fails on the stamp only (expected 1000, got 0): see DISABLED_FirstStepIsOneSampleLong.
-TEST_P(RobustTwoStageEkfFrames, DISABLED_FirstSampleInitialisesToTheTrueOrientation) {
+TEST_P(RobustTwoStageEkfFrames, FirstSampleInitialisesToTheTrueOrientation) {
   test::expect_initialises_to_truth<RobustTwoStageEkf>(RobustTwoStageEkfParams{}, GetParam());
 }
 
@@ -499,12 +498,9 @@ TEST(RobustTwoStageEkf, RestoredSnapshotContinuesIdentically) {
   expect_same_state(restored.state(), unbroken.state());
 }
 
-// BUG (filters/, not fixed here): initialise() resets state_ after update() stored the stamp, so
-// last_stamp_ns is 0 after the first sample and the first predict runs over the first stamp itself as
-// dt (1.01 s here, the sensor clock's age in the server): the gyro is integrated, P and the rest clock
-// grow by that long. TwoStageEkf keeps the stamp. Traces starting at stamp 0 (BROAD, noisy_motion) do
-// not see it.
-TEST(RobustTwoStageEkf, DISABLED_FirstStepIsOneSampleLong) {
+// A server's sensor clock is hours old at the first sample; the first predict must still span one sample
+// (this once ran over the whole first stamp, because initialise() reset the stored stamp).
+TEST(RobustTwoStageEkf, FirstStepIsOneSampleLong) {
   RobustTwoStageEkf ekf;
   ekf.update(test::static_sample(test::check_truth(), EarthFrame::kEnu, 1'000'000'000));
   EXPECT_EQ(ekf.state().last_stamp_ns, 1'000'000'000);
@@ -527,9 +523,6 @@ double paper_gap(Decoupling decoupling) {
   RobustTwoStageEkf robust(params);
   TwoStageEkf plain(two_stage_params(params));
   std::vector<ImuSample> samples = test::noisy_wobble_trace(60.0).samples;
-  // From stamp 0, so that DISABLED_FirstStepIsOneSampleLong does not mask everything else.
-  const std::int64_t first_stamp = samples.front().stamp_ns;
-  for (ImuSample& s : samples) s.stamp_ns -= first_stamp;
   const std::vector<Quat> a = test::run_filter(robust, samples);
   const std::vector<Quat> b = test::run_filter(plain, samples);
   return test::error_stats(a, b, 0, a.size(), test::rotation_angle).max;
@@ -541,11 +534,8 @@ TEST(RobustTwoStageEkfPaper, LiteralModeIsTwoStageEkf) {
   EXPECT_LT(gap, 1e-12);
 }
 
-// MISMATCH (filters/, not fixed here): in geometric mode stage 2 is always the scalar heading
-// measurement, which has no switch, while TwoStageEkf updates with the paper's 3-vector residual; the two
-// K and P differ, and paper() (geometric by default) is not TwoStageEkf as the header promises. Measured
-// gap 1.5e-3 rad over this trace; literal mode (3-vector form in both) agrees to 5e-15.
-TEST(RobustTwoStageEkfPaper, DISABLED_GeometricModeIsTwoStageEkf) {
+// paper() switches the scalar heading stage off too (with it on, the gap was 1.5e-3 rad over this trace).
+TEST(RobustTwoStageEkfPaper, GeometricModeIsTwoStageEkf) {
   const double gap = paper_gap(Decoupling::kGeometric);
   std::cout << "paper() against TwoStageEkf, geometric: " << gap << " rad\n";
   EXPECT_LT(gap, 1e-12);

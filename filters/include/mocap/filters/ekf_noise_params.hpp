@@ -12,10 +12,12 @@
 namespace mocap::filters {
 
 struct EkfNoiseParams {
+  // Defaults: the best single set for TwoStageEkf and SingleEkf over the 12 BROAD development trials
+  // (tools/accuracy_tables.sh); every k_a > 0 made both worse there, so k_a defaults to 0.
   double gyro_noise = 0.01;   ///< σ_ω, gyro white noise (rad/s); builds Q (eq. 15)
-  double accel_noise = 0.05;  ///< σ_a, floor of R₁ (normalised accel units) (eq. 16, R_noise = σ_a² I)
-  double k_a = 1.0;           ///< weight of |‖a‖ − g| in R₁ (1/(m/s²)) (eq. 16)
-  double mag_noise = 0.05;    ///< σ_m, R₂ = σ_m² I (normalised mag units) (eq. 24)
+  double accel_noise = 0.02;  ///< σ_a, floor of R₁ (normalised accel units) (eq. 16, R_noise = σ_a² I)
+  double k_a = 0.0;           ///< weight of |‖a‖ − g| in R₁ (1/(m/s²)) (eq. 16)
+  double mag_noise = 0.02;    ///< σ_m, R₂ = σ_m² I (normalised mag units) (eq. 24)
   double gravity = kStandardGravity;  ///< ‖g‖ in eq. 16 (m/s²)
   double initial_covariance = 1e-2;   ///< diagonal of P after initialisation from the first sample
   EarthFrame earth_frame = EarthFrame::kEnu;

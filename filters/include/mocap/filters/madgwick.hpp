@@ -16,7 +16,9 @@
 namespace mocap::filters {
 
 struct MadgwickParams {
-  double beta = 0.1;  ///< gradient step (rad/s): how fast accelerometer and magnetometer pull q (eq. 33)
+  /// Gradient step (rad/s): how fast accelerometer and magnetometer pull q (eq. 33). 0.07 is the best single
+  /// value over the 12 BROAD development trials (tools/accuracy_tables.sh).
+  double beta = 0.07;
   EarthFrame earth_frame = EarthFrame::kEnu;
 
   static std::span<const ParamField<MadgwickParams>> fields();

@@ -3,7 +3,7 @@
 // paper"): gyro bias in the state (a 7-state EKF), rest detection, an accelerometer low-pass in an almost
 // inertial frame, an acceleration gate with recovery, and magnetic disturbance rejection. The two stages
 // stay: stage 1 corrects tilt from the accelerometer, stage 2 heading from the magnetometer. Each addition
-// has a switch, so that RobustTwoStageEkfParams::paper() is TwoStageEkf again (up to the exact transition).
+// has a switch, so that RobustTwoStageEkfParams::paper() is TwoStageEkf again.
 #pragma once
 
 #include <Eigen/Core>
@@ -43,11 +43,14 @@ struct RobustTwoStageEkfParams : EkfNoiseParams {
   double rest_accel_threshold = 0.5;   ///< m/s²: accelerometer within this of its recent mean is still
   double rest_time = 1.5;              ///< s of stillness before "at rest"
   double rest_bias_noise = 0.01;       ///< σ of the zero-rate pseudo-measurement at rest (rad/s)
-  bool use_mag = true;                 ///< false: 6D, heading from the gyro alone
-  bool mag_rejection = true;           ///< skip stage 2 while norm or dip leave their learned values
-  double mag_norm_tolerance = 0.1;     ///< relative deviation of ‖m‖ from the reference that rejects
-  double mag_dip_tolerance = 0.17;     ///< rad: deviation of the dip angle that rejects
-  double mag_recovery_time = 20.0;     ///< s: a new field steady this long becomes the reference
+  /// Stage 2 as a scalar heading measurement. The paper's 3-vector residual has no tilt part (m_E is built
+  /// from the measurement) yet its update shrinks P's tilt variance, pinning tilt against stage 1.
+  bool scalar_heading = true;
+  bool use_mag = true;              ///< false: 6D, heading from the gyro alone
+  bool mag_rejection = true;        ///< skip stage 2 while norm or dip leave their learned values
+  double mag_norm_tolerance = 0.1;  ///< relative deviation of ‖m‖ from the reference that rejects
+  double mag_dip_tolerance = 0.17;  ///< rad: deviation of the dip angle that rejects
+  double mag_recovery_time = 20.0;  ///< s: a new field steady this long becomes the reference
 
   /// Every addition switched off and first-order transition: the paper's filter.
   static RobustTwoStageEkfParams paper();
