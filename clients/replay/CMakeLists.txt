@@ -1,3 +1,3 @@
 find_package(spdlog REQUIRED)
-add_executable(mocap-replay main.cpp)
+add_executable(mocap-replay main.cpp latency_probe.cpp)
 target_link_libraries(mocap-replay PRIVATE mocap::clients_dds mocap::clients_common spdlog::spdlog mocap::warnings)

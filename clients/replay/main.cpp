@@ -6,10 +6,12 @@
 
 #include <chrono>
 #include <cstdio>
+#include <optional>
 #include <thread>
 #include <vector>
 
 #include "ImuSamplePubSubTypes.h"
+#include "latency_probe.hpp"
 #include "mocap/clients/dds_client.hpp"
 #include "mocap/clients/trial_csv.hpp"
 #include "mocap/dds/participant.hpp"
@@ -52,6 +54,9 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--wait-readers", wait_readers, "wait for this many matched readers before sending");
   app.add_option("--wait-timeout", wait_timeout_s, "seconds to wait for readers and for acknowledgements");
+  bool latency = false;
+  app.add_flag("--latency", latency,
+               "also subscribe to mocap/segment and report write -> SegmentState latency");
   CLI11_PARSE(app, argc, argv);
   if (sensors.size() != files.size()) {
     std::fprintf(stderr, "mocap-replay: %zu --sensor ids for %zu files: give one id per file\n",
@@ -74,6 +79,14 @@ int main(int argc, char** argv) {
       spdlog::error("no {} reader(s) of {} within {} s", wait_readers, mocap::dds::kImuTopic, wait_timeout_s);
       return 3;
     }
+    std::optional<mocap::clients::LatencyProbe> probe;
+    if (latency) {
+      probe.emplace(participant, config.topics.segment);
+      if (!probe->wait_matched(timeout)) {
+        spdlog::error("no writer of {} within {} s", mocap::dds::kSegmentTopic, wait_timeout_s);
+        return 3;
+      }
+    }
     const auto start = std::chrono::steady_clock::now();
     std::uint64_t sent = 0;
     std::uint64_t retries = 0;
@@ -87,6 +100,7 @@ int main(int argc, char** argv) {
       }
       auto wire = mocap::clients::to_wire(s->sensor_id, seq[static_cast<std::size_t>(s - sources.data())]++,
                                           row.sample);
+      if (probe) probe->sending(s->sensor_id, wire.stamp_ns());
       // A reliable keep_all writer blocks on a full window; a false return means the readers are slow.
       while (!writer->write(&wire)) {
         if (++retries > 100 || mocap::clients::stop_requested()) {
@@ -101,6 +115,7 @@ int main(int argc, char** argv) {
     spdlog::info("sent {} samples in {:.3f} s ({:.0f} samples/s), {} write retries{}", sent, elapsed,
                  elapsed > 0 ? static_cast<double>(sent) / elapsed : 0.0, retries,
                  acked == ReturnCode_t::RETCODE_OK ? "" : ", NOT all acknowledged");
+    if (probe) spdlog::info("{}", probe->summary(timeout));
     return acked == ReturnCode_t::RETCODE_OK ? 0 : 5;
   } catch (const std::exception& e) {
     spdlog::critical("{}", e.what());
