@@ -9,6 +9,8 @@ target_compile_definitions(mocap_dds_tests PRIVATE
   MOCAP_REPLAY_EXE="$<TARGET_FILE:mocap-replay>"
   MOCAP_RECORD_EXE="$<TARGET_FILE:mocap-record>"
   MOCAP_ECHO_EXE="$<TARGET_FILE:mocap-echo>")
+find_program(MOCAP_FAST_DISCOVERY_SERVER fast-discovery-server REQUIRED)
+target_compile_definitions(mocap_dds_tests PRIVATE FAST_DISCOVERY_SERVER_EXE="${MOCAP_FAST_DISCOVERY_SERVER}")
 add_dependencies(mocap_dds_tests mocapd mocap-replay mocap-record mocap-echo)
 if(TARGET mocap-eval)
   target_compile_definitions(mocap_dds_tests PRIVATE MOCAP_EVAL_EXE="$<TARGET_FILE:mocap-eval>")

@@ -46,13 +46,22 @@ class ScratchDir {
   std::filesystem::path path_;
 };
 
-/// mocapd on config/broad_replay.yaml plus the clients around it, all on one test domain.
+inline const std::string kReplayConfig = std::string(MOCAP_CONFIG_DIR) + "/broad_replay.yaml";
+
+/// config/broad_replay.yaml with its `transport: shm` line replaced, written to `out`.
+inline std::string replay_config_with(const std::string& transport_lines, const std::filesystem::path& out) {
+  std::ifstream in(kReplayConfig);
+  std::ofstream o(out);
+  std::string line;
+  while (std::getline(in, line)) o << (line == "  transport: shm" ? transport_lines : line) << '\n';
+  return out.string();
+}
+
+/// mocapd (config/broad_replay.yaml unless told otherwise) plus the clients around it, on one test domain.
 class Chain {
  public:
-  Chain(const ScratchDir& dir, int domain)
-      : dir_(dir.path()),
-        domain_(std::to_string(domain)),
-        config_(std::string(MOCAP_CONFIG_DIR) + "/broad_replay.yaml") {}
+  explicit Chain(const ScratchDir& dir, int domain, std::string config = kReplayConfig)
+      : dir_(dir.path()), domain_(std::to_string(domain)), config_(std::move(config)) {}
 
   void start_daemon() {
     daemon_ = std::make_unique<ChildProcess>(

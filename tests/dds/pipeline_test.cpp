@@ -219,5 +219,46 @@ TEST_F(Pipeline, LateJoinerSeesLastState) {
   chain.stop_daemon();
 }
 
+// The other two transports carry the same chain, on loopback only: UDPv4 with the 127.0.0.1 whitelist
+// and initial peer, and a discovery server on 127.0.0.1.
+TEST_F(Pipeline, UdpLoopbackTransport) {
+  ScratchDir dir;
+  const auto trial =
+      head_of(broad_dir() / "07_undisturbed_fast_rotation_B.csv", 2000, dir.path() / "short.csv");
+  const auto config =
+      replay_config_with("  transport: udp\n  udp: { interfaces: [127.0.0.1], initial_peers: [127.0.0.1] }",
+                         dir.path() / "udp.yaml");
+  Chain chain(dir, use_domain(4), config);
+  chain.start_daemon();
+  auto& record = chain.start_record("imu", 2000);
+  ASSERT_EQ(chain.replay({{"broad", trial}}), 0);
+  ASSERT_EQ(record.wait(std::chrono::seconds(30)), 0) << record.output();
+  chain.stop_daemon();
+  EXPECT_NE(chain.daemon().output().find("dds.transport = udp"), std::string::npos);
+  expect_same_orientations(chain.recorded("imu"), evaluate_offline(trial, dir.path()), 1e-9);
+}
+
+TEST_F(Pipeline, DiscoveryServerTransport) {
+  ScratchDir dir;
+  const auto trial =
+      head_of(broad_dir() / "07_undisturbed_fast_rotation_B.csv", 2000, dir.path() / "short.csv");
+  const int domain = use_domain(5);
+  const std::string port = std::to_string(20000 + domain);  // one server port per test domain
+  ChildProcess server({FAST_DISCOVERY_SERVER_EXE, "-i", "0", "-l", "127.0.0.1", "-p", port},
+                      dir.path() / "server.log");
+  const auto config = replay_config_with(
+      "  transport: discovery_server\n  discovery_server: { port: " + port + " }", dir.path() / "ds.yaml");
+  Chain chain(dir, domain, config);
+  chain.start_daemon();
+  auto& record = chain.start_record("imu", 2000);
+  ASSERT_EQ(chain.replay({{"broad", trial}}), 0);
+  ASSERT_EQ(record.wait(std::chrono::seconds(30)), 0) << record.output();
+  chain.stop_daemon();
+  EXPECT_NE(chain.daemon().output().find("dds.transport = discovery_server"), std::string::npos);
+  expect_same_orientations(chain.recorded("imu"), evaluate_offline(trial, dir.path()), 1e-9);
+  server.signal(SIGINT);
+  EXPECT_TRUE(server.wait(std::chrono::seconds(5)).has_value()) << server.output();
+}
+
 }  // namespace
 }  // namespace mocap::test
