@@ -27,7 +27,7 @@ skeleton:
     - { name: hand_r,      sensor: imu-11, parent: forearm_r,   length: 0.08 }
     - { name: thigh_l,     sensor: imu-12, parent: pelvis,      length: 0.45 }
     - { name: shank_l,     sensor: imu-13, parent: thigh_l,     length: 0.43 }
-    - { name: foot_l,      sensor: imu-14, parent: shank_l,     length: 0.20, filter: { k_a: 2.0 } }
+    - { name: foot_l,      sensor: imu-14, parent: shank_l,     length: 0.20, filter: { accel_filter_tau: 1.5 } }
     - { name: thigh_r,     sensor: imu-15, parent: pelvis,      length: 0.45 }
     - { name: shank_r,     sensor: imu-16, parent: thigh_r,     length: 0.43 }
-    - { name: foot_r,      sensor: imu-17, parent: shank_r,     length: 0.20, filter: { k_a: 2.0 } }
+    - { name: foot_r,      sensor: imu-17, parent: shank_r,     length: 0.20, filter: { accel_filter_tau: 1.5 } }

@@ -54,11 +54,12 @@ ABLATIONS = [
     ("rest_detection=false", {"rest_detection": "false"}),
     ("accel_filter_tau=0 (raw accel)", {"accel_filter_tau": "0"}),
     ("mag_rejection=false", {"mag_rejection": "false"}),
+    ("scalar_heading=false (paper's 3-vector stage 2)", {"scalar_heading": "false"}),
     ("decoupling=literal", {"decoupling": "literal"}),
     ("use_mag=false (6D: only inclination meaningful)", {"use_mag": "false"}),
     ("all off (= paper())", {"exact_transition": "false", "gyro_bias_noise": "0", "initial_bias_sigma": "0",
                              "accel_filter_tau": "0", "accel_gate": "0", "rest_detection": "false",
-                             "mag_rejection": "false"}),
+                             "mag_rejection": "false", "scalar_heading": "false"}),
 ]
 
 KEYS = ("total_rmse_deg", "heading_rmse_deg", "inclination_rmse_deg")
@@ -198,8 +199,8 @@ def main():
     row("robust_two_stage_ekf, decoupling=literal", "defaults + decoupling=literal", robust_lit["mean"])
     row("two_stage_ekf, best sweep set, geometric", f"`{set_str(ts_geo)}`", ts_geo_mean)
     row("two_stage_ekf, best sweep set, literal", f"`{set_str(ts_lit)}`", ts_lit_mean)
-    row("two_stage_ekf, library defaults (paper-faithful, k_a=1), geometric", "library defaults", ts_def["mean"])
-    row("two_stage_ekf, library defaults (paper-faithful, k_a=1), literal", "defaults + decoupling=literal",
+    row("two_stage_ekf, library defaults, geometric", "library defaults", ts_def["mean"])
+    row("two_stage_ekf, library defaults, literal", "defaults + decoupling=literal",
         ts_def_lit["mean"])
     row("single_ekf, best sweep set", f"`{set_str(se)}`", se_mean)
     row("single_ekf, library defaults", "library defaults", se_def["mean"])
