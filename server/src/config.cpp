@@ -8,6 +8,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -105,8 +106,9 @@ class Loader {
     error(map[key], join(path, key), "'" + text + "' is not one of " + list);
   }
 
-  void read_strings(const YAML::Node& map, const char* key, const std::string& path,
-                    std::vector<std::string>& out) {
+  /// Reads a list of IPv4 addresses.
+  void read_addresses(const YAML::Node& map, const char* key, const std::string& path,
+                      std::vector<std::string>& out) {
     const YAML::Node node = map[key];
     if (!node) return;
     if (!node.IsSequence()) {
@@ -114,7 +116,11 @@ class Loader {
       return;
     }
     out.clear();
-    for (const auto& item : node) out.push_back(item.as<std::string>());
+    for (const auto& item : node) {
+      const auto text = item.as<std::string>();
+      if (!is_ipv4(text)) error(item, join(path, key), "'" + text + "' is not an IPv4 address");
+      out.push_back(text);
+    }
   }
 
   ServerConfig load(const YAML::Node& root) {
@@ -140,6 +146,12 @@ class Loader {
   std::vector<ConfigError>& errors() { return errors_; }
 
  private:
+  static bool is_ipv4(const std::string& text) {
+    static const std::regex kIpv4(
+        "((25[0-5]|2[0-4][0-9]|1?[0-9]?[0-9])\\.){3}(25[0-5]|2[0-4][0-9]|1?[0-9]?[0-9])");
+    return std::regex_match(text, kIpv4);
+  }
+
   static std::string join(const std::string& path, const std::string& key) {
     return path.empty() ? key : path + "." + key;
   }
@@ -175,14 +187,23 @@ class Loader {
                                                   {"discovery_server", dds::TransportKind::kDiscoveryServer}},
         c.transport.kind);
     if (const auto udp = node["udp"]; udp && check_map(udp, "dds.udp", {"interfaces", "initial_peers"})) {
-      read_strings(udp, "interfaces", "dds.udp", c.transport.interfaces);
-      read_strings(udp, "initial_peers", "dds.udp", c.transport.initial_peers);
+      read_addresses(udp, "interfaces", "dds.udp", c.transport.interfaces);
+      read_addresses(udp, "initial_peers", "dds.udp", c.transport.initial_peers);
     }
     if (const auto ds = node["discovery_server"];
         ds && check_map(ds, "dds.discovery_server", {"address", "port", "guid_prefix"})) {
-      read(ds, "address", "dds.discovery_server", c.transport.server_address);
+      if (read(ds, "address", "dds.discovery_server", c.transport.server_address) &&
+          !is_ipv4(c.transport.server_address)) {
+        error(ds["address"], "dds.discovery_server.address",
+              "'" + c.transport.server_address + "' is not an IPv4 address");
+      }
       read_positive(ds, "port", "dds.discovery_server", c.transport.server_port);
-      read(ds, "guid_prefix", "dds.discovery_server", c.transport.server_guid_prefix);
+      if (read(ds, "guid_prefix", "dds.discovery_server", c.transport.server_guid_prefix) &&
+          !std::regex_match(c.transport.server_guid_prefix,
+                            std::regex("([0-9a-fA-F]{2}\\.){11}[0-9a-fA-F]{2}"))) {
+        error(ds["guid_prefix"], "dds.discovery_server.guid_prefix",
+              "expected 12 hex bytes separated by dots");
+      }
     }
   }
 

@@ -62,12 +62,16 @@ INSTANTIATE_TEST_SUITE_P(
                       Expected{"unknown_key.yaml", 4, "topics.imu.reliabilty", "unknown key"},
                       Expected{"bad_value.yaml", 4, "dds.domain", "not an integer"},
                       Expected{"unknown_filter_param.yaml", 5, "filter.gyro_nois", "unknown parameter"},
+                      Expected{"bad_addresses.yaml", 6, "dds.udp.interfaces", "'localhost' is not an IPv4"},
+                      Expected{"bad_addresses.yaml", 7, "dds.discovery_server.address", "10.0.0.300"},
+                      Expected{"bad_addresses.yaml", 7, "dds.discovery_server.guid_prefix", "12 hex bytes"},
                       Expected{"many_errors.yaml", 4, "dds.transport", "carrier_pigeon"},
                       Expected{"many_errors.yaml", 6, "ingest.gyro_max", "> 0"},
                       Expected{"many_errors.yaml", 9, "skeleton.segments[0].length", ">= 0"},
                       Expected{"many_errors.yaml", 10, "skeleton.segments[1].name", "duplicate segment"}),
     [](const auto& param_info) {
-      std::string name = std::string(param_info.param.file) + "_" + std::to_string(param_info.param.line);
+      std::string name = std::string(param_info.param.file) + "_" + std::to_string(param_info.param.line) +
+                         "_" + param_info.param.key;
       for (char& c : name) {
         if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
       }
