@@ -15,7 +15,7 @@
 namespace mocap::server {
 
 std::string ConfigError::text() const {
-  std::string out = file + ":" + std::to_string(line) + ": ";
+  std::string out = line > 0 ? file + ":" + std::to_string(line) + ": " : file + ": ";
   if (!key.empty()) out += key + ": ";
   return out + message;
 }

@@ -66,5 +66,20 @@ TEST(MocapdCli, HelpAndVersion) {
   EXPECT_NE(version.output.find("mocapd "), std::string::npos) << version.output;
 }
 
+TEST(MocapdCli, WrongArgumentsExitTwoWithAMessage) {
+  const auto unknown = run_mocapd({"--config", "x.yaml", "--bogus"}, "bogus");
+  EXPECT_EQ(unknown.rc, 2);
+  EXPECT_NE(unknown.output.find("--bogus"), std::string::npos) << unknown.output;
+  const auto missing = run_mocapd({}, "no_config");
+  EXPECT_EQ(missing.rc, 2);
+  EXPECT_NE(missing.output.find("--config"), std::string::npos) << missing.output;
+}
+
+TEST(MocapdCli, UnreadableFileIsNamedWithoutALineNumber) {
+  const auto r = run_mocapd({"--config", "/nonexistent/mocap.yaml", "--check-config"}, "unreadable");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.output.find("/nonexistent/mocap.yaml: cannot open file"), std::string::npos) << r.output;
+}
+
 }  // namespace
 }  // namespace mocap::test

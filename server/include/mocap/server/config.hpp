@@ -62,7 +62,7 @@ struct ConfigError {
   int line = 0;     ///< 1-based; 0 when the file could not be read at all
   std::string key;  ///< dotted path, e.g. skeleton.segments[2].parent
   std::string message;
-  /// "FILE:LINE: KEY: message"
+  /// "FILE:LINE: KEY: message" ("FILE: message" when the file could not be read)
   [[nodiscard]] std::string text() const;
 };
 
