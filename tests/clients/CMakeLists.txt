@@ -19,3 +19,7 @@ target_compile_definitions(mocap_eval_test PRIVATE
 # BROAD regression (label "broad"): the default filter's accuracy on the development trials; skips
 # without them.
 mocap_add_test(mocap_broad_regression_test broad SOURCES broad_regression_test.cpp LIBS mocap::clients_common)
+
+# The simulated actor and its IMUs against their truth (no DDS).
+mocap_add_test(mocap_simulator_test clients SOURCES simulator_test.cpp LIBS mocap::clients_common)
+
