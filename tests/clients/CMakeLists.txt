@@ -23,3 +23,14 @@ mocap_add_test(mocap_broad_regression_test broad SOURCES broad_regression_test.c
 # The simulated actor and its IMUs against their truth (no DDS).
 mocap_add_test(mocap_simulator_test clients SOURCES simulator_test.cpp LIBS mocap::clients_common)
 
+# mocap-sim → mocapd over SHM in its own domain (label "dds").
+if(MOCAP_BUILD_SERVER)
+  mocap_add_test(mocap_sim_chain_test dds SOURCES sim_chain_test.cpp
+    LIBS mocap::clients_dds mocap::clients_common mocap::dds)
+  target_include_directories(mocap_sim_chain_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/server/support)
+  target_compile_definitions(mocap_sim_chain_test PRIVATE
+    MOCAP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+    MOCAPD_EXE="$<TARGET_FILE:mocapd>"
+    MOCAP_SIM_EXE="$<TARGET_FILE:mocap-sim>")
+  add_dependencies(mocap_sim_chain_test mocapd mocap-sim)
+endif()

@@ -1,0 +1,214 @@
+// SPDX-License-Identifier: MIT
+// mocap-sim: a simulated actor wearing one IMU per segment of the YAML's skeleton, published on mocap/imu
+// (body_motion.hpp, imu_simulator.hpp), with the ground truth optionally written to CSV.
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <numbers>
+#include <optional>
+#include <thread>
+
+#include "ImuSamplePubSubTypes.h"
+#include "mocap/clients/body_motion.hpp"
+#include "mocap/clients/dds_client.hpp"
+#include "mocap/clients/imu_simulator.hpp"
+#include "mocap/dds/participant.hpp"
+#include "mocap/dds/topics.hpp"
+
+namespace {
+
+namespace mc = mocap::clients;
+
+constexpr int kExitUsage = 2;  // bad arguments or configuration
+constexpr int kExitNoReader = 3;
+constexpr int kExitRuntime = 1;
+
+/// --speed: a factor on real time, or nullopt for "as fast as possible".
+std::optional<double> parse_speed(const std::string& text) {
+  if (text == "realtime") return 1.0;
+  if (text == "max") return std::nullopt;
+  std::size_t used = 0;
+  const double factor = std::stod(text, &used);
+  if (used != text.size() || !(factor > 0.0) || !std::isfinite(factor)) throw std::invalid_argument(text);
+  return factor;
+}
+
+struct FileCloser {
+  void operator()(std::FILE* f) const { std::fclose(f); }
+};
+using File = std::unique_ptr<std::FILE, FileCloser>;
+
+File open_for_writing(const std::filesystem::path& path) {
+  File f(std::fopen(path.c_str(), "w"));
+  if (!f) throw std::runtime_error("cannot write " + path.string());
+  return f;
+}
+
+/// truth.csv → truth.mounting.csv
+std::filesystem::path mounting_path(std::filesystem::path truth) {
+  return truth.replace_extension(".mounting.csv");
+}
+
+void write_mountings(const std::filesystem::path& path, const std::vector<mc::SimulatedSensor>& sensors) {
+  const File f = open_for_writing(path);
+  std::fprintf(f.get(), "sensor_id,segment,qw,qx,qy,qz,rx,ry,rz\n");
+  for (const auto& s : sensors) {
+    std::fprintf(f.get(), "%s,%s,%.12f,%.12f,%.12f,%.12f,%.6f,%.6f,%.6f\n", s.sensor_id.c_str(),
+                 std::string(mc::kBodySegmentNames[s.segment]).c_str(), s.q_StoSeg(0), s.q_StoSeg(1),
+                 s.q_StoSeg(2), s.q_StoSeg(3), s.r_Seg.x(), s.r_Seg.y(), s.r_Seg.z());
+  }
+}
+
+void write_truth(std::FILE* f, const mc::SimulatedTick& tick) {
+  for (std::size_t i = 0; i < tick.truth.size(); ++i) {
+    const auto& p = tick.truth[i].pose;
+    std::fprintf(f, "%.6f,%s,%.12f,%.12f,%.12f,%.12f,%.6f,%.6f,%.6f\n", tick.t_s,
+                 std::string(mc::kBodySegmentNames[i]).c_str(), p.q_SegToE(0), p.q_SegToE(1), p.q_SegToE(2),
+                 p.q_SegToE(3), p.p_E.x(), p.p_E.y(), p.p_E.z());
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "mocap-sim: a simulated actor (calibration pose, walking in place, arm raises, squats, a turn; a "
+      "one-minute loop) wearing one IMU per segment of the configuration's skeleton, published on "
+      "mocap/imu. Exit codes: 0 done, 2 bad arguments or configuration, 3 no reader, 1 DDS failure."};
+  mc::DdsOptions dds_options;
+  dds_options.add_to(app);
+  app.get_option("--config")->required();
+  mc::ImuSimulatorParams sim;
+  std::string speed_text = "realtime";
+  double duration_s = 0.0;
+  double heading_deg = 0.0;
+  std::string truth_path;
+  bool no_noise = false;
+  int wait_readers = 1;
+  double wait_timeout_s = 10.0;
+  app.add_option("--rate", sim.rate_hz, "samples per second per sensor")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 2000.0));
+  app.add_option("--speed", speed_text,
+                 "realtime, a factor on real time (e.g. 2), or max (as fast as QoS allows)")
+      ->capture_default_str();
+  app.add_option("--duration", duration_s,
+                 "seconds of simulated time, then exit (0: loop until SIGINT/SIGTERM)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", sim.seed, "random seed of the mountings and the noise")->capture_default_str();
+  app.add_option("--heading", heading_deg, "actor's initial facing, degrees counter-clockwise from east")
+      ->capture_default_str();
+  app.add_option("--truth", truth_path,
+                 "write ground truth to this CSV (t,segment,qw,qx,qy,qz,px,py,pz: segment->earth, origin in "
+                 "m) and the mountings (q sensor->segment) to <name>.mounting.csv");
+  app.add_flag("--no-noise", no_noise, "exact readings: no noise, bias or stamp jitter");
+  app.add_option("--mag-disturbance", sim.mag_disturbance_segment,
+                 "segment whose magnetometer sees a 30 uT disturbance around t = 26 s of every loop")
+      ->check(CLI::IsMember(mc::kBodySegmentNames));
+  app.add_option("--wait-readers", wait_readers, "wait for this many mocap/imu readers before sending")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--wait-timeout", wait_timeout_s, "seconds to wait for readers and acknowledgements")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  std::optional<double> speed;
+  try {
+    app.parse(argc, argv);
+    speed = parse_speed(speed_text);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : kExitUsage;
+  } catch (const std::invalid_argument&) {
+    std::fprintf(stderr, "mocap-sim: --speed %s: expected realtime, max or a positive factor\n",
+                 speed_text.c_str());
+    return kExitUsage;
+  }
+  if (no_noise) sim.noise = mc::ImuNoise::none();
+
+  spdlog::set_default_logger(spdlog::stderr_color_mt("mocap-sim"));
+  mc::install_stop_signals();
+  mocap::server::ServerConfig config;
+  try {
+    config = dds_options.load();
+  } catch (const mocap::server::ConfigErrors& e) {
+    for (const auto& error : e.errors()) std::fprintf(stderr, "%s\n", error.text().c_str());
+    return kExitUsage;
+  }
+  mc::BodyMotionParams body_params{.heading_rad = heading_deg * std::numbers::pi / 180.0, .lengths = {}};
+  std::vector<std::pair<std::string, std::size_t>> sensors;
+  for (const auto& segment : config.skeleton.segments) {
+    const auto index = mc::BodyMotion::segment_index(segment.name);
+    if (!index) {
+      std::fprintf(stderr, "mocap-sim: %s: segment '%s' is not one the simulated actor has (%s, ...)\n",
+                   config.source.c_str(), segment.name.c_str(),
+                   std::string(mc::kBodySegmentNames[0]).c_str());
+      return kExitUsage;
+    }
+    if (segment.length > 0.0) body_params.lengths[segment.name] = segment.length;
+    sensors.emplace_back(segment.sensor, *index);
+  }
+  const mc::BodyMotion body(body_params);
+  mc::ImuSimulator simulator(body, sensors, sim);
+
+  try {
+    File truth;
+    if (!truth_path.empty()) {
+      write_mountings(mounting_path(truth_path), simulator.sensors());
+      truth = open_for_writing(truth_path);
+      std::fprintf(truth.get(), "t,segment,qw,qx,qy,qz,px,py,pz\n");
+    }
+    mocap::dds::Participant participant(config.domain, config.transport, "mocap-sim");
+    auto* writer =
+        participant.make_writer<mocap::ImuSamplePubSubType>(mocap::dds::kImuTopic, config.topics.imu);
+    const auto timeout = std::chrono::milliseconds(static_cast<std::int64_t>(wait_timeout_s * 1000));
+    if (wait_readers > 0 && !mocap::dds::wait_for_readers(*writer, wait_readers, timeout)) {
+      spdlog::error("no {} reader(s) of {} within {} s", wait_readers, mocap::dds::kImuTopic, wait_timeout_s);
+      return kExitNoReader;
+    }
+    spdlog::info("{} sensors at {} Hz, speed {}, {}, seed {}, heading {} deg{}", sensors.size(), sim.rate_hz,
+                 speed_text, duration_s > 0 ? fmt::format("{} s", duration_s) : std::string("looping"),
+                 sim.seed, heading_deg, no_noise ? ", no noise" : "");
+    const auto ticks = static_cast<std::uint64_t>(std::llround(duration_s * sim.rate_hz));
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<std::uint32_t> seq(sensors.size(), 0);
+    std::string_view phase;
+    std::uint64_t sent = 0;
+    while (!mc::stop_requested() && (ticks == 0 || sent < ticks * sensors.size())) {
+      const mc::SimulatedTick tick = simulator.next();
+      if (speed) {
+        std::this_thread::sleep_until(start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                  std::chrono::duration<double>(tick.t_s / *speed)));
+      }
+      if (const auto now = mc::BodyMotion::phase(tick.t_s); now != phase) {
+        phase = now;
+        spdlog::info("t = {:.1f} s: {}", tick.t_s, phase);
+      }
+      for (std::size_t i = 0; i < sensors.size(); ++i) {
+        auto wire = mc::to_wire(sensors[i].first, seq[i]++, tick.samples[i]);
+        // A reliable keep_all writer refuses a sample while its window is full: the readers are slow.
+        int retries = 0;
+        while (!writer->write(&wire)) {
+          if (++retries > 100 || mc::stop_requested()) {
+            spdlog::error("write failed after {} retries at sample {}", retries, sent);
+            return kExitRuntime;
+          }
+        }
+        ++sent;
+      }
+      if (truth) write_truth(truth.get(), tick);
+    }
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const auto acked = writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(wait_timeout_s));
+    spdlog::info("sent {} samples in {:.3f} s{}", sent, elapsed,
+                 acked == ReturnCode_t::RETCODE_OK ? "" : ", NOT all acknowledged");
+    return 0;
+  } catch (const std::exception& e) {
+    spdlog::critical("{}", e.what());
+    return kExitRuntime;
+  }
+}
