@@ -2,7 +2,6 @@
 #include "latency_probe.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
@@ -58,7 +57,7 @@ void LatencyProbe::receive_loop() {
   }
 }
 
-std::string LatencyProbe::summary(std::chrono::milliseconds timeout) {
+LatencyStats LatencyProbe::summary(std::chrono::milliseconds timeout) {
   const auto deadline = Clock::now() + timeout;
   while (Clock::now() < deadline) {
     {
@@ -68,18 +67,18 @@ std::string LatencyProbe::summary(std::chrono::milliseconds timeout) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   const std::lock_guard lock(mutex_);
+  LatencyStats stats{.sent = sent_, .received = latencies_us_.size()};
+  if (latencies_us_.empty()) return stats;
   std::vector<double> v = latencies_us_;
-  if (v.empty()) return "latency: no SegmentState received";
   std::sort(v.begin(), v.end());
   const auto at = [&](double q) {
     return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
   };
-  char text[200];
-  std::snprintf(text, sizeof text,
-                "latency ImuSample -> SegmentState over %zu of %zu samples: p50 %.0f us, p90 %.0f us, p99 "
-                "%.0f us, max %.0f us",
-                v.size(), sent_, at(0.5), at(0.9), at(0.99), v.back());
-  return text;
+  stats.p50_us = at(0.5);
+  stats.p90_us = at(0.9);
+  stats.p99_us = at(0.99);
+  stats.max_us = v.back();
+  return stats;
 }
 
 }  // namespace mocap::clients

@@ -17,6 +17,16 @@
 
 namespace mocap::clients {
 
+/// Write -> SegmentState latencies of one run, in microseconds.
+struct LatencyStats {
+  std::size_t sent = 0;
+  std::size_t received = 0;  ///< samples whose SegmentState arrived (best effort may drop some)
+  double p50_us = 0.0;
+  double p90_us = 0.0;
+  double p99_us = 0.0;
+  double max_us = 0.0;
+};
+
 class LatencyProbe {
  public:
   LatencyProbe(dds::Participant& participant, const dds::QosSpec& segment_qos);
@@ -29,7 +39,7 @@ class LatencyProbe {
   /// Call right before writing the sample.
   void sending(const std::string& sensor_id, std::int64_t stamp_ns);
   /// Waits up to `timeout` for a reply to every sample sent, then summarises the latencies.
-  std::string summary(std::chrono::milliseconds timeout);
+  LatencyStats summary(std::chrono::milliseconds timeout);
 
  private:
   using Clock = std::chrono::steady_clock;

@@ -1,12 +1,15 @@
 // SPDX-License-Identifier: MIT
 // mocap-replay: publishes recorded trials (the BROAD CSV layout) as ImuSample, one sensor id per file,
-// merged in time order, at the recorded pace or as fast as the QoS lets it.
+// merged in time order, at the recorded pace, a multiple of it, or as fast as reliable delivery allows.
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <optional>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -19,8 +22,19 @@
 
 namespace {
 
+using Clock = std::chrono::steady_clock;
+using mocap::clients::LatencyStats;
+
+// Exit codes, also listed in --help.
+constexpr int kExitUsage = 1;
+constexpr int kExitError = 2;
+constexpr int kExitNoMatch = 3;
+constexpr int kExitWriteFailed = 4;
+constexpr int kExitNotAcknowledged = 5;
+
 struct Source {
   std::string sensor_id;
+  std::string file;
   mocap::clients::Trial trial;
   std::size_t next = 0;
 };
@@ -35,90 +49,237 @@ Source* next_source(std::vector<Source>& sources) {
   return best;
 }
 
+/// --rate: `realtime` = 1, `max` = 0 (no pacing at all), otherwise a positive speed factor.
+std::optional<double> parse_rate(const std::string& text) {
+  if (text == "realtime") return 1.0;
+  if (text == "max") return 0.0;
+  try {
+    std::size_t used = 0;
+    const double factor = std::stod(text, &used);
+    if (used == text.size() && factor > 0.0 && std::isfinite(factor)) return factor;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
+
+/// One line on stderr, rewritten in place, only when stderr is a terminal (logs stay clean).
+class Progress {
+ public:
+  Progress(std::string label, std::uint64_t total)
+      : label_(std::move(label)), total_(total), enabled_(isatty(STDERR_FILENO) == 1) {}
+  ~Progress() {
+    if (enabled_ && shown_) std::fputs("\r\033[K", stderr);
+  }
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+
+  void update(std::uint64_t done, Clock::time_point start) {
+    if (!enabled_) return;
+    const auto now = Clock::now();
+    if (shown_ && now - last_ < std::chrono::milliseconds(200)) return;
+    last_ = now;
+    shown_ = true;
+    std::fprintf(stderr, "\r\033[K%s: %llu / %llu samples (%.0f %%), %.1f s", label_.c_str(),
+                 static_cast<unsigned long long>(done), static_cast<unsigned long long>(total_),
+                 100.0 * static_cast<double>(done) / static_cast<double>(total_),
+                 std::chrono::duration<double>(now - start).count());
+  }
+
+ private:
+  std::string label_;
+  std::uint64_t total_;
+  bool enabled_;
+  bool shown_ = false;
+  Clock::time_point last_;
+};
+
+struct Options {
+  double rate = 1.0;  ///< speed factor; 0 = max
+  int wait_readers = 1;
+  double wait_timeout_s = 10.0;
+  [[nodiscard]] std::chrono::milliseconds wait_timeout() const {
+    return std::chrono::milliseconds(std::llround(wait_timeout_s * 1000.0));
+  }
+  bool latency = false;
+};
+
+struct PassResult {
+  int exit_code = 0;
+  std::vector<std::uint64_t> sent;  ///< per source
+  double send_s = 0.0;              ///< first write to last write
+  double wall_s = 0.0;              ///< first write to every sample acknowledged
+  bool interrupted = false;
+  std::optional<LatencyStats> latency;
+};
+
+/// Replays every source once on `domain`: waits for the readers (mocapd, or mocap-relay for a baseline),
+/// sends, waits for the acknowledgements and, with --latency, for the SegmentStates.
+PassResult replay_pass(std::vector<Source>& sources, int domain, const mocap::server::ServerConfig& config,
+                       const Options& options, const std::string& label) {
+  PassResult result;
+  result.sent.assign(sources.size(), 0);
+  mocap::dds::Participant participant(domain, config.transport, "mocap-replay");
+  auto* writer =
+      participant.make_writer<mocap::ImuSamplePubSubType>(mocap::dds::kImuTopic, config.topics.imu);
+  if (!mocap::dds::wait_for_readers(*writer, options.wait_readers, options.wait_timeout())) {
+    spdlog::error("{}: no {} reader(s) of {} on domain {} within {} s", label, options.wait_readers,
+                  mocap::dds::kImuTopic, domain, options.wait_timeout_s);
+    result.exit_code = kExitNoMatch;
+    return result;
+  }
+  std::optional<mocap::clients::LatencyProbe> probe;
+  if (options.latency) {
+    probe.emplace(participant, config.topics.segment);
+    if (!probe->wait_matched(options.wait_timeout())) {
+      spdlog::error("{}: no writer of {} on domain {} within {} s", label, mocap::dds::kSegmentTopic, domain,
+                    options.wait_timeout_s);
+      result.exit_code = kExitNoMatch;
+      return result;
+    }
+  }
+  std::uint64_t total = 0;
+  for (auto& s : sources) {
+    s.next = 0;
+    total += s.trial.rows.size();
+  }
+  Progress progress(label, total);
+  const auto start = Clock::now();
+  std::uint64_t done = 0;
+  std::uint64_t retries = 0;
+  std::vector<std::uint32_t> seq(sources.size(), 0);
+  while (Source* s = next_source(sources)) {
+    if (mocap::clients::stop_requested()) {
+      result.interrupted = true;
+      break;
+    }
+    const auto index = static_cast<std::size_t>(s - sources.data());
+    const auto& row = s->trial.rows[s->next++];
+    if (options.rate > 0.0) {
+      std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(
+                                                std::chrono::duration<double>(row.t / options.rate)));
+    }
+    auto wire = mocap::clients::to_wire(s->sensor_id, seq[index]++, row.sample);
+    if (probe) probe->sending(s->sensor_id, wire.stamp_ns());
+    // A reliable keep_all writer blocks on a full window; a false return means the readers are slow.
+    while (!writer->write(&wire)) {
+      if (++retries > 100 || mocap::clients::stop_requested()) {
+        spdlog::error("{}: write failed after {} retries at sample {}", label, retries, done);
+        result.exit_code = kExitWriteFailed;
+        return result;
+      }
+    }
+    ++result.sent[index];
+    progress.update(++done, start);
+  }
+  result.send_s = std::chrono::duration<double>(Clock::now() - start).count();
+  const auto acked = writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(options.wait_timeout_s));
+  result.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  if (acked != ReturnCode_t::RETCODE_OK) {
+    spdlog::error("{}: not every sample was acknowledged within {} s", label, options.wait_timeout_s);
+    result.exit_code = kExitNotAcknowledged;
+  }
+  if (probe) result.latency = probe->summary(options.wait_timeout());
+  return result;
+}
+
+void print_report(const std::vector<Source>& sources, const PassResult& r, const std::string& label) {
+  std::uint64_t total = 0;
+  for (std::size_t i = 0; i < sources.size(); ++i) {
+    std::printf("%s: sensor %s: %llu samples from %s\n", label.c_str(), sources[i].sensor_id.c_str(),
+                static_cast<unsigned long long>(r.sent[i]), sources[i].file.c_str());
+    total += r.sent[i];
+  }
+  std::printf("%s: sent %llu samples in %.3f s (%.0f samples/s), all acknowledged after %.3f s%s\n",
+              label.c_str(), static_cast<unsigned long long>(total), r.send_s,
+              r.send_s > 0 ? static_cast<double>(total) / r.send_s : 0.0, r.wall_s,
+              r.interrupted ? " (interrupted by a signal)" : "");
+}
+
+void print_latency_row(const char* what, const LatencyStats& s) {
+  std::printf("%-26s %8zu %8zu %9.0f %9.0f %9.0f %9.0f\n", what, s.sent, s.received, s.p50_us, s.p90_us,
+              s.p99_us, s.max_us);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"mocap-replay: publish recorded IMU trials (BROAD CSV layout) on mocap/imu"};
+  app.footer(
+      "Exit codes: 0 every sample sent and acknowledged, 1 bad command line or --rate max with a lossy "
+      "topics.imu QoS, 2 configuration, file or DDS error, 3 no reader (or, with --latency, no SegmentState "
+      "writer) matched within --wait-timeout, 4 write() kept failing, 5 not every sample acknowledged.");
   mocap::clients::DdsOptions dds_options;
   dds_options.add_to(app);
   std::vector<std::string> sensors;
   std::vector<std::string> files;
-  double speed = 1.0;
-  int wait_readers = 1;
-  double wait_timeout_s = 10.0;
+  std::string rate_text = "realtime";
+  Options options;
+  std::optional<int> baseline_domain;
   app.add_option("-s,--sensor", sensors, "sensor_id for each file, in order (repeat: one per file)")
       ->required()
       ->allow_extra_args(false);
   app.add_option("files", files, "trial CSV files")->required()->check(CLI::ExistingFile);
-  app.add_option("--speed", speed, "1 = recorded pace, 2 = twice as fast, 0 = as fast as possible")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--wait-readers", wait_readers, "wait for this many matched readers before sending");
-  app.add_option("--wait-timeout", wait_timeout_s, "seconds to wait for readers and for acknowledgements");
-  bool latency = false;
-  app.add_flag("--latency", latency,
-               "also subscribe to mocap/segment and report write -> SegmentState latency");
-  CLI11_PARSE(app, argc, argv);
+  app.add_option("--rate", rate_text,
+                 "realtime = the recorded pace, max = as fast as reliable delivery allows (needs reliable "
+                 "keep_all on topics.imu, so nothing is lost), a number = that multiple of the recorded pace")
+      ->check(CLI::Validator(
+          [](const std::string& text) {
+            return parse_rate(text) ? std::string{} : "expected realtime, max or a positive factor";
+          },
+          "realtime|max|FACTOR"));
+  app.add_option("--wait-readers", options.wait_readers, "wait for this many matched readers before sending");
+  app.add_option("--wait-timeout", options.wait_timeout_s,
+                 "seconds to wait for readers and for acknowledgements");
+  auto* latency = app.add_flag("--latency", options.latency,
+                               "also subscribe to mocap/segment and report write -> SegmentState latency");
+  app.add_option("--baseline-domain", baseline_domain,
+                 "with --latency: first replay on this domain, where mocap-relay echoes each sample as a "
+                 "SegmentState (raw Fast DDS round trip, same QoS and transport), then on --domain through "
+                 "mocapd, and print both side by side")
+      ->check(CLI::Range(0, 232))
+      ->needs(latency);
+  if (const auto rc = mocap::clients::parse_command_line(app, argc, argv)) return *rc;
   if (sensors.size() != files.size()) {
     std::fprintf(stderr, "mocap-replay: %zu --sensor ids for %zu files: give one id per file\n",
                  sensors.size(), files.size());
-    return 1;
+    return kExitUsage;
   }
+  options.rate = *parse_rate(rate_text);
   spdlog::set_default_logger(spdlog::stderr_color_mt("mocap-replay"));
   mocap::clients::install_stop_signals();
   try {
     const auto config = dds_options.load();
+    const auto& imu = config.topics.imu;
+    if (options.rate == 0.0 && (imu.reliability != mocap::dds::Reliability::kReliable ||
+                                imu.history != mocap::dds::History::kKeepAll)) {
+      spdlog::error(
+          "--rate max needs reliable keep_all on topics.imu, or samples are lost "
+          "(config/broad_replay.yaml has it)");
+      return kExitUsage;
+    }
     std::vector<Source> sources;
     for (std::size_t i = 0; i < files.size(); ++i) {
-      sources.push_back({sensors[i], mocap::clients::read_trial_csv(files[i]), 0});
+      sources.push_back({sensors[i], files[i], mocap::clients::read_trial_csv(files[i]), 0});
     }
-    mocap::dds::Participant participant(config.domain, config.transport, "mocap-replay");
-    auto* writer =
-        participant.make_writer<mocap::ImuSamplePubSubType>(mocap::dds::kImuTopic, config.topics.imu);
-    const auto timeout = std::chrono::milliseconds(static_cast<std::int64_t>(wait_timeout_s * 1000));
-    if (!mocap::dds::wait_for_readers(*writer, wait_readers, timeout)) {
-      spdlog::error("no {} reader(s) of {} within {} s", wait_readers, mocap::dds::kImuTopic, wait_timeout_s);
-      return 3;
+    std::optional<PassResult> baseline;
+    if (baseline_domain) {
+      baseline = replay_pass(sources, *baseline_domain, config, options, "baseline");
+      if (baseline->exit_code != 0) return baseline->exit_code;
+      print_report(sources, *baseline, "baseline");
+      if (baseline->interrupted) return 0;
     }
-    std::optional<mocap::clients::LatencyProbe> probe;
-    if (latency) {
-      probe.emplace(participant, config.topics.segment);
-      if (!probe->wait_matched(timeout)) {
-        spdlog::error("no writer of {} within {} s", mocap::dds::kSegmentTopic, wait_timeout_s);
-        return 3;
-      }
+    const auto result = replay_pass(sources, config.domain, config, options, "mocapd");
+    if (result.exit_code == kExitNoMatch || result.exit_code == kExitWriteFailed) return result.exit_code;
+    print_report(sources, result, "mocapd");
+    if (result.latency) {
+      std::printf("%-26s %8s %8s %9s %9s %9s %9s\n", "latency (us)", "sent", "replies", "p50", "p90", "p99",
+                  "max");
+      if (baseline) print_latency_row("raw DDS (mocap-relay)", *baseline->latency);
+      print_latency_row("mocapd", *result.latency);
     }
-    const auto start = std::chrono::steady_clock::now();
-    std::uint64_t sent = 0;
-    std::uint64_t retries = 0;
-    std::vector<std::uint32_t> seq(sources.size(), 0);
-    while (Source* s = next_source(sources)) {
-      if (mocap::clients::stop_requested()) break;
-      const auto& row = s->trial.rows[s->next++];
-      if (speed > 0.0) {
-        std::this_thread::sleep_until(start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                  std::chrono::duration<double>(row.t / speed)));
-      }
-      auto wire = mocap::clients::to_wire(s->sensor_id, seq[static_cast<std::size_t>(s - sources.data())]++,
-                                          row.sample);
-      if (probe) probe->sending(s->sensor_id, wire.stamp_ns());
-      // A reliable keep_all writer blocks on a full window; a false return means the readers are slow.
-      while (!writer->write(&wire)) {
-        if (++retries > 100 || mocap::clients::stop_requested()) {
-          spdlog::error("write failed after {} retries at sample {}", retries, sent);
-          return 4;
-        }
-      }
-      ++sent;
-    }
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const auto acked = writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(wait_timeout_s));
-    spdlog::info("sent {} samples in {:.3f} s ({:.0f} samples/s), {} write retries{}", sent, elapsed,
-                 elapsed > 0 ? static_cast<double>(sent) / elapsed : 0.0, retries,
-                 acked == ReturnCode_t::RETCODE_OK ? "" : ", NOT all acknowledged");
-    if (probe) spdlog::info("{}", probe->summary(timeout));
-    return acked == ReturnCode_t::RETCODE_OK ? 0 : 5;
+    return result.exit_code;
   } catch (const std::exception& e) {
     spdlog::critical("{}", e.what());
-    return 2;
+    return kExitError;
   }
 }

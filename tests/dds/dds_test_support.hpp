@@ -84,7 +84,7 @@ class Chain {
 
   /// Runs mocap-replay as fast as possible over (sensor id, file) pairs; returns its exit code.
   std::optional<int> replay(const std::vector<std::pair<std::string, std::filesystem::path>>& sources) {
-    std::vector<std::string> argv{MOCAP_REPLAY_EXE, "--config", config_, "--domain", domain_, "--speed", "0"};
+    std::vector<std::string> argv{MOCAP_REPLAY_EXE, "--config", config_, "--domain", domain_, "--rate", "max"};
     for (const auto& [sensor, file] : sources) {
       argv.push_back("--sensor");
       argv.push_back(sensor);

@@ -43,7 +43,7 @@ throughput() {
   while [ ! -f "$work/ready" ]; do sleep 0.05; done
   local t0 t1
   t0=$(date +%s.%N)
-  "$replay" --config "$config" --domain "$domain" --speed 0 --sensor broad "$trial" 2>&1 | sed 's/^.*\] //'
+  "$replay" --config "$config" --domain "$domain" --rate max --sensor broad "$trial" 2>&1 | sed 's/^.*\] //'
   wait "$r"
   t1=$(date +%s.%N)
   echo "end to end: $rows samples recorded in $(echo "$t1 - $t0" | bc) s"

@@ -28,7 +28,12 @@ struct DdsOptions {
 mocap::ImuSample to_wire(const std::string& sensor_id, std::uint32_t seq, const filters::ImuSample& sample);
 filters::Quat orientation_of(const mocap::SegmentState& state);
 
-/// SIGINT and SIGTERM set a flag instead of killing the process, so clients can finish their files.
+/// Parses the command line. Returns the exit code when the program should stop at once: 0 after --help,
+/// 1 after a bad command line (CLI11's own codes are not documented anywhere, 1 is); nullopt otherwise.
+[[nodiscard]] std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv);
+
+/// SIGINT, SIGTERM and SIGHUP set a flag instead of killing the process, so clients can finish their
+/// files (SIGHUP: the terminal of an interactive recording was closed).
 void install_stop_signals();
 [[nodiscard]] bool stop_requested();
 
