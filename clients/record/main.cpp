@@ -3,12 +3,15 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fstream>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "SegmentStatePubSubTypes.h"
@@ -19,24 +22,74 @@
 
 namespace fdds = eprosima::fastdds::dds;
 
+namespace {
+
+// Exit codes, also listed in --help.
+constexpr int kExitError = 2;
+constexpr int kExitTimeout = 3;
+
+using Clock = std::chrono::steady_clock;
+
+/// Appends every sample of `segment` that `reader` holds to `rows`; returns how many were appended.
+std::size_t take_rows(fdds::DataReader& reader, const std::string& segment,
+                      std::vector<mocap::clients::OrientationRow>& rows) {
+  const std::size_t before = rows.size();
+  fdds::LoanableSequence<mocap::SegmentState> samples;
+  fdds::SampleInfoSeq infos;
+  while (reader.take(samples, infos, 512) == ReturnCode_t::RETCODE_OK) {
+    for (fdds::LoanableCollection::size_type i = 0; i < samples.length(); ++i) {
+      if (!infos[i].valid_data || samples[i].segment() != segment) continue;
+      rows.push_back(
+          {static_cast<double>(samples[i].stamp_ns()) * 1e-9, mocap::clients::orientation_of(samples[i])});
+    }
+    reader.return_loan(samples, infos);
+  }
+  return rows.size() - before;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"mocap-record: record one segment's orientation from mocap/segment to CSV"};
+  app.footer(
+      "Stops on --count, --idle, --timeout or SIGINT/SIGTERM/SIGHUP; every row received is written on each "
+      "of "
+      "these paths, and on errors after recording started. Exit codes: 0 stopped by --count, --idle or a "
+      "signal, 1 bad command line, 2 configuration, DDS or file error, 3 --timeout expired first.");
   mocap::clients::DdsOptions dds_options;
   dds_options.add_to(app);
   std::string segment;
   std::string out_path;
   std::uint64_t count = 0;
+  double idle_s = 0.0;
   double timeout_s = 0.0;
   std::string ready_file;
   app.add_option("--segment", segment, "segment name to record")->required();
   app.add_option("-o,--out", out_path, "output CSV (t,qw,qx,qy,qz)")->required();
-  app.add_option("--count", count, "stop after this many samples (0 = until SIGINT/SIGTERM)");
-  app.add_option("--timeout", timeout_s, "give up after this many seconds (0 = never); exit code 3");
+  app.add_option("--count", count, "stop after this many samples (0 = no limit)");
+  app.add_option("--idle", idle_s,
+                 "stop once no new sample arrived for this many seconds, counted from the first sample "
+                 "(0 = never)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--timeout", timeout_s, "give up after this many seconds in all (0 = never); exit code 3")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--ready-file", ready_file,
                  "created once a writer of mocap/segment is matched (for scripts)");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto rc = mocap::clients::parse_command_line(app, argc, argv)) return *rc;
   spdlog::set_default_logger(spdlog::stderr_color_mt("mocap-record"));
   mocap::clients::install_stop_signals();
+  std::vector<mocap::clients::OrientationRow> rows;
+  // Writes what was received, whatever ended the recording.
+  const auto finish = [&](int exit_code, const char* why) {
+    try {
+      mocap::clients::write_orientation_csv(out_path, rows);
+    } catch (const std::exception& e) {
+      spdlog::critical("{}", e.what());
+      return kExitError;
+    }
+    spdlog::info("wrote {} rows of segment '{}' to {} ({})", rows.size(), segment, out_path, why);
+    return exit_code;
+  };
   try {
     const auto config = dds_options.load();
     mocap::dds::Participant participant(config.domain, config.transport, "mocap-record");
@@ -46,39 +99,33 @@ int main(int argc, char** argv) {
     reader->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
     waitset.attach_condition(reader->get_statuscondition());
 
-    std::vector<mocap::clients::OrientationRow> rows;
-    const auto start = std::chrono::steady_clock::now();
+    const auto start = Clock::now();
+    std::optional<Clock::time_point> last_sample;
     bool ready = ready_file.empty();
-    bool timed_out = false;
-    while (!mocap::clients::stop_requested() && (count == 0 || rows.size() < count)) {
+    while (count == 0 || rows.size() < count) {
+      if (mocap::clients::stop_requested()) {
+        take_rows(*reader, segment, rows);  // what already arrived belongs in the file
+        return finish(0, "signal");
+      }
       if (!ready && mocap::dds::wait_for_writers(*reader, 1, std::chrono::milliseconds(0))) {
         std::ofstream{ready_file} << "matched\n";
         ready = true;
       }
-      if (timeout_s > 0 &&
-          std::chrono::steady_clock::now() - start > std::chrono::duration<double>(timeout_s)) {
-        timed_out = true;
-        break;
+      const auto now = Clock::now();
+      if (timeout_s > 0 && now - start > std::chrono::duration<double>(timeout_s))
+        return finish(kExitTimeout, "timed out");
+      if (idle_s > 0 && last_sample && now - *last_sample > std::chrono::duration<double>(idle_s)) {
+        return finish(0, "idle");
       }
       fdds::ConditionSeq active;
       waitset.wait(active, eprosima::fastrtps::Duration_t(0, 50'000'000));
-      fdds::LoanableSequence<mocap::SegmentState> samples;
-      fdds::SampleInfoSeq infos;
-      while (reader->take(samples, infos, 512) == ReturnCode_t::RETCODE_OK) {
-        for (fdds::LoanableCollection::size_type i = 0; i < samples.length(); ++i) {
-          if (!infos[i].valid_data || samples[i].segment() != segment) continue;
-          rows.push_back({static_cast<double>(samples[i].stamp_ns()) * 1e-9,
-                          mocap::clients::orientation_of(samples[i])});
-        }
-        reader->return_loan(samples, infos);
-      }
+      if (take_rows(*reader, segment, rows) > 0) last_sample = Clock::now();
     }
-    mocap::clients::write_orientation_csv(out_path, rows);
-    spdlog::info("wrote {} rows of segment '{}' to {}{}", rows.size(), segment, out_path,
-                 timed_out ? " (timed out)" : "");
-    return timed_out ? 3 : 0;
+    rows.resize(std::min<std::size_t>(rows.size(), count));  // the last batch may go past --count
+    return finish(0, "count");
   } catch (const std::exception& e) {
     spdlog::critical("{}", e.what());
-    return 2;
+    if (!rows.empty()) finish(kExitError, "error");
+    return kExitError;
   }
 }

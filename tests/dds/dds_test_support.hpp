@@ -18,9 +18,10 @@
 
 namespace mocap::test {
 
-/// Every test gets its own range of 20 domains (base 100 + 20 × index); the pid picks one inside it so
-/// that the same test run by two ctest processes at once (two build trees) rarely meets itself.
-inline int test_domain(int index) { return 100 + 20 * index + static_cast<int>(getpid() % 20); }
+/// Every test gets its own range of 10 domains (base 100 + 10 × index, index 0..11, so 100..219; the
+/// mocap-sim test uses 220..231); the pid picks one inside it so that the same test run by two ctest
+/// processes at once (two build trees) rarely meets itself.
+inline int test_domain(int index) { return 100 + 10 * index + static_cast<int>(getpid() % 10); }
 
 inline std::filesystem::path broad_dir() {
   const char* env = std::getenv("MOCAP_BROAD_DIR");
@@ -69,22 +70,31 @@ class Chain {
         dir_ / "mocapd.log");
   }
 
-  /// Starts mocap-record for `segment`, waiting until it has matched mocapd's writer.
+  /// Starts mocap-record for `segment` until `count` rows, waiting until it has matched mocapd's writer.
   ChildProcess& start_record(const std::string& segment, std::size_t count) {
-    const auto ready = dir_ / (segment + ".ready");
-    records_.push_back(std::make_unique<ChildProcess>(
-        std::vector<std::string>{MOCAP_RECORD_EXE, "--config", config_, "--domain", domain_, "--segment",
-                                 segment, "--out", (dir_ / (segment + ".csv")).string(), "--count",
-                                 std::to_string(count), "--timeout", "60", "--ready-file", ready.string()},
-        dir_ / (segment + ".record.log")));
+    return start_record(segment, {"--count", std::to_string(count)});
+  }
+  /// The same with other stop options (`--idle S`, or none: until a signal); writes `segment`.csv.
+  ChildProcess& start_record(const std::string& segment, const std::vector<std::string>& stop_options,
+                             const std::string& name = {}) {
+    const std::string file = name.empty() ? segment : name;
+    const auto ready = dir_ / (file + ".ready");
+    std::vector<std::string> argv{MOCAP_RECORD_EXE, "--config", config_,
+                                  "--domain",       domain_,    "--segment",
+                                  segment,          "--out",    (dir_ / (file + ".csv")).string(),
+                                  "--timeout",      "60",       "--ready-file",
+                                  ready.string()};
+    argv.insert(argv.end(), stop_options.begin(), stop_options.end());
+    records_.push_back(std::make_unique<ChildProcess>(argv, dir_ / (file + ".record.log")));
     EXPECT_TRUE(wait_for_file(ready, std::chrono::seconds(15)))
-        << "mocap-record for " << segment << " never matched";
+        << "mocap-record " << file << " never matched";
     return *records_.back();
   }
 
   /// Runs mocap-replay as fast as possible over (sensor id, file) pairs; returns its exit code.
   std::optional<int> replay(const std::vector<std::pair<std::string, std::filesystem::path>>& sources) {
-    std::vector<std::string> argv{MOCAP_REPLAY_EXE, "--config", config_, "--domain", domain_, "--rate", "max"};
+    std::vector<std::string> argv{MOCAP_REPLAY_EXE, "--config", config_, "--domain",
+                                  domain_,          "--rate",   "max"};
     for (const auto& [sensor, file] : sources) {
       argv.push_back("--sensor");
       argv.push_back(sensor);
@@ -103,8 +113,9 @@ class Chain {
     EXPECT_EQ(rc, 0) << daemon_->output();
   }
 
-  [[nodiscard]] std::filesystem::path recorded(const std::string& segment) const {
-    return dir_ / (segment + ".csv");
+  /// The CSV of the recorder of `name` (its segment, unless start_record was given a name).
+  [[nodiscard]] std::filesystem::path recorded(const std::string& name) const {
+    return dir_ / (name + ".csv");
   }
   [[nodiscard]] const std::string& config() const { return config_; }
   [[nodiscard]] ChildProcess& daemon() { return *daemon_; }

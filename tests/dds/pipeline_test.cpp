@@ -219,6 +219,31 @@ TEST_F(Pipeline, LateJoinerSeesLastState) {
   chain.stop_daemon();
 }
 
+// mocap-record stops by itself once the stream has been idle for --idle seconds, and writes every row on
+// that path and on SIGTERM alike.
+TEST_F(Pipeline, RecordStopsWhenIdleAndFlushesOnSignal) {
+  ScratchDir dir;
+  const auto trial =
+      head_of(broad_dir() / "07_undisturbed_fast_rotation_B.csv", 500, dir.path() / "short.csv");
+  Chain chain(dir, use_domain(6));
+  chain.start_daemon();
+  auto& idle = chain.start_record("imu", {"--idle", "1"}, "idle");
+  auto& until_signal = chain.start_record("imu", {}, "signal");
+  const auto replayed = std::chrono::steady_clock::now();
+  ASSERT_EQ(chain.replay({{"broad", trial}}), 0);
+  ASSERT_EQ(idle.wait(std::chrono::seconds(20)), 0) << idle.output();
+  // Stopped because of --idle 1, not --timeout 60 (which would also exit 3).
+  EXPECT_LT(std::chrono::steady_clock::now() - replayed, std::chrono::seconds(15));
+  EXPECT_NE(idle.output().find("(idle)"), std::string::npos) << idle.output();
+  EXPECT_TRUE(until_signal.running()) << "stopped without a signal";
+  until_signal.signal(SIGTERM);
+  ASSERT_EQ(until_signal.wait(std::chrono::seconds(10)), 0) << until_signal.output();
+  chain.stop_daemon();
+  const auto reference = evaluate_offline(trial, dir.path());
+  expect_same_orientations(chain.recorded("idle"), reference, 1e-9);
+  expect_same_orientations(chain.recorded("signal"), reference, 1e-9);
+}
+
 // The other two transports carry the same chain, on loopback only: UDPv4 with the 127.0.0.1 whitelist
 // and initial peer, and a discovery server on 127.0.0.1.
 TEST_F(Pipeline, UdpLoopbackTransport) {
