@@ -1,12 +1,98 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# Installs what is missing, builds, and runs the main job: the filters over the BROAD trials, printing
-# the accuracy table.
+# The main job: installs what is missing, builds, and shows a body moving. mocap-sim plays a simulated
+# actor wearing 17 IMUs (config/full_body.yaml) in real time, mocapd estimates every segment, mocap-echo
+# prints the segment angles as a live table; all three talk DDS over shared memory. Ctrl-C stops them.
+#
+#   scripts/run.sh [SECONDS]   SECONDS: stop by itself after this long (default: until Ctrl-C; without a
+#                              terminal or with CI=true, 20 s, so that it always ends)
+# Environment: MOCAP_BUILD_DIR (default build), MOCAP_DOMAIN (default: the YAML's dds.domain).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+duration=${1:-}
+if [ -n "$duration" ] && ! [[ "$duration" =~ ^[0-9]+([.][0-9]+)?$ ]]; then
+  echo "usage: $0 [SECONDS]" >&2
+  exit 2
+fi
+interactive=false
+if [ -t 1 ] && [ "${CI:-}" != "true" ]; then interactive=true; fi
+if [ -z "$duration" ] && [ "$interactive" = false ]; then duration=20; fi
+
 ./scripts/install-deps.sh
-cmake -S . -B build -G Ninja
-cmake --build build --target mocap-eval
-broad_dir=${MOCAP_BROAD_DIR:-../shared/data/broad}
-exec ./build/clients/eval/mocap-eval "$broad_dir"/*.csv
+build=${MOCAP_BUILD_DIR:-build}
+cmake -S . -B "$build" -G Ninja >/dev/null
+cmake --build "$build" --target mocapd mocap-sim mocap-echo
+
+config=config/full_body.yaml
+domain_args=()
+[ -z "${MOCAP_DOMAIN:-}" ] || domain_args=(--domain "$MOCAP_DOMAIN")
+logs=$(mktemp -d "${TMPDIR:-/tmp}/mocap-run.XXXXXX")
+
+pids=()
+cleanup() {
+  trap - INT TERM EXIT
+  # The sim first, so mocapd drains what it has; echo last but one; then the table printer sees EOF.
+  for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+  for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+}
+trap 'cleanup; exit 130' INT TERM
+trap cleanup EXIT
+
+./"$build"/server/mocapd --config "$config" "${domain_args[@]}" 2>"$logs/mocapd.log" &
+mocapd_pid=$!
+
+# The table: every SkeletonFrame mocap-echo prints is 18 lines; show one frame in 30 (2 per second) on a
+# terminal, redrawn in place, or one in 300 (every 5 s) in a log.
+mkfifo "$logs/echo.fifo"
+every=30
+[ "$interactive" = true ] || every=300
+awk -v every="$every" -v redraw="$interactive" -v simlog="$logs/sim.log" '
+  /^skeleton / {
+    n++
+    show = (n % every == 1)
+    if (show) {
+      phase = ""
+      while ((getline line < simlog) > 0) if (line ~ / s: /) phase = line
+      close(simlog)
+      sub(/^.*\] /, "", phase)
+      if (redraw == "true") printf "\033[H\033[J"
+      printf "mocapd live: segment angles in degrees (ZYX, sensor orientation; no calibration yet)\n"
+      printf "actor: %s\n", phase
+    }
+  }
+  show { print; fflush() }
+' <"$logs/echo.fifo" &
+awk_pid=$!
+./"$build"/clients/echo/mocap-echo --config "$config" "${domain_args[@]}" --topic skeleton \
+  >"$logs/echo.fifo" 2>"$logs/echo.log" &
+echo_pid=$!
+
+sim_args=(--config "$config" "${domain_args[@]}" --speed realtime)
+[ -z "$duration" ] || sim_args+=(--duration "$duration")
+./"$build"/clients/sim/mocap-sim "${sim_args[@]}" 2>"$logs/sim.log" &
+sim_pid=$!
+pids=("$sim_pid" "$echo_pid" "$mocapd_pid" "$awk_pid")
+
+echo "run: mocapd, mocap-sim and mocap-echo started (logs in $logs)${duration:+, stopping after $duration s}; Ctrl-C stops"
+sim_rc=0
+wait "$sim_pid" || sim_rc=$?
+pids=("$echo_pid" "$awk_pid")
+cleanup_rc=0
+if kill -0 "$mocapd_pid" 2>/dev/null; then
+  echo
+  echo "run: the sim finished (exit $sim_rc); what mocapd accepted per sensor:"
+  ./"$build"/clients/echo/mocap-echo --config "$config" "${domain_args[@]}" --topic status --count 1 \
+    --timeout 5 | awk '/^ +[a-z]/ || /accepted=/' || true
+  kill -TERM "$mocapd_pid"
+  wait "$mocapd_pid" || cleanup_rc=$?
+else
+  echo "run: mocapd is not running:" >&2
+  cat "$logs/mocapd.log" >&2
+  cleanup_rc=1
+fi
+cleanup
+[ "$sim_rc" -eq 0 ] || { echo "run: mocap-sim failed:" >&2; cat "$logs/sim.log" >&2; exit 1; }
+[ "$cleanup_rc" -eq 0 ] || exit 1
+rm -rf "$logs"
