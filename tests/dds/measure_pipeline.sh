@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# Measures the replay -> mocapd -> record chain (docs/daemon.md quotes its output). Not a test: the
-# figures depend on the machine and its load. Usage: tests/dds/measure_pipeline.sh BUILD_DIR [DOMAIN]
+# Measures the replay -> mocapd -> record chain and its latency beside a raw Fast DDS round trip
+# (docs/daemon.md quotes its output). Not a test: the figures depend on the machine and its load.
+# Usage: tests/dds/measure_pipeline.sh BUILD_DIR [DOMAIN]   (DOMAIN and DOMAIN+1 are used)
 set -euo pipefail
 build=${1:?usage: $0 BUILD_DIR [DOMAIN]}
 domain=${2:-201}
 repo=$(cd "$(dirname "$0")/../.." && pwd)
 broad=${MOCAP_BROAD_DIR:-$repo/../shared/data/broad}
-trial=$broad/02_undisturbed_slow_rotation_B.csv
+trial=$broad/05_undisturbed_slow_rotation_with_breaks_B.csv  # 207 s, 59 212 samples at 285.7 Hz
 work=$(mktemp -d)
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done; wait; rm -rf "$work"; }
@@ -16,6 +17,7 @@ trap cleanup EXIT
 mocapd=$build/server/mocapd
 replay=$build/clients/replay/mocap-replay
 record=$build/clients/record/mocap-record
+relay=$build/clients/replay/mocap-relay
 
 # Runs mocapd with CONFIG, then "$@" as the client; prints mocapd's CPU time and peak memory.
 with_daemon() {
@@ -49,21 +51,36 @@ throughput() {
   echo "end to end: $rows samples recorded in $(echo "$t1 - $t0" | bc) s"
 }
 
-echo "== throughput, SHM, reliable keep_all (config/broad_replay.yaml), one trial as fast as possible"
+echo "== throughput, SHM, reliable keep_all (config/broad_replay.yaml), one 207 s trial with --rate max"
 with_daemon "$repo/config/broad_replay.yaml" throughput "$repo/config/broad_replay.yaml"
 
 echo "== throughput, UDPv4 loopback (same file with transport: udp)"
 sed 's/^  transport: shm/  transport: udp/' "$repo/config/broad_replay.yaml" >"$work/broad_udp.yaml"
+grep -q '^  transport: udp' "$work/broad_udp.yaml"
 with_daemon "$work/broad_udp.yaml" throughput "$work/broad_udp.yaml"
 
-echo "== latency, SHM, reliable keep_all, one sensor at the recorded pace (285.7 Hz, 20 s)"
-head -n 5715 "$trial" >"$work/head.csv"
-with_daemon "$repo/config/broad_replay.yaml" \
-  "$replay" --config "$repo/config/broad_replay.yaml" --domain "$domain" --latency --sensor broad "$work/head.csv"
-
-echo "== latency and load, SHM, best effort (config/full_body.yaml), 17 sensors at the recorded pace (4857 samples/s, 20 s)"
+# 17 sensors at 100 Hz for 20 s: 2000 rows of the trial each, at 0.35 x its 285.7 Hz. mocap-replay
+# sends them first to mocap-relay on DOMAIN+1 (raw Fast DDS round trip), then to mocapd on DOMAIN: same
+# tool, QoS, transport and pattern, one after the other.
+latency() {
+  local config=$1
+  "$relay" --config "$config" --domain $((domain + 1)) 2>"$work/relay.log" &
+  local r=$!
+  pids+=("$r")
+  "$replay" --config "$config" --domain "$domain" --rate 0.35 --latency --baseline-domain $((domain + 1)) \
+    "${args[@]}" "${files[@]}" 2>&1 | sed 's/^.*\] //' | grep -v ': sensor imu-'
+  kill -INT "$r"
+  wait "$r"
+}
+head -n 2001 "$trial" >"$work/head.csv"
 args=()
 files=()
 for i in $(seq -w 1 17); do args+=(--sensor "imu-$i"); files+=("$work/head.csv"); done
-with_daemon "$repo/config/full_body.yaml" \
-  "$replay" --config "$repo/config/full_body.yaml" --domain "$domain" --latency "${args[@]}" "${files[@]}"
+
+echo "== latency, SHM, best effort (config/full_body.yaml), 17 sensors x 100 Hz for 20 s: raw DDS, then mocapd"
+with_daemon "$repo/config/full_body.yaml" latency "$repo/config/full_body.yaml"
+
+echo "== latency, UDPv4 loopback (same file with transport: udp), 17 sensors x 100 Hz for 20 s"
+sed 's/^  transport: shm/  transport: udp/' "$repo/config/full_body.yaml" >"$work/full_udp.yaml"
+grep -q '^  transport: udp' "$work/full_udp.yaml"
+with_daemon "$work/full_udp.yaml" latency "$work/full_udp.yaml"
