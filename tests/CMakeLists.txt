@@ -5,7 +5,8 @@ include(GoogleTest)
 set(MOCAP_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 set(MOCAP_BROAD_DIR_DEFAULT "${PROJECT_SOURCE_DIR}/../shared/data/broad")
 
-# mocap_add_test(NAME LABEL SOURCES... LIBS ...): one gtest executable, discovered per test case.
+# mocap_add_test(NAME LABEL SOURCES... LIBS ...): one gtest executable, discovered per test case, each
+# with a ctest TIMEOUT by label (dds 120 s, others 60 s).
 function(mocap_add_test name label)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -14,7 +15,13 @@ function(mocap_add_test name label)
   target_compile_definitions(${name} PRIVATE
     MOCAP_TEST_DATA_DIR="${MOCAP_TEST_DATA_DIR}"
     MOCAP_BROAD_DIR_DEFAULT="${MOCAP_BROAD_DIR_DEFAULT}")
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  # A hung test fails instead of stalling the run; multi-process DDS tests get more room.
+  if(label STREQUAL "dds")
+    set(timeout 120)
+  else()
+    set(timeout 60)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} TIMEOUT ${timeout} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 add_subdirectory(filters)
