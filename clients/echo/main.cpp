@@ -1,12 +1,20 @@
 // SPDX-License-Identifier: MIT
-// mocap-echo: prints live segment angles (mocap/segment), skeleton frames or server status.
+// mocap-echo: prints the live segment table (segment, roll/pitch/yaw in degrees, rate, status) from
+// mocap/segment or mocap/skeleton, or the server status.
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <limits>
+#include <map>
 #include <numbers>
+#include <string>
+#include <utility>
 
 #include "SegmentStatePubSubTypes.h"
 #include "ServerStatusPubSubTypes.h"
@@ -32,18 +40,84 @@ const char* health_name(mocap::SegmentHealth h) {
   return "?";
 }
 
-void print(const mocap::SegmentState& s) {
-  std::printf("%-12s t=%.4f roll=%8.2f pitch=%8.2f yaw=%8.2f deg  %s accepted=%llu rejected=%llu\n",
-              s.segment().c_str(), static_cast<double>(s.stamp_ns()) * 1e-9, deg(s.euler().roll()),
-              deg(s.euler().pitch()), deg(s.euler().yaw()), health_name(s.health()),
+using Clock = std::chrono::steady_clock;
+
+/// A segment's live rate in samples/s over the last second, from mocapd's `accepted` counter (so samples
+/// a best-effort reader missed still count) against the local receive time.
+class RateMeter {
+ public:
+  void add(Clock::time_point now, std::uint64_t accepted) {
+    window_.emplace_back(now, accepted);
+    while (window_.size() > 2 && now - window_.front().first > kWindow) window_.pop_front();
+  }
+  /// 0 once nothing arrived for a whole window; NaN while there is too little to tell.
+  [[nodiscard]] double hz(Clock::time_point now) const {
+    if (window_.empty()) return std::numeric_limits<double>::quiet_NaN();
+    if (now - window_.back().first > kWindow) return 0.0;
+    const double dt = std::chrono::duration<double>(window_.back().first - window_.front().first).count();
+    if (dt <= 0.0) return std::numeric_limits<double>::quiet_NaN();
+    return static_cast<double>(window_.back().second - window_.front().second) / dt;
+  }
+
+ private:
+  static constexpr auto kWindow = std::chrono::seconds(1);
+  std::deque<std::pair<Clock::time_point, std::uint64_t>> window_;
+};
+
+void print_header() {
+  std::printf("%-12s %10s %8s %8s %8s %8s %-12s %9s %8s\n", "segment", "t s", "roll", "pitch", "yaw",
+              "rate Hz", "status", "accepted", "rejected");
+}
+
+void print_row(const mocap::SegmentState& s, double hz) {
+  char rate[16] = "-";
+  if (std::isfinite(hz)) std::snprintf(rate, sizeof rate, "%.1f", hz);
+  std::printf("%-12s %10.4f %8.2f %8.2f %8.2f %8s %-12s %9llu %8llu\n", s.segment().c_str(),
+              static_cast<double>(s.stamp_ns()) * 1e-9, deg(s.euler().roll()), deg(s.euler().pitch()),
+              deg(s.euler().yaw()), rate, health_name(s.health()),
               static_cast<unsigned long long>(s.accepted()), static_cast<unsigned long long>(s.rejected()));
 }
 
-void print(const mocap::SkeletonFrame& f) {
-  std::printf("skeleton %s t=%.4f, %zu segments\n", f.skeleton().c_str(),
-              static_cast<double>(f.stamp_ns()) * 1e-9, f.segments().size());
-  for (const auto& s : f.segments()) print(s);
-}
+/// The segment table: on a terminal one row per segment, redrawn in place five times a second; otherwise
+/// (pipes, logs, tests) one row per received state, so nothing is lost to the redraw.
+class SegmentTable {
+ public:
+  explicit SegmentTable(bool live) : live_(live) {
+    if (!live_) print_header();
+  }
+
+  void add(const mocap::SegmentState& s, Clock::time_point now) {
+    auto& row = rows_[s.segment()];
+    row.state = s;
+    row.rate.add(now, s.accepted());
+    if (!live_) print_row(s, row.rate.hz(now));
+  }
+  void add(const mocap::SkeletonFrame& f, Clock::time_point now) {
+    char title[160];
+    std::snprintf(title, sizeof title, "skeleton %s t=%.4f, %zu segments", f.skeleton().c_str(),
+                  static_cast<double>(f.stamp_ns()) * 1e-9, f.segments().size());
+    title_ = title;
+    if (!live_) std::printf("%s\n", title);
+    for (const auto& s : f.segments()) add(s, now);
+  }
+  void redraw(Clock::time_point now) {
+    if (!live_ || rows_.empty() || now - last_draw_ < std::chrono::milliseconds(200)) return;
+    last_draw_ = now;
+    std::printf("\033[H\033[2J%s\n", title_.c_str());
+    print_header();
+    for (const auto& [name, row] : rows_) print_row(row.state, row.rate.hz(now));
+  }
+
+ private:
+  struct Row {
+    mocap::SegmentState state;
+    RateMeter rate;
+  };
+  bool live_;
+  std::string title_ = "mocap/segment";
+  std::map<std::string, Row> rows_;
+  Clock::time_point last_draw_;
+};
 
 void print(const mocap::ServerStatus& st) {
   std::printf("status %s unknown_sensor_samples=%llu last_unknown=%s\n", st.server().c_str(),
@@ -62,33 +136,33 @@ void print(const mocap::ServerStatus& st) {
   }
 }
 
-/// Prints every sample of one topic until `count` were printed, the timeout, or a stop signal.
-template <class PubSub, class T>
+/// Shows every sample of one topic until `count` were received, the timeout, or a stop signal.
+/// `show(sample, now)` prints it; `tick(now)` runs after every wake-up (the live table's redraw).
+template <class PubSub, class T, class Show, class Tick>
 int echo(mocap::dds::Participant& participant, const char* topic, const mocap::dds::QosSpec& qos,
-         std::uint64_t count, double timeout_s) {
+         std::uint64_t count, double timeout_s, Show show, Tick tick) {
   auto* reader = participant.make_reader<PubSub>(topic, qos);
   fdds::WaitSet waitset;
   reader->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
   waitset.attach_condition(reader->get_statuscondition());
-  const auto start = std::chrono::steady_clock::now();
-  std::uint64_t printed = 0;
-  while (!mocap::clients::stop_requested() && (count == 0 || printed < count)) {
-    if (timeout_s > 0 &&
-        std::chrono::steady_clock::now() - start > std::chrono::duration<double>(timeout_s)) {
-      return 3;
-    }
+  const auto start = Clock::now();
+  std::uint64_t shown = 0;
+  while (!mocap::clients::stop_requested() && (count == 0 || shown < count)) {
+    if (timeout_s > 0 && Clock::now() - start > std::chrono::duration<double>(timeout_s)) return 3;
     fdds::ConditionSeq active;
     waitset.wait(active, eprosima::fastrtps::Duration_t(0, 100'000'000));
     fdds::LoanableSequence<T> samples;
     fdds::SampleInfoSeq infos;
     while (reader->take(samples, infos, 64) == ReturnCode_t::RETCODE_OK) {
+      const auto now = Clock::now();
       for (fdds::LoanableCollection::size_type i = 0; i < samples.length(); ++i) {
-        if (!infos[i].valid_data || (count != 0 && printed >= count)) continue;
-        print(samples[i]);
-        ++printed;
+        if (!infos[i].valid_data || (count != 0 && shown >= count)) continue;
+        show(samples[i], now);
+        ++shown;
       }
       reader->return_loan(samples, infos);
     }
+    tick(Clock::now());
     std::fflush(stdout);
   }
   return 0;
@@ -107,21 +181,28 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"segment", "skeleton", "status"}));
   app.add_option("--count", count, "exit after printing this many samples (0 = until SIGINT/SIGTERM)");
   app.add_option("--timeout", timeout_s, "give up after this many seconds (0 = never); exit code 3");
-  CLI11_PARSE(app, argc, argv);
+  app.footer(
+      "segment/skeleton: on a terminal a table redrawn in place, otherwise one row per state. Exit codes: 0 "
+      "--count reached or a signal, 1 bad command line, 2 configuration or DDS error, 3 --timeout expired.");
+  if (const auto rc = mocap::clients::parse_command_line(app, argc, argv)) return *rc;
   mocap::clients::install_stop_signals();
   try {
     const auto config = dds_options.load();
     mocap::dds::Participant participant(config.domain, config.transport, "mocap-echo");
+    if (topic == "status") {
+      return echo<mocap::ServerStatusPubSubType, mocap::ServerStatus>(
+          participant, mocap::dds::kStatusTopic, config.topics.status, count, timeout_s,
+          [](const mocap::ServerStatus& st, Clock::time_point) { print(st); }, [](Clock::time_point) {});
+    }
+    SegmentTable table(isatty(STDOUT_FILENO) == 1);
+    const auto add = [&table](const auto& sample, Clock::time_point now) { table.add(sample, now); };
+    const auto redraw = [&table](Clock::time_point now) { table.redraw(now); };
     if (topic == "segment") {
       return echo<mocap::SegmentStatePubSubType, mocap::SegmentState>(
-          participant, mocap::dds::kSegmentTopic, config.topics.segment, count, timeout_s);
+          participant, mocap::dds::kSegmentTopic, config.topics.segment, count, timeout_s, add, redraw);
     }
-    if (topic == "skeleton") {
-      return echo<mocap::SkeletonFramePubSubType, mocap::SkeletonFrame>(
-          participant, mocap::dds::kSkeletonTopic, config.topics.skeleton, count, timeout_s);
-    }
-    return echo<mocap::ServerStatusPubSubType, mocap::ServerStatus>(participant, mocap::dds::kStatusTopic,
-                                                                    config.topics.status, count, timeout_s);
+    return echo<mocap::SkeletonFramePubSubType, mocap::SkeletonFrame>(
+        participant, mocap::dds::kSkeletonTopic, config.topics.skeleton, count, timeout_s, add, redraw);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mocap-echo: %s\n", e.what());
     return 2;

@@ -6,6 +6,7 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fstream>
 #include <functional>
+#include <regex>
 #include <sstream>
 
 #include "ServerStatusPubSubTypes.h"
@@ -208,9 +209,14 @@ TEST_F(Pipeline, LateJoinerSeesLastState) {
                     dir.path() / "echo.log");
   ASSERT_EQ(echo.wait(std::chrono::seconds(10)), 0) << echo.output();
   const std::string out = echo.output();
-  EXPECT_NE(out.find("skeleton broad"), std::string::npos) << out;
-  EXPECT_NE(out.find("imu          t=3.4965"), std::string::npos) << out;  // last stamp of 1000 rows
-  EXPECT_NE(out.find("stale accepted=1000 "), std::string::npos) << out;
+  EXPECT_NE(out.find("skeleton broad t=3.4965"), std::string::npos) << out;  // last stamp of 1000 rows
+  // The table: segment, t, roll, pitch, yaw (degrees), rate (none from a single frame), status, counters.
+  EXPECT_TRUE(
+      std::regex_search(out, std::regex(R"(segment +t s +roll +pitch +yaw +rate Hz +status +accepted)")))
+      << out;
+  EXPECT_TRUE(
+      std::regex_search(out, std::regex(R"(\nimu +3\.4965( +-?[0-9]+\.[0-9]{2}){3} +- +stale +1000 +0\n)")))
+      << out;
 
   const auto status = await_status(
       domain, chain.config(), [](const mocap::ServerStatus&) { return true; }, std::chrono::seconds(5));
