@@ -10,6 +10,7 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -88,6 +89,11 @@ class Chain {
     records_.push_back(std::make_unique<ChildProcess>(argv, dir_ / (file + ".record.log")));
     EXPECT_TRUE(wait_for_file(ready, std::chrono::seconds(15)))
         << "mocap-record " << file << " never matched";
+    // Matching is asymmetric: the recorder has seen mocapd's writer, but mocapd's writer may match the
+    // recorder a little later (seen on UDPv4 under load: the first 22 ms of a replay lost). Nothing
+    // outside mocapd can observe its side, so give it time; a real fix needs mocapd to report its
+    // matched segment readers (e.g. in ServerStatus).
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
     return *records_.back();
   }
 
