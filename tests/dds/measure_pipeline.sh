@@ -43,6 +43,7 @@ throughput() {
     --timeout 120 --ready-file "$work/ready" 2>"$work/record.log" &
   local r=$!
   while [ ! -f "$work/ready" ]; do sleep 0.05; done
+  sleep 0.5 # mocapd's writer may match the recorder a little after the recorder matched it
   local t0 t1
   t0=$(date +%s.%N)
   "$replay" --config "$config" --domain "$domain" --rate max --sensor broad "$trial" 2>&1 | sed 's/^.*\] //'
