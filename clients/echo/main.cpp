@@ -82,22 +82,25 @@ void print_row(const mocap::SegmentState& s, double hz) {
 /// (pipes, logs, tests) one row per received state, so nothing is lost to the redraw.
 class SegmentTable {
  public:
-  explicit SegmentTable(bool live) : live_(live) {
-    if (!live_) print_header();
-  }
+  explicit SegmentTable(bool live) : live_(live) {}
 
   void add(const mocap::SegmentState& s, Clock::time_point now) {
     auto& row = rows_[s.segment()];
     row.state = s;
     row.rate.add(now, s.accepted());
-    if (!live_) print_row(s, row.rate.hz(now));
+    if (live_) return;
+    if (header_due_) print_header();
+    header_due_ = false;
+    print_row(s, row.rate.hz(now));
   }
   void add(const mocap::SkeletonFrame& f, Clock::time_point now) {
     char title[160];
     std::snprintf(title, sizeof title, "skeleton %s t=%.4f, %zu segments", f.skeleton().c_str(),
                   static_cast<double>(f.stamp_ns()) * 1e-9, f.segments().size());
     title_ = title;
+    // Each frame in a log carries its own column header, so any excerpt of it reads alone.
     if (!live_) std::printf("%s\n", title);
+    header_due_ = true;
     for (const auto& s : f.segments()) add(s, now);
   }
   void redraw(Clock::time_point now) {
@@ -114,6 +117,7 @@ class SegmentTable {
     RateMeter rate;
   };
   bool live_;
+  bool header_due_ = true;
   std::string title_ = "mocap/segment";
   std::map<std::string, Row> rows_;
   Clock::time_point last_draw_;
