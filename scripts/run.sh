@@ -69,7 +69,7 @@ awk_pid=$!
   >"$logs/echo.fifo" 2>"$logs/echo.log" &
 echo_pid=$!
 
-sim_args=(--config "$config" "${domain_args[@]}" --speed realtime)
+sim_args=(--config "$config" "${domain_args[@]}" --rate realtime)
 [ -z "$duration" ] || sim_args+=(--duration "$duration")
 ./"$build"/clients/sim/mocap-sim "${sim_args[@]}" 2>"$logs/sim.log" &
 sim_pid=$!

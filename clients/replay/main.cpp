@@ -49,19 +49,6 @@ Source* next_source(std::vector<Source>& sources) {
   return best;
 }
 
-/// --rate: `realtime` = 1, `max` = 0 (no pacing at all), otherwise a positive speed factor.
-std::optional<double> parse_rate(const std::string& text) {
-  if (text == "realtime") return 1.0;
-  if (text == "max") return 0.0;
-  try {
-    std::size_t used = 0;
-    const double factor = std::stod(text, &used);
-    if (used == text.size() && factor > 0.0 && std::isfinite(factor)) return factor;
-  } catch (const std::exception&) {
-  }
-  return std::nullopt;
-}
-
 /// One line on stderr, rewritten in place, only when stderr is a terminal (logs stay clean).
 class Progress {
  public:
@@ -222,11 +209,7 @@ int main(int argc, char** argv) {
   app.add_option("--rate", rate_text,
                  "realtime = the recorded pace, max = as fast as reliable delivery allows (needs reliable "
                  "keep_all on topics.imu, so nothing is lost), a number = that multiple of the recorded pace")
-      ->check(CLI::Validator(
-          [](const std::string& text) {
-            return parse_rate(text) ? std::string{} : "expected realtime, max or a positive factor";
-          },
-          "realtime|max|FACTOR"));
+      ->check(mocap::clients::pace_validator());
   app.add_option("--wait-readers", options.wait_readers, "wait for this many matched readers before sending");
   app.add_option("--wait-timeout", options.wait_timeout_s,
                  "seconds to wait for readers and for acknowledgements");
@@ -244,7 +227,7 @@ int main(int argc, char** argv) {
                  sensors.size(), files.size());
     return kExitUsage;
   }
-  options.rate = *parse_rate(rate_text);
+  options.rate = *mocap::clients::parse_pace(rate_text);
   spdlog::set_default_logger(spdlog::stderr_color_mt("mocap-replay"));
   mocap::clients::install_stop_signals();
   try {

@@ -28,16 +28,6 @@ constexpr int kExitUsage = 2;  // bad arguments or configuration
 constexpr int kExitNoReader = 3;
 constexpr int kExitRuntime = 1;
 
-/// --speed: a factor on real time, or nullopt for "as fast as possible".
-std::optional<double> parse_speed(const std::string& text) {
-  if (text == "realtime") return 1.0;
-  if (text == "max") return std::nullopt;
-  std::size_t used = 0;
-  const double factor = std::stod(text, &used);
-  if (used != text.size() || !(factor > 0.0) || !std::isfinite(factor)) throw std::invalid_argument(text);
-  return factor;
-}
-
 struct FileCloser {
   void operator()(std::FILE* f) const { std::fclose(f); }
 };
@@ -84,19 +74,20 @@ int main(int argc, char** argv) {
   dds_options.add_to(app);
   app.get_option("--config")->required();
   mc::ImuSimulatorParams sim;
-  std::string speed_text = "realtime";
+  std::string pace_text = "realtime";
   double duration_s = 0.0;
   double heading_deg = 0.0;
   std::string truth_path;
   bool no_noise = false;
   int wait_readers = 1;
   double wait_timeout_s = 10.0;
-  app.add_option("--rate", sim.rate_hz, "samples per second per sensor")
+  app.add_option("--sample-rate", sim.rate_hz, "samples per second per sensor")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 2000.0));
-  app.add_option("--speed", speed_text,
+  app.add_option("--rate", pace_text,
                  "realtime, a factor on real time (e.g. 2), or max (as fast as QoS allows)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(mc::pace_validator());
   app.add_option("--duration", duration_s,
                  "seconds of simulated time, then exit (0: loop until SIGINT/SIGTERM)")
       ->capture_default_str()
@@ -117,17 +108,12 @@ int main(int argc, char** argv) {
   app.add_option("--wait-timeout", wait_timeout_s, "seconds to wait for readers and acknowledgements")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  std::optional<double> speed;
   try {
     app.parse(argc, argv);
-    speed = parse_speed(speed_text);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : kExitUsage;
-  } catch (const std::invalid_argument&) {
-    std::fprintf(stderr, "mocap-sim: --speed %s: expected realtime, max or a positive factor\n",
-                 speed_text.c_str());
-    return kExitUsage;
   }
+  const double pace = *mc::parse_pace(pace_text);  // 0 = max
   if (no_noise) sim.noise = mc::ImuNoise::none();
 
   spdlog::set_default_logger(spdlog::stderr_color_mt("mocap-sim"));
@@ -170,8 +156,8 @@ int main(int argc, char** argv) {
       spdlog::error("no {} reader(s) of {} within {} s", wait_readers, mocap::dds::kImuTopic, wait_timeout_s);
       return kExitNoReader;
     }
-    spdlog::info("{} sensors at {} Hz, speed {}, {}, seed {}, heading {} deg{}", sensors.size(), sim.rate_hz,
-                 speed_text, duration_s > 0 ? fmt::format("{} s", duration_s) : std::string("looping"),
+    spdlog::info("{} sensors at {} Hz, rate {}, {}, seed {}, heading {} deg{}", sensors.size(), sim.rate_hz,
+                 pace_text, duration_s > 0 ? fmt::format("{} s", duration_s) : std::string("looping"),
                  sim.seed, heading_deg, no_noise ? ", no noise" : "");
     const auto ticks = static_cast<std::uint64_t>(std::llround(duration_s * sim.rate_hz));
     const auto start = std::chrono::steady_clock::now();
@@ -180,9 +166,9 @@ int main(int argc, char** argv) {
     std::uint64_t sent = 0;
     while (!mc::stop_requested() && (ticks == 0 || sent < ticks * sensors.size())) {
       const mc::SimulatedTick tick = simulator.next();
-      if (speed) {
+      if (pace > 0.0) {
         std::this_thread::sleep_until(start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                  std::chrono::duration<double>(tick.t_s / *speed)));
+                                                  std::chrono::duration<double>(tick.t_s / pace)));
       }
       if (const auto now = mc::BodyMotion::phase(tick.t_s); now != phase) {
         phase = now;

@@ -121,8 +121,11 @@ TEST(SimulatedActor, ChainSimToDaemonFollowsTheTruth) {
     auto* statuses =
         participant.make_reader<mocap::ServerStatusPubSubType>(dds::kStatusTopic, config.topics.status);
     ASSERT_TRUE(dds::wait_for_writers(*segments, 1, std::chrono::seconds(15))) << daemon.output();
+    // Matching is not symmetric: mocapd's segment writer may see this reader later than the reader saw it,
+    // and what it writes before then never reaches the reader. Give discovery time to finish both ways.
+    std::this_thread::sleep_for(std::chrono::seconds(1));
 
-    ChildProcess sim({MOCAP_SIM_EXE, "--config", config_path, "--domain", std::to_string(domain), "--speed",
+    ChildProcess sim({MOCAP_SIM_EXE, "--config", config_path, "--domain", std::to_string(domain), "--rate",
                       "max", "--duration", std::to_string(kDurationS), "--seed", "7", "--heading", "-120",
                       "--truth", (dir / "truth.csv").string()},
                      dir / "sim.log");

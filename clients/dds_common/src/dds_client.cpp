@@ -2,6 +2,7 @@
 #include "mocap/clients/dds_client.hpp"
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 
 namespace mocap::clients {
@@ -70,5 +71,25 @@ void install_stop_signals() {
 }
 
 bool stop_requested() { return g_stop.load(); }
+
+std::optional<double> parse_pace(const std::string& text) {
+  if (text == "realtime") return 1.0;
+  if (text == "max") return 0.0;
+  try {
+    std::size_t used = 0;
+    const double factor = std::stod(text, &used);
+    if (used == text.size() && factor > 0.0 && std::isfinite(factor)) return factor;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
+
+CLI::Validator pace_validator() {
+  return CLI::Validator(
+      [](const std::string& text) {
+        return parse_pace(text) ? std::string{} : "expected realtime, max or a positive factor";
+      },
+      "realtime|max|FACTOR");
+}
 
 }  // namespace mocap::clients

@@ -32,6 +32,12 @@ filters::Quat orientation_of(const mocap::SegmentState& state);
 /// 1 after a bad command line (CLI11's own codes are not documented anywhere, 1 is); nullopt otherwise.
 [[nodiscard]] std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv);
 
+/// --rate of the publishing clients (mocap-replay, mocap-sim): `realtime` = 1, `max` = 0 (no pacing),
+/// otherwise a positive factor on the recorded or simulated pace; nullopt for anything else.
+[[nodiscard]] std::optional<double> parse_pace(const std::string& text);
+/// CLI11 check for an option parsed by parse_pace.
+[[nodiscard]] CLI::Validator pace_validator();
+
 /// SIGINT, SIGTERM and SIGHUP set a flag instead of killing the process, so clients can finish their
 /// files (SIGHUP: the terminal of an interactive recording was closed).
 void install_stop_signals();
