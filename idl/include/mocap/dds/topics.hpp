@@ -8,5 +8,6 @@ inline constexpr const char* kImuTopic = "mocap/imu";
 inline constexpr const char* kSegmentTopic = "mocap/segment";
 inline constexpr const char* kSkeletonTopic = "mocap/skeleton";
 inline constexpr const char* kStatusTopic = "mocap/status";
+inline constexpr const char* kCommandTopic = "mocap/command";
 
 }  // namespace mocap::dds
