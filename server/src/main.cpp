@@ -24,6 +24,9 @@ extern "C" void on_signal(int /*signal*/) {
 
 int main(int argc, char** argv) {
   CLI::App app{"mocapd: inertial motion-capture server over DDS"};
+  app.footer(
+      "Exit codes: 0 clean stop or valid configuration, 1 bad command line or configuration, 2 a DDS entity "
+      "could not be created.");
   app.set_version_flag("--version", std::string("mocapd ") + MOCAP_VERSION);
   std::string config_path;
   bool check_only = false;
@@ -37,8 +40,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // Usage errors exit 2 like other daemons' (CLI11's own codes start at 100); --help and --version exit 0.
-    return app.exit(e) == 0 ? 0 : 2;
+    // A bad command line is a configuration error like a bad file: exit 1 (CLI11's own codes start at 100).
+    return app.exit(e) == 0 ? 0 : 1;
   }
 
   auto logger = spdlog::stderr_color_mt("mocapd");

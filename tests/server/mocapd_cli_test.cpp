@@ -66,12 +66,12 @@ TEST(MocapdCli, HelpAndVersion) {
   EXPECT_NE(version.output.find("mocapd "), std::string::npos) << version.output;
 }
 
-TEST(MocapdCli, WrongArgumentsExitTwoWithAMessage) {
+TEST(MocapdCli, WrongArgumentsExitOneWithAMessage) {
   const auto unknown = run_mocapd({"--config", "x.yaml", "--bogus"}, "bogus");
-  EXPECT_EQ(unknown.rc, 2);
+  EXPECT_EQ(unknown.rc, 1);
   EXPECT_NE(unknown.output.find("--bogus"), std::string::npos) << unknown.output;
   const auto missing = run_mocapd({}, "no_config");
-  EXPECT_EQ(missing.rc, 2);
+  EXPECT_EQ(missing.rc, 1);
   EXPECT_NE(missing.output.find("--config"), std::string::npos) << missing.output;
 }
 
