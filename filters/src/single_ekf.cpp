@@ -2,6 +2,7 @@
 #include "mocap/filters/single_ekf.hpp"
 
 #include "mocap/filters/ekf_models.hpp"
+#include "mocap/filters/kalman_update.hpp"
 #include "mocap/filters/sample_step.hpp"
 #include "mocap/filters/vector_observations.hpp"
 
@@ -37,24 +38,18 @@ void SingleEkf::update(const ImuSample& sample) {
 }
 
 void SingleEkf::predict(const Eigen::Vector3d& gyr_S, double dt) {
-  Quat& q = state_.q_StoE;
-  const Eigen::Matrix4d a = transition(gyr_S, dt);
-  const Eigen::Matrix<double, 4, 3> g = (0.5 * dt) * xi_matrix(q);
-  state_.P = a * state_.P * a.transpose() + (params_.gyro_noise * params_.gyro_noise) * g * g.transpose();
-  q = (a * q).normalized();
+  predict_quaternion(state_.q_StoE, state_.P, gyr_S, dt, params_.gyro_noise);
 }
 
 void SingleEkf::correct(const Eigen::Vector3d& acc_S, const Eigen::Vector3d& mag_S) {
   Quat& q = state_.q_StoE;
   const double acc_norm = acc_S.norm();
-  const double r1 = params_.accel_variance(acc_norm);
-  const bool use_mag = mag_S.allFinite() && mag_S.squaredNorm() > 0.0;
-  if (!use_mag) {
-    const Eigen::Matrix<double, 3, 4> h = h_vector_jacobian(q, up_E_);
-    const Eigen::Matrix3d s = h * state_.P * h.transpose() + r1 * Eigen::Matrix3d::Identity();
-    const Eigen::Matrix<double, 4, 3> k = state_.P * h.transpose() * s.inverse();
-    q = (q + k * (acc_S / acc_norm - h_vector(q, up_E_))).normalized();
-    state_.P = (Eigen::Matrix4d::Identity() - k * h) * state_.P;
+  const double r1 = params_.accel_variance(acc_norm);  // eq. 16
+  const Eigen::Vector3d acc_residual = acc_S / acc_norm - h_vector(q, up_E_);
+  if (!(mag_S.allFinite() && mag_S.squaredNorm() > 0.0)) {
+    q = (q + kalman_update<4, 3>(state_.P, h_vector_jacobian(q, up_E_), Eigen::Vector3d::Constant(r1),
+                                 acc_residual))
+            .normalized();
     return;
   }
   const Eigen::Vector3d m_S = mag_S.normalized();
@@ -62,13 +57,10 @@ void SingleEkf::correct(const Eigen::Vector3d& acc_S, const Eigen::Vector3d& mag
   Eigen::Matrix<double, 6, 4> h;
   h << h_vector_jacobian(q, up_E_), h_vector_jacobian(q, m_E);
   Eigen::Matrix<double, 6, 1> residual;
-  residual << acc_S / acc_norm - h_vector(q, up_E_), m_S - h_vector(q, m_E);
-  Eigen::Matrix<double, 6, 6> s = h * state_.P * h.transpose();
-  s.diagonal().head<3>().array() += r1;
-  s.diagonal().tail<3>().array() += params_.mag_noise * params_.mag_noise;
-  const Eigen::Matrix<double, 4, 6> k = state_.P * h.transpose() * s.inverse();
-  q = (q + k * residual).normalized();
-  state_.P = (Eigen::Matrix4d::Identity() - k * h) * state_.P;
+  residual << acc_residual, m_S - h_vector(q, m_E);
+  Eigen::Matrix<double, 6, 1> r;
+  r << Eigen::Vector3d::Constant(r1), Eigen::Vector3d::Constant(params_.mag_noise * params_.mag_noise);
+  q = (q + kalman_update<4, 6>(state_.P, h, r, residual)).normalized();
 }
 
 }  // namespace mocap::filters

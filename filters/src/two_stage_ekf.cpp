@@ -63,12 +63,7 @@ void TwoStageEkf::update(const ImuSample& sample) {
 }
 
 void TwoStageEkf::predict(const Eigen::Vector3d& gyr_S, double dt) {
-  Quat& q = state_.q_StoE;
-  const Eigen::Matrix4d a = transition(gyr_S, dt);                  // eq. 13
-  const Eigen::Matrix<double, 4, 3> g = (0.5 * dt) * xi_matrix(q);  // ∂(A q)/∂ω
-  const double var_w = params_.gyro_noise * params_.gyro_noise;
-  state_.P = a * state_.P * a.transpose() + var_w * g * g.transpose();  // eq. 15
-  q = (a * q).normalized();                                             // eqs. 13, 3
+  predict_quaternion(state_.q_StoE, state_.P, gyr_S, dt, params_.gyro_noise);  // eqs. 13, 15, 3
 }
 
 void TwoStageEkf::correct_accel(const Eigen::Vector3d& acc_S) {

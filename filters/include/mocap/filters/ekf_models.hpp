@@ -64,6 +64,16 @@ Eigen::Matrix<T, 4, 4> transition(const Vec3<T>& w, double dt) {
   return Eigen::Matrix<T, 4, 4>::Identity() + (0.5 * dt) * omega_matrix(w);
 }
 
+/// The 4-state predict of eqs. 13 and 15: q⁻ = normalize(A q), P⁻ = A P Aᵀ + σ_ω² G Gᵀ with G = (dt/2) Ξ(q)
+/// = ∂(A q)/∂ω, which carries the gyro noise into Q.
+inline void predict_quaternion(Quat& q, Eigen::Matrix4d& P, const Eigen::Vector3d& gyr_S, double dt,
+                               double gyro_noise) {
+  const Eigen::Matrix4d a = transition(gyr_S, dt);
+  const Eigen::Matrix<double, 4, 3> g = (0.5 * dt) * xi_matrix(q);
+  P = a * P * a.transpose() + (gyro_noise * gyro_noise) * g * g.transpose();
+  q = (a * q).normalized();
+}
+
 /// Exact transition exp((dt/2) Ω(ω)) = cos(θ/2) I + sin(θ/2)/‖ω‖ Ω(ω), θ = ‖ω‖ dt: the rotation by
 /// ω·dt without eq. 13's first-order error, which grows with the rate (≈ θ³/48 per step).
 inline Eigen::Matrix4d transition_exact(const Eigen::Vector3d& w, double dt) {
