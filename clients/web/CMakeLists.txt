@@ -1,0 +1,1 @@
+# mocap-web: the browser viewer (being built; see docs/web.md).

@@ -1,0 +1,1 @@
+# Browser tests of mocap-web (being built; see docs/web.md).
