@@ -2,11 +2,13 @@
 # SPDX-License-Identifier: MIT
 # The main job: installs what is missing, builds, and shows a body moving. mocap-sim plays a simulated
 # actor wearing 17 IMUs (config/full_body.yaml) in real time, mocapd estimates every segment, mocap-echo
-# prints the segment angles as a live table; all three talk DDS over shared memory. Ctrl-C stops them.
+# prints the segment angles as a live table and mocap-web shows the skeleton in a browser (it prints the
+# URL); all four talk DDS over shared memory. Ctrl-C stops them.
 #
 #   scripts/run.sh [SECONDS]   SECONDS: stop by itself after this long (default: until Ctrl-C; without a
 #                              terminal or with CI=true, 20 s, so that it always ends)
-# Environment: MOCAP_BUILD_DIR (default build), MOCAP_DOMAIN (default: the YAML's dds.domain).
+# Environment: MOCAP_BUILD_DIR (default build), MOCAP_DOMAIN (default: the YAML's dds.domain),
+# MOCAP_WEB_PORT (default 8080; 0: any free port).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -22,7 +24,7 @@ if [ -z "$duration" ] && [ "$interactive" = false ]; then duration=20; fi
 ./scripts/install-deps.sh
 build=${MOCAP_BUILD_DIR:-build}
 cmake -S . -B "$build" -G Ninja >/dev/null
-cmake --build "$build" --target mocapd mocap-sim mocap-echo
+cmake --build "$build" --target mocapd mocap-sim mocap-echo mocap-web
 
 config=config/full_body.yaml
 domain_args=()
@@ -43,12 +45,29 @@ trap cleanup EXIT
 ./"$build"/server/mocapd --config "$config" "${domain_args[@]}" 2>"$logs/mocapd.log" &
 mocapd_pid=$!
 
+# The browser viewer; the table runs without it if it cannot start (e.g. the port is taken).
+./"$build"/clients/web/mocap-web --config "$config" "${domain_args[@]}" --port "${MOCAP_WEB_PORT:-8080}" \
+  >"$logs/web.out" 2>"$logs/web.log" &
+web_pid=$!
+url=""
+for _ in $(seq 100); do
+  url=$(sed -n 's/^mocap-web: \(http:[^ ]*\)$/\1/p' "$logs/web.out")
+  [ -z "$url" ] && kill -0 "$web_pid" 2>/dev/null || break
+  sleep 0.1
+done
+if [ -n "$url" ]; then
+  viewer="viewer: $url (mocap-web; open it in a browser)"
+else
+  viewer="viewer: mocap-web did not start ($(tail -n 1 "$logs/web.log")); try MOCAP_WEB_PORT=0"
+fi
+echo "run: $viewer"
+
 # The table: every SkeletonFrame mocap-echo prints is 18 lines; show one frame in 30 (2 per second) on a
 # terminal, redrawn in place, or one in 300 (every 5 s) in a log.
 mkfifo "$logs/echo.fifo"
 every=30
 [ "$interactive" = true ] || every=300
-awk -v every="$every" -v redraw="$interactive" -v simlog="$logs/sim.log" '
+awk -v every="$every" -v redraw="$interactive" -v simlog="$logs/sim.log" -v viewer="$viewer" '
   /^skeleton / {
     n++
     show = (n % every == 1)
@@ -58,7 +77,8 @@ awk -v every="$every" -v redraw="$interactive" -v simlog="$logs/sim.log" '
       close(simlog)
       sub(/^.*\] /, "", phase)
       if (redraw == "true") printf "\033[H\033[J"
-      printf "mocapd live: segment angles in degrees (ZYX, sensor orientation; no calibration yet)\n"
+      printf "mocapd live: segment angles in degrees (ZYX)\n"
+      printf "%s\n", viewer
       printf "actor: %s\n", phase
     }
   }
@@ -73,12 +93,12 @@ sim_args=(--config "$config" "${domain_args[@]}" --rate realtime)
 [ -z "$duration" ] || sim_args+=(--duration "$duration")
 ./"$build"/clients/sim/mocap-sim "${sim_args[@]}" 2>"$logs/sim.log" &
 sim_pid=$!
-pids=("$sim_pid" "$echo_pid" "$mocapd_pid" "$awk_pid")
+pids=("$sim_pid" "$echo_pid" "$web_pid" "$mocapd_pid" "$awk_pid")
 
-echo "run: mocapd, mocap-sim and mocap-echo started (logs in $logs)${duration:+, stopping after $duration s}; Ctrl-C stops"
+echo "run: mocapd, mocap-sim, mocap-echo and mocap-web started (logs in $logs)${duration:+, stopping after $duration s}; Ctrl-C stops"
 sim_rc=0
 wait "$sim_pid" || sim_rc=$?
-pids=("$echo_pid" "$awk_pid")
+pids=("$echo_pid" "$web_pid" "$awk_pid")
 cleanup_rc=0
 if kill -0 "$mocapd_pid" 2>/dev/null; then
   echo

@@ -81,6 +81,8 @@ int main(int argc, char** argv) {
   bool no_noise = false;
   int wait_readers = 1;
   double wait_timeout_s = 10.0;
+  std::string stop_sensor;
+  double stop_after_s = 0.0;
   app.add_option("--sample-rate", sim.rate_hz, "samples per second per sensor")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 2000.0));
@@ -108,6 +110,13 @@ int main(int argc, char** argv) {
   app.add_option("--wait-timeout", wait_timeout_s, "seconds to wait for readers and acknowledgements")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  auto* stop_sensor_option =
+      app.add_option("--stop-sensor", stop_sensor,
+                     "sensor id (e.g. imu-07) whose samples stop after --stop-after seconds: a dead sensor");
+  app.add_option("--stop-after", stop_after_s, "simulated seconds after which --stop-sensor goes silent")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber)
+      ->needs(stop_sensor_option);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -138,6 +147,15 @@ int main(int argc, char** argv) {
     if (segment.length > 0.0) body_params.lengths[segment.name] = segment.length;
     sensors.emplace_back(segment.sensor, *index);
   }
+  std::optional<std::size_t> stopped_sensor;  // index into sensors
+  for (std::size_t i = 0; i < sensors.size() && !stop_sensor.empty(); ++i) {
+    if (sensors[i].first == stop_sensor) stopped_sensor = i;
+  }
+  if (!stop_sensor.empty() && !stopped_sensor) {
+    std::fprintf(stderr, "mocap-sim: --stop-sensor %s: no such sensor in %s\n", stop_sensor.c_str(),
+                 config.source.c_str());
+    return kExitUsage;
+  }
   const mc::BodyMotion body(body_params);
   mc::ImuSimulator simulator(body, sensors, sim);
 
@@ -164,8 +182,11 @@ int main(int argc, char** argv) {
     std::vector<std::uint32_t> seq(sensors.size(), 0);
     std::string_view phase;
     std::uint64_t sent = 0;
-    while (!mc::stop_requested() && (ticks == 0 || sent < ticks * sensors.size())) {
+    std::uint64_t ticks_done = 0;
+    bool stop_logged = false;
+    while (!mc::stop_requested() && (ticks == 0 || ticks_done < ticks)) {
       const mc::SimulatedTick tick = simulator.next();
+      ++ticks_done;
       if (pace > 0.0) {
         std::this_thread::sleep_until(start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                                   std::chrono::duration<double>(tick.t_s / pace)));
@@ -174,7 +195,13 @@ int main(int argc, char** argv) {
         phase = now;
         spdlog::info("t = {:.1f} s: {}", tick.t_s, phase);
       }
+      const bool silence = stopped_sensor && tick.t_s >= stop_after_s;
+      if (silence && !stop_logged) {
+        stop_logged = true;
+        spdlog::info("t = {:.1f} s: sensor {} stops sending (--stop-sensor)", tick.t_s, stop_sensor);
+      }
       for (std::size_t i = 0; i < sensors.size(); ++i) {
+        if (silence && i == *stopped_sensor) continue;
         auto wire = mc::to_wire(sensors[i].first, seq[i]++, tick.samples[i]);
         // A reliable keep_all writer refuses a sample while its window is full: the readers are slow.
         int retries = 0;

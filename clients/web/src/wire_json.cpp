@@ -1,0 +1,156 @@
+// SPDX-License-Identifier: MIT
+#include "wire_json.hpp"
+
+#include <cmath>
+
+namespace mocap::web {
+
+namespace {
+
+using nlohmann::json;
+
+/// Rounded so that a frame stays small (~8 kB): 10 µm, 1e-5 rad and 1e-5 in a quaternion are far below
+/// what the page can show.
+double rounded(double v) { return std::isfinite(v) ? std::round(v * 1e5) / 1e5 : v; }
+
+json vec(const mocap::Vector3& v) { return json::array({rounded(v.x()), rounded(v.y()), rounded(v.z())}); }
+json quat(const mocap::Quaternion& q) {
+  return json::array({rounded(q.w()), rounded(q.x()), rounded(q.y()), rounded(q.z())});
+}
+json euler(const mocap::EulerZyx& e) {
+  return json::array({rounded(e.roll()), rounded(e.pitch()), rounded(e.yaw())});
+}
+
+bool valid_pose_name(const std::string& name) {
+  if (name.size() > 32) return false;
+  for (const char c : name) {
+    if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-')) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+const char* health_name(mocap::SegmentHealth health) {
+  switch (health) {
+    case mocap::SEGMENT_INITIALISING:
+      return "initialising";
+    case mocap::SEGMENT_OK:
+      return "ok";
+    case mocap::SEGMENT_STALE:
+      return "stale";
+  }
+  return "unknown";
+}
+
+const char* calibration_name(mocap::CalibrationState state) {
+  switch (state) {
+    case mocap::CALIBRATION_NONE:
+      return "CALIBRATION_NONE";
+    case mocap::CALIBRATION_HOLD_POSE:
+      return "CALIBRATION_HOLD_POSE";
+    case mocap::CALIBRATION_AWAIT_BEND:
+      return "CALIBRATION_AWAIT_BEND";
+    case mocap::CALIBRATION_DONE:
+      return "CALIBRATION_DONE";
+    case mocap::CALIBRATION_FAILED:
+      return "CALIBRATION_FAILED";
+  }
+  return "unknown";
+}
+
+const char* command_name(mocap::CommandKind kind) {
+  switch (kind) {
+    case mocap::COMMAND_CALIBRATE_POSE:
+      return "calibrate";
+    case mocap::COMMAND_RESET_HEADING:
+      return "reset_heading";
+  }
+  return "unknown";
+}
+
+json frame_json(const mocap::SkeletonFrame& frame, std::uint64_t number) {
+  json segments = json::array();
+  for (const auto& s : frame.segments()) {
+    segments.push_back({{"segment", s.segment()},
+                        {"sensor_id", s.sensor_id()},
+                        {"stamp_ns", s.stamp_ns()},
+                        {"orientation", quat(s.orientation())},
+                        {"euler", euler(s.euler())},
+                        {"joint", quat(s.joint())},
+                        {"joint_euler", euler(s.joint_euler())},
+                        {"position", vec(s.position())},
+                        {"end", vec(s.end())},
+                        {"calibrated", s.calibrated()},
+                        {"health", health_name(s.health())},
+                        {"accepted", s.accepted()},
+                        {"rejected", s.rejected()}});
+  }
+  return {{"type", "frame"},
+          {"skeleton", frame.skeleton()},
+          {"stamp_ns", frame.stamp_ns()},
+          {"number", number},
+          {"segments", std::move(segments)}};
+}
+
+json status_json(const mocap::ServerStatus& status) {
+  json sensors = json::array();
+  for (const auto& s : status.sensors()) {
+    sensors.push_back({{"sensor_id", s.sensor_id()},
+                       {"segment", s.segment()},
+                       {"accepted", s.accepted()},
+                       {"rejected_non_finite", s.rejected_non_finite()},
+                       {"rejected_out_of_range", s.rejected_out_of_range()},
+                       {"rejected_stamp_order", s.rejected_stamp_order()},
+                       {"sequence_gaps", s.sequence_gaps()},
+                       {"gap_resets", s.gap_resets()},
+                       {"mag_dropped", s.mag_dropped()},
+                       {"rate_hz", rounded(s.rate_hz())},
+                       {"stale", s.stale()},
+                       {"calibrated", s.calibrated()},
+                       {"last_error", s.last_error()}});
+  }
+  return {{"type", "status"},
+          {"server", status.server()},
+          {"wall_ns", status.wall_ns()},
+          {"unknown_sensor_samples", status.unknown_sensor_samples()},
+          {"last_unknown_sensor", status.last_unknown_sensor()},
+          {"calibration", calibration_name(status.calibration())},
+          {"calibration_message", status.calibration_message()},
+          {"last_command_id", status.last_command_id()},
+          {"last_command_result", status.last_command_result()},
+          {"sensors", std::move(sensors)}};
+}
+
+std::optional<CommandRequest> parse_command(const std::string& text, std::string& error) {
+  const json message = json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (!message.is_object()) {
+    error = "not a JSON object";
+    return std::nullopt;
+  }
+  if (message.value("type", std::string{}) != "command") {
+    error = "unknown message type";
+    return std::nullopt;
+  }
+  const auto command = message.value("command", std::string{});
+  CommandRequest request;
+  if (command == "calibrate") {
+    request.kind = mocap::COMMAND_CALIBRATE_POSE;
+  } else if (command == "reset_heading") {
+    request.kind = mocap::COMMAND_RESET_HEADING;
+  } else {
+    error = "unknown command '" + command + "' (calibrate or reset_heading)";
+    return std::nullopt;
+  }
+  const auto argument = message.find("argument");
+  if (argument != message.end() && !argument->is_null()) {
+    if (!argument->is_string() || !valid_pose_name(argument->get<std::string>())) {
+      error = "argument must be a pose name (a-z, 0-9, _ or -, at most 32 characters)";
+      return std::nullopt;
+    }
+    if (request.kind == mocap::COMMAND_CALIBRATE_POSE) request.argument = argument->get<std::string>();
+  }
+  return request;
+}
+
+}  // namespace mocap::web

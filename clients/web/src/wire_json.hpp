@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: MIT
+// The JSON the page reads, made from the wire types, and the commands it sends, parsed. Message kinds
+// (field "type"): "frame", "status", "link", "hello", "command_sent", "command_error"; docs/web.md lists
+// their fields. Angles stay in radians and quaternions w first, as on the wire.
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "Command.h"
+#include "SegmentState.h"
+#include "ServerStatus.h"
+
+namespace mocap::web {
+
+[[nodiscard]] const char* health_name(mocap::SegmentHealth health);
+[[nodiscard]] const char* calibration_name(mocap::CalibrationState state);
+[[nodiscard]] const char* command_name(mocap::CommandKind kind);
+
+/// {"type":"frame", skeleton, stamp_ns, number (frames received by mocap-web so far), segments: [...]}.
+[[nodiscard]] nlohmann::json frame_json(const mocap::SkeletonFrame& frame, std::uint64_t number);
+/// {"type":"status", server, wall_ns, calibration, calibration_message, last_command_id, ..., sensors:
+/// [...]}.
+[[nodiscard]] nlohmann::json status_json(const mocap::ServerStatus& status);
+
+/// A command the page asked for: {"type":"command","command":"calibrate"|"reset_heading","argument":"npose"}.
+struct CommandRequest {
+  mocap::CommandKind kind = mocap::COMMAND_CALIBRATE_POSE;
+  std::string argument;  ///< calibrate: a pose name ("npose", "tpose"; empty: the daemon's configured pose)
+};
+/// The request in `text`, or nullopt with `error` saying what is wrong with it.
+[[nodiscard]] std::optional<CommandRequest> parse_command(const std::string& text, std::string& error);
+
+}  // namespace mocap::web
