@@ -3,12 +3,16 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
-# Config, ingest checks and filter bank: no DDS include, so it is tested without DDS.
+# Config, ingest checks, filter bank, skeleton and calibration: no DDS include, so it is tested without DDS.
 add_library(mocap_server_core STATIC
+  src/calibration_file.cpp
   src/config.cpp
   src/config_print.cpp
   src/filter_bank.cpp
-  src/ingest.cpp)
+  src/ingest.cpp
+  src/orientation_history.cpp
+  src/pose_calibration.cpp
+  src/skeleton_model.cpp)
 add_library(mocap::server_core ALIAS mocap_server_core)
 target_include_directories(mocap_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mocap_server_core PUBLIC mocap::filters mocap::dds_spec PRIVATE yaml-cpp mocap::warnings)

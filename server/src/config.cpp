@@ -4,13 +4,18 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <map>
+#include <numbers>
 #include <optional>
 #include <regex>
 #include <set>
 #include <sstream>
+
+#include "mocap/filters/euler.hpp"
 
 namespace mocap::server {
 
@@ -106,6 +111,49 @@ class Loader {
     error(map[key], join(path, key), "'" + text + "' is not one of " + list);
   }
 
+  /// Reads a list of three numbers.
+  std::optional<Eigen::Vector3d> read_vector3(const YAML::Node& node, const std::string& path) {
+    if (!node.IsSequence() || node.size() != 3) {
+      error(node, path, "expected a list of three numbers, e.g. [0, 0, 1]");
+      return std::nullopt;
+    }
+    Eigen::Vector3d v;
+    for (std::size_t i = 0; i < 3; ++i) {
+      try {
+        v(static_cast<Eigen::Index>(i)) = node[i].as<double>();
+      } catch (const YAML::Exception&) {
+        error(node[i], path, "'" + (node[i].IsScalar() ? node[i].Scalar() : "?") + "' is not a number");
+        return std::nullopt;
+      }
+    }
+    if (!v.allFinite()) {
+      error(node, path, "must be finite");
+      return std::nullopt;
+    }
+    return v;
+  }
+
+  /// A unit direction: one of the body-frame names or a non-zero [x, y, z] (normalised).
+  std::optional<Eigen::Vector3d> read_direction(const YAML::Node& node, const std::string& path) {
+    static const std::map<std::string, Eigen::Vector3d> kNames = {
+        {"forward", Eigen::Vector3d::UnitX()}, {"back", -Eigen::Vector3d::UnitX()},
+        {"left", Eigen::Vector3d::UnitY()},    {"right", -Eigen::Vector3d::UnitY()},
+        {"up", Eigen::Vector3d::UnitZ()},      {"down", -Eigen::Vector3d::UnitZ()}};
+    if (node.IsScalar()) {
+      if (auto it = kNames.find(node.Scalar()); it != kNames.end()) return it->second;
+      error(node, path,
+            "'" + node.Scalar() + "' is not one of back, down, forward, left, right, up or [x, y, z]");
+      return std::nullopt;
+    }
+    auto v = read_vector3(node, path);
+    if (v && v->norm() < 1e-9) {
+      error(node, path, "must not be zero");
+      return std::nullopt;
+    }
+    if (v) v->normalize();
+    return v;
+  }
+
   /// Reads a list of IPv4 addresses.
   void read_addresses(const YAML::Node& map, const char* key, const std::string& path,
                       std::vector<std::string>& out) {
@@ -130,7 +178,9 @@ class Loader {
       errors_.push_back({source_, 1, "", "empty configuration"});
       return config;
     }
-    if (!check_map(root, "", {"server", "dds", "topics", "ingest", "earth_frame", "filter", "skeleton"})) {
+    if (!check_map(
+            root, "",
+            {"server", "dds", "topics", "ingest", "earth_frame", "filter", "skeleton", "calibration"})) {
       return config;
     }
     load_server(root["server"], config);
@@ -140,6 +190,7 @@ class Loader {
     if (const auto e = root["earth_frame"]) earth_frame_ = e;
     config.filter = load_filter(root["filter"], "filter", std::nullopt);
     load_skeleton(root["skeleton"], root, config);
+    load_calibration(root["calibration"], config);
     return config;
   }
 
@@ -232,11 +283,12 @@ class Loader {
   }
 
   void load_topics(const YAML::Node& node, TopicsConfig& t) {
-    if (!node || !check_map(node, "topics", {"imu", "segment", "skeleton", "status"})) return;
+    if (!node || !check_map(node, "topics", {"imu", "segment", "skeleton", "status", "command"})) return;
     load_qos(node["imu"], "topics.imu", t.imu);
     load_qos(node["segment"], "topics.segment", t.segment);
     load_qos(node["skeleton"], "topics.skeleton", t.skeleton);
     load_qos(node["status"], "topics.status", t.status);
+    load_qos(node["command"], "topics.command", t.command);
   }
 
   void load_ingest(const YAML::Node& node, IngestConfig& in) {
@@ -298,8 +350,9 @@ class Loader {
       error(root, "skeleton", "missing: a skeleton with at least one segment is required");
       return;
     }
-    if (!check_map(node, "skeleton", {"name", "segments"})) return;
+    if (!check_map(node, "skeleton", {"name", "floor", "segments"})) return;
     read(node, "name", "skeleton", c.skeleton.name);
+    read(node, "floor", "skeleton", c.skeleton.floor);
     const YAML::Node segments = node["segments"];
     if (!segments || !segments.IsSequence() || segments.size() == 0) {
       error(segments ? segments : node, "skeleton.segments", "expected a non-empty list of segments");
@@ -309,10 +362,13 @@ class Loader {
     std::vector<YAML::Node> nodes;
     std::map<std::string, std::size_t> by_name;
     std::map<std::string, std::size_t> by_sensor;
+    std::map<std::string, Eigen::Vector3d> directions;  // given in the file, by segment name
+    std::map<std::string, Eigen::Vector3d> offsets;
     for (std::size_t i = 0; i < segments.size(); ++i) {
       const YAML::Node s = segments[i];
       const std::string path = "skeleton.segments[" + std::to_string(i) + "]";
-      if (!check_map(s, path, {"name", "sensor", "parent", "length", "filter"})) continue;
+      if (!check_map(s, path, {"name", "sensor", "parent", "length", "direction", "offset", "filter"}))
+        continue;
       SegmentConfig seg;
       if (!s["name"]) error(s, path + ".name", "missing");
       if (!s["sensor"]) error(s, path + ".sensor", "missing");
@@ -321,6 +377,12 @@ class Loader {
       if (s["parent"] && !s["parent"].IsNull()) read(s, "parent", path, seg.parent);
       if (read(s, "length", path, seg.length) && seg.length < 0.0)
         error(s["length"], path + ".length", "must be >= 0");
+      if (s["direction"]) {
+        if (auto d = read_direction(s["direction"], path + ".direction")) directions[seg.name] = *d;
+      }
+      if (s["offset"]) {
+        if (auto o = read_vector3(s["offset"], path + ".offset")) offsets[seg.name] = *o;
+      }
       seg.filter = load_filter(s["filter"], path + ".filter", c.filter);
       if (!seg.name.empty() && !by_name.emplace(seg.name, parsed.size()).second) {
         error(s["name"], path + ".name", "duplicate segment name '" + seg.name + "'");
@@ -341,6 +403,85 @@ class Loader {
       }
     }
     c.skeleton.segments = order_parents_first(parsed, nodes, by_name);
+    // Chains continue where and in the direction their parent ends unless the file says otherwise.
+    std::map<std::string, const SegmentConfig*> done;
+    for (auto& seg : c.skeleton.segments) {
+      const auto parent = done.find(seg.parent);
+      const SegmentConfig* p = parent != done.end() ? parent->second : nullptr;
+      const auto d = directions.find(seg.name);
+      seg.direction = d != directions.end() ? d->second : (p ? p->direction : Eigen::Vector3d::UnitZ());
+      const auto o = offsets.find(seg.name);
+      seg.offset = o != offsets.end()
+                       ? o->second
+                       : (p ? Eigen::Vector3d(p->direction * p->length) : Eigen::Vector3d::Zero());
+      done[seg.name] = &seg;
+    }
+  }
+
+  void load_calibration(const YAML::Node& node, ServerConfig& c) {
+    if (!node) return;
+    const std::string path = "calibration";
+    if (!check_map(node, path,
+                   {"file", "pose", "hold_s", "still_deg", "bend_deg", "timeout_s", "poses", "hinges"})) {
+      return;
+    }
+    CalibrationConfig& cal = c.calibration;
+    read(node, "file", path, cal.file);
+    read(node, "pose", path, cal.pose);
+    read_positive(node, "hold_s", path, cal.hold_s);
+    read_positive(node, "still_deg", path, cal.still_deg);
+    read_positive(node, "bend_deg", path, cal.bend_deg);
+    read_positive(node, "timeout_s", path, cal.timeout_s);
+    const auto segment_known = [&](const std::string& name) {
+      return std::any_of(c.skeleton.segments.begin(), c.skeleton.segments.end(),
+                         [&](const SegmentConfig& s) { return s.name == name; });
+    };
+    if (const auto poses = node["poses"]) {
+      if (!poses.IsMap()) error(poses, path + ".poses", "expected a mapping of pose name to segments");
+      for (const auto& pose : poses.IsMap() ? poses : YAML::Node()) {
+        const auto name = pose.first.as<std::string>();
+        const std::string pose_path = path + ".poses." + name;
+        if (name == "npose") error(pose.first, pose_path, "npose is built in: every segment upright");
+        if (!pose.second.IsMap()) {
+          error(pose.second, pose_path,
+                "expected a mapping of segment name to [roll, pitch, yaw] in degrees");
+          continue;
+        }
+        auto& rotations = cal.poses[name];
+        for (const auto& seg : pose.second) {
+          const auto seg_name = seg.first.as<std::string>();
+          const std::string seg_path = pose_path + "." + seg_name;
+          if (!segment_known(seg_name)) error(seg.first, seg_path, "unknown segment '" + seg_name + "'");
+          if (auto rpy = read_vector3(seg.second, seg_path)) {
+            const Eigen::Vector3d rad = *rpy * (std::numbers::pi / 180.0);
+            rotations[seg_name] = filters::from_euler({rad.x(), rad.y(), rad.z()});
+          }
+        }
+      }
+    }
+    if (cal.pose != "npose" && !cal.poses.contains(cal.pose)) {
+      std::string list = "npose";
+      for (const auto& [name, unused] : cal.poses) list += ", " + name;
+      error(node["pose"], path + ".pose", "unknown pose '" + cal.pose + "' (known: " + list + ")");
+    }
+    if (const auto hinges = node["hinges"]) {
+      if (!hinges.IsMap()) error(hinges, path + ".hinges", "expected a mapping of segment name to axis");
+      for (const auto& h : hinges.IsMap() ? hinges : YAML::Node()) {
+        HingeConfig hinge{h.first.as<std::string>()};
+        const std::string hinge_path = path + ".hinges." + hinge.segment;
+        const auto seg = std::find_if(c.skeleton.segments.begin(), c.skeleton.segments.end(),
+                                      [&](const SegmentConfig& s) { return s.name == hinge.segment; });
+        if (seg == c.skeleton.segments.end()) {
+          error(h.first, hinge_path, "unknown segment '" + hinge.segment + "'");
+        } else if (seg->parent.empty()) {
+          error(h.first, hinge_path, "a hinge needs a parent segment; '" + hinge.segment + "' is a root");
+        }
+        if (auto axis = read_direction(h.second, hinge_path)) {
+          hinge.axis = *axis;
+          cal.hinges.push_back(hinge);
+        }
+      }
+    }
   }
 
   /// Topological order (parents first); segments on a cycle are reported once each.
@@ -388,6 +529,23 @@ ServerConfig load_root(const std::function<YAML::Node()>& parse, const std::stri
 }
 
 }  // namespace
+
+std::filesystem::path calibration_path(const ServerConfig& config) {
+  const std::string& file = config.calibration.file;
+  if (!file.empty()) {
+    const std::filesystem::path p(file);
+    return p.is_absolute() ? p : std::filesystem::path(config.source).parent_path() / p;
+  }
+  std::filesystem::path dir;
+  if (const char* state = std::getenv("XDG_STATE_HOME"); state != nullptr && *state != '\0') {
+    dir = state;
+  } else if (const char* home = std::getenv("HOME"); home != nullptr && *home != '\0') {
+    dir = std::filesystem::path(home) / ".local" / "state";
+  } else {
+    dir = std::filesystem::temp_directory_path();
+  }
+  return dir / "mocapd" / (config.name + ".calibration.yaml");
+}
 
 ServerConfig load_config(const std::filesystem::path& path) {
   std::ifstream in(path);

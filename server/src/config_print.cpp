@@ -1,5 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Printing the effective configuration, kept apart from parsing it.
+#include <numbers>
+
+#include "mocap/filters/euler.hpp"
 #include "mocap/filters/param_field.hpp"
 #include "mocap/server/config.hpp"
 
@@ -32,6 +35,10 @@ void add_filter(std::vector<std::string>& out, const std::string& path, const fi
   for (const auto& [name, value] : filters::list_params(params)) add(out, path + "." + name, value);
 }
 
+std::string vector3(const Eigen::Vector3d& v) {
+  return join({filters::format_value(v.x()), filters::format_value(v.y()), filters::format_value(v.z())});
+}
+
 }  // namespace
 
 std::vector<std::string> describe_config(const ServerConfig& c) {
@@ -58,18 +65,37 @@ std::vector<std::string> describe_config(const ServerConfig& c) {
   add_qos(out, "topics.segment", c.topics.segment);
   add_qos(out, "topics.skeleton", c.topics.skeleton);
   add_qos(out, "topics.status", c.topics.status);
+  add_qos(out, "topics.command", c.topics.command);
   add(out, "ingest.gyro_max", filters::format_value(c.ingest.gyro_max));
   add(out, "ingest.accel_max", filters::format_value(c.ingest.accel_max));
   add(out, "ingest.dt_max_s", filters::format_value(c.ingest.dt_max_s));
   add_filter(out, "filter", c.filter);
   add(out, "skeleton.name", c.skeleton.name);
+  add(out, "skeleton.floor", filters::format_value(c.skeleton.floor));
   for (const auto& s : c.skeleton.segments) {
     const std::string path = "skeleton.segments." + s.name;
     add(out, path + ".sensor", s.sensor);
     add(out, path + ".parent", s.parent.empty() ? "~" : s.parent);
     add(out, path + ".length", filters::format_value(s.length));
+    add(out, path + ".direction", vector3(s.direction));
+    add(out, path + ".offset", vector3(s.offset));
     add_filter(out, path + ".filter", s.filter);
   }
+  const auto& cal = c.calibration;
+  add(out, "calibration.file", calibration_path(c).string());
+  add(out, "calibration.pose", cal.pose);
+  add(out, "calibration.hold_s", filters::format_value(cal.hold_s));
+  add(out, "calibration.still_deg", filters::format_value(cal.still_deg));
+  add(out, "calibration.bend_deg", filters::format_value(cal.bend_deg));
+  add(out, "calibration.timeout_s", filters::format_value(cal.timeout_s));
+  for (const auto& [pose, segments] : cal.poses) {
+    for (const auto& [segment, q] : segments) {
+      const auto e = filters::to_euler(q);
+      add(out, "calibration.poses." + pose + "." + segment,
+          vector3(Eigen::Vector3d(e.roll, e.pitch, e.yaw) * (180.0 / std::numbers::pi)));
+    }
+  }
+  for (const auto& h : cal.hinges) add(out, "calibration.hinges." + h.segment, vector3(h.axis));
   return out;
 }
 

@@ -1,24 +1,39 @@
 // SPDX-License-Identifier: MIT
 #include "mocap/server/filter_bank.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numbers>
 
 #include "mocap/filters/quaternion.hpp"
 
 namespace mocap::server {
 
+namespace {
+
+filters::Quat yaw_rotation(double yaw_rad) {
+  return filters::quat_from_rotation_vector(Eigen::Vector3d(0.0, 0.0, yaw_rad));
+}
+
+}  // namespace
+
 FilterBank::FilterBank(const ServerConfig& config)
-    : stale_after_ns_(static_cast<std::int64_t>(std::llround(config.stale_after_s * 1e9))) {
-  std::map<std::string, std::size_t, std::less<>> by_name;
+    : model_(config.skeleton),
+      stale_after_ns_(static_cast<std::int64_t>(std::llround(config.stale_after_s * 1e9))) {
   segments_.reserve(config.skeleton.segments.size());
   for (const auto& seg : config.skeleton.segments) {
-    std::optional<std::size_t> parent;
-    // load_config orders parents first, so a parent is always already here.
-    if (auto it = by_name.find(seg.parent); it != by_name.end()) parent = it->second;
-    by_name.emplace(seg.name, segments_.size());
     by_sensor_.emplace(seg.sensor, segments_.size());
-    segments_.push_back({&seg, parent, IngestCheck(config.ingest), filters::make_filter(seg.filter), 0, 0});
+    segments_.push_back({&seg, IngestCheck(config.ingest), filters::make_filter(seg.filter), {}, {}, 0, 0});
   }
+  const filters::Quat identity(1.0, 0.0, 0.0, 0.0);
+  latest_SegToF_.assign(size(), identity);
+  frame_sensors_.assign(size(), SensorReading{});
+  frame_SegToF_.assign(size(), identity);
+  frame_bones_.assign(size(), BonePlacement{});
+  frame_.assign(size(), SegmentEstimate{});
+  // Until the first frame, per-sample bones use the unrotated skeleton's floor shift.
+  floor_shift_ = model_.forward_kinematics(frame_SegToF_, frame_bones_);
 }
 
 PushResult FilterBank::push(std::string_view sensor_id, std::uint32_t seq, filters::ImuSample sample,
@@ -35,34 +50,112 @@ PushResult FilterBank::push(std::string_view sensor_id, std::uint32_t seq, filte
   result.segment = it->second;
   result.verdict = slot.check.check(seq, sample);
   if (!accepted(result.verdict)) return result;
-  if (result.verdict == Verdict::kAcceptedAfterGap) slot.filter->reset();
+  if (result.verdict == Verdict::kAcceptedAfterGap) {
+    slot.filter->reset();
+    slot.history.clear();
+  }
   slot.filter->update(sample);
   slot.last_stamp_ns = sample.stamp_ns;
   slot.last_receive_ns = now_ns;
+  if (slot.filter->initialised()) {
+    const filters::Quat q_StoE = slot.filter->orientation();
+    slot.history.push(sample.stamp_ns, q_StoE);
+    latest_SegToF_[it->second] = to_skeleton(it->second, q_StoE);
+  }
   return result;
 }
 
-filters::Quat FilterBank::orientation(std::size_t index) const {
-  return segments_[index].filter->orientation();
+filters::Quat FilterBank::to_skeleton(std::size_t index, const filters::Quat& q_StoE) const {
+  const auto& mounting = segments_[index].mounting;
+  const filters::Quat q_SegToE = mounting ? filters::quat_mul(q_StoE, filters::quat_conj(*mounting)) : q_StoE;
+  return filters::canonical(filters::quat_mul(q_EtoF_, q_SegToE));
+}
+
+Health FilterBank::health(std::size_t index, std::int64_t now_ns) const {
+  const Slot& slot = segments_[index];
+  if (!slot.filter->initialised() || slot.history.empty()) return Health::kInitialising;
+  return now_ns - slot.last_receive_ns > stale_after_ns_ ? Health::kStale : Health::kOk;
+}
+
+void FilterBank::fill(SegmentEstimate& e, std::size_t index, std::int64_t now_ns) const {
+  const Slot& slot = segments_[index];
+  e.segment = slot.config;
+  e.euler = filters::to_euler(e.q_SegToF);
+  e.joint_euler = filters::to_euler(e.q_joint);
+  e.calibrated = slot.mounting.has_value();
+  e.health = health(index, now_ns);
+  e.accepted = slot.check.counters().accepted;
+  e.rejected = slot.check.counters().rejected();
 }
 
 SegmentEstimate FilterBank::estimate(std::size_t index, std::int64_t now_ns) const {
-  const Slot& slot = segments_[index];
   SegmentEstimate e;
-  e.segment = slot.config;
-  e.stamp_ns = slot.last_stamp_ns;
-  e.q_SegtoE = orientation(index);
-  e.euler = filters::to_euler(e.q_SegtoE);
-  e.q_joint =
-      slot.parent ? filters::quat_mul(filters::quat_conj(orientation(*slot.parent)), e.q_SegtoE) : e.q_SegtoE;
-  if (!slot.filter->initialised()) {
-    e.health = Health::kInitialising;
-  } else {
-    e.health = now_ns - slot.last_receive_ns > stale_after_ns_ ? Health::kStale : Health::kOk;
-  }
-  e.accepted = slot.check.counters().accepted;
-  e.rejected = slot.check.counters().rejected();
+  e.stamp_ns = segments_[index].last_stamp_ns;
+  e.q_SegToF = latest_SegToF_[index];
+  e.q_joint = model_.joint(index, latest_SegToF_);
+  e.bone = model_.place(index, latest_SegToF_, floor_shift_);
+  fill(e, index, now_ns);
   return e;
+}
+
+std::span<const SegmentEstimate> FilterBank::frame(std::int64_t now_ns) {
+  // The instant every streaming sensor has reached: nothing is extrapolated.
+  std::int64_t stamp = std::numeric_limits<std::int64_t>::max();
+  std::int64_t newest = 0;
+  for (std::size_t i = 0; i < size(); ++i) {
+    if (segments_[i].history.empty()) continue;
+    newest = std::max(newest, segments_[i].history.latest_stamp());
+    if (health(i, now_ns) == Health::kOk) stamp = std::min(stamp, segments_[i].history.latest_stamp());
+  }
+  if (stamp == std::numeric_limits<std::int64_t>::max()) stamp = newest;
+  frame_stamp_ns_ = stamp;
+  for (std::size_t i = 0; i < size(); ++i) {
+    const Slot& slot = segments_[i];
+    const bool ok = health(i, now_ns) == Health::kOk;
+    frame_sensors_[i] = {slot.history.empty() ? filters::Quat(1.0, 0.0, 0.0, 0.0) : slot.history.at(stamp),
+                         ok};
+    frame_SegToF_[i] = to_skeleton(i, frame_sensors_[i].q_StoE);
+  }
+  floor_shift_ = model_.forward_kinematics(frame_SegToF_, frame_bones_);
+  for (std::size_t i = 0; i < size(); ++i) {
+    SegmentEstimate& e = frame_[i];
+    e.stamp_ns = frame_sensors_[i].ready ? stamp : segments_[i].last_stamp_ns;
+    e.q_SegToF = frame_SegToF_[i];
+    e.q_joint = model_.joint(i, frame_SegToF_);
+    e.bone = frame_bones_[i];
+    fill(e, i, now_ns);
+  }
+  return frame_;
+}
+
+void FilterBank::set_calibration(const Calibration& calibration) {
+  calibration_ = calibration;
+  q_EtoF_ = yaw_rotation(-calibration.heading_rad);
+  for (std::size_t i = 0; i < size(); ++i) {
+    Slot& slot = segments_[i];
+    const auto it = calibration.mountings.find(slot.config->sensor);
+    slot.mounting =
+        it != calibration.mountings.end() ? std::optional<filters::Quat>(it->second) : std::nullopt;
+    if (!slot.history.empty())
+      latest_SegToF_[i] = to_skeleton(i, slot.history.at(slot.history.latest_stamp()));
+  }
+}
+
+void FilterBank::reset_heading() {
+  if (segments_.empty() || segments_[model_.root()].history.empty()) return;
+  // The root segment's forward axis in the earth frame, projected on the horizontal.
+  const std::size_t root = model_.root();
+  const filters::Quat q_SegToF = latest_SegToF_[root];
+  const Eigen::Vector3d forward_F = filters::rotate(q_SegToF, Eigen::Vector3d(Eigen::Vector3d::UnitX()));
+  Calibration c = calibration_;
+  c.heading_rad = std::remainder(calibration_.heading_rad + std::atan2(forward_F.y(), forward_F.x()),
+                                 2.0 * std::numbers::pi);
+  set_calibration(c);
+}
+
+bool FilterBank::all_calibrated() const {
+  return std::all_of(segments_.begin(), segments_.end(),
+                     [](const Slot& s) { return s.mounting.has_value(); });
 }
 
 }  // namespace mocap::server

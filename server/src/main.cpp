@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <optional>
 
@@ -37,6 +38,9 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
   app.add_option("--domain", domain, "override dds.domain (0..232)")->check(CLI::Range(0, 232));
+  std::string calibration_file;
+  app.add_option("--calibration-file", calibration_file,
+                 "override calibration.file (where calibrations are kept)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -57,6 +61,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (domain) config.domain = *domain;
+  if (!calibration_file.empty())
+    config.calibration.file = std::filesystem::absolute(calibration_file).string();
   for (const auto& line : mocap::server::describe_config(config)) spdlog::info("config: {}", line);
   if (check_only) {
     std::fprintf(stdout, "%s: configuration ok (%zu segments)\n", config_path.c_str(),

@@ -66,11 +66,11 @@ TEST(FilterBank, BadSamplesStayOnTheirSensor) {
   }
   const auto pelvis = bank.estimate(0, 0);
   const auto thigh = bank.estimate(1, 0);
-  EXPECT_EQ((pelvis.q_SegtoE - reference->orientation()).norm(), 0.0);
+  EXPECT_EQ((pelvis.q_SegToF - reference->orientation()).norm(), 0.0);
   EXPECT_EQ(pelvis.rejected, 0u);
   EXPECT_GT(thigh.rejected, 100u);
   EXPECT_EQ(thigh.accepted + thigh.rejected, 400u);
-  EXPECT_TRUE(thigh.q_SegtoE.allFinite());
+  EXPECT_TRUE(thigh.q_SegToF.allFinite());
 }
 
 TEST(FilterBank, JointIsRelativeToParentAndHealthFollowsTime) {
@@ -86,9 +86,9 @@ TEST(FilterBank, JointIsRelativeToParentAndHealthFollowsTime) {
   const auto pelvis = bank.estimate(0, 1'200'000'000);
   const auto thigh = bank.estimate(1, 1'200'000'000);
   EXPECT_EQ(pelvis.health, Health::kOk);
-  EXPECT_EQ(pelvis.q_joint, pelvis.q_SegtoE);
-  const filters::Quat recomposed = filters::quat_mul(pelvis.q_SegtoE, thigh.q_joint);
-  EXPECT_LT((recomposed - thigh.q_SegtoE).norm(), 1e-12);
+  EXPECT_EQ(pelvis.q_joint, pelvis.q_SegToF);
+  const filters::Quat recomposed = filters::quat_mul(pelvis.q_SegToF, thigh.q_joint);
+  EXPECT_LT((recomposed - thigh.q_SegToF).norm(), 1e-12);
   EXPECT_EQ(bank.estimate(0, 1'600'000'000).health, Health::kStale);
 }
 

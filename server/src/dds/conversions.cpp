@@ -16,6 +16,22 @@ mocap::Quaternion to_wire(const filters::Quat& q) {
   return out;
 }
 
+mocap::Vector3 to_wire(const Eigen::Vector3d& v) {
+  mocap::Vector3 out;
+  out.x(v.x());
+  out.y(v.y());
+  out.z(v.z());
+  return out;
+}
+
+mocap::EulerZyx to_wire(const filters::EulerZyx& e) {
+  mocap::EulerZyx out;
+  out.roll(e.roll);
+  out.pitch(e.pitch);
+  out.yaw(e.yaw);
+  return out;
+}
+
 mocap::SegmentHealth to_wire(Health h) {
   switch (h) {
     case Health::kInitialising:
@@ -44,20 +60,21 @@ mocap::SegmentState to_wire(const SegmentEstimate& e) {
   out.segment(e.segment->name);
   out.sensor_id(e.segment->sensor);
   out.stamp_ns(e.stamp_ns);
-  out.orientation(to_wire(e.q_SegtoE));
-  mocap::EulerZyx euler;
-  euler.roll(e.euler.roll);
-  euler.pitch(e.euler.pitch);
-  euler.yaw(e.euler.yaw);
-  out.euler(euler);
+  out.orientation(to_wire(e.q_SegToF));
+  out.euler(to_wire(e.euler));
   out.joint(to_wire(e.q_joint));
+  out.joint_euler(to_wire(e.joint_euler));
+  out.position(to_wire(e.bone.origin));
+  out.end(to_wire(e.bone.end));
+  out.calibrated(e.calibrated);
   out.health(to_wire(e.health));
   out.accepted(e.accepted);
   out.rejected(e.rejected);
   return out;
 }
 
-mocap::SensorStatus to_wire(const SegmentConfig& segment, const IngestCheck& ingest, double rate_hz) {
+mocap::SensorStatus to_wire(const SegmentConfig& segment, const IngestCheck& ingest, double rate_hz,
+                            bool stale, bool calibrated) {
   const IngestCounters& c = ingest.counters();
   mocap::SensorStatus out;
   out.sensor_id(segment.sensor);
@@ -70,8 +87,26 @@ mocap::SensorStatus to_wire(const SegmentConfig& segment, const IngestCheck& ing
   out.gap_resets(c.gap_resets);
   out.mag_dropped(c.mag_dropped);
   out.rate_hz(rate_hz);
+  out.stale(stale);
+  out.calibrated(calibrated);
   out.last_error(ingest.last_error());
   return out;
+}
+
+mocap::CalibrationState to_wire(CalibrationPhase phase) {
+  switch (phase) {
+    case CalibrationPhase::kNone:
+      return mocap::CALIBRATION_NONE;
+    case CalibrationPhase::kHoldPose:
+      return mocap::CALIBRATION_HOLD_POSE;
+    case CalibrationPhase::kAwaitBend:
+      return mocap::CALIBRATION_AWAIT_BEND;
+    case CalibrationPhase::kDone:
+      return mocap::CALIBRATION_DONE;
+    case CalibrationPhase::kFailed:
+      return mocap::CALIBRATION_FAILED;
+  }
+  return mocap::CALIBRATION_FAILED;
 }
 
 }  // namespace mocap::server

@@ -15,6 +15,8 @@ namespace mocap::server {
 filters::ImuSample from_wire(const mocap::ImuSample& wire);
 mocap::SegmentState to_wire(const SegmentEstimate& estimate);
 /// The counters of one segment's sensor; `rate_hz` is computed by the caller over its period.
-mocap::SensorStatus to_wire(const SegmentConfig& segment, const IngestCheck& ingest, double rate_hz);
+mocap::SensorStatus to_wire(const SegmentConfig& segment, const IngestCheck& ingest, double rate_hz,
+                            bool stale, bool calibrated);
+mocap::CalibrationState to_wire(CalibrationPhase phase);
 
 }  // namespace mocap::server

@@ -11,13 +11,16 @@
 #include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <numbers>
 #include <stdexcept>
 
+#include "CommandPubSubTypes.h"
 #include "ImuSamplePubSubTypes.h"
 #include "SegmentStatePubSubTypes.h"
 #include "ServerStatusPubSubTypes.h"
 #include "conversions.hpp"
 #include "mocap/dds/topics.hpp"
+#include "mocap/server/calibration_file.hpp"
 
 namespace mocap::server {
 
@@ -44,6 +47,8 @@ std::int64_t wall_ns() {
 Daemon::Daemon(const ServerConfig& config)
     : config_(config),
       bank_(config_),
+      calibrator_(config_.skeleton, config_.calibration),
+      calibration_path_(calibration_path(config_)),
       participant_(config_.domain, config_.transport, config_.name),
       imu_reader_(participant_.make_reader<mocap::ImuSamplePubSubType>(dds::kImuTopic, config_.topics.imu)),
       segment_writer_(participant_.make_writer<mocap::SegmentStatePubSubType>(dds::kSegmentTopic,
@@ -52,12 +57,53 @@ Daemon::Daemon(const ServerConfig& config)
                                                                                 config_.topics.skeleton)),
       status_writer_(
           participant_.make_writer<mocap::ServerStatusPubSubType>(dds::kStatusTopic, config_.topics.status)),
+      command_reader_(
+          participant_.make_reader<mocap::CommandPubSubType>(dds::kCommandTopic, config_.topics.command)),
       accepted_at_last_status_(bank_.size(), 0),
       rejection_logged_(bank_.size(), false),
       last_skeleton_(bank_.size(), SkeletonMark{~std::uint64_t{0}, Health::kInitialising}) {
   if (pipe2(stop_pipe_, O_CLOEXEC) != 0) {
     throw std::runtime_error(std::string("cannot create the stop pipe: ") + std::strerror(errno));
   }
+  load_calibration_file();
+}
+
+void Daemon::load_calibration_file() {
+  try {
+    const auto calibration = load_calibration(calibration_path_);
+    if (!calibration) {
+      calibration_message_ = "not calibrated (no " + calibration_path_.string() + ")";
+      spdlog::info("{}", calibration_message_);
+      return;
+    }
+    bank_.set_calibration(*calibration);
+    std::size_t applied = 0;
+    for (std::size_t i = 0; i < bank_.size(); ++i) applied += bank_.calibrated(i) ? 1 : 0;
+    calibration_message_ = "loaded " + std::to_string(applied) + " of " + std::to_string(bank_.size()) +
+                           " mountings (" + calibration->pose + ") from " + calibration_path_.string();
+    spdlog::info("{}", calibration_message_);
+  } catch (const ConfigErrors& e) {
+    // A broken calibration file must not keep the server down: it runs uncalibrated and says why.
+    for (const auto& error : e.errors()) spdlog::error("{}", error.text());
+    calibration_message_ = "not calibrated: " + calibration_path_.string() + " is malformed (see the log)";
+  }
+}
+
+void Daemon::save_calibration_file() {
+  try {
+    save_calibration(calibration_path_, bank_.calibration());
+    spdlog::info("calibration saved to {}", calibration_path_.string());
+  } catch (const std::exception& e) {
+    spdlog::error("calibration not saved: {}", e.what());
+    calibration_message_ += " (not saved: " + std::string(e.what()) + ")";
+  }
+}
+
+CalibrationPhase Daemon::calibration_phase() const {
+  if (calibrator_.phase() != CalibrationPhase::kNone && calibrator_.phase() != CalibrationPhase::kDone) {
+    return calibrator_.phase();
+  }
+  return bank_.all_calibrated() ? CalibrationPhase::kDone : CalibrationPhase::kNone;
 }
 
 Daemon::~Daemon() {
@@ -89,6 +135,9 @@ void Daemon::ingest_loop() {
   auto& data_condition = imu_reader_->get_statuscondition();
   data_condition.set_enabled_statuses(fdds::StatusMask::data_available());
   waitset.attach_condition(data_condition);
+  auto& command_condition = command_reader_->get_statuscondition();
+  command_condition.set_enabled_statuses(fdds::StatusMask::data_available());
+  waitset.attach_condition(command_condition);
   waitset.attach_condition(drain_and_exit_);
 
   const auto skeleton_period = std::chrono::nanoseconds(std::llround(1e9 / config_.skeleton_rate_hz));
@@ -105,12 +154,13 @@ void Daemon::ingest_loop() {
                              0, static_cast<uint32_t>(std::max<std::int64_t>(
                                     0, std::min<std::int64_t>(wait.count(), 999'999'999)))));
     drain();
+    bool status_changed = handle_commands();
     const auto now = Clock::now();
     if (now >= next_skeleton) {
-      publish_skeleton(steady_ns(), false);
+      status_changed = publish_skeleton(steady_ns(), false) || status_changed;
       next_skeleton = now + skeleton_period;
     }
-    if (now >= next_status) {
+    if (now >= next_status || status_changed) {
       publish_status(std::chrono::duration<double>(now - last_status).count());
       last_status = now;
       next_status = now + status_period;
@@ -161,26 +211,65 @@ std::size_t Daemon::drain() {
   }
 }
 
-void Daemon::publish_skeleton(std::int64_t now_ns, bool force) {
+bool Daemon::handle_commands() {
+  bool any = false;
+  mocap::Command command;
+  fdds::SampleInfo info;
+  while (command_reader_->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data || command.server() != config_.name) continue;
+    any = true;
+    last_command_id_ = command.id();
+    switch (command.kind()) {
+      case mocap::COMMAND_CALIBRATE_POSE: {
+        bank_.frame(steady_ns());
+        const auto error = calibrator_.start(command.argument(), bank_.frame_stamp_ns());
+        last_command_result_ = error ? "rejected: " + *error : "accepted";
+        break;
+      }
+      case mocap::COMMAND_RESET_HEADING:
+        bank_.reset_heading();
+        save_calibration_file();
+        last_command_result_ = "accepted";
+        break;
+      default:
+        last_command_result_ = "rejected: unknown command kind " + std::to_string(command.kind());
+        break;
+    }
+    spdlog::info("command {} ({}): {}", command.id(), static_cast<int>(command.kind()), last_command_result_);
+  }
+  return any;
+}
+
+bool Daemon::publish_skeleton(std::int64_t now_ns, bool force) {
+  const auto frame_estimates = bank_.frame(now_ns);
+  bool calibration_changed = false;
+  if (calibrator_.active()) {
+    calibration_changed = calibrator_.observe(bank_.frame_stamp_ns(), bank_.frame_sensors());
+    if (calibrator_.phase() == CalibrationPhase::kDone && calibration_changed) {
+      bank_.set_calibration(calibrator_.result());
+      calibration_message_ = calibrator_.message();
+      save_calibration_file();
+      spdlog::info("{}: heading {:.1f} deg", calibrator_.message(),
+                   calibrator_.result().heading_rad * 180.0 / std::numbers::pi);
+    } else if (calibration_changed) {
+      spdlog::info("calibration: {}", calibrator_.message());
+    }
+  }
   // An unchanged skeleton is not sent again: a late joiner gets the last one from TRANSIENT_LOCAL.
-  bool changed = force;
-  std::vector<SegmentEstimate> estimates;
+  bool changed = force || calibration_changed;
   for (std::size_t i = 0; i < bank_.size(); ++i) {
-    estimates.push_back(bank_.estimate(i, now_ns));
-    const SkeletonMark mark{estimates.back().accepted + estimates.back().rejected, estimates.back().health};
+    const SkeletonMark mark{frame_estimates[i].accepted + frame_estimates[i].rejected,
+                            frame_estimates[i].health};
     changed = changed || mark != last_skeleton_[i];
     last_skeleton_[i] = mark;
   }
-  if (!changed) return;
+  if (!changed) return calibration_changed;
   mocap::SkeletonFrame frame;
   frame.skeleton(config_.skeleton.name);
-  std::int64_t stamp = 0;
-  for (const auto& e : estimates) {
-    stamp = std::max(stamp, e.stamp_ns);
-    frame.segments().push_back(to_wire(e));
-  }
-  frame.stamp_ns(stamp);
+  for (const auto& e : frame_estimates) frame.segments().push_back(to_wire(e));
+  frame.stamp_ns(bank_.frame_stamp_ns());
   if (!skeleton_writer_->write(&frame)) ++publish_failures_;
+  return calibration_changed;
 }
 
 void Daemon::publish_status(double period_s) {
@@ -189,12 +278,21 @@ void Daemon::publish_status(double period_s) {
   status.wall_ns(wall_ns());
   status.unknown_sensor_samples(bank_.unknown_sensor_samples());
   status.last_unknown_sensor(bank_.last_unknown_sensor());
+  const CalibrationPhase phase = calibration_phase();
+  status.calibration(to_wire(phase));
+  status.calibration_message(calibrator_.active() || calibrator_.phase() == CalibrationPhase::kFailed
+                                 ? calibrator_.message()
+                                 : calibration_message_);
+  status.last_command_id(last_command_id_);
+  status.last_command_result(last_command_result_);
+  const std::int64_t now = steady_ns();
   for (std::size_t i = 0; i < bank_.size(); ++i) {
     const auto accepted_now = bank_.ingest(i).counters().accepted;
     const double rate =
         period_s > 0.0 ? static_cast<double>(accepted_now - accepted_at_last_status_[i]) / period_s : 0.0;
     accepted_at_last_status_[i] = accepted_now;
-    status.sensors().push_back(to_wire(bank_.segment(i), bank_.ingest(i), rate));
+    status.sensors().push_back(
+        to_wire(bank_.segment(i), bank_.ingest(i), rate, bank_.stale(i, now), bank_.calibrated(i)));
   }
   if (!status_writer_->write(&status)) ++publish_failures_;
 }

@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cstdint>
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
+#include <filesystem>
+#include <string>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -14,6 +16,7 @@
 #include "mocap/dds/participant.hpp"
 #include "mocap/server/config.hpp"
 #include "mocap/server/filter_bank.hpp"
+#include "mocap/server/pose_calibration.hpp"
 
 namespace mocap::server {
 
@@ -35,17 +38,29 @@ class Daemon {
   void ingest_loop();
   /// take()s every available sample in batches; returns how many were taken.
   std::size_t drain();
-  /// Publishes the SkeletonFrame if any segment changed since the last one (or if `force`).
-  void publish_skeleton(std::int64_t now_ns, bool force);
+  /// Publishes the SkeletonFrame if any segment changed since the last one (or if `force`); feeds the
+  /// calibration, if one runs, with the frame's instant. Returns true if the calibration state changed.
+  bool publish_skeleton(std::int64_t now_ns, bool force);
   void publish_status(double period_s);
+  /// take()s and acts on every command addressed to this server; returns true if any was.
+  bool handle_commands();
+  void load_calibration_file();
+  void save_calibration_file();
+  [[nodiscard]] CalibrationPhase calibration_phase() const;
 
   ServerConfig config_;  // owned: bank_ points into it
   FilterBank bank_;
+  PoseCalibrator calibrator_;
+  std::filesystem::path calibration_path_;
+  std::string calibration_message_;  ///< when no calibration runs: what is in force
+  std::uint32_t last_command_id_ = 0;
+  std::string last_command_result_;
   dds::Participant participant_;
   eprosima::fastdds::dds::DataReader* imu_reader_;
   eprosima::fastdds::dds::DataWriter* segment_writer_;
   eprosima::fastdds::dds::DataWriter* skeleton_writer_;
   eprosima::fastdds::dds::DataWriter* status_writer_;
+  eprosima::fastdds::dds::DataReader* command_reader_;
   eprosima::fastdds::dds::GuardCondition drain_and_exit_;
   std::atomic<bool> stop_requested_{false};
   int stop_pipe_[2] = {-1, -1};

@@ -3,7 +3,9 @@
 // documented in config/README.md; defaults live here, in the member initialisers, and nowhere else.
 #pragma once
 
+#include <Eigen/Core>
 #include <filesystem>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -13,17 +15,46 @@
 
 namespace mocap::server {
 
+/// Segment frames are the subject's body frame in the N-pose (x forward, y left, z up): docs/skeleton.md.
 struct SegmentConfig {
   std::string name;
-  std::string sensor;            ///< sensor_id of the IMU on this segment
-  std::string parent;            ///< empty for a root
-  double length = 0.0;           ///< m
+  std::string sensor;   ///< sensor_id of the IMU on this segment
+  std::string parent;   ///< empty for a root
+  double length = 0.0;  ///< m, from the origin (proximal joint) to the distal end
+  /// Unit direction of the bone in the segment frame; the loader defaults it to the parent's (up for a root).
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();
+  /// Origin in the parent's frame (a root: in the skeleton frame); the loader defaults it to the parent's
+  /// distal end (a root: the skeleton frame's origin).
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
   filters::FilterParams filter;  ///< the top-level filter with this segment's overrides applied
 };
 
 struct SkeletonConfig {
   std::string name = "actor";
   std::vector<SegmentConfig> segments;  ///< parents come before their children
+  bool floor = false;                   ///< shift frames vertically so the lowest bone point is at z = 0
+};
+
+/// A segment whose joint to its parent bends one way about one axis (a knee, an elbow); the calibration
+/// finds the subject's forward direction from it.
+struct HingeConfig {
+  std::string segment;
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitY();  ///< flexion axis, parent frame, positive sense; unit
+};
+
+/// Pose calibration (docs/skeleton.md).
+struct CalibrationConfig {
+  /// Where calibrations are saved and loaded at start; empty: $XDG_STATE_HOME (or ~/.local/state)
+  /// /mocapd/<server.name>.calibration.yaml. A relative path is relative to the configuration file.
+  std::string file;
+  std::string pose = "npose";  ///< pose the subject holds when calibrating: npose or a key of `poses`
+  double hold_s = 1.0;         ///< s the pose must be held still
+  double still_deg = 3.0;      ///< largest rotation of any sensor over hold_s that still counts as still
+  double bend_deg = 20.0;      ///< hinge flexion that counts as a bend
+  double timeout_s = 30.0;     ///< a calibration not done by then fails
+  /// Pose name → segment name → segment orientation in the body frame (unnamed segments: identity).
+  std::map<std::string, std::map<std::string, filters::Quat>> poses;
+  std::vector<HingeConfig> hinges;
 };
 
 /// Limits of the per-sensor ingest checks (ingest.hpp).
@@ -40,6 +71,8 @@ struct TopicsConfig {
                         .durability = dds::Durability::kTransientLocal};
   dds::QosSpec status{.reliability = dds::Reliability::kReliable,
                       .durability = dds::Durability::kTransientLocal};
+  /// Commands are not replayed to a daemon that starts later: volatile.
+  dds::QosSpec command{.reliability = dds::Reliability::kReliable, .depth = 8};
 };
 
 struct ServerConfig {
@@ -51,6 +84,7 @@ struct ServerConfig {
   IngestConfig ingest;
   filters::FilterParams filter;  ///< default filter of every segment
   SkeletonConfig skeleton;
+  CalibrationConfig calibration;
   double skeleton_rate_hz = 60.0;  ///< SkeletonFrame publication rate
   double status_period_s = 1.0;    ///< ServerStatus publication period
   double stale_after_s = 0.5;      ///< a segment without accepted samples for this long is stale
@@ -75,6 +109,9 @@ class ConfigErrors : public std::runtime_error {
  private:
   std::vector<ConfigError> errors_;
 };
+
+/// The calibration file of `config`: its calibration.file resolved, or the per-user default.
+std::filesystem::path calibration_path(const ServerConfig& config);
 
 /// Reads and validates a configuration file; throws ConfigErrors.
 ServerConfig load_config(const std::filesystem::path& path);

@@ -1,11 +1,14 @@
 // SPDX-License-Identifier: MIT
-// One orientation filter per segment, routed by sensor id, behind that sensor's ingest checks.
+// One orientation filter per segment, routed by sensor id, behind that sensor's ingest checks; the
+// calibration that turns sensor orientations into segment orientations in the skeleton frame; and the
+// skeleton frame that brings every segment to one instant.
 #pragma once
 
 #include <cstdint>
 #include <map>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -14,6 +17,9 @@
 #include "mocap/filters/orientation_filter.hpp"
 #include "mocap/server/config.hpp"
 #include "mocap/server/ingest.hpp"
+#include "mocap/server/orientation_history.hpp"
+#include "mocap/server/pose_calibration.hpp"
+#include "mocap/server/skeleton_model.hpp"
 
 namespace mocap::server {
 
@@ -22,10 +28,13 @@ enum class Health { kInitialising, kOk, kStale };
 /// What the server publishes about one segment.
 struct SegmentEstimate {
   const SegmentConfig* segment = nullptr;
-  std::int64_t stamp_ns = 0;  ///< stamp of the last accepted sample
-  filters::Quat q_SegtoE{1.0, 0.0, 0.0, 0.0};
-  filters::EulerZyx euler;
-  filters::Quat q_joint{1.0, 0.0, 0.0, 0.0};  ///< parent frame → this segment; q_SegtoE for a root
+  std::int64_t stamp_ns = 0;                   ///< instant of the estimate, sensor clock
+  filters::Quat q_SegToF{1.0, 0.0, 0.0, 0.0};  ///< segment → skeleton frame
+  filters::EulerZyx euler;                     ///< of q_SegToF
+  filters::Quat q_joint{1.0, 0.0, 0.0, 0.0};   ///< parent segment → this segment; q_SegToF for a root
+  filters::EulerZyx joint_euler;               ///< of q_joint
+  BonePlacement bone;                          ///< skeleton frame, m
+  bool calibrated = false;                     ///< q_SegToF includes this sensor's mounting
   Health health = Health::kInitialising;
   std::uint64_t accepted = 0;
   std::uint64_t rejected = 0;
@@ -47,10 +56,31 @@ class FilterBank {
                   std::int64_t now_ns);
 
   [[nodiscard]] std::size_t size() const { return segments_.size(); }
-  /// The estimate of segment `index` (in config order, parents first) as of `now_ns`.
+  /// The latest estimate of segment `index` (in config order, parents first) as of `now_ns`, at its own
+  /// last sample: its joint is relative to the parent's latest estimate and its bone uses the latest
+  /// orientations of its ancestors and the floor shift of the last frame.
   [[nodiscard]] SegmentEstimate estimate(std::size_t index, std::int64_t now_ns) const;
+  /// Every segment at one instant: the oldest of the latest stamps of the segments that are streaming
+  /// (a stale or initialising one keeps its last estimate). Sensor stamps must share one clock.
+  std::span<const SegmentEstimate> frame(std::int64_t now_ns);
+  /// The instant of the last frame() and every sensor's orientation at it, for the pose calibration.
+  [[nodiscard]] std::int64_t frame_stamp_ns() const { return frame_stamp_ns_; }
+  [[nodiscard]] std::span<const SensorReading> frame_sensors() const { return frame_sensors_; }
+
+  /// Applies mountings (by sensor id; sensors not named stay uncalibrated) and the frame heading.
+  void set_calibration(const Calibration& calibration);
+  /// The calibration in force: the mountings applied and the heading.
+  [[nodiscard]] const Calibration& calibration() const { return calibration_; }
+  /// Turns the skeleton frame about up so that the root segment faces +x now; changes yaw only.
+  void reset_heading();
+  [[nodiscard]] bool calibrated(std::size_t index) const { return segments_[index].mounting.has_value(); }
+  [[nodiscard]] bool all_calibrated() const;
+
   [[nodiscard]] const IngestCheck& ingest(std::size_t index) const { return segments_[index].check; }
   [[nodiscard]] const SegmentConfig& segment(std::size_t index) const { return *segments_[index].config; }
+  [[nodiscard]] bool stale(std::size_t index, std::int64_t now_ns) const {
+    return health(index, now_ns) == Health::kStale;
+  }
 
   [[nodiscard]] std::uint64_t unknown_sensor_samples() const { return unknown_samples_; }
   [[nodiscard]] const std::string& last_unknown_sensor() const { return last_unknown_; }
@@ -58,21 +88,35 @@ class FilterBank {
  private:
   struct Slot {
     const SegmentConfig* config;
-    std::optional<std::size_t> parent;
     IngestCheck check;
     std::unique_ptr<filters::OrientationFilter> filter;
+    OrientationHistory history;             ///< sensor → earth, by stamp
+    std::optional<filters::Quat> mounting;  ///< sensor → segment
     std::int64_t last_stamp_ns = 0;
     std::int64_t last_receive_ns = 0;
   };
 
-  [[nodiscard]] filters::Quat orientation(std::size_t index) const;
+  [[nodiscard]] Health health(std::size_t index, std::int64_t now_ns) const;
+  /// Segment → skeleton frame of a sensor orientation of segment `index`.
+  [[nodiscard]] filters::Quat to_skeleton(std::size_t index, const filters::Quat& q_StoE) const;
+  void fill(SegmentEstimate& e, std::size_t index, std::int64_t now_ns) const;
 
+  SkeletonModel model_;
   std::vector<Slot> segments_;
   std::map<std::string, std::size_t, std::less<>> by_sensor_;
   std::map<std::string, std::uint64_t, std::less<>> unknown_;
   std::uint64_t unknown_samples_ = 0;
   std::string last_unknown_;
   std::int64_t stale_after_ns_;
+  Calibration calibration_;
+  filters::Quat q_EtoF_{1.0, 0.0, 0.0, 0.0};
+  std::vector<filters::Quat> latest_SegToF_;  ///< each segment at its last sample
+  double floor_shift_ = 0.0;                  ///< of the last frame
+  std::int64_t frame_stamp_ns_ = 0;
+  std::vector<SensorReading> frame_sensors_;
+  std::vector<filters::Quat> frame_SegToF_;
+  std::vector<BonePlacement> frame_bones_;
+  std::vector<SegmentEstimate> frame_;
 };
 
 }  // namespace mocap::server
