@@ -1,17 +1,11 @@
 // SPDX-License-Identifier: MIT
 #include "latency_probe.hpp"
 
-#include <algorithm>
-#include <fastdds/dds/core/LoanableSequence.hpp>
-#include <fastdds/dds/core/condition/WaitSet.hpp>
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
-
 #include "SegmentStatePubSubTypes.h"
+#include "mocap/clients/take_loop.hpp"
 #include "mocap/dds/topics.hpp"
 
 namespace mocap::clients {
-
-namespace fdds = eprosima::fastdds::dds;
 
 LatencyProbe::LatencyProbe(dds::Participant& participant, const dds::QosSpec& segment_qos)
     : reader_(participant.make_reader<mocap::SegmentStatePubSubType>(dds::kSegmentTopic, segment_qos)),
@@ -33,28 +27,15 @@ void LatencyProbe::sending(const std::string& sensor_id, std::int64_t stamp_ns) 
 }
 
 void LatencyProbe::receive_loop() {
-  fdds::WaitSet waitset;
-  reader_->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
-  waitset.attach_condition(reader_->get_statuscondition());
-  waitset.attach_condition(stop_);
-  while (!stop_.get_trigger_value()) {
-    fdds::ConditionSeq active;
-    waitset.wait(active, eprosima::fastrtps::Duration_t(0, 100'000'000));
-    fdds::LoanableSequence<mocap::SegmentState> samples;
-    fdds::SampleInfoSeq infos;
-    while (reader_->take(samples, infos, 256) == ReturnCode_t::RETCODE_OK) {
-      const auto now = Clock::now();
-      const std::lock_guard lock(mutex_);
-      for (fdds::LoanableCollection::size_type i = 0; i < samples.length(); ++i) {
-        if (!infos[i].valid_data) continue;
-        const auto it = pending_.find({samples[i].sensor_id(), samples[i].stamp_ns()});
-        if (it == pending_.end()) continue;
-        latencies_us_.push_back(std::chrono::duration<double, std::micro>(now - it->second).count());
+  take_loop<mocap::SegmentState>(
+      *reader_, &stop_, [this] { return stop_.get_trigger_value(); },
+      [this](const mocap::SegmentState& s, Clock::time_point now) {
+        const std::lock_guard lock(mutex_);
+        const auto it = pending_.find({s.sensor_id(), s.stamp_ns()});
+        if (it == pending_.end()) return;
+        histogram_.add(std::chrono::duration<double, std::micro>(now - it->second).count());
         pending_.erase(it);
-      }
-      reader_->return_loan(samples, infos);
-    }
-  }
+      });
 }
 
 LatencyStats LatencyProbe::summary(std::chrono::milliseconds timeout) {
@@ -62,23 +43,12 @@ LatencyStats LatencyProbe::summary(std::chrono::milliseconds timeout) {
   while (Clock::now() < deadline) {
     {
       const std::lock_guard lock(mutex_);
-      if (latencies_us_.size() == sent_) break;
+      if (histogram_.count() == sent_) break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   const std::lock_guard lock(mutex_);
-  LatencyStats stats{.sent = sent_, .received = latencies_us_.size()};
-  if (latencies_us_.empty()) return stats;
-  std::vector<double> v = latencies_us_;
-  std::sort(v.begin(), v.end());
-  const auto at = [&](double q) {
-    return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
-  };
-  stats.p50_us = at(0.5);
-  stats.p90_us = at(0.9);
-  stats.p99_us = at(0.99);
-  stats.max_us = v.back();
-  return stats;
+  return histogram_.stats(sent_);
 }
 
 }  // namespace mocap::clients

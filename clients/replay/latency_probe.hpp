@@ -11,21 +11,11 @@
 #include <string>
 #include <thread>
 #include <utility>
-#include <vector>
 
+#include "mocap/clients/latency_histogram.hpp"
 #include "mocap/dds/participant.hpp"
 
 namespace mocap::clients {
-
-/// Write -> SegmentState latencies of one run, in microseconds.
-struct LatencyStats {
-  std::size_t sent = 0;
-  std::size_t received = 0;  ///< samples whose SegmentState arrived (best effort may drop some)
-  double p50_us = 0.0;
-  double p90_us = 0.0;
-  double p99_us = 0.0;
-  double max_us = 0.0;
-};
 
 class LatencyProbe {
  public:
@@ -49,7 +39,7 @@ class LatencyProbe {
   eprosima::fastdds::dds::GuardCondition stop_;
   std::mutex mutex_;
   std::map<std::pair<std::string, std::int64_t>, Clock::time_point> pending_;
-  std::vector<double> latencies_us_;
+  LatencyHistogram histogram_;
   std::size_t sent_ = 0;
   std::thread thread_;
 };

@@ -4,17 +4,13 @@
 // stamp, with the daemon's reading pattern (WaitSet, take() in batches of 256, one write per sample), the
 // same QoS and transport, and no filter: the difference to mocapd is what the daemon itself costs.
 #include <cstdio>
-#include <fastdds/dds/core/LoanableSequence.hpp>
-#include <fastdds/dds/core/condition/WaitSet.hpp>
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
 
 #include "ImuSamplePubSubTypes.h"
 #include "SegmentStatePubSubTypes.h"
 #include "mocap/clients/dds_client.hpp"
+#include "mocap/clients/take_loop.hpp"
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/topics.hpp"
-
-namespace fdds = eprosima::fastdds::dds;
 
 int main(int argc, char** argv) {
   CLI::App app{"mocap-relay: echo each mocap/imu sample as a mocap/segment SegmentState (latency baseline)"};
@@ -30,32 +26,21 @@ int main(int argc, char** argv) {
         participant.make_reader<mocap::ImuSamplePubSubType>(mocap::dds::kImuTopic, config.topics.imu);
     auto* writer = participant.make_writer<mocap::SegmentStatePubSubType>(mocap::dds::kSegmentTopic,
                                                                           config.topics.segment);
-    fdds::WaitSet waitset;
-    reader->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
-    waitset.attach_condition(reader->get_statuscondition());
     std::uint64_t relayed = 0;
     std::uint64_t failures = 0;
     mocap::SegmentState state;
     state.health(mocap::SEGMENT_OK);
     state.orientation().w(1.0);
     state.joint().w(1.0);
-    while (!mocap::clients::stop_requested()) {
-      fdds::ConditionSeq active;
-      waitset.wait(active, eprosima::fastrtps::Duration_t(0, 100'000'000));
-      fdds::LoanableSequence<mocap::ImuSample> samples;
-      fdds::SampleInfoSeq infos;
-      while (reader->take(samples, infos, 256) == ReturnCode_t::RETCODE_OK) {
-        for (fdds::LoanableCollection::size_type i = 0; i < samples.length(); ++i) {
-          if (!infos[i].valid_data) continue;
-          state.segment(samples[i].sensor_id());
-          state.sensor_id(samples[i].sensor_id());
-          state.stamp_ns(samples[i].stamp_ns());
+    mocap::clients::take_loop<mocap::ImuSample>(
+        *reader, nullptr, [] { return mocap::clients::stop_requested(); },
+        [&](const mocap::ImuSample& sample, auto /*taken*/) {
+          state.segment(sample.sensor_id());
+          state.sensor_id(sample.sensor_id());
+          state.stamp_ns(sample.stamp_ns());
           state.accepted(++relayed);
           if (!writer->write(&state)) ++failures;
-        }
-        reader->return_loan(samples, infos);
-      }
-    }
+        });
     writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
     std::fprintf(stderr, "mocap-relay: relayed %llu samples, %llu write failures\n",
                  static_cast<unsigned long long>(relayed), static_cast<unsigned long long>(failures));

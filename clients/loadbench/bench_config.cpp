@@ -1,0 +1,84 @@
+// SPDX-License-Identifier: MIT
+#include "bench_config.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cstdio>
+#include <sstream>
+
+namespace mocap::clients::loadbench {
+
+namespace {
+
+std::string numbered(const char* format, const Volume& v, std::size_t index) {
+  const auto s = static_cast<std::size_t>(v.sensors);
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, format, index / s + 1, index % s + 1);
+  return buffer;
+}
+
+/// Parses the decimal number at the front of `text`, advancing it; nullopt if there is none.
+std::optional<std::size_t> take_number(std::string_view& text) {
+  std::size_t value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc{} || end == text.data()) return std::nullopt;
+  text.remove_prefix(static_cast<std::size_t>(end - text.data()));
+  return value;
+}
+
+}  // namespace
+
+std::string sensor_id(const Volume& v, std::size_t index) { return numbered("a%zu-imu-%02zu", v, index); }
+
+std::string segment_name(const Volume& v, std::size_t index) { return numbered("a%zu_s%02zu", v, index); }
+
+std::optional<std::size_t> sensor_index(const Volume& v, std::string_view id) {
+  if (!id.starts_with('a')) return std::nullopt;
+  id.remove_prefix(1);
+  const auto actor = take_number(id);
+  if (!actor || !id.starts_with("-imu-")) return std::nullopt;
+  id.remove_prefix(5);
+  const auto sensor = take_number(id);
+  if (!sensor || !id.empty() || *actor < 1 || *actor > static_cast<std::size_t>(v.actors) || *sensor < 1 ||
+      *sensor > static_cast<std::size_t>(v.sensors)) {
+    return std::nullopt;
+  }
+  return (*actor - 1) * static_cast<std::size_t>(v.sensors) + (*sensor - 1);
+}
+
+std::string config_yaml(const Volume& v, const std::string& transport, int domain, int depth) {
+  const std::size_t instances = std::max<std::size_t>(v.total(), 10);
+  std::ostringstream y;
+  y << "# SPDX-License-Identifier: MIT\n"
+    << "# Written by mocap-bench --write-config: " << v.actors << " actor(s) x " << v.sensors
+    << " sensors, one skeleton.\n"
+    << "server: { name: mocapd, skeleton_rate_hz: 60, status_period_s: 1.0, stale_after_s: 0.5 }\n"
+    << "dds: { domain: " << domain << ", transport: " << transport << " }\n"
+    << "topics:\n"
+    << "  imu:      { reliability: best_effort, history: keep_last, depth: " << depth
+    << ", max_instances: " << instances << " }\n"
+    << "  segment:  { reliability: best_effort, history: keep_last, depth: " << depth
+    << ", max_instances: " << instances << " }\n"
+    << "  skeleton: { reliability: reliable, history: keep_last, depth: 1, durability: transient_local }\n"
+    << "  status:   { reliability: reliable, history: keep_last, depth: 1, durability: transient_local }\n"
+    << "earth_frame: enu\n"
+    << "filter: { type: robust_two_stage_ekf }\n"
+    << "skeleton:\n"
+    << "  name: bench\n"
+    << "  segments:\n";
+  const auto s = static_cast<std::size_t>(v.sensors);
+  for (std::size_t i = 0; i < v.total(); ++i) {
+    const std::size_t actor_root = i / s * s;
+    const char* parent = "~";
+    std::string parent_name;
+    if (i != 0) {
+      parent_name = segment_name(v, i == actor_root ? 0 : actor_root);
+      parent = parent_name.c_str();
+    }
+    y << "    - { name: " << segment_name(v, i) << ", sensor: " << sensor_id(v, i) << ", parent: " << parent
+      << ", length: 0.2 }\n";
+  }
+  return y.str();
+}
+
+}  // namespace mocap::clients::loadbench

@@ -1,0 +1,32 @@
+// SPDX-License-Identifier: MIT
+// The synthetic capture volume of mocap-bench: A actors × S sensors, their sensor ids and segment names,
+// and the mocapd configuration that hosts them all in one skeleton.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace mocap::clients::loadbench {
+
+struct Volume {
+  int actors = 1;
+  int sensors = 17;  ///< per actor
+  [[nodiscard]] std::size_t total() const { return static_cast<std::size_t>(actors) * sensors; }
+};
+
+/// `a3-imu-07` for actor 3 (1-based), sensor 7 (1-based); index = (actor-1) × sensors + (sensor-1).
+[[nodiscard]] std::string sensor_id(const Volume& v, std::size_t index);
+/// `a3_s07`, the segment of that sensor.
+[[nodiscard]] std::string segment_name(const Volume& v, std::size_t index);
+/// The index of a sensor id made by sensor_id(), without allocating; nullopt for anything else.
+[[nodiscard]] std::optional<std::size_t> sensor_index(const Volume& v, std::string_view id);
+
+/// A mocapd YAML configuration for the volume: every segment a child of its actor's first segment, the
+/// actors' first segments children of a1_s01 (one tree), live QoS (best effort; keep_last `depth` per
+/// key on mocap/imu and mocap/segment so that a reader late by a few periods loses nothing),
+/// max_instances above the number of sensors.
+[[nodiscard]] std::string config_yaml(const Volume& v, const std::string& transport, int domain, int depth);
+
+}  // namespace mocap::clients::loadbench

@@ -1,0 +1,234 @@
+// SPDX-License-Identifier: MIT
+#include "load_pass.hpp"
+
+#include <sys/prctl.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+#include "ImuSamplePubSubTypes.h"
+#include "SegmentStatePubSubTypes.h"
+#include "ServerStatusPubSubTypes.h"
+#include "mocap/clients/take_loop.hpp"
+#include "mocap/dds/topics.hpp"
+#include "process.hpp"
+
+namespace mocap::clients::loadbench {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Write times kept per sensor: a reply later than this many periods is not matched (4 s at 1 kHz).
+constexpr std::int64_t kRing = 4096;
+/// The sensors' clock starts here (any positive value); stamp = kStampBase + seq × period.
+constexpr std::int64_t kStampBase = 1'000'000'000;
+constexpr double kGravity = 9.81;
+constexpr double kYawRate = 0.5;  ///< rad/s about the vertical: accel constant, mag turning in the sensor
+
+std::int64_t ns_of(Clock::time_point t) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+}
+
+double own_cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+/// A level sensor turning about the vertical at kYawRate: gyro, accel and magnetometer agree (ENU).
+void set_motion(mocap::ImuSample& s, double t_s, double phase) {
+  const double yaw = phase + kYawRate * t_s;
+  s.gyro().x(0.0);
+  s.gyro().y(0.0);
+  s.gyro().z(kYawRate);
+  s.accel().x(0.0);
+  s.accel().y(0.0);
+  s.accel().z(kGravity);
+  // Earth field north and down, seen from a sensor turned by `yaw`: R_z(yaw)ᵀ m_E.
+  constexpr double kNorth = 0.2;
+  constexpr double kDown = -0.4;
+  s.mag().x(std::sin(yaw) * kNorth);
+  s.mag().y(std::cos(yaw) * kNorth);
+  s.mag().z(kDown);
+}
+
+}  // namespace
+
+LoadPass::LoadPass(const server::ServerConfig& config, const PassOptions& options, bool read_status)
+    : options_(options),
+      period_ns_(std::llround(1e9 / options.rate_hz)),
+      warm_ticks_(std::llround(options.warmup_s * options.rate_hz)),
+      total_ticks_(warm_ticks_ +
+                   std::max<std::int64_t>(1, std::llround(options.duration_s * options.rate_hz))),
+      participant_(config.domain, config.transport, "mocap-bench"),
+      writer_(participant_.make_writer<mocap::ImuSamplePubSubType>(dds::kImuTopic, config.topics.imu)),
+      reader_(
+          participant_.make_reader<mocap::SegmentStatePubSubType>(dds::kSegmentTopic, config.topics.segment)),
+      write_ns_(new std::atomic<std::int64_t>[options.volume.total() * kRing]),
+      tracks_(options.volume.total(), SensorTrack{warm_ticks_, -1}) {
+  if (read_status) {
+    status_reader_ =
+        participant_.make_reader<mocap::ServerStatusPubSubType>(dds::kStatusTopic, config.topics.status);
+  }
+  for (std::size_t i = 0; i < options.volume.total() * kRing; ++i) write_ns_[i].store(0);
+  samples_.resize(options.volume.total());
+  for (std::size_t i = 0; i < samples_.size(); ++i) samples_[i].sensor_id(sensor_id(options.volume, i));
+  receiver_ = std::thread([this] {
+    take_loop<mocap::SegmentState>(
+        *reader_, &stop_receiving_, [this] { return receiving_done_.load(); },
+        [this](const mocap::SegmentState& s, Clock::time_point now) {
+          on_reply(s.sensor_id(), s.stamp_ns(), now);
+        });
+  });
+}
+
+LoadPass::~LoadPass() {
+  receiving_done_.store(true);
+  stop_receiving_.set_trigger_value(true);
+  receiver_.join();
+}
+
+bool LoadPass::wait_matched(std::chrono::milliseconds timeout) {
+  return dds::wait_for_readers(*writer_, 1, timeout) && dds::wait_for_writers(*reader_, 1, timeout);
+}
+
+std::size_t LoadPass::ring_slot(std::size_t sensor, std::int64_t seq) const {
+  return sensor * static_cast<std::size_t>(kRing) + static_cast<std::size_t>(seq % kRing);
+}
+
+void LoadPass::on_reply(const std::string& sensor, std::int64_t stamp_ns, Clock::time_point now) {
+  const auto index = sensor_index(options_.volume, sensor);
+  if (!index || stamp_ns < kStampBase || (stamp_ns - kStampBase) % period_ns_ != 0) return;
+  const std::int64_t seq = (stamp_ns - kStampBase) / period_ns_;
+  if (seq < warm_ticks_ || seq >= total_ticks_) return;
+  SensorTrack& track = tracks_[*index];
+  if (seq <= track.highest) {
+    ++out_of_order_;
+    return;
+  }
+  const std::int64_t written = write_ns_[ring_slot(*index, seq)].load(std::memory_order_acquire);
+  const std::int64_t latency_ns = ns_of(now) - written;
+  if (written == 0 || latency_ns < 0 || latency_ns > kRing * period_ns_) {
+    ++out_of_order_;  // the write time was overwritten: a reply older than the ring
+    return;
+  }
+  sequence_gaps_ += static_cast<std::uint64_t>(seq - track.next_seq);
+  track.next_seq = seq + 1;
+  track.highest = seq;
+  histogram_.add(1e-3 * static_cast<double>(latency_ns));
+  if (received_.load(std::memory_order_relaxed) == 0) first_reply_ = now;
+  last_reply_ = now;
+  received_.fetch_add(1, std::memory_order_release);
+}
+
+PassResult LoadPass::run(pid_t target, const std::atomic<bool>& stop) {
+  // The default 50 µs timer slack would make every sleep_until that late: the pacing wants better.
+  prctl(PR_SET_TIMERSLACK, 1UL);
+  PassResult r;
+  const Volume& v = options_.volume;
+  const auto sensors = static_cast<std::size_t>(v.sensors);
+  const auto period = std::chrono::nanoseconds(period_ns_);
+  const auto actor_offset = period / v.actors;  // actor hubs are not synchronised: spread them
+  std::vector<double> phases(samples_.size());
+  for (std::size_t i = 0; i < phases.size(); ++i) phases[i] = 0.37 * static_cast<double>(i);
+  LatencyHistogram lag;
+  std::optional<double> cpu_start;
+  double bench_cpu_start = 0.0;
+  Clock::time_point window_start;
+  Clock::time_point window_end;
+  const auto rate_ticks = static_cast<std::int64_t>(std::max(1.0, std::round(options_.rate_hz)));
+  const auto t0 = Clock::now() + std::chrono::milliseconds(10);
+  for (std::int64_t k = 0; k < total_ticks_ && !stop.load(); ++k) {
+    if (k == warm_ticks_) {
+      window_start = Clock::now();
+      cpu_start = cpu_seconds(target);
+      bench_cpu_start = own_cpu_seconds();
+      r.rss_kb_start = rss_kb(target).value_or(-1);
+      r.rss_kb_min = r.rss_kb_max = r.rss_kb_start;
+    } else if (k > warm_ticks_ && (k - warm_ticks_) % rate_ticks == 0) {
+      const long rss = rss_kb(target).value_or(-1);
+      r.rss_kb_min = std::min(r.rss_kb_min, rss);
+      r.rss_kb_max = std::max(r.rss_kb_max, rss);
+    }
+    const double t_s = static_cast<double>(k) / options_.rate_hz;
+    for (int a = 0; a < v.actors; ++a) {
+      const auto due = t0 + k * period + a * actor_offset;
+      std::this_thread::sleep_until(due);
+      const auto late = Clock::now() - due;
+      if (k >= warm_ticks_) lag.add(1e-3 * static_cast<double>(late.count()));
+      for (std::size_t j = 0; j < sensors; ++j) {
+        const std::size_t i = static_cast<std::size_t>(a) * sensors + j;
+        mocap::ImuSample& s = samples_[i];
+        s.seq(static_cast<std::uint32_t>(k));
+        s.stamp_ns(kStampBase + k * period_ns_);
+        set_motion(s, t_s, phases[i]);
+        write_ns_[ring_slot(i, k)].store(ns_of(Clock::now()), std::memory_order_release);
+        if (!writer_->write(&s)) ++r.write_failures;
+      }
+    }
+    if (k >= warm_ticks_) r.sent += sensors * static_cast<std::size_t>(v.actors);
+  }
+  window_end = Clock::now();
+  if (cpu_start) {
+    if (const auto cpu_end = cpu_seconds(target)) r.cpu_s = *cpu_end - *cpu_start;
+  }
+  r.bench_cpu_s = own_cpu_seconds() - bench_cpu_start;
+  r.rss_kb_end = rss_kb(target).value_or(-1);
+  r.rss_kb_min = std::min(r.rss_kb_min, r.rss_kb_end);
+  r.rss_kb_max = std::max(r.rss_kb_max, r.rss_kb_end);
+  // The replies still in flight.
+  const auto drain_until = Clock::now() + std::chrono::milliseconds(std::llround(options_.drain_s * 1000));
+  while (received_.load(std::memory_order_acquire) < r.sent && Clock::now() < drain_until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  receiving_done_.store(true);
+  stop_receiving_.set_trigger_value(true);
+  receiver_.join();
+  receiver_ = std::thread([] {});  // the destructor joins something
+  r.received = received_.load();
+  r.lost = r.sent > r.received ? r.sent - r.received : 0;
+  r.sequence_gaps = sequence_gaps_;
+  r.out_of_order = out_of_order_;
+  r.latency = histogram_.stats(r.sent);
+  r.window_s = std::chrono::duration<double>(window_end - window_start).count();
+  r.send_rate_hz = r.window_s > 0 ? static_cast<double>(r.sent) / r.window_s : 0.0;
+  const double reply_s = std::chrono::duration<double>(last_reply_ - first_reply_).count();
+  r.output_rate_hz = reply_s > 0 ? static_cast<double>(r.received) / reply_s : 0.0;
+  r.send_lag_max_us = lag.max_us();
+  r.send_lag_p99_us = lag.quantile_us(0.99);
+  if (r.cpu_s >= 0 && r.sent > 0) r.cpu_us_per_sample = 1e6 * r.cpu_s / static_cast<double>(r.sent);
+  return r;
+}
+
+void LoadPass::read_status(PassResult& result, std::chrono::milliseconds timeout) {
+  if (status_reader_ == nullptr) return;
+  namespace fdds = eprosima::fastdds::dds;
+  const auto deadline = Clock::now() + timeout;
+  mocap::ServerStatus status;
+  fdds::SampleInfo info;
+  bool have = false;
+  // The last status mocapd wrote (at exit) is the newest one: keep taking until none is left.
+  while (Clock::now() < deadline) {
+    bool got = false;
+    while (status_reader_->take_next_sample(&status, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) got = have = true;
+    }
+    if (have && !got) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  if (!have) return;
+  std::uint64_t accepted = 0;
+  std::uint64_t gaps = 0;
+  for (const auto& sensor : status.sensors()) {
+    accepted += sensor.accepted();
+    gaps += sensor.sequence_gaps();
+  }
+  result.daemon_accepted = accepted;
+  result.daemon_input_gaps = gaps;
+}
+
+}  // namespace mocap::clients::loadbench

@@ -1,0 +1,111 @@
+// SPDX-License-Identifier: MIT
+// One measured pass of mocap-bench against one process (mocapd or mocap-relay) on one domain: publish
+// A × S sensors at R Hz, receive the SegmentStates, and count, per sensor, by sequence number.
+#pragma once
+
+#include <sys/types.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <fastdds/dds/core/condition/GuardCondition.hpp>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "ImuSample.h"
+#include "bench_config.hpp"
+#include "mocap/clients/latency_histogram.hpp"
+#include "mocap/dds/participant.hpp"
+#include "mocap/server/config.hpp"
+
+namespace mocap::clients::loadbench {
+
+struct PassOptions {
+  Volume volume;
+  double rate_hz = 1000.0;   ///< per sensor
+  double duration_s = 10.0;  ///< measured time, after the warm-up
+  double warmup_s = 1.0;     ///< sent but not counted: matching, filter start, page faults
+  double drain_s = 2.0;      ///< after the last write, how long to wait for missing replies
+};
+
+/// What one pass measured. Counts cover the samples after the warm-up only.
+struct PassResult {
+  std::string path;  ///< "relay" or "mocapd"
+  int round = 0;
+  std::uint64_t sent = 0;
+  std::uint64_t received = 0;       ///< replies to counted samples (each sample's first reply)
+  std::uint64_t lost = 0;           ///< sent − received
+  std::uint64_t sequence_gaps = 0;  ///< samples skipped in a sensor's reply sequence (excludes the tail)
+  std::uint64_t out_of_order = 0;   ///< replies with a sequence number at or below one seen before
+  std::uint64_t write_failures = 0;
+  LatencyStats latency;          ///< write → SegmentState received, µs
+  double window_s = 0.0;         ///< first to last counted write
+  double send_rate_hz = 0.0;     ///< counted samples written per second
+  double output_rate_hz = 0.0;   ///< counted replies per second, first to last reply
+  double send_lag_max_us = 0.0;  ///< how late the generator wrote a burst at worst (2 cores: it competes)
+  double send_lag_p99_us = 0.0;
+  double cpu_s = -1.0;  ///< CPU of the measured process over the window (utime + stime)
+  double cpu_us_per_sample = -1.0;
+  double bench_cpu_s = -1.0;  ///< CPU of mocap-bench itself over the window
+  long rss_kb_start = -1;     ///< VmRSS of the measured process after the warm-up
+  long rss_kb_end = -1;
+  long rss_kb_min = -1;  ///< over once-a-second samples in the window
+  long rss_kb_max = -1;
+  std::optional<std::uint64_t> daemon_accepted;    ///< mocapd's ServerStatus at exit: all sensors
+  std::optional<std::uint64_t> daemon_input_gaps;  ///< mocapd's sequence_gaps: samples lost on mocap/imu
+  std::optional<int> exit_code;                    ///< of the measured process after SIGTERM
+};
+
+class LoadPass {
+ public:
+  /// Creates the participant, the mocap/imu writer, the mocap/segment reader (and, for mocapd, a
+  /// mocap/status reader) on `config.domain`. Throws dds::DdsError.
+  LoadPass(const server::ServerConfig& config, const PassOptions& options, bool read_status);
+  ~LoadPass();
+  LoadPass(const LoadPass&) = delete;
+  LoadPass& operator=(const LoadPass&) = delete;
+
+  /// Waits until the measured process reads mocap/imu and writes mocap/segment.
+  bool wait_matched(std::chrono::milliseconds timeout);
+  /// Publishes the whole load (warm-up + duration), waits for the replies; `target` is the measured
+  /// process (for /proc figures); `stop` interrupts it.
+  PassResult run(pid_t target, const std::atomic<bool>& stop);
+  /// After the measured mocapd stopped: its final ServerStatus (input sequence gaps, accepted).
+  void read_status(PassResult& result, std::chrono::milliseconds timeout);
+
+ private:
+  struct SensorTrack {
+    std::int64_t next_seq = 0;  ///< the sequence number expected next (counted range only)
+    std::int64_t highest = -1;
+  };
+  void on_reply(const std::string& sensor, std::int64_t stamp_ns, std::chrono::steady_clock::time_point now);
+  [[nodiscard]] std::size_t ring_slot(std::size_t sensor, std::int64_t seq) const;
+
+  PassOptions options_;
+  std::int64_t period_ns_;
+  std::int64_t warm_ticks_;
+  std::int64_t total_ticks_;
+  dds::Participant participant_;
+  eprosima::fastdds::dds::DataWriter* writer_;
+  eprosima::fastdds::dds::DataReader* reader_;
+  eprosima::fastdds::dds::DataReader* status_reader_ = nullptr;
+  std::vector<mocap::ImuSample> samples_;  ///< one per sensor, built once, only numbers change per write
+  /// Write time (steady ns) of each sensor's recent samples, indexed by sequence number modulo the ring.
+  std::unique_ptr<std::atomic<std::int64_t>[]> write_ns_;
+  // Touched by the receiving thread only until it is joined.
+  std::vector<SensorTrack> tracks_;
+  LatencyHistogram histogram_;
+  std::atomic<std::uint64_t> received_{0};
+  std::uint64_t sequence_gaps_ = 0;
+  std::uint64_t out_of_order_ = 0;
+  std::chrono::steady_clock::time_point first_reply_{};
+  std::chrono::steady_clock::time_point last_reply_{};
+  eprosima::fastdds::dds::GuardCondition stop_receiving_;
+  std::atomic<bool> receiving_done_{false};
+  std::thread receiver_;
+};
+
+}  // namespace mocap::clients::loadbench

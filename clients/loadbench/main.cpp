@@ -1,0 +1,301 @@
+// SPDX-License-Identifier: MIT
+// mocap-bench: load generator and probe in one. Publishes A actors × S sensors at R Hz for T seconds on
+// mocap/imu, receives mocap/segment, and measures write → SegmentState latency, output rate and drops
+// (per sensor, by sequence number), first through mocap-relay (raw Fast DDS, no filter) and then through
+// mocapd, on the same transport, in the same run. Prints a table and one JSON line. docs/performance.md.
+#include <spdlog/spdlog.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "bench_config.hpp"
+#include "load_pass.hpp"
+#include "mocap/clients/dds_client.hpp"
+#include "process.hpp"
+
+namespace {
+
+using mocap::clients::loadbench::LoadPass;
+using mocap::clients::loadbench::PassOptions;
+using mocap::clients::loadbench::PassResult;
+using mocap::clients::loadbench::Spawned;
+
+constexpr int kExitUsage = 1;
+constexpr int kExitError = 2;
+constexpr int kExitNoMatch = 3;
+constexpr int kExitTargetDied = 4;
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int /*signal*/) { g_stop.store(true); }
+
+struct Options {
+  PassOptions pass;
+  std::string transport = "shm";
+  int domain = 90;
+  int baseline_domain = 91;
+  std::string paths = "both";
+  int repeat = 1;
+  int depth = 32;
+  std::string mocapd = MOCAPD_EXE;
+  std::string relay = MOCAP_RELAY_EXE;
+  std::string log_dir;
+  bool external = false;
+  double match_timeout_s = 10.0;
+};
+
+nlohmann::json to_json(const PassResult& r) {
+  nlohmann::json j = {{"path", r.path},
+                      {"round", r.round},
+                      {"sent", r.sent},
+                      {"received", r.received},
+                      {"lost", r.lost},
+                      {"sequence_gaps", r.sequence_gaps},
+                      {"out_of_order", r.out_of_order},
+                      {"write_failures", r.write_failures},
+                      {"p50_us", r.latency.p50_us},
+                      {"p90_us", r.latency.p90_us},
+                      {"p99_us", r.latency.p99_us},
+                      {"max_us", r.latency.max_us},
+                      {"window_s", r.window_s},
+                      {"send_rate_hz", r.send_rate_hz},
+                      {"output_rate_hz", r.output_rate_hz},
+                      {"send_lag_p99_us", r.send_lag_p99_us},
+                      {"send_lag_max_us", r.send_lag_max_us},
+                      {"cpu_s", r.cpu_s},
+                      {"cpu_us_per_sample", r.cpu_us_per_sample},
+                      {"bench_cpu_s", r.bench_cpu_s},
+                      {"rss_kb_start", r.rss_kb_start},
+                      {"rss_kb_end", r.rss_kb_end},
+                      {"rss_kb_min", r.rss_kb_min},
+                      {"rss_kb_max", r.rss_kb_max}};
+  j["daemon_accepted"] = r.daemon_accepted ? nlohmann::json(*r.daemon_accepted) : nlohmann::json();
+  j["daemon_input_gaps"] = r.daemon_input_gaps ? nlohmann::json(*r.daemon_input_gaps) : nlohmann::json();
+  j["exit_code"] = r.exit_code ? nlohmann::json(*r.exit_code) : nlohmann::json();
+  return j;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/// Medians over the rounds of one path.
+nlohmann::json path_summary(const std::vector<PassResult>& runs, const std::string& path) {
+  std::vector<double> p50, p99, max, cpu, rate;
+  std::uint64_t lost = 0;
+  std::uint64_t sent = 0;
+  for (const auto& r : runs) {
+    if (r.path != path) continue;
+    p50.push_back(r.latency.p50_us);
+    p99.push_back(r.latency.p99_us);
+    max.push_back(r.latency.max_us);
+    cpu.push_back(r.cpu_us_per_sample);
+    rate.push_back(r.output_rate_hz);
+    lost += r.lost;
+    sent += r.sent;
+  }
+  if (p50.empty()) return nullptr;
+  return {{"rounds", p50.size()},
+          {"sent", sent},
+          {"lost", lost},
+          {"p50_us", median(p50)},
+          {"p99_us", median(p99)},
+          {"max_us", median(max)},
+          {"cpu_us_per_sample", median(cpu)},
+          {"output_rate_hz", median(rate)}};
+}
+
+void print_row(const PassResult& r) {
+  std::printf("%-7s %5d %9llu %9llu %7llu %7llu %8.0f %8.0f %9.0f %9.0f %8.2f %8.1f %8.0f\n", r.path.c_str(),
+              r.round, static_cast<unsigned long long>(r.sent), static_cast<unsigned long long>(r.received),
+              static_cast<unsigned long long>(r.lost), static_cast<unsigned long long>(r.sequence_gaps),
+              r.latency.p50_us, r.latency.p99_us, r.latency.max_us, r.output_rate_hz, r.cpu_us_per_sample,
+              static_cast<double>(r.rss_kb_end) / 1024.0, r.send_lag_p99_us);
+}
+
+/// One pass against a fresh process (or, with --external, one already running on the domain).
+int run_pass(const Options& o, const std::string& path, int round, const std::string& config_file,
+             const mocap::server::ServerConfig& base, PassResult& result) {
+  const bool daemon = path == "mocapd";
+  const int domain = daemon ? o.domain : o.baseline_domain;
+  auto config = base;
+  config.domain = domain;
+  std::unique_ptr<Spawned> process;
+  if (!o.external) {
+    const std::string exe = daemon ? o.mocapd : o.relay;
+    std::vector<std::string> argv{exe, "--config", config_file, "--domain", std::to_string(domain)};
+    if (daemon) argv.insert(argv.end(), {"--log-level", "warn"});
+    process = std::make_unique<Spawned>(argv, o.log_dir + "/" + path + ".log");
+  }
+  LoadPass pass(config, o.pass, daemon);
+  if (!pass.wait_matched(std::chrono::milliseconds(std::llround(o.match_timeout_s * 1000)))) {
+    std::fprintf(stderr, "mocap-bench: %s on domain %d did not match within %.0f s (log: %s/%s.log)\n",
+                 path.c_str(), domain, o.match_timeout_s, o.log_dir.c_str(), path.c_str());
+    return kExitNoMatch;
+  }
+  result = pass.run(process ? process->pid() : -1, g_stop);
+  result.path = path;
+  result.round = round;
+  if (process) {
+    if (!process->running()) {
+      std::fprintf(stderr, "mocap-bench: %s exited during the pass (log: %s/%s.log)\n", path.c_str(),
+                   o.log_dir.c_str(), path.c_str());
+      return kExitTargetDied;
+    }
+    result.exit_code = process->stop(std::chrono::seconds(5));
+  }
+  if (daemon) pass.read_status(result, std::chrono::seconds(2));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "mocap-bench: publish A actors x S sensors at R Hz, measure write -> SegmentState latency, rate and "
+      "drops through mocap-relay (raw Fast DDS) and mocapd, side by side"};
+  app.footer(
+      "Starts mocap-relay and mocapd itself (fresh processes per pass, logs in --log-dir), each on its own "
+      "domain, with a generated configuration. Prints a table and, last, one JSON line. Exit codes: 0 "
+      "measured (drops are reported, not an error), 1 bad command line, 2 error, 3 a process did not match, "
+      "4 a measured process died.");
+  Options o;
+  std::string write_config;
+  app.add_option("--actors", o.pass.volume.actors, "actors")->check(CLI::Range(1, 100));
+  app.add_option("--sensors", o.pass.volume.sensors, "sensors per actor")->check(CLI::Range(1, 99));
+  app.add_option("--rate", o.pass.rate_hz, "samples per second per sensor")->check(CLI::Range(1.0, 10000.0));
+  app.add_option("--duration", o.pass.duration_s, "measured seconds per pass")
+      ->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--warmup", o.pass.warmup_s, "seconds sent first and not counted")
+      ->check(CLI::Range(0.0, 60.0));
+  app.add_option("--drain", o.pass.drain_s, "seconds to wait for missing replies after the last write")
+      ->check(CLI::Range(0.0, 60.0));
+  app.add_option("--transport", o.transport, "shm or udp (UDPv4 loopback)")
+      ->check(CLI::IsMember({"shm", "udp"}));
+  app.add_option("--domain", o.domain, "DDS domain of mocapd")->check(CLI::Range(0, 232));
+  app.add_option("--baseline-domain", o.baseline_domain, "DDS domain of mocap-relay")
+      ->check(CLI::Range(0, 232));
+  app.add_option("--paths", o.paths, "both (relay, then mocapd, per round), mocapd or relay")
+      ->check(CLI::IsMember({"both", "mocapd", "relay"}));
+  app.add_option("--repeat", o.repeat, "rounds; medians over them in the summary")->check(CLI::Range(1, 20));
+  app.add_option("--depth", o.depth, "keep_last depth of mocap/imu and mocap/segment in the configuration")
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--mocapd", o.mocapd, "mocapd executable")->check(CLI::ExistingFile);
+  app.add_option("--relay", o.relay, "mocap-relay executable")->check(CLI::ExistingFile);
+  app.add_option("--log-dir", o.log_dir,
+                 "where the processes' logs and the configuration go (default: a new "
+                 "directory under /tmp)");
+  app.add_flag("--external", o.external,
+               "do not start processes: measure the mocapd (--domain) and mocap-relay (--baseline-domain) "
+               "already running with a configuration from --write-config");
+  app.add_option("--match-timeout", o.match_timeout_s, "seconds to wait for the measured process to match")
+      ->check(CLI::Range(0.1, 120.0));
+  app.add_option("--write-config", write_config,
+                 "only write the mocapd configuration for --actors/--sensors/--transport/--domain to FILE");
+  if (const auto rc = mocap::clients::parse_command_line(app, argc, argv)) return *rc;
+  if (write_config.empty() && o.domain == o.baseline_domain && o.paths == "both") {
+    std::fprintf(stderr, "mocap-bench: --domain and --baseline-domain must differ\n");
+    return kExitUsage;
+  }
+  spdlog::set_level(spdlog::level::warn);
+  const auto& v = o.pass.volume;
+  const std::string yaml = mocap::clients::loadbench::config_yaml(v, o.transport, o.domain, o.depth);
+  if (!write_config.empty()) {
+    std::ofstream(write_config) << yaml;
+    std::printf("%s: %zu segments\n", write_config.c_str(), v.total());
+    return 0;
+  }
+  struct sigaction action {};
+  action.sa_handler = on_signal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+  try {
+    if (o.log_dir.empty()) {
+      std::string tmpl = (std::filesystem::temp_directory_path() / "mocap-bench-XXXXXX").string();
+      if (mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("cannot create a directory in /tmp");
+      o.log_dir = tmpl;
+    }
+    std::filesystem::create_directories(o.log_dir);
+    const std::string config_file = o.log_dir + "/bench.yaml";
+    std::ofstream(config_file) << yaml;
+    const auto base = mocap::server::load_config_text(yaml, config_file);
+    std::vector<std::string> order;
+    if (o.paths != "mocapd") order.emplace_back("relay");
+    if (o.paths != "relay") order.emplace_back("mocapd");
+    const double load_start = mocap::clients::loadbench::load_average();
+    std::printf(
+        "mocap-bench: %d actor(s) x %d sensors x %.0f Hz = %.0f samples/s, %.1f s (+%.1f s warm-up) per "
+        "pass, %s, load %.2f, logs %s\n",
+        v.actors, v.sensors, o.pass.rate_hz, static_cast<double>(v.total()) * o.pass.rate_hz,
+        o.pass.duration_s, o.pass.warmup_s, o.transport.c_str(), load_start, o.log_dir.c_str());
+    std::printf("%-7s %5s %9s %9s %7s %7s %8s %8s %9s %9s %8s %8s %8s\n", "path", "round", "sent", "received",
+                "lost", "gaps", "p50_us", "p99_us", "max_us", "out/s", "cpu_us", "rss_MB", "lag_p99");
+    std::fflush(stdout);
+    std::vector<PassResult> runs;
+    for (int round = 1; round <= o.repeat && !g_stop.load(); ++round) {
+      for (const auto& path : order) {
+        PassResult r;
+        if (const int rc = run_pass(o, path, round, config_file, base, r)) return rc;
+        print_row(r);
+        std::fflush(stdout);
+        runs.push_back(r);
+        if (g_stop.load()) break;
+      }
+    }
+    nlohmann::json summary = {{"relay", path_summary(runs, "relay")},
+                              {"mocapd", path_summary(runs, "mocapd")}};
+    std::uint64_t lost = 0;
+    for (const auto& r : runs) lost += r.lost;
+    summary["lost"] = lost;
+    summary["zero_drops"] = lost == 0;
+    if (!summary["relay"].is_null() && !summary["mocapd"].is_null()) {
+      const double relay_p99 = summary["relay"]["p99_us"];
+      const double relay_p50 = summary["relay"]["p50_us"];
+      const double relay_cpu = summary["relay"]["cpu_us_per_sample"];
+      const double daemon_cpu = summary["mocapd"]["cpu_us_per_sample"];
+      summary["p99_ratio"] =
+          relay_p99 > 0 ? static_cast<double>(summary["mocapd"]["p99_us"]) / relay_p99 : 0.0;
+      summary["p50_ratio"] =
+          relay_p50 > 0 ? static_cast<double>(summary["mocapd"]["p50_us"]) / relay_p50 : 0.0;
+      summary["daemon_extra_cpu_us_per_sample"] = daemon_cpu - relay_cpu;
+      std::printf(
+          "medians: p50 mocapd/relay %.2f, p99 mocapd/relay %.2f, CPU/sample relay %.2f us, mocapd "
+          "%.2f us (+%.2f); lost %llu\n",
+          static_cast<double>(summary["p50_ratio"]), static_cast<double>(summary["p99_ratio"]), relay_cpu,
+          daemon_cpu, daemon_cpu - relay_cpu, static_cast<unsigned long long>(lost));
+    }
+    nlohmann::json out = {{"tool", "mocap-bench"},
+                          {"actors", v.actors},
+                          {"sensors", v.sensors},
+                          {"rate_hz", o.pass.rate_hz},
+                          {"offered_hz", static_cast<double>(v.total()) * o.pass.rate_hz},
+                          {"duration_s", o.pass.duration_s},
+                          {"warmup_s", o.pass.warmup_s},
+                          {"transport", o.transport},
+                          {"cores", sysconf(_SC_NPROCESSORS_ONLN)},
+                          {"load_start", load_start},
+                          {"load_end", mocap::clients::loadbench::load_average()},
+                          {"interrupted", g_stop.load()},
+                          {"runs", nlohmann::json::array()},
+                          {"summary", summary}};
+    for (const auto& r : runs) out["runs"].push_back(to_json(r));
+    std::printf("%s\n", out.dump().c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mocap-bench: %s\n", e.what());
+    return kExitError;
+  }
+}

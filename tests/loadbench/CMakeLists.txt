@@ -1,0 +1,19 @@
+# mocap-bench and the hot path's heap use (docs/performance.md).
+find_package(nlohmann_json 3 REQUIRED)
+# No DDS: ingest checks, FilterBank::push and the SegmentState conversion must not allocate per sample.
+mocap_add_test(mocap_hot_path_alloc_tests server
+  SOURCES hot_path_alloc_test.cpp
+  LIBS mocap::server_dds mocap_loadbench)
+# DDS (domains 92-93): write/take of ImuSample and SegmentState, in process.
+mocap_add_test(mocap_dds_hot_path_alloc_tests dds
+  SOURCES dds_hot_path_alloc_test.cpp
+  LIBS mocap::dds mocap::idl)
+# mocap-bench as a process against mocap-relay and mocapd (domains 96-99).
+mocap_add_test(mocap_bench_tests dds
+  SOURCES mocap_bench_smoke_test.cpp
+  LIBS nlohmann_json::nlohmann_json)
+target_include_directories(mocap_bench_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/server/support)
+target_compile_definitions(mocap_bench_tests PRIVATE MOCAP_BENCH_EXE="$<TARGET_FILE:mocap-bench>"
+                                                     MOCAPD_EXE="$<TARGET_FILE:mocapd>")
+target_compile_features(mocap_bench_tests PRIVATE cxx_std_20)
+add_dependencies(mocap_bench_tests mocap-bench mocapd)

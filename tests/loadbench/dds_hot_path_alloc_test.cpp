@@ -1,0 +1,125 @@
+// SPDX-License-Identifier: MIT
+// The DDS calls of mocapd's per-sample path, counted on the calling thread with an interposed malloc:
+// a sensor's write(ImuSample), the daemon's loaned take(), its write(SegmentState), and a viewer's take().
+// Three participants in one process, so Fast DDS delivers intraprocess, synchronously, on this thread:
+// the shared-memory transport's own receive threads are not in the count (heaptrack on the real mocapd
+// covers them: docs/performance.md).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <fastdds/dds/core/LoanableSequence.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+
+#include "ImuSamplePubSubTypes.h"
+#include "SegmentStatePubSubTypes.h"
+#include "counting_malloc.hpp"
+#include "mocap/dds/participant.hpp"
+#include "mocap/dds/topics.hpp"
+
+namespace mocap::test {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+
+constexpr int kSensors = 17;
+
+/// Allocations of this thread by call, over the measured rounds.
+struct Counts {
+  long writes = 0;        ///< write() calls, ImuSample and SegmentState
+  long write_allocs = 0;  ///< allocations inside them
+  long take_allocs = 0;   ///< allocations inside take() and return_loan()
+  long other_allocs = 0;  ///< allocations in the test's own code between the calls
+  int incomplete = 0;     ///< rounds in which not every sample went through
+};
+
+/// `rounds` rounds of: each sensor writes a sample, the daemon takes them in one loaned batch and writes
+/// one SegmentState each, the viewer takes those (after `warmup` uncounted rounds).
+Counts dds_round_allocations(int domain, int warmup, int rounds) {
+  dds::QosSpec qos{.depth = 32};
+  dds::Participant sensor(domain, dds::TransportSpec{}, "alloc-sensor");
+  dds::Participant daemon(domain, dds::TransportSpec{}, "alloc-daemon");
+  dds::Participant viewer(domain, dds::TransportSpec{}, "alloc-viewer");
+  auto* imu_writer = sensor.make_writer<mocap::ImuSamplePubSubType>(dds::kImuTopic, qos);
+  auto* imu_reader = daemon.make_reader<mocap::ImuSamplePubSubType>(dds::kImuTopic, qos);
+  auto* seg_writer = daemon.make_writer<mocap::SegmentStatePubSubType>(dds::kSegmentTopic, qos);
+  auto* seg_reader = viewer.make_reader<mocap::SegmentStatePubSubType>(dds::kSegmentTopic, qos);
+  Counts c;
+  if (!dds::wait_for_readers(*imu_writer, 1, std::chrono::seconds(5)) ||
+      !dds::wait_for_readers(*seg_writer, 1, std::chrono::seconds(5)) ||
+      !dds::wait_for_writers(*imu_reader, 1, std::chrono::seconds(5)) ||
+      !dds::wait_for_writers(*seg_reader, 1, std::chrono::seconds(5))) {
+    ADD_FAILURE() << "no match";
+    return c;
+  }
+  std::vector<mocap::ImuSample> samples(kSensors);
+  std::vector<mocap::SegmentState> states(kSensors);
+  for (int i = 0; i < kSensors; ++i) {
+    samples[static_cast<std::size_t>(i)].sensor_id("a1-imu-" + std::to_string(10 + i));
+    states[static_cast<std::size_t>(i)].segment("a1_s" + std::to_string(10 + i));
+    states[static_cast<std::size_t>(i)].sensor_id(samples[static_cast<std::size_t>(i)].sensor_id());
+  }
+  const auto write = [&](fdds::DataWriter* writer, void* sample) {
+    c.write_allocs += allocations_in([&] { writer->write(sample); });
+    ++c.writes;
+  };
+  const auto take = [&](fdds::DataReader* reader, auto& seq, fdds::SampleInfoSeq& infos) {
+    bool ok = false;
+    c.take_allocs += allocations_in([&] { ok = reader->take(seq, infos, 256) == ReturnCode_t::RETCODE_OK; });
+    return ok;
+  };
+  const auto give_back = [&](fdds::DataReader* reader, auto& seq, fdds::SampleInfoSeq& infos) {
+    c.take_allocs += allocations_in([&] { reader->return_loan(seq, infos); });
+  };
+  const auto round = [&](int k) {
+    for (auto& s : samples) {
+      s.seq(static_cast<std::uint32_t>(k));
+      s.stamp_ns(1'000'000 * static_cast<std::int64_t>(k + 1));
+      write(imu_writer, &s);
+    }
+    int taken = 0;
+    fdds::LoanableSequence<mocap::ImuSample> in;
+    fdds::SampleInfoSeq in_infos;
+    while (take(imu_reader, in, in_infos)) {
+      for (fdds::LoanableCollection::size_type i = 0; i < in.length(); ++i) {
+        auto& state = states[static_cast<std::size_t>(taken++ % kSensors)];
+        state.stamp_ns(in[i].stamp_ns());
+        write(seg_writer, &state);
+      }
+      give_back(imu_reader, in, in_infos);
+    }
+    int viewed = 0;
+    fdds::LoanableSequence<mocap::SegmentState> out;
+    fdds::SampleInfoSeq out_infos;
+    while (take(seg_reader, out, out_infos)) {
+      viewed += out.length();
+      give_back(seg_reader, out, out_infos);
+    }
+    if (taken != kSensors || viewed != kSensors) ++c.incomplete;
+  };
+  for (int k = 0; k < warmup; ++k) round(k);
+  c = Counts{};
+  const long all = allocations_in([&] {
+    for (int k = warmup; k < warmup + rounds; ++k) round(k);
+  });
+  c.other_allocs = all - c.write_allocs - c.take_allocs;
+  return c;
+}
+
+// Loaned take() never allocates; Fast DDS 2.9's write() does, once per call on this intraprocess path
+// (on the shared-memory path more, in the transport: docs/performance.md). The test pins both, so that a
+// change in either direction is noticed.
+TEST(DdsHotPathAllocations, LoanedTakeIsFreeAndWriteAllocatesAtMostOnce) {
+  const int domain = 92 + static_cast<int>(getpid() % 2);
+  const Counts c = dds_round_allocations(domain, 200, 1000);
+  EXPECT_EQ(c.incomplete, 0) << "rounds in which not every sample went through";
+  EXPECT_EQ(c.writes, 2 * kSensors * 1000);
+  RecordProperty("write_allocations", std::to_string(c.write_allocs));
+  std::printf("%ld write() calls: %ld allocations; take()/return_loan(): %ld; test code: %ld\n", c.writes,
+              c.write_allocs, c.take_allocs, c.other_allocs);
+  EXPECT_EQ(c.take_allocs, 0);
+  EXPECT_EQ(c.other_allocs, 0);
+  EXPECT_LE(c.write_allocs, c.writes);
+}
+
+}  // namespace
+}  // namespace mocap::test

@@ -1,0 +1,109 @@
+// SPDX-License-Identifier: MIT
+// mocap-bench against real processes (mocap-relay, then mocapd) at a trivial load: the JSON line is
+// complete and consistent. Counts and orderings only; speed is the benchmark's business, not a test's.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "child_process.hpp"
+
+namespace mocap::test {
+namespace {
+
+struct Run {
+  std::optional<int> exit_code;
+  std::string output;
+};
+
+Run run_bench(const std::vector<std::string>& args, const std::string& name) {
+  std::vector<std::string> argv{MOCAP_BENCH_EXE};
+  argv.insert(argv.end(), args.begin(), args.end());
+  const auto log = std::filesystem::temp_directory_path() /
+                   ("mocap-bench-test-" + name + "-" + std::to_string(getpid()) + ".log");
+  ChildProcess bench(argv, log);
+  Run r{bench.wait(std::chrono::seconds(60)), bench.output()};
+  std::filesystem::remove(log);
+  return r;
+}
+
+nlohmann::json last_json_line(const std::string& output) {
+  std::istringstream in(output);
+  std::string line;
+  std::string last;
+  while (std::getline(in, line)) {
+    if (line.starts_with("{")) last = line;
+  }
+  return nlohmann::json::parse(last);
+}
+
+TEST(MocapBench, BadCommandLinesExitOne) {
+  for (const auto& args : std::vector<std::vector<std::string>>{{"--actors", "0"},
+                                                                {"--rate", "fast"},
+                                                                {"--transport", "carrier_pigeon"},
+                                                                {"--domain", "90", "--baseline-domain", "90"},
+                                                                {"--no-such-option"}}) {
+    const auto r = run_bench(args, "usage");
+    EXPECT_EQ(r.exit_code, 1) << args[0] << "\n" << r.output;
+  }
+}
+
+TEST(MocapBench, WritesAConfigurationMocapdAccepts) {
+  const auto file =
+      std::filesystem::temp_directory_path() / ("mocap-bench-" + std::to_string(getpid()) + ".yaml");
+  ASSERT_EQ(run_bench({"--write-config", file.string(), "--actors", "10"}, "config").exit_code, 0);
+  ChildProcess check({MOCAPD_EXE, "--config", file.string(), "--check-config"}, file.string() + ".log");
+  EXPECT_EQ(check.wait(std::chrono::seconds(20)), 0) << check.output();
+  EXPECT_NE(check.output().find("a10_s17"), std::string::npos);
+  std::filesystem::remove(file);
+  std::filesystem::remove(file.string() + ".log");
+}
+
+TEST(MocapBench, TrivialLoadThroughRelayAndMocapdIsConsistent) {
+  const int domain = 96 + 2 * static_cast<int>(getpid() % 2);
+  const auto r =
+      run_bench({"--actors", "2", "--sensors", "3", "--rate", "100", "--duration", "2", "--warmup", "0.5",
+                 "--domain", std::to_string(domain), "--baseline-domain", std::to_string(domain + 1)},
+                "smoke");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = last_json_line(r.output);
+  EXPECT_EQ(j["actors"], 2);
+  EXPECT_EQ(j["sensors"], 3);
+  ASSERT_EQ(j["runs"].size(), 2U) << r.output;
+  EXPECT_EQ(j["runs"][0]["path"], "relay");
+  EXPECT_EQ(j["runs"][1]["path"], "mocapd");
+  for (const auto& run : j["runs"]) {
+    const std::uint64_t sent = run["sent"];
+    const std::uint64_t received = run["received"];
+    EXPECT_EQ(sent, 2U * 3U * 200U) << run;  // 2 s at 100 Hz, warm-up not counted
+    EXPECT_LE(received, sent) << run;
+    EXPECT_EQ(run["lost"], sent - received) << run;
+    // 600 samples/s on an idle transport: every one arrives.
+    EXPECT_EQ(run["lost"], 0) << run;
+    EXPECT_EQ(run["sequence_gaps"], 0) << run;
+    EXPECT_EQ(run["write_failures"], 0) << run;
+    const double p50 = run["p50_us"];
+    const double p99 = run["p99_us"];
+    const double max = run["max_us"];
+    EXPECT_GT(max, 0.0) << run;
+    EXPECT_LE(p50, p99) << run;
+    EXPECT_LE(p99, max) << run;
+    EXPECT_GT(static_cast<double>(run["output_rate_hz"]), 0.0) << run;
+    EXPECT_GT(static_cast<double>(run["rss_kb_end"]), 0.0) << run;
+    EXPECT_GE(static_cast<double>(run["cpu_s"]), 0.0) << run;
+    EXPECT_EQ(run["exit_code"], 0) << run;  // SIGTERM stops both cleanly
+  }
+  // mocapd's own counters: at least every counted sample accepted, at most everything sent (its reader may
+  // match a few warm-up samples late), none missing on its input once it started.
+  const std::uint64_t accepted = j["runs"][1]["daemon_accepted"];
+  EXPECT_GE(accepted, 2U * 3U * 200U);
+  EXPECT_LE(accepted, 2U * 3U * 250U);
+  EXPECT_EQ(j["runs"][1]["daemon_input_gaps"], 0);
+  EXPECT_EQ(j["summary"]["zero_drops"], true);
+  EXPECT_GT(static_cast<double>(j["summary"]["p99_ratio"]), 0.0);
+}
+
+}  // namespace
+}  // namespace mocap::test
