@@ -51,9 +51,10 @@ await main(async () => {
   const pageErrors = [];
   page.on('pageerror', (e) => pageErrors.push(String(e)));
   page.on('console', (m) => {
-    if (m.type() === 'error') pageErrors.push(m.text());
+    // While mocap-web is down (on purpose, below) each reconnection attempt logs a refused connection.
+    if (m.type() === 'error' && !/ERR_CONNECTION_REFUSED/.test(m.text())) pageErrors.push(m.text());
   });
-  const viewerState = (fn) => page.evaluate(fn);
+  const viewerState = (fn, arg) => page.evaluate(fn, arg);
   await page.goto(url);
 
   await until(() => viewerState(() => mocapViewer.connected && mocapViewer.status !== null), 15000,
