@@ -77,6 +77,7 @@ int main(int argc, char** argv) {
   std::string pace_text = "realtime";
   double duration_s = 0.0;
   double heading_deg = 0.0;
+  double warmup_s = 0.0;
   std::string truth_path;
   bool no_noise = false;
   int wait_readers = 1;
@@ -97,6 +98,10 @@ int main(int argc, char** argv) {
   app.add_option("--seed", sim.seed, "random seed of the mountings and the noise")->capture_default_str();
   app.add_option("--heading", heading_deg, "actor's initial facing, degrees counter-clockwise from east")
       ->capture_default_str();
+  app.add_option("--warmup", warmup_s,
+                 "seconds the actor stands still in the N-pose before the script starts (filters settle)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--truth", truth_path,
                  "write ground truth to this CSV (t,segment,qw,qx,qy,qz,px,py,pz: segment->earth, origin in "
                  "m) and the mountings (q sensor->segment) to <name>.mounting.csv");
@@ -134,7 +139,8 @@ int main(int argc, char** argv) {
     for (const auto& error : e.errors()) std::fprintf(stderr, "%s\n", error.text().c_str());
     return kExitUsage;
   }
-  mc::BodyMotionParams body_params{.heading_rad = heading_deg * std::numbers::pi / 180.0, .lengths = {}};
+  mc::BodyMotionParams body_params{
+      .heading_rad = heading_deg * std::numbers::pi / 180.0, .lengths = {}, .warmup_s = warmup_s};
   std::vector<std::pair<std::string, std::size_t>> sensors;
   for (const auto& segment : config.skeleton.segments) {
     const auto index = mc::BodyMotion::segment_index(segment.name);
@@ -191,7 +197,9 @@ int main(int argc, char** argv) {
         std::this_thread::sleep_until(start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                                   std::chrono::duration<double>(tick.t_s / pace)));
       }
-      if (const auto now = mc::BodyMotion::phase(tick.t_s); now != phase) {
+      if (const auto now = tick.t_s < warmup_s ? std::string_view("warm-up, standing still")
+                                               : mc::BodyMotion::phase(tick.t_s - warmup_s);
+          now != phase) {
         phase = now;
         spdlog::info("t = {:.1f} s: {}", tick.t_s, phase);
       }

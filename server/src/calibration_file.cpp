@@ -21,12 +21,21 @@ ConfigError error_at(const std::filesystem::path& path, const YAML::Node& node, 
   return {path.string(), node.IsDefined() && node.Mark().line >= 0 ? node.Mark().line + 1 : 0, key, message};
 }
 
-/// A double-quoted YAML scalar.
+/// A double-quoted YAML scalar: quotes, backslashes and control characters escaped.
 std::string quoted(const std::string& text) {
   std::string out = "\"";
   for (const char c : text) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (u < 0x20 || u == 0x7f) {
+      char escaped[5];
+      std::snprintf(escaped, sizeof escaped, "\\x%02x", u);
+      out += escaped;
+    } else {
+      out += c;
+    }
   }
   return out + "\"";
 }
@@ -46,7 +55,7 @@ void save_calibration(const std::filesystem::path& path, const Calibration& cali
         << "# mountings: sensor id -> [w, x, y, z], the rotation sensor -> segment.\n"
         << "pose: " << quoted(calibration.pose) << "\n"
         << "heading_deg: " << calibration.heading_rad / kDeg << "\n"
-        << "mountings:\n";
+        << "mountings:" << (calibration.mountings.empty() ? " {}" : "") << "\n";
     for (const auto& [sensor, q] : calibration.mountings) {
       out << "  " << quoted(sensor) << ": [" << q(0) << ", " << q(1) << ", " << q(2) << ", " << q(3) << "]\n";
     }

@@ -74,7 +74,7 @@ std::optional<std::string> PoseCalibrator::start(std::string_view pose, std::int
   }
   phase_ = CalibrationPhase::kHoldPose;
   message_ = "hold the " + pose_ + " still for " + seconds(config_.hold_s);
-  start_ns_ = stamp_ns;
+  start_ns_ = stamp_ns != 0 ? std::optional<std::int64_t>(stamp_ns) : std::nullopt;
   window_start_ns_ = -1;
   heading_cos_ = heading_sin_ = 0.0;
   bends_seen_ = 0;
@@ -89,7 +89,9 @@ bool PoseCalibrator::fail(std::string why) {
 
 bool PoseCalibrator::observe(std::int64_t stamp_ns, std::span<const SensorReading> sensors) {
   if (!active()) return false;
-  if (static_cast<double>(stamp_ns - start_ns_) * 1e-9 > config_.timeout_s) {
+  // Started before any sensor streamed: the time-out counts from the first look.
+  if (!start_ns_) start_ns_ = stamp_ns;
+  if (static_cast<double>(stamp_ns - *start_ns_) * 1e-9 > config_.timeout_s) {
     return fail(phase_ == CalibrationPhase::kHoldPose
                     ? "timed out: the " + pose_ + " was not held still for " + seconds(config_.hold_s) +
                           " with every sensor streaming"

@@ -33,4 +33,15 @@ if(MOCAP_BUILD_SERVER)
     MOCAPD_EXE="$<TARGET_FILE:mocapd>"
     MOCAP_SIM_EXE="$<TARGET_FILE:mocap-sim>")
   add_dependencies(mocap_sim_chain_test mocapd mocap-sim)
+
+  # The skeleton proof: calibration, frames, joints and positions against the sim's truth (label "dds").
+  mocap_add_test(mocap_skeleton_proof_test dds SOURCES skeleton_proof_test.cpp
+    LIBS mocap::clients_dds mocap::clients_common mocap::dds)
+  target_include_directories(mocap_skeleton_proof_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/server/support)
+  target_compile_definitions(mocap_skeleton_proof_test PRIVATE
+    MOCAP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+    MOCAPD_EXE="$<TARGET_FILE:mocapd>"
+    MOCAP_SIM_EXE="$<TARGET_FILE:mocap-sim>"
+    MOCAP_COMMAND_EXE="$<TARGET_FILE:mocap-command>")
+  add_dependencies(mocap_skeleton_proof_test mocapd mocap-sim mocap-command)
 endif()

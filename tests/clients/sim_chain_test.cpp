@@ -1,14 +1,13 @@
 // SPDX-License-Identifier: MIT
 // Label "dds": the whole chain mocap-sim → mocapd → mocap/segment, as built, on SHM in its own domain.
-// Every sample the sim sends must be accepted, and the published orientations (today the sensor's
-// orientation: no mounting calibration yet) must follow the sim's truth q_SegToE ⊗ q_StoSeg.
+// Every sample the sim sends must be accepted, and the published orientations (uncalibrated: the
+// sensor's orientation) must follow the sim's truth q_SegToE ⊗ q_StoSeg.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fstream>
 #include <map>
-#include <sstream>
 
 #include "SegmentStatePubSubTypes.h"
 #include "ServerStatusPubSubTypes.h"
@@ -19,6 +18,7 @@
 #include "mocap/dds/topics.hpp"
 #include "mocap/filters/quaternion.hpp"
 #include "mocap/server/config.hpp"
+#include "sim_truth.hpp"
 
 namespace mocap::test {
 namespace {
@@ -58,40 +58,6 @@ skeleton:
   return path.string();
 }
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream s(line);
-  std::string field;
-  while (std::getline(s, field, ',')) out.push_back(field);
-  return out;
-}
-
-/// segment → q_SegToE per tick, from mocap-sim --truth.
-std::map<std::string, std::vector<Quat>> read_truth(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::map<std::string, std::vector<Quat>> out;
-  while (std::getline(in, line)) {
-    const auto f = split(line);
-    out[f.at(1)].emplace_back(std::stod(f.at(2)), std::stod(f.at(3)), std::stod(f.at(4)), std::stod(f.at(5)));
-  }
-  return out;
-}
-
-/// segment → q_StoSeg, from the sidecar <truth>.mounting.csv.
-std::map<std::string, Quat> read_mountings(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::map<std::string, Quat> out;
-  while (std::getline(in, line)) {
-    const auto f = split(line);
-    out[f.at(1)] = Quat(std::stod(f.at(2)), std::stod(f.at(3)), std::stod(f.at(4)), std::stod(f.at(5)));
-  }
-  return out;
-}
-
 TEST(SimulatedActor, FullBodyConfigNamesTheActorsSegments) {
   for (const char* name : {"full_body.yaml", "upper_body.yaml"}) {
     for (const auto& s : server::load_config(std::string(MOCAP_CONFIG_DIR) + "/" + name).skeleton.segments) {
@@ -113,7 +79,8 @@ TEST(SimulatedActor, ChainSimToDaemonFollowsTheTruth) {
   std::map<std::string, std::vector<std::pair<std::int64_t, Quat>>> published;
   std::optional<mocap::ServerStatus> status;
   {
-    ChildProcess daemon({MOCAPD_EXE, "--config", config_path, "--domain", std::to_string(domain)},
+    ChildProcess daemon({MOCAPD_EXE, "--config", config_path, "--domain", std::to_string(domain),
+                         "--calibration-file", (dir / "none.calibration.yaml").string()},
                         dir / "mocapd.log");
     dds::Participant participant(domain, config.transport, "sim-chain-test");
     auto* segments =
@@ -177,7 +144,7 @@ TEST(SimulatedActor, ChainSimToDaemonFollowsTheTruth) {
       const double t = static_cast<double>(stamp_ns - kStartStampNs) * 1e-9;
       if (t < converged_after_s) continue;
       const auto tick = static_cast<std::size_t>(std::floor(t * kRateHz + 0.5));
-      const Quat q_StoE = filters::quat_mul(truth.at(segment).at(tick), mountings.at(segment));
+      const Quat q_StoE = filters::quat_mul(truth.at(segment).at(tick).q_SegToE, mountings.at(segment));
       const double e = filters::angle_between(q, q_StoE) * 180.0 / std::numbers::pi;
       worst = std::max(worst, e);
       sum_sq += e * e;

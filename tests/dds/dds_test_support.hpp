@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -67,7 +68,8 @@ class Chain {
 
   void start_daemon() {
     daemon_ = std::make_unique<ChildProcess>(
-        std::vector<std::string>{MOCAPD_EXE, "--config", config_, "--domain", domain_, "--log-level", "info"},
+        std::vector<std::string>{MOCAPD_EXE, "--config", config_, "--domain", domain_, "--log-level", "info",
+                                 "--calibration-file", (dir_ / "calibration.yaml").string()},
         dir_ / "mocapd.log");
   }
 
@@ -134,7 +136,8 @@ class Chain {
   std::vector<std::unique_ptr<ChildProcess>> records_;
 };
 
-/// Both files hold the same number of rows, with equal t (to 1 ns) and quaternions within `tol`.
+/// Both files hold the same number of rows, with equal t (to 1 ns) and rotations within `tol` per
+/// quaternion component.
 inline void expect_same_orientations(const std::filesystem::path& actual,
                                      const std::filesystem::path& expected, double tol) {
   const auto a = clients::read_orientation_csv(actual);
@@ -144,7 +147,9 @@ inline void expect_same_orientations(const std::filesystem::path& actual,
   std::size_t worst_row = 0;
   for (std::size_t i = 0; i < a.size(); ++i) {
     ASSERT_NEAR(a[i].t, e[i].t, 1e-9) << "row " << i;
-    const double d = (a[i].q_StoE - e[i].q_StoE).cwiseAbs().maxCoeff();
+    // q and −q are one rotation (mocapd publishes w ≥ 0; a filter may not).
+    const double d = std::min((a[i].q_StoE - e[i].q_StoE).cwiseAbs().maxCoeff(),
+                              (a[i].q_StoE + e[i].q_StoE).cwiseAbs().maxCoeff());
     if (!(d <= worst)) {
       worst = d;
       worst_row = i;

@@ -195,7 +195,8 @@ Eigen::Vector3d SegmentMotion::point_acceleration_E(const Eigen::Vector3d& r_Seg
   return a_E + c * (alpha_Seg.cross(r_Seg) + omega_Seg.cross(omega_Seg.cross(r_Seg)));
 }
 
-BodyMotion::BodyMotion(const BodyMotionParams& params) : heading_rad_(params.heading_rad) {
+BodyMotion::BodyMotion(const BodyMotionParams& params)
+    : heading_rad_(params.heading_rad), warmup_s_(params.warmup_s) {
   for (std::size_t i = 0; i < kSegmentCount; ++i) {
     const auto& d = bone_defaults()[i];
     const auto it = params.lengths.find(kBodySegmentNames[i]);
@@ -235,7 +236,9 @@ std::string_view BodyMotion::phase(double t_s) {
 }
 
 std::vector<SegmentPose> BodyMotion::poses(double t_s) const {
-  const Script s = script(t_s - std::floor(t_s / kLoopSeconds) * kLoopSeconds);
+  // The script starts and ends every loop in the still N-pose, so the warm-up joins it smoothly.
+  const double t = std::max(0.0, t_s - warmup_s_);
+  const Script s = script(t - std::floor(t / kLoopSeconds) * kLoopSeconds);
   const Quat q_heading = rot_z(heading_rad_ + s.yaw);
   std::vector<SegmentPose> out(kSegmentCount);
   out[kPelvis].q_SegToE = quat_mul(q_heading, s.q_joint[kPelvis]);

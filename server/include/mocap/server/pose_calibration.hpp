@@ -44,8 +44,9 @@ class PoseCalibrator {
   /// `skeleton` ordered parents first, as the FilterBank's segments.
   PoseCalibrator(const SkeletonConfig& skeleton, const CalibrationConfig& config);
 
-  /// Starts (or restarts) a calibration in `pose` (empty: the configured one) at `stamp_ns`. Returns why
-  /// it cannot start (an unknown pose), or nothing.
+  /// Starts (or restarts) a calibration in `pose` (empty: the configured one) at `stamp_ns` (0: before any
+  /// sample; the time-out then counts from the first observe()). Returns why it cannot start (an unknown
+  /// pose), or nothing.
   std::optional<std::string> start(std::string_view pose, std::int64_t stamp_ns);
 
   /// One look at every sensor (indexed like the segments) at one instant. Returns true when the phase
@@ -84,8 +85,8 @@ class PoseCalibrator {
   CalibrationPhase phase_ = CalibrationPhase::kNone;
   std::string message_ = "not calibrated";
   std::string pose_;
-  std::vector<filters::Quat> q_pose_B_;  ///< each segment's orientation in the body frame in the pose
-  std::int64_t start_ns_ = 0;
+  std::vector<filters::Quat> q_pose_B_;   ///< each segment's orientation in the body frame in the pose
+  std::optional<std::int64_t> start_ns_;  ///< nullopt: started before any sample
   std::int64_t window_start_ns_ = 0;
   std::vector<filters::Quat> window_first_;  ///< each sensor at the start of the still window
   std::vector<Eigen::Vector4d> window_sum_;  ///< sums of the window's quaternions, for the mean

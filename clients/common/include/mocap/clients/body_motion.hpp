@@ -52,6 +52,9 @@ struct BodyMotionParams {
   double heading_rad = 0.0;
   /// Segment name → length in m (the YAML's `length`); segments not named keep their default.
   std::map<std::string, double, std::less<>> lengths;
+  /// s the actor stands still in the N-pose before the script's first loop begins (sensors warming up,
+  /// filters settling); the script's time is t − warmup_s.
+  double warmup_s = 0.0;
 };
 
 class BodyMotion {
@@ -70,7 +73,7 @@ class BodyMotion {
   /// What the script does at `t_s` ("calibration pose", "walking in place", ...), for people.
   [[nodiscard]] static std::string_view phase(double t_s);
 
-  /// Forward kinematics at `t_s` (s since the start; the script loops), every segment.
+  /// Forward kinematics at `t_s` (s since the start, warm-up included; the script loops), every segment.
   [[nodiscard]] std::vector<SegmentPose> poses(double t_s) const;
   /// Poses with angular rate, angular and linear acceleration: central differences of poses() at a 1 ms
   /// step, far below the script's time scales (its joint angles are C² smooth), so errors are ~1e-6.
@@ -78,6 +81,7 @@ class BodyMotion {
 
  private:
   double heading_rad_;
+  double warmup_s_;
   std::array<Eigen::Vector3d, kBodySegmentNames.size()> bone_Seg_;
   /// Each segment's origin in its parent's frame (the root: in the body frame above the ground).
   std::array<Eigen::Vector3d, kBodySegmentNames.size()> joint_Par_;
