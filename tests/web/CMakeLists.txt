@@ -1,7 +1,7 @@
 # Label "dds": mocap-web over HTTP/WebSocket (http_test.mjs) and in Debian's Chromium driven by
 # playwright-core (viewer_test.mjs), with real mocapd and mocap-sim processes. playwright-core comes from
 # the npm registry at build time (npm ci of the committed lock into the build tree); it never downloads a
-# browser. Output (logs, screenshot): build-dir/tests/web/out.
+# browser. Output: build-dir/tests/web/out/viewer (logs, mocap-web.png) and out/http.
 find_program(MOCAP_NODE node)
 find_program(MOCAP_CHROMIUM NAMES chromium chromium-browser)
 if(NOT MOCAP_NODE OR NOT MOCAP_CHROMIUM)
@@ -36,3 +36,6 @@ add_test(NAME WebServer.Http COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/h
 add_test(NAME WebViewer.Browser COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.mjs)
 set_tests_properties(WebServer.Http PROPERTIES LABELS dds TIMEOUT 60 ENVIRONMENT "${test_env}")
 set_tests_properties(WebViewer.Browser PROPERTIES LABELS dds TIMEOUT 150 ENVIRONMENT "${test_env}")
+
+# The JSON contract with the page, without DDS traffic or a browser.
+mocap_add_test(mocap_web_json_tests clients SOURCES wire_json_test.cpp LIBS mocap_web_json)

@@ -10,7 +10,7 @@ import { check, env, main, Proc, run, shmFilesOf, unused, until } from './suppor
 
 const web = env('MOCAP_WEB');
 const config = env('MOCAP_CONFIG');
-const outDir = env('MOCAP_WEB_TEST_OUT');
+const outDir = path.join(env('MOCAP_WEB_TEST_OUT'), 'http'); // logs (and screenshot) of this run only
 // Fast DDS allows domains 0..232 only; 36..39 are this test's (32..35 the viewer test's).
 const domain = Number(process.env.MOCAP_WEB_TEST_DOMAIN ?? 36 + (process.pid % 4));
 
@@ -118,6 +118,7 @@ class RawWebSocket {
 }
 
 await main(async () => {
+  fs.rmSync(outDir, { recursive: true, force: true });
   fs.mkdirSync(outDir, { recursive: true });
   const shmBefore = new Set(shmFilesOf(domain));
 

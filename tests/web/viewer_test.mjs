@@ -19,7 +19,7 @@ const sim = env('MOCAP_SIM');
 const web = env('MOCAP_WEB');
 const config = env('MOCAP_CONFIG');
 const chromiumExe = env('CHROMIUM');
-const outDir = env('MOCAP_WEB_TEST_OUT');
+const outDir = path.join(env('MOCAP_WEB_TEST_OUT'), 'viewer'); // logs (and screenshot) of this run only
 // Fast DDS allows domains 0..232 only; 32..35 are this test's (36..39 the HTTP test's).
 const domain = Number(process.env.MOCAP_WEB_TEST_DOMAIN ?? 32 + (process.pid % 4));
 const maxRate = 20;
@@ -27,6 +27,7 @@ const stoppedSensor = 'imu-07'; // hand_l in config/full_body.yaml
 const stopAfterS = 14;
 
 await main(async () => {
+  fs.rmSync(outDir, { recursive: true, force: true });
   fs.mkdirSync(outDir, { recursive: true });
   const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'mocap-web-test-'));
   // A fresh state directory: mocapd must not load a calibration saved by an earlier run.

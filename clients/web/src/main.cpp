@@ -184,10 +184,8 @@ int main(int argc, char** argv) {
         mocap::dds::kSkeletonTopic, config.topics.skeleton);
     auto* status_reader = participant.make_reader<mocap::ServerStatusPubSubType>(mocap::dds::kStatusTopic,
                                                                                  config.topics.status);
-    // Commands are requests of the moment: reliable, but never replayed to a daemon that starts later.
-    const mocap::dds::QosSpec command_qos{.reliability = mocap::dds::Reliability::kReliable, .depth = 8};
     auto* command_writer =
-        participant.make_writer<mocap::CommandPubSubType>(mocap::dds::kCommandTopic, command_qos);
+        participant.make_writer<mocap::CommandPubSubType>(mocap::dds::kCommandTopic, config.topics.command);
 
     const json hello{{"type", "hello"},
                      {"program", "mocap-web"},

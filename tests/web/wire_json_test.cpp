@@ -1,0 +1,140 @@
+// SPDX-License-Identifier: MIT
+// The JSON contract between mocap-web and its page (docs/web.md): field names, units, enum spellings,
+// and which commands are accepted.
+#include "wire_json.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace mocap::web {
+namespace {
+
+mocap::SegmentState segment(const std::string& name, mocap::SegmentHealth health) {
+  mocap::SegmentState s;
+  s.segment(name);
+  s.sensor_id("imu-" + name);
+  s.stamp_ns(1'500'000'000);
+  s.orientation().w(0.7071067811865476);
+  s.orientation().z(0.7071067811865476);
+  s.euler().yaw(1.5707963267948966);
+  s.position().z(0.123456789);
+  s.end().z(0.5);
+  s.calibrated(true);
+  s.health(health);
+  s.accepted(42);
+  s.rejected(3);
+  return s;
+}
+
+TEST(WireJson, FrameCarriesEverySegmentFieldInWireUnits) {
+  mocap::SkeletonFrame frame;
+  frame.skeleton("actor1");
+  frame.stamp_ns(1'500'000'000);
+  frame.segments().push_back(segment("pelvis", mocap::SEGMENT_OK));
+  frame.segments().push_back(segment("hand_l", mocap::SEGMENT_STALE));
+  const auto j = frame_json(frame, 7);
+  EXPECT_EQ(j["type"], "frame");
+  EXPECT_EQ(j["skeleton"], "actor1");
+  EXPECT_EQ(j["stamp_ns"], 1'500'000'000);
+  EXPECT_EQ(j["number"], 7);
+  ASSERT_EQ(j["segments"].size(), 2u);
+  const auto& s = j["segments"][0];
+  EXPECT_EQ(s["segment"], "pelvis");
+  EXPECT_EQ(s["sensor_id"], "imu-pelvis");
+  EXPECT_EQ(s["health"], "ok");
+  EXPECT_EQ(j["segments"][1]["health"], "stale");
+  EXPECT_DOUBLE_EQ(s["orientation"][0].get<double>(), 0.70711);  // w first, rounded to 1e-5
+  EXPECT_DOUBLE_EQ(s["orientation"][3].get<double>(), 0.70711);
+  EXPECT_DOUBLE_EQ(s["euler"][2].get<double>(), 1.5708);      // yaw, radians
+  EXPECT_DOUBLE_EQ(s["position"][2].get<double>(), 0.12346);  // metres, 10 µm
+  EXPECT_DOUBLE_EQ(s["end"][2].get<double>(), 0.5);
+  for (const char* key : {"joint", "joint_euler", "calibrated", "accepted", "rejected", "stamp_ns"}) {
+    EXPECT_TRUE(s.contains(key)) << key;
+  }
+  EXPECT_EQ(s["rejected"], 3);
+  EXPECT_LT(j.dump().size(), 1200u);
+}
+
+TEST(WireJson, NonFiniteValuesBecomeNull) {
+  mocap::SkeletonFrame frame;
+  auto s = segment("pelvis", mocap::SEGMENT_INITIALISING);
+  s.position().x(std::numeric_limits<double>::quiet_NaN());
+  frame.segments().push_back(s);
+  const auto text = frame_json(frame, 1).dump();
+  EXPECT_NE(text.find("\"position\":[null,"), std::string::npos) << text;
+  EXPECT_NE(text.find("\"health\":\"initialising\""), std::string::npos);
+}
+
+TEST(WireJson, StatusNamesTheCalibrationStateAndEverySensorCounter) {
+  mocap::ServerStatus status;
+  status.server("mocapd");
+  status.calibration(mocap::CALIBRATION_AWAIT_BEND);
+  status.calibration_message("bend a knee");
+  status.last_command_id(12);
+  status.last_command_result("accepted");
+  mocap::SensorStatus sensor;
+  sensor.sensor_id("imu-07");
+  sensor.segment("hand_l");
+  sensor.stale(true);
+  sensor.rate_hz(99.123456);
+  sensor.rejected_out_of_range(2);
+  status.sensors().push_back(sensor);
+  const auto j = status_json(status);
+  EXPECT_EQ(j["type"], "status");
+  EXPECT_EQ(j["calibration"], "CALIBRATION_AWAIT_BEND");
+  EXPECT_EQ(j["calibration_message"], "bend a knee");
+  EXPECT_EQ(j["last_command_id"], 12);
+  EXPECT_EQ(j["last_command_result"], "accepted");
+  ASSERT_EQ(j["sensors"].size(), 1u);
+  const auto& s = j["sensors"][0];
+  EXPECT_EQ(s["stale"], true);
+  EXPECT_EQ(s["rejected_out_of_range"], 2);
+  EXPECT_DOUBLE_EQ(s["rate_hz"].get<double>(), 99.12346);
+  for (const char* key : {"accepted", "rejected_non_finite", "rejected_stamp_order", "sequence_gaps",
+                          "gap_resets", "mag_dropped", "calibrated", "last_error"}) {
+    EXPECT_TRUE(s.contains(key)) << key;
+  }
+  for (auto state : {mocap::CALIBRATION_NONE, mocap::CALIBRATION_HOLD_POSE, mocap::CALIBRATION_DONE,
+                     mocap::CALIBRATION_FAILED}) {
+    EXPECT_EQ(std::string(calibration_name(state)).rfind("CALIBRATION_", 0), 0u);
+  }
+}
+
+TEST(WireJson, CommandsThePageMaySend) {
+  std::string error;
+  auto c = parse_command(R"({"type":"command","command":"calibrate"})", error);
+  ASSERT_TRUE(c) << error;
+  EXPECT_EQ(c->kind, mocap::COMMAND_CALIBRATE_POSE);
+  EXPECT_EQ(c->argument, "");
+  c = parse_command(R"({"type":"command","command":"calibrate","argument":"tpose"})", error);
+  ASSERT_TRUE(c) << error;
+  EXPECT_EQ(c->argument, "tpose");
+  c = parse_command(R"({"type":"command","command":"reset_heading","argument":"tpose"})", error);
+  ASSERT_TRUE(c) << error;
+  EXPECT_EQ(c->kind, mocap::COMMAND_RESET_HEADING);
+  EXPECT_EQ(c->argument, "") << "reset heading takes no argument";
+  EXPECT_STREQ(command_name(mocap::COMMAND_RESET_HEADING), "reset_heading");
+}
+
+TEST(WireJson, MalformedCommandsAreRefusedWithAReason) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"not json", "JSON"},
+      {"[1,2]", "JSON object"},
+      {R"({"type":"frame"})", "message type"},
+      {R"({"type":"command","command":"reload"})", "unknown command"},
+      {R"({"type":"command","command":"calibrate","argument":"../../x"})", "pose name"},
+      {R"({"type":"command","command":"calibrate","argument":3})", "pose name"},
+      {R"({"type":"command","command":"calibrate","argument":"aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa"})",
+       "pose name"},
+  };
+  for (const auto& [text, reason] : cases) {
+    std::string error;
+    EXPECT_FALSE(parse_command(text, error)) << text;
+    EXPECT_NE(error.find(reason), std::string::npos) << text << " -> " << error;
+  }
+}
+
+}  // namespace
+}  // namespace mocap::web
