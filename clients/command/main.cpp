@@ -23,22 +23,6 @@ using Clock = std::chrono::steady_clock;
 
 constexpr int kExitRefused = 3;
 
-const char* state_name(mocap::CalibrationState s) {
-  switch (s) {
-    case mocap::CALIBRATION_NONE:
-      return "none";
-    case mocap::CALIBRATION_HOLD_POSE:
-      return "hold_pose";
-    case mocap::CALIBRATION_AWAIT_BEND:
-      return "await_bend";
-    case mocap::CALIBRATION_DONE:
-      return "done";
-    case mocap::CALIBRATION_FAILED:
-      return "failed";
-  }
-  return "?";
-}
-
 /// The newest status of `server`, if one arrived.
 std::optional<mocap::ServerStatus> take_status(fdds::DataReader& reader, const std::string& server) {
   std::optional<mocap::ServerStatus> newest;
@@ -95,7 +79,7 @@ int main(int argc, char** argv) {
     if (action == "status") {
       while (Clock::now() < deadline) {
         if (auto s = take_status(*statuses, server)) {
-          std::printf("%s: calibration %s: %s\n", server.c_str(), state_name(s->calibration()),
+          std::printf("%s: calibration %s: %s\n", server.c_str(), mocap::clients::to_string(s->calibration()),
                       s->calibration_message().c_str());
           for (const auto& sensor : s->sensors()) {
             std::printf("  %-10s %-12s %7.1f Hz%s%s\n", sensor.sensor_id().c_str(), sensor.segment().c_str(),
@@ -143,7 +127,8 @@ int main(int argc, char** argv) {
       }
       if (s->calibration_message() != last_message) {
         last_message = s->calibration_message();
-        std::printf("calibration %s: %s\n", state_name(s->calibration()), last_message.c_str());
+        std::printf("calibration %s: %s\n", mocap::clients::to_string(s->calibration()),
+                    last_message.c_str());
         std::fflush(stdout);
       }
       if (s->calibration() == mocap::CALIBRATION_DONE) return 0;

@@ -64,18 +64,22 @@ class RateMeter {
   std::deque<std::pair<Clock::time_point, std::uint64_t>> window_;
 };
 
+// Angles in degrees: the segment in the skeleton frame, then its joint to the parent (docs/skeleton.md:
+// j.pitch is flexion, j.roll abduction, j.yaw axial rotation, with per-joint signs).
 void print_header() {
-  std::printf("%-12s %10s %8s %8s %8s %8s %-12s %9s %8s\n", "segment", "t s", "roll", "pitch", "yaw",
-              "rate Hz", "status", "accepted", "rejected");
+  std::printf("%-12s %10s %7s %7s %7s %7s %7s %7s %6s %7s %-12s %9s %8s\n", "segment", "t s", "roll", "pitch",
+              "yaw", "j.roll", "j.pitch", "j.yaw", "calib", "rate Hz", "status", "accepted", "rejected");
 }
 
 void print_row(const mocap::SegmentState& s, double hz) {
   char rate[16] = "-";
   if (std::isfinite(hz)) std::snprintf(rate, sizeof rate, "%.1f", hz);
-  std::printf("%-12s %10.4f %8.2f %8.2f %8.2f %8s %-12s %9llu %8llu\n", s.segment().c_str(),
-              static_cast<double>(s.stamp_ns()) * 1e-9, deg(s.euler().roll()), deg(s.euler().pitch()),
-              deg(s.euler().yaw()), rate, health_name(s.health()),
-              static_cast<unsigned long long>(s.accepted()), static_cast<unsigned long long>(s.rejected()));
+  std::printf("%-12s %10.4f %7.1f %7.1f %7.1f %7.1f %7.1f %7.1f %6s %7s %-12s %9llu %8llu\n",
+              s.segment().c_str(), static_cast<double>(s.stamp_ns()) * 1e-9, deg(s.euler().roll()),
+              deg(s.euler().pitch()), deg(s.euler().yaw()), deg(s.joint_euler().roll()),
+              deg(s.joint_euler().pitch()), deg(s.joint_euler().yaw()), s.calibrated() ? "yes" : "no", rate,
+              health_name(s.health()), static_cast<unsigned long long>(s.accepted()),
+              static_cast<unsigned long long>(s.rejected()));
 }
 
 /// The segment table: on a terminal one row per segment, redrawn in place five times a second; otherwise
@@ -124,19 +128,23 @@ class SegmentTable {
 };
 
 void print(const mocap::ServerStatus& st) {
-  std::printf("status %s unknown_sensor_samples=%llu last_unknown=%s\n", st.server().c_str(),
-              static_cast<unsigned long long>(st.unknown_sensor_samples()), st.last_unknown_sensor().c_str());
+  std::printf(
+      "status %s unknown_sensor_samples=%llu last_unknown=%s calibration=%s (%s) last_command=%u: %s\n",
+      st.server().c_str(), static_cast<unsigned long long>(st.unknown_sensor_samples()),
+      st.last_unknown_sensor().c_str(), mocap::clients::to_string(st.calibration()),
+      st.calibration_message().c_str(), st.last_command_id(), st.last_command_result().c_str());
   for (const auto& s : st.sensors()) {
     std::printf(
         "  %s (%s) accepted=%llu non_finite=%llu out_of_range=%llu stamp_order=%llu seq_gaps=%llu "
         "gap_resets=%llu "
-        "mag_dropped=%llu rate=%.1f Hz last_error=%s\n",
+        "mag_dropped=%llu rate=%.1f Hz stale=%d calibrated=%d last_error=%s\n",
         s.sensor_id().c_str(), s.segment().c_str(), static_cast<unsigned long long>(s.accepted()),
         static_cast<unsigned long long>(s.rejected_non_finite()),
         static_cast<unsigned long long>(s.rejected_out_of_range()),
         static_cast<unsigned long long>(s.rejected_stamp_order()),
         static_cast<unsigned long long>(s.sequence_gaps()), static_cast<unsigned long long>(s.gap_resets()),
-        static_cast<unsigned long long>(s.mag_dropped()), s.rate_hz(), s.last_error().c_str());
+        static_cast<unsigned long long>(s.mag_dropped()), s.rate_hz(), s.stale() ? 1 : 0,
+        s.calibrated() ? 1 : 0, s.last_error().c_str());
   }
 }
 

@@ -210,12 +210,15 @@ TEST_F(Pipeline, LateJoinerSeesLastState) {
   ASSERT_EQ(echo.wait(std::chrono::seconds(10)), 0) << echo.output();
   const std::string out = echo.output();
   EXPECT_NE(out.find("skeleton broad t=3.4965"), std::string::npos) << out;  // last stamp of 1000 rows
-  // The table: segment, t, roll, pitch, yaw (degrees), rate (none from a single frame), status, counters.
-  EXPECT_TRUE(
-      std::regex_search(out, std::regex(R"(segment +t s +roll +pitch +yaw +rate Hz +status +accepted)")))
+  // The table: segment, t, roll, pitch, yaw and the joint's (degrees), calibrated, rate (none from a
+  // single frame), status, counters.
+  EXPECT_TRUE(std::regex_search(
+      out,
+      std::regex(
+          R"(segment +t s +roll +pitch +yaw +j.roll +j.pitch +j.yaw +calib +rate Hz +status +accepted)")))
       << out;
   EXPECT_TRUE(
-      std::regex_search(out, std::regex(R"(\nimu +3\.4965( +-?[0-9]+\.[0-9]{2}){3} +- +stale +1000 +0\n)")))
+      std::regex_search(out, std::regex(R"(\nimu +3\.4965( +-?[0-9]+\.[0-9]){6} +no +- +stale +1000 +0\n)")))
       << out;
 
   const auto status = await_status(

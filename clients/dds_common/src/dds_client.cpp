@@ -47,6 +47,22 @@ mocap::ImuSample to_wire(const std::string& sensor_id, std::uint32_t seq, const 
   return out;
 }
 
+const char* to_string(mocap::CalibrationState state) {
+  switch (state) {
+    case mocap::CALIBRATION_NONE:
+      return "none";
+    case mocap::CALIBRATION_HOLD_POSE:
+      return "hold_pose";
+    case mocap::CALIBRATION_AWAIT_BEND:
+      return "await_bend";
+    case mocap::CALIBRATION_DONE:
+      return "done";
+    case mocap::CALIBRATION_FAILED:
+      return "failed";
+  }
+  return "?";
+}
+
 filters::Quat orientation_of(const mocap::SegmentState& state) {
   const auto& q = state.orientation();
   return {q.w(), q.x(), q.y(), q.z()};

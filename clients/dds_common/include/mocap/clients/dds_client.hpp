@@ -9,6 +9,7 @@
 
 #include "ImuSample.h"
 #include "SegmentState.h"
+#include "ServerStatus.h"
 #include "mocap/filters/imu_sample.hpp"
 #include "mocap/server/config.hpp"
 
@@ -27,6 +28,8 @@ struct DdsOptions {
 
 mocap::ImuSample to_wire(const std::string& sensor_id, std::uint32_t seq, const filters::ImuSample& sample);
 filters::Quat orientation_of(const mocap::SegmentState& state);
+/// "none", "hold_pose", "await_bend", "done" or "failed".
+const char* to_string(mocap::CalibrationState state);
 
 /// Parses the command line. Returns the exit code when the program should stop at once: 0 after --help,
 /// 1 after a bad command line (CLI11's own codes are not documented anywhere, 1 is); nullopt otherwise.
