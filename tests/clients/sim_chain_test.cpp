@@ -155,9 +155,7 @@ TEST(SimulatedActor, ChainSimToDaemonFollowsTheTruth) {
     EXPECT_LT(worst, 5.0);
   }
   EXPECT_EQ(published.size(), sensors);
-  const auto leftovers = shm_leftovers(shm_before, domain);
-  EXPECT_EQ(leftovers, std::vector<std::string>{}) << "fastrtps_* files left in /dev/shm";
-  remove_shm_files(leftovers);
+  expect_no_shm_leftovers(shm_before, domain);
   if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
 }
 

@@ -367,9 +367,7 @@ TEST(SkeletonProof, CalibratedBodyFollowsTheTruthSurvivesRestartAndResetsHeading
     EXPECT_LT(e.position_rms(), 0.02);
   }
 
-  const auto leftovers = shm_leftovers(shm_before, domain);
-  EXPECT_EQ(leftovers, std::vector<std::string>{}) << "fastrtps_* files left in /dev/shm";
-  remove_shm_files(leftovers);
+  expect_no_shm_leftovers(shm_before, domain);
   if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
 }
 

@@ -83,9 +83,7 @@ TEST(Loopback, ImuSampleInSegmentStateOut) {
     EXPECT_EQ(imu, kCount / 2);
     EXPECT_EQ(got.back().accepted(), kCount / 2);
   }
-  const auto leftovers = shm_leftovers(shm_before, test_domain(0));
-  EXPECT_EQ(leftovers, std::vector<std::string>{});
-  remove_shm_files(leftovers);
+  expect_no_shm_leftovers(shm_before, test_domain(0));
 }
 
 }  // namespace

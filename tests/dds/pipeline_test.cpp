@@ -79,9 +79,7 @@ class Pipeline : public ::testing::Test {
   }
   void TearDown() override {
     if (IsSkipped()) return;
-    const auto leftovers = shm_leftovers(shm_before_, domain_);
-    EXPECT_EQ(leftovers, std::vector<std::string>{}) << "fastrtps_* files left in /dev/shm";
-    remove_shm_files(leftovers);
+    expect_no_shm_leftovers(shm_before_, domain_);
   }
   /// Claims test `index`'s domain (dds_test_support.hpp); TearDown checks its /dev/shm files.
   int use_domain(int index) { return domain_ = test_domain(index); }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -144,6 +145,13 @@ inline std::vector<std::string> shm_leftovers(const std::set<std::string>& befor
 inline void remove_shm_files(const std::vector<std::string>& names) {
   std::error_code ec;
   for (const auto& name : names) std::filesystem::remove(std::filesystem::path("/dev/shm") / name, ec);
+}
+
+/// Fails the test if our processes left port files of `domain` in /dev/shm since `before`, and removes them.
+inline void expect_no_shm_leftovers(const std::set<std::string>& before, int domain) {
+  const auto leftovers = shm_leftovers(before, domain);
+  EXPECT_EQ(leftovers, std::vector<std::string>{}) << "fastrtps_* files left in /dev/shm";
+  remove_shm_files(leftovers);
 }
 
 }  // namespace mocap::test
