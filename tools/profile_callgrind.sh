@@ -64,6 +64,11 @@ estimate = find(rows, r"mocap::server::FilterBank::estimate\(")
 to_wire = find(rows, r"mocap::server::to_wire\(mocap::server::SegmentEstimate")
 write = find(rows, r"eprosima::fastdds::dds::DataWriter::write\(void\*\)")
 take = find(rows, r"eprosima::fastdds::dds::DataReader::take\(")
+receive = find(rows, r"eprosima::fastrtps::rtps::ReceiverResource::OnDataReceived\(")
+skeleton = find(rows, r"mocap::server::Daemon::publish_skeleton\(")
+status = find(rows, r"mocap::server::Daemon::publish_status\(")
+update = find(rows, r"mocap::filters::\w+::update\(mocap::filters::ImuSample const&\)")
+startup = find(rows, r"^\S*main\.cpp:main$")
 t = total("mocapd")
 # Relay: received counts replies of the measured window only; the relay also saw the warm-up, so use
 # its own count from the log if present.
@@ -76,11 +81,18 @@ rt = total("relay")
 print(f"callgrind, 1 actor x {d['sensors']} sensors x {d['rate_hz']:.0f} Hz, {samples} samples through mocapd, {relayed} through mocap-relay")
 print(f"{'':44s} {'Ir/sample':>10s}")
 print(f"{'mocapd, whole process (all threads)':44s} {t / samples:10.0f}")
+print(f"{'  of it startup (main thread: config, entities)':44s} {startup / samples:10.0f}")
 print(f"{'  FilterBank::push (ingest + filter)':44s} {push / samples:10.0f}")
+print(f"{'    of it the filter update':44s} {update / samples:10.0f}")
 print(f"{'  FilterBank::estimate + to_wire':44s} {(estimate + to_wire) / samples:10.0f}")
 print(f"{'  DataWriter::write (SegmentState)':44s} {write / samples:10.0f}")
 print(f"{'  DataReader::take (ImuSample batches)':44s} {take / samples:10.0f}")
-print(f"{'  rest: DDS threads, WaitSet, skeleton, status':44s} {(t - push - estimate - to_wire - write - take) / samples:10.0f}")
+print(f"{'  SHM receive thread (ReceiverResource)':44s} {receive / samples:10.0f}")
+print(f"{'  SkeletonFrame (60 Hz) + ServerStatus (1 Hz)':44s} {(skeleton + status) / samples:10.0f}")
+rest = t - startup - push - estimate - to_wire - write - take - receive - skeleton - status
+print(f"{'  rest: WaitSet, event/discovery threads':44s} {rest / samples:10.0f}")
+dds = write + take + receive + rest
+print(f"split per sample: filter {update / samples:.0f} Ir, daemon {(push - update + estimate + to_wire + skeleton + status) / samples:.0f} Ir, DDS {dds / samples:.0f} Ir ({100 * dds / (t - startup):.0f} % of mocapd after startup)")
 print(f"{'mocap-relay, whole process (DDS only)':44s} {rt / relayed:10.0f}")
 PY
 echo "callgrind files: $out"

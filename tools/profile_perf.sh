@@ -4,7 +4,7 @@
 # counters) of a running mocapd while mocap-bench drives it, grouped into DDS (Fast DDS, Fast CDR, the
 # generated types, the kernel, libc), filter (mocap::filters) and daemon (mocap::server, the rest of
 # mocapd). docs/performance.md.
-#   tools/profile_perf.sh [BUILD_DIR] [ACTORS] [SENSORS] [RATE_HZ] [SECONDS] [DOMAIN]
+#   tools/profile_perf.sh [BUILD_DIR] [ACTORS] [SENSORS] [RATE_HZ] [SECONDS] [DOMAIN] [DEPTH]
 set -euo pipefail
 build=${1:-build-bench}
 actors=${2:-10}
@@ -12,9 +12,10 @@ sensors=${3:-17}
 rate=${4:-1000}
 seconds=${5:-20}
 domain=${6:-90}
+depth=${7:-8}  # keep_last depth of mocap/imu and mocap/segment
 out=$(mktemp -d /tmp/mocap-profile-XXXXXX)
 "$build/clients/loadbench/mocap-bench" --write-config "$out/bench.yaml" --actors "$actors" --sensors "$sensors" \
-  --domain "$domain" >/dev/null
+  --domain "$domain" --depth "$depth" >/dev/null
 "$build/server/mocapd" --config "$out/bench.yaml" --log-level warn 2>"$out/mocapd.log" &
 daemon=$!
 trap 'kill -INT $daemon 2>/dev/null || true' EXIT
@@ -22,13 +23,15 @@ sleep 0.5
 perf record -e cpu-clock -F 1999 -p "$daemon" -o "$out/perf.data" 2>"$out/perf.log" &
 perf_pid=$!
 "$build/clients/loadbench/mocap-bench" --external --paths mocapd --domain "$domain" --actors "$actors" \
-  --sensors "$sensors" --rate "$rate" --duration "$seconds" | tee "$out/bench.txt"
+  --sensors "$sensors" --rate "$rate" --duration "$seconds" --target-pid "$daemon" | tee "$out/bench.txt"
 kill -INT $perf_pid
 wait $perf_pid || true
 kill -INT $daemon
 wait $daemon || true
 trap - EXIT
 perf report -i "$out/perf.data" --stdio --no-children --sort dso,sym 2>/dev/null >"$out/report.txt"
+echo "top symbols:"
+grep -v "^#" "$out/report.txt" | grep "%" | head -12 | cut -c1-120
 python3 - "$out/report.txt" <<'PY'
 import re, sys
 groups = {"dds": 0.0, "filter": 0.0, "daemon": 0.0}

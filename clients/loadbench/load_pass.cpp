@@ -201,6 +201,7 @@ PassResult LoadPass::run(pid_t target, const std::atomic<bool>& stop) {
   r.send_lag_max_us = lag.max_us();
   r.send_lag_p99_us = lag.quantile_us(0.99);
   if (r.cpu_s >= 0 && r.sent > 0) r.cpu_us_per_sample = 1e6 * r.cpu_s / static_cast<double>(r.sent);
+  if (r.cpu_s >= 0 && r.received > 0) r.cpu_us_per_reply = 1e6 * r.cpu_s / static_cast<double>(r.received);
   return r;
 }
 

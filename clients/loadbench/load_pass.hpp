@@ -47,10 +47,11 @@ struct PassResult {
   double output_rate_hz = 0.0;   ///< counted replies per second, first to last reply
   double send_lag_max_us = 0.0;  ///< how late the generator wrote a burst at worst (2 cores: it competes)
   double send_lag_p99_us = 0.0;
-  double cpu_s = -1.0;  ///< CPU of the measured process over the window (utime + stime)
-  double cpu_us_per_sample = -1.0;
-  double bench_cpu_s = -1.0;  ///< CPU of mocap-bench itself over the window
-  long rss_kb_start = -1;     ///< VmRSS of the measured process after the warm-up
+  double cpu_s = -1.0;              ///< CPU of the measured process over the window (utime + stime)
+  double cpu_us_per_sample = -1.0;  ///< per sample sent in the window
+  double cpu_us_per_reply = -1.0;   ///< per reply received: the cost per sample processed when overloaded
+  double bench_cpu_s = -1.0;        ///< CPU of mocap-bench itself over the window
+  long rss_kb_start = -1;           ///< VmRSS of the measured process after the warm-up
   long rss_kb_end = -1;
   long rss_kb_min = -1;  ///< over once-a-second samples in the window
   long rss_kb_max = -1;

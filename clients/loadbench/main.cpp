@@ -45,11 +45,12 @@ struct Options {
   int baseline_domain = 91;
   std::string paths = "both";
   int repeat = 1;
-  int depth = 32;
+  int depth = 8;
   std::string mocapd = MOCAPD_EXE;
   std::string relay = MOCAP_RELAY_EXE;
   std::string log_dir;
   bool external = false;
+  int target_pid = -1;  ///< with --external: the process whose CPU and RSS are read
   double match_timeout_s = 10.0;
 };
 
@@ -73,6 +74,7 @@ nlohmann::json to_json(const PassResult& r) {
                       {"send_lag_max_us", r.send_lag_max_us},
                       {"cpu_s", r.cpu_s},
                       {"cpu_us_per_sample", r.cpu_us_per_sample},
+                      {"cpu_us_per_reply", r.cpu_us_per_reply},
                       {"bench_cpu_s", r.bench_cpu_s},
                       {"rss_kb_start", r.rss_kb_start},
                       {"rss_kb_end", r.rss_kb_end},
@@ -93,7 +95,7 @@ double median(std::vector<double> v) {
 
 /// Medians over the rounds of one path.
 nlohmann::json path_summary(const std::vector<PassResult>& runs, const std::string& path) {
-  std::vector<double> p50, p99, max, cpu, rate;
+  std::vector<double> p50, p99, max, cpu, cpu_reply, rate;
   std::uint64_t lost = 0;
   std::uint64_t sent = 0;
   for (const auto& r : runs) {
@@ -102,6 +104,7 @@ nlohmann::json path_summary(const std::vector<PassResult>& runs, const std::stri
     p99.push_back(r.latency.p99_us);
     max.push_back(r.latency.max_us);
     cpu.push_back(r.cpu_us_per_sample);
+    cpu_reply.push_back(r.cpu_us_per_reply);
     rate.push_back(r.output_rate_hz);
     lost += r.lost;
     sent += r.sent;
@@ -145,7 +148,7 @@ int run_pass(const Options& o, const std::string& path, int round, const std::st
                  path.c_str(), domain, o.match_timeout_s, o.log_dir.c_str(), path.c_str());
     return kExitNoMatch;
   }
-  result = pass.run(process ? process->pid() : -1, g_stop);
+  result = pass.run(process ? process->pid() : o.target_pid, g_stop);
   result.path = path;
   result.round = round;
   if (process) {
@@ -200,6 +203,7 @@ int main(int argc, char** argv) {
   app.add_flag("--external", o.external,
                "do not start processes: measure the mocapd (--domain) and mocap-relay (--baseline-domain) "
                "already running with a configuration from --write-config");
+  app.add_option("--target-pid", o.target_pid, "with --external: read CPU time and VmRSS of this process");
   app.add_option("--match-timeout", o.match_timeout_s, "seconds to wait for the measured process to match")
       ->check(CLI::Range(0.1, 120.0));
   app.add_option("--write-config", write_config,
