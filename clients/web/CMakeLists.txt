@@ -20,20 +20,26 @@ target_include_directories(mocap_web_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src
 target_link_libraries(mocap_web_json PUBLIC mocap::idl nlohmann_json::nlohmann_json PRIVATE mocap::warnings)
 target_compile_features(mocap_web_json PUBLIC cxx_std_20)
 
+# mocap_npm_ci(STAMP_VAR SOURCE_DIR DEST_DIR WHAT): `npm ci` of SOURCE_DIR's package.json and committed lock
+# into DEST_DIR (never the source tree), install scripts off; STAMP_VAR names the file to depend on.
+function(mocap_npm_ci stamp_var source_dir dest_dir what)
+  add_custom_command(
+    OUTPUT ${dest_dir}/npm-ci.stamp
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${dest_dir}
+    COMMAND ${CMAKE_COMMAND} -E copy ${source_dir}/package.json ${source_dir}/package-lock.json ${dest_dir}
+    COMMAND ${MOCAP_NPM} ci --no-audit --no-fund --ignore-scripts --loglevel=error
+    COMMAND ${CMAKE_COMMAND} -E touch ${dest_dir}/npm-ci.stamp
+    WORKING_DIRECTORY ${dest_dir}
+    DEPENDS ${source_dir}/package.json ${source_dir}/package-lock.json
+    COMMENT "npm ci: ${what}"
+    VERBATIM)
+  set(${stamp_var} ${dest_dir}/npm-ci.stamp PARENT_SCOPE)
+endfunction()
+
 # The page, assembled in the build tree: our files plus three.js's module build and OrbitControls.
 set(MOCAP_WEB_PAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/www CACHE INTERNAL "mocap-web's page")
 set(npm_dir ${CMAKE_CURRENT_BINARY_DIR}/npm)
-add_custom_command(
-  OUTPUT ${npm_dir}/npm-ci.stamp
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${npm_dir}
-  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/package.json
-          ${CMAKE_CURRENT_SOURCE_DIR}/package-lock.json ${npm_dir}
-  COMMAND ${MOCAP_NPM} ci --no-audit --no-fund --ignore-scripts --loglevel=error
-  COMMAND ${CMAKE_COMMAND} -E touch ${npm_dir}/npm-ci.stamp
-  WORKING_DIRECTORY ${npm_dir}
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/package.json ${CMAKE_CURRENT_SOURCE_DIR}/package-lock.json
-  COMMENT "npm ci: three.js for mocap-web"
-  VERBATIM)
+mocap_npm_ci(three_stamp ${CMAKE_CURRENT_SOURCE_DIR} ${npm_dir} "three.js for mocap-web")
 
 set(page_sources index.html style.css app.js scene.js plot.js)
 set(page_outputs)
@@ -54,7 +60,7 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E copy ${three}/build/three.module.js ${three}/build/three.core.js ${three}/LICENSE
           ${vendor}
   COMMAND ${CMAKE_COMMAND} -E copy ${three}/examples/jsm/controls/OrbitControls.js ${vendor}/addons/controls
-  DEPENDS ${npm_dir}/npm-ci.stamp
+  DEPENDS ${three_stamp}
   COMMENT "mocap-web page: three.js module build"
   VERBATIM)
 add_custom_target(mocap_web_page ALL

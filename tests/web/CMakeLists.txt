@@ -9,18 +9,8 @@ if(NOT MOCAP_NODE OR NOT MOCAP_CHROMIUM)
 endif()
 
 set(npm_dir ${CMAKE_CURRENT_BINARY_DIR}/npm)
-add_custom_command(
-  OUTPUT ${npm_dir}/npm-ci.stamp
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${npm_dir}
-  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/package.json
-          ${CMAKE_CURRENT_SOURCE_DIR}/package-lock.json ${npm_dir}
-  COMMAND ${MOCAP_NPM} ci --no-audit --no-fund --ignore-scripts --loglevel=error
-  COMMAND ${CMAKE_COMMAND} -E touch ${npm_dir}/npm-ci.stamp
-  WORKING_DIRECTORY ${npm_dir}
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/package.json ${CMAKE_CURRENT_SOURCE_DIR}/package-lock.json
-  COMMENT "npm ci: playwright-core for the mocap-web browser test"
-  VERBATIM)
-add_custom_target(mocap_web_test_npm ALL DEPENDS ${npm_dir}/npm-ci.stamp)
+mocap_npm_ci(playwright_stamp ${CMAKE_CURRENT_SOURCE_DIR} ${npm_dir} "playwright-core for the mocap-web tests")
+add_custom_target(mocap_web_test_npm ALL DEPENDS ${playwright_stamp})
 
 set(out ${CMAKE_CURRENT_BINARY_DIR}/out)
 set(test_env

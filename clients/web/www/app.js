@@ -146,9 +146,11 @@ function onFrame(f) {
     sensor.stale = sensor.staleInFrame || sensor.staleInStatus;
     sensor.rejecting = t - row.rejectedAt < REJECTING_S;
   }
-  if (scene) state.hasPositions = scene.update(f, look);
-  $('scene-note').textContent = state.webgl && !state.hasPositions && f.segments.length
-    ? 'mocapd sends no positions (no forward kinematics): segment axes shown in a row' : (state.webgl ? '' : $('scene-note').textContent);
+  if (scene) {
+    state.hasPositions = scene.update(f, look);
+    $('scene-note').textContent = state.hasPositions || !f.segments.length
+      ? '' : 'mocapd sends no positions (no forward kinematics): segment axes shown in a row';
+  }
   plot.push(t, f);
   scheduleTable();
 }
