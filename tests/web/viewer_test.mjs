@@ -25,6 +25,10 @@ const domain = Number(process.env.MOCAP_WEB_TEST_DOMAIN ?? 32 + (process.pid % 4
 const maxRate = 20;
 const stoppedSensor = 'imu-07'; // hand_l in config/full_body.yaml
 const stopAfterS = 14;
+// mocap-sim's actor stands still in the N-pose for the first 5 s of its script, then walks; a warm-up of
+// the same pose before it leaves a loaded machine more time to press Calibrate while the actor is still.
+const warmupS = 2;
+const walkStartS = warmupS + 5; // simulated time; stamps are that + 1 s
 
 await main(async () => {
   fs.rmSync(outDir, { recursive: true, force: true });
@@ -66,9 +70,9 @@ await main(async () => {
   // Calibrate needs mocapd's command reader to have matched mocap-web's writer.
   await until(() => viewerState(() => mocapViewer.link?.command_readers > 0), 10000, 'mocapd to read mocap/command');
 
-  // The actor: 0-5 s of every loop is the still calibration pose, then walking; one hand's sensor dies.
-  const actor = new Proc('mocap-sim', sim, [...dds, '--rate', 'realtime', '--stop-sensor', stoppedSensor,
-    '--stop-after', String(stopAfterS)], { outDir });
+  // The actor: the still calibration pose, then walking; one hand's sensor dies at stopAfterS.
+  const actor = new Proc('mocap-sim', sim, [...dds, '--rate', 'realtime', '--warmup', String(warmupS),
+    '--stop-sensor', stoppedSensor, '--stop-after', String(stopAfterS)], { outDir });
   const simStart = Date.now();
   await until(() => viewerState(() => mocapViewer.frames > 0 && Object.keys(mocapViewer.segments).length === 17), 10000,
     'frames with 17 segments');
@@ -76,7 +80,9 @@ await main(async () => {
   // Calibrate while the actor stands still, then watch the daemon go through the states to DONE.
   await page.click('#calibrate');
   const sent = await until(() => viewerState(() => mocapViewer.commands[0]), 5000, 'the page to send calibrate');
-  check(sent.command === 'calibrate', `calibrate sent as command ${sent.id} at ${((Date.now() - simStart) / 1000).toFixed(1)} s of the actor's loop`);
+  const pressedAt = (Date.now() - simStart) / 1000;
+  check(sent.command === 'calibrate' && pressedAt < walkStartS - 1.5,
+    `calibrate sent as command ${sent.id} ${pressedAt.toFixed(1)} s after mocap-sim started, while the actor stands still`);
   const seen = new Set();
   await until(async () => {
     const c = await viewerState(() => mocapViewer.calibration);
@@ -92,33 +98,40 @@ await main(async () => {
   check(calibratedSegments === 17, `every segment is calibrated in the frames (${calibratedSegments} of 17)`);
 
   // Frames arrive, at no more than --max-rate, and bones move between two moments of the walk.
-  await until(() => viewerState(() => mocapViewer.lastFrame && mocapViewer.lastFrame.stamp_ns * 1e-9 > 7.2), 15000,
-    'the actor to be walking (t > 6 s)');
-  const a = await viewerState(() => ({ frames: mocapViewer.frames, t: performance.now(), bones: mocapViewer.snapshot() }));
-  await sleep(1500);
-  const b = await viewerState(() => ({ frames: mocapViewer.frames, t: performance.now(), bones: mocapViewer.snapshot() }));
-  const rate = ((b.frames - a.frames) * 1000) / (b.t - a.t);
-  check(rate > maxRate * 0.5 && rate <= maxRate * 1.1, `frames arrive at ${rate.toFixed(1)}/s (--max-rate ${maxRate})`);
+  await until(() => viewerState((t) => mocapViewer.lastFrame?.stamp_ns * 1e-9 > t, 1 + walkStartS + 1.2), 15000,
+    'the actor to be walking');
+  // Snapshots every 250 ms for 3 s; the gait repeats, so compare every one with the first.
+  const take = () => viewerState(() => ({ frames: mocapViewer.frames, t: performance.now(), bones: mocapViewer.snapshot() }));
+  const a = await take();
+  let b = a;
   let moved = 0;
   let movedName = '';
   let extent = 0;
-  for (const [name, bone] of Object.entries(b.bones)) {
-    const d = Math.hypot(...bone.end.map((v, i) => v - a.bones[name].end[i]));
-    if (d > moved) [moved, movedName] = [d, name];
-    extent = Math.max(extent, ...bone.end.map(Math.abs), ...bone.position.map(Math.abs));
+  while (b.t - a.t < 3000) {
+    await sleep(250);
+    b = await take();
+    for (const [name, bone] of Object.entries(b.bones)) {
+      const d = Math.hypot(...bone.end.map((v, i) => v - a.bones[name].end[i]));
+      if (d > moved) [moved, movedName] = [d, name];
+      extent = Math.max(extent, ...bone.end.map(Math.abs), ...bone.position.map(Math.abs));
+    }
   }
+  const rate = ((b.frames - a.frames) * 1000) / (b.t - a.t);
+  // The upper bound is the limit; the lower one only says frames keep coming on a loaded machine.
+  check(rate > maxRate * 0.25 && rate <= maxRate * 1.1, `frames arrive at ${rate.toFixed(1)}/s over 3 s (--max-rate ${maxRate})`);
   check(extent > 0.3, `the bones have positions (largest coordinate ${extent.toFixed(2)} m)`);
-  check(moved > 0.05, `bones move in 1.5 s of walking (most: ${movedName}'s end, ${(moved * 100).toFixed(1)} cm)`);
+  check(moved > 0.1, `bones move while walking (most: ${movedName}'s end, ${(moved * 100).toFixed(1)} cm from where it was at the first of 12 snapshots in 3 s)`);
 
   // The stopped sensor shows as stale, in the page's state and on its table row; no other sensor does.
   await until(() => viewerState((id) => mocapViewer.sensors[id]?.stale, stoppedSensor), (stopAfterS + 10) * 1000 - (Date.now() - simStart),
     `${stoppedSensor} to show as stale`);
   const staleAt = (Date.now() - simStart) / 1000;
-  await sleep(300); // the table redraws at 10 Hz
-  const stale = await viewerState((id) => ({
-    sensors: mocapViewer.staleSensors(),
-    row: document.querySelector(`tr[data-segment="${mocapViewer.sensors[id].segment}"]`)?.className,
-  }), stoppedSensor);
+  // Only that one (a stall of the whole loaded machine could make every sensor stale for a moment).
+  const stale = await until(() => viewerState((id) => {
+    const sensors = mocapViewer.staleSensors();
+    const row = document.querySelector(`tr[data-segment="${mocapViewer.sensors[id].segment}"]`)?.className;
+    return sensors.length === 1 && row === 'stale' ? { sensors, row } : null;
+  }, stoppedSensor), 5000, `${stoppedSensor} alone to be stale, in the state and on its table row`);
   check(stale.sensors.length === 1 && stale.sensors[0] === stoppedSensor,
     `only ${stoppedSensor} is stale (${stale.sensors.join(', ')}), shown ${(staleAt - stopAfterS).toFixed(1)} s after its stream stopped`);
   check(stale.row === 'stale', `its table row is marked stale (class "${stale.row}")`);
