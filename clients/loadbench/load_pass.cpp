@@ -61,15 +61,16 @@ void set_motion(mocap::ImuSample& s, double t_s, double phase) {
 LoadPass::LoadPass(const server::ServerConfig& config, const PassOptions& options, bool read_status)
     : options_(options),
       period_ns_(std::llround(1e9 / options.rate_hz)),
-      warm_ticks_(std::llround(options.warmup_s * options.rate_hz)),
-      total_ticks_(warm_ticks_ +
-                   std::max<std::int64_t>(1, std::llround(options.duration_s * options.rate_hz))),
+      min_warm_ticks_(std::llround(options.warmup_s * options.rate_hz)),
+      max_warm_ticks_(min_warm_ticks_ + std::llround(10.0 * options.rate_hz)),
+      measured_ticks_(std::max<std::int64_t>(1, std::llround(options.duration_s * options.rate_hz))),
+      warm_ticks_(max_warm_ticks_),
       participant_(config.domain, config.transport, "mocap-bench"),
       writer_(participant_.make_writer<mocap::ImuSamplePubSubType>(dds::kImuTopic, config.topics.imu)),
       reader_(
           participant_.make_reader<mocap::SegmentStatePubSubType>(dds::kSegmentTopic, config.topics.segment)),
       write_ns_(new std::atomic<std::int64_t>[options.volume.total() * kRing]),
-      tracks_(options.volume.total(), SensorTrack{warm_ticks_, -1}) {
+      tracks_(options.volume.total()) {
   if (read_status) {
     status_reader_ =
         participant_.make_reader<mocap::ServerStatusPubSubType>(dds::kStatusTopic, config.topics.status);
@@ -104,8 +105,17 @@ void LoadPass::on_reply(const std::string& sensor, std::int64_t stamp_ns, Clock:
   const auto index = sensor_index(options_.volume, sensor);
   if (!index || stamp_ns < kStampBase || (stamp_ns - kStampBase) % period_ns_ != 0) return;
   const std::int64_t seq = (stamp_ns - kStampBase) / period_ns_;
-  if (seq < warm_ticks_ || seq >= total_ticks_) return;
   SensorTrack& track = tracks_[*index];
+  const std::int64_t warm = warm_ticks_.load(std::memory_order_acquire);
+  if (seq < warm) {
+    if (!track.answered) {
+      track.answered = true;
+      sensors_answered_.fetch_add(1, std::memory_order_release);
+    }
+    return;
+  }
+  if (seq >= warm + measured_ticks_) return;
+  if (track.next_seq < warm) track.next_seq = warm;
   if (seq <= track.highest) {
     ++out_of_order_;
     return;
@@ -142,14 +152,20 @@ PassResult LoadPass::run(pid_t target, const std::atomic<bool>& stop) {
   Clock::time_point window_end;
   const auto rate_ticks = static_cast<std::int64_t>(std::max(1.0, std::round(options_.rate_hz)));
   const auto t0 = Clock::now() + std::chrono::milliseconds(10);
-  for (std::int64_t k = 0; k < total_ticks_ && !stop.load(); ++k) {
-    if (k == warm_ticks_) {
+  std::int64_t warm = max_warm_ticks_;
+  for (std::int64_t k = 0; k < warm + measured_ticks_ && !stop.load(); ++k) {
+    if (k < warm && k >= min_warm_ticks_ &&
+        (sensors_answered_.load(std::memory_order_acquire) == samples_.size() || k == max_warm_ticks_ - 1)) {
+      warm = k + 1;  // counting starts with the next tick
+      warm_ticks_.store(warm, std::memory_order_release);
+    }
+    if (k == warm) {
       window_start = Clock::now();
       cpu_start = cpu_seconds(target);
       bench_cpu_start = own_cpu_seconds();
       r.rss_kb_start = rss_kb(target).value_or(-1);
       r.rss_kb_min = r.rss_kb_max = r.rss_kb_start;
-    } else if (k > warm_ticks_ && (k - warm_ticks_) % rate_ticks == 0) {
+    } else if (k > warm && (k - warm) % rate_ticks == 0) {
       const long rss = rss_kb(target).value_or(-1);
       r.rss_kb_min = std::min(r.rss_kb_min, rss);
       r.rss_kb_max = std::max(r.rss_kb_max, rss);
@@ -159,7 +175,7 @@ PassResult LoadPass::run(pid_t target, const std::atomic<bool>& stop) {
       const auto due = t0 + k * period + a * actor_offset;
       std::this_thread::sleep_until(due);
       const auto late = Clock::now() - due;
-      if (k >= warm_ticks_) lag.add(1e-3 * static_cast<double>(late.count()));
+      if (k >= warm) lag.add(1e-3 * static_cast<double>(late.count()));
       for (std::size_t j = 0; j < sensors; ++j) {
         const std::size_t i = static_cast<std::size_t>(a) * sensors + j;
         mocap::ImuSample& s = samples_[i];
@@ -170,9 +186,11 @@ PassResult LoadPass::run(pid_t target, const std::atomic<bool>& stop) {
         if (!writer_->write(&s)) ++r.write_failures;
       }
     }
-    if (k >= warm_ticks_) r.sent += sensors * static_cast<std::size_t>(v.actors);
+    r.written += sensors * static_cast<std::size_t>(v.actors);
+    if (k >= warm) r.sent += sensors * static_cast<std::size_t>(v.actors);
   }
   window_end = Clock::now();
+  r.warmup_s = std::chrono::duration<double>(window_start - t0).count();
   if (cpu_start) {
     if (const auto cpu_end = cpu_seconds(target)) r.cpu_s = *cpu_end - *cpu_start;
   }

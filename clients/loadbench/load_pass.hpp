@@ -27,7 +27,8 @@ struct PassOptions {
   Volume volume;
   double rate_hz = 1000.0;   ///< per sensor
   double duration_s = 10.0;  ///< measured time, after the warm-up
-  double warmup_s = 1.0;     ///< sent but not counted: matching, filter start, page faults
+  double warmup_s = 1.0;     ///< sent but not counted: matching, filter start, page faults; it lasts
+                             ///< until every sensor has had a reply (at most 10 s longer)
   double drain_s = 2.0;      ///< after the last write, how long to wait for missing replies
 };
 
@@ -36,6 +37,8 @@ struct PassResult {
   std::string path;  ///< "relay" or "mocapd"
   int round = 0;
   std::uint64_t sent = 0;
+  std::uint64_t written = 0;        ///< every sample written, the warm-up's included
+  double warmup_s = 0.0;            ///< how long the warm-up lasted (until every sensor had answered)
   std::uint64_t received = 0;       ///< replies to counted samples (each sample's first reply)
   std::uint64_t lost = 0;           ///< sent − received
   std::uint64_t sequence_gaps = 0;  ///< samples skipped in a sensor's reply sequence (excludes the tail)
@@ -79,16 +82,22 @@ class LoadPass {
 
  private:
   struct SensorTrack {
-    std::int64_t next_seq = 0;  ///< the sequence number expected next (counted range only)
+    std::int64_t next_seq = -1;  ///< the sequence number expected next (counted range only); -1 before
     std::int64_t highest = -1;
+    bool answered = false;  ///< a reply arrived during the warm-up
   };
   void on_reply(const std::string& sensor, std::int64_t stamp_ns, std::chrono::steady_clock::time_point now);
   [[nodiscard]] std::size_t ring_slot(std::size_t sensor, std::int64_t seq) const;
 
   PassOptions options_;
   std::int64_t period_ns_;
-  std::int64_t warm_ticks_;
-  std::int64_t total_ticks_;
+  std::int64_t min_warm_ticks_;  ///< --warmup
+  std::int64_t max_warm_ticks_;  ///< --warmup + 10 s: count anyway if some sensor never answered
+  std::int64_t measured_ticks_;  ///< --duration
+  /// The first counted tick: the warm-up lasts until every sensor has had a reply (each direction of
+  /// each match may complete at its own time; samples before it are lost to nobody's fault).
+  std::atomic<std::int64_t> warm_ticks_;
+  std::atomic<std::size_t> sensors_answered_{0};  ///< sensors with a reply during the warm-up
   dds::Participant participant_;
   eprosima::fastdds::dds::DataWriter* writer_;
   eprosima::fastdds::dds::DataReader* reader_;

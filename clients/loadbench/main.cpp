@@ -58,6 +58,8 @@ nlohmann::json to_json(const PassResult& r) {
   nlohmann::json j = {{"path", r.path},
                       {"round", r.round},
                       {"sent", r.sent},
+                      {"written", r.written},
+                      {"warmup_s", r.warmup_s},
                       {"received", r.received},
                       {"lost", r.lost},
                       {"sequence_gaps", r.sequence_gaps},

@@ -80,7 +80,8 @@ TEST(MocapBench, TrivialLoadThroughRelayAndMocapdIsConsistent) {
     EXPECT_EQ(sent, 2U * 3U * 200U) << run;  // 2 s at 100 Hz, warm-up not counted
     EXPECT_LE(received, sent) << run;
     EXPECT_EQ(run["lost"], sent - received) << run;
-    // 600 samples/s on an idle transport: every one arrives.
+    // 600 samples/s, with 1 s of keep_last history per sensor (depth 100 at 100 Hz) so that a loaded
+    // machine's scheduling stalls of tens of ms lose nothing: every sample arrives.
     EXPECT_EQ(run["lost"], 0) << run;
     EXPECT_EQ(run["sequence_gaps"], 0) << run;
     EXPECT_EQ(run["write_failures"], 0) << run;
@@ -95,11 +96,15 @@ TEST(MocapBench, TrivialLoadThroughRelayAndMocapdIsConsistent) {
     EXPECT_GE(static_cast<double>(run["cpu_s"]), 0.0) << run;
     EXPECT_EQ(run["exit_code"], 0) << run;  // SIGTERM stops both cleanly
   }
-  // mocapd's own counters: at least every counted sample accepted, at most everything sent (its reader may
-  // match a few warm-up samples late), none missing on its input once it started.
+  // mocapd's own counters: at least every counted sample accepted, at most everything written (its reader
+  // may match a few warm-up samples late; the warm-up lasts until every sensor answered), none missing on
+  // its input once it started.
   const std::uint64_t accepted = j["runs"][1]["daemon_accepted"];
+  const std::uint64_t written = j["runs"][1]["written"];
+  EXPECT_GE(written, 2U * 3U * 250U);
+  EXPECT_GE(static_cast<double>(j["runs"][1]["warmup_s"]), 0.5);
   EXPECT_GE(accepted, 2U * 3U * 200U);
-  EXPECT_LE(accepted, 2U * 3U * 250U);
+  EXPECT_LE(accepted, written);
   EXPECT_EQ(j["runs"][1]["daemon_input_gaps"], 0);
   EXPECT_EQ(j["summary"]["zero_drops"], true);
   EXPECT_GT(static_cast<double>(j["summary"]["p99_ratio"]), 0.0);
