@@ -59,6 +59,11 @@ mocap::SegmentState to_wire(const SegmentEstimate& e) {
   mocap::SegmentState out;
   out.segment(e.segment->name);
   out.sensor_id(e.segment->sensor);
+  fill_wire(out, e);
+  return out;
+}
+
+void fill_wire(mocap::SegmentState& out, const SegmentEstimate& e) {
   out.stamp_ns(e.stamp_ns);
   out.orientation(to_wire(e.q_SegToF));
   out.euler(to_wire(e.euler));
@@ -70,7 +75,6 @@ mocap::SegmentState to_wire(const SegmentEstimate& e) {
   out.health(to_wire(e.health));
   out.accepted(e.accepted);
   out.rejected(e.rejected);
-  return out;
 }
 
 mocap::SensorStatus to_wire(const SegmentConfig& segment, const IngestCheck& ingest, double rate_hz,

@@ -14,6 +14,9 @@ namespace mocap::server {
 
 filters::ImuSample from_wire(const mocap::ImuSample& wire);
 mocap::SegmentState to_wire(const SegmentEstimate& estimate);
+/// The same into an existing SegmentState, names excepted: the daemon keeps one per segment with its
+/// names set once, so a sample copies no string (no allocation for names of any length).
+void fill_wire(mocap::SegmentState& out, const SegmentEstimate& estimate);
 /// The counters of one segment's sensor; `rate_hz` is computed by the caller over its period.
 mocap::SensorStatus to_wire(const SegmentConfig& segment, const IngestCheck& ingest, double rate_hz,
                             bool stale, bool calibrated);

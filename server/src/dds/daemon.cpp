@@ -66,6 +66,11 @@ Daemon::Daemon(const ServerConfig& config)
     throw std::runtime_error(std::string("cannot create the stop pipe: ") + std::strerror(errno));
   }
   load_calibration_file();
+  for (std::size_t i = 0; i < bank_.size(); ++i) {
+    segment_wire_.push_back(to_wire(bank_.estimate(i, steady_ns())));
+  }
+  skeleton_wire_.skeleton(config_.skeleton.name);
+  skeleton_wire_.segments() = segment_wire_;
 }
 
 void Daemon::load_calibration_file() {
@@ -204,7 +209,8 @@ std::size_t Daemon::drain() {
       if (r.verdict == Verdict::kAcceptedAfterGap) {
         spdlog::warn("sensor '{}': stamp gap above ingest.dt_max_s, filter restarted", wire.sensor_id());
       }
-      auto state = to_wire(bank_.estimate(*r.segment, now));
+      mocap::SegmentState& state = segment_wire_[*r.segment];
+      fill_wire(state, bank_.estimate(*r.segment, now));
       if (!segment_writer_->write(&state)) ++publish_failures_;
     }
     imu_reader_->return_loan(samples, infos);
@@ -264,11 +270,10 @@ bool Daemon::publish_skeleton(std::int64_t now_ns, bool force) {
     last_skeleton_[i] = mark;
   }
   if (!changed) return calibration_changed;
-  mocap::SkeletonFrame frame;
-  frame.skeleton(config_.skeleton.name);
-  for (const auto& e : frame_estimates) frame.segments().push_back(to_wire(e));
-  frame.stamp_ns(bank_.frame_stamp_ns());
-  if (!skeleton_writer_->write(&frame)) ++publish_failures_;
+  for (std::size_t i = 0; i < frame_estimates.size(); ++i)
+    fill_wire(skeleton_wire_.segments()[i], frame_estimates[i]);
+  skeleton_wire_.stamp_ns(bank_.frame_stamp_ns());
+  if (!skeleton_writer_->write(&skeleton_wire_)) ++publish_failures_;
   return calibration_changed;
 }
 

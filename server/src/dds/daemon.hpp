@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "SegmentState.h"
 #include "mocap/dds/participant.hpp"
 #include "mocap/server/config.hpp"
 #include "mocap/server/filter_bank.hpp"
@@ -70,6 +71,9 @@ class Daemon {
   /// What the last SkeletonFrame said per segment: samples judged, health.
   using SkeletonMark = std::pair<std::uint64_t, Health>;
   std::vector<SkeletonMark> last_skeleton_;
+  /// Wire messages kept from sample to sample with their names set: the hot path copies no string.
+  std::vector<mocap::SegmentState> segment_wire_;
+  mocap::SkeletonFrame skeleton_wire_;
 };
 
 }  // namespace mocap::server

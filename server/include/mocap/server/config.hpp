@@ -65,7 +65,9 @@ struct IngestConfig {
 };
 
 struct TopicsConfig {
-  dds::QosSpec imu{.depth = 100};
+  /// Fast DDS 2.9 scans a keep_last history linearly on every insertion: keep it shallow
+  /// (docs/performance.md).
+  dds::QosSpec imu{.depth = 8};
   dds::QosSpec segment{};
   dds::QosSpec skeleton{.reliability = dds::Reliability::kReliable,
                         .durability = dds::Durability::kTransientLocal};
