@@ -41,7 +41,7 @@ constexpr double kRateHz = 100.0;                      // mocap-sim's default sa
 constexpr std::int64_t kStartStampNs = 1'000'000'000;  // ImuSimulatorParams::start_stamp_ns
 constexpr double kHeading1Deg = 143.0;                 // the actor faces north-west while calibrating
 constexpr double kHeading2Deg = -61.0;                 // and south-east after the restart
-const std::string kConfig = std::string(MOCAP_CONFIG_DIR) + "/full_body.yaml";
+const std::string kFullBody = std::string(MOCAP_CONFIG_DIR) + "/full_body.yaml";
 // The filters' headings settle over about 15 s at rest (docs/skeleton.md): calibrate after a warm-up.
 constexpr double kWarmup1S = 20.0;
 constexpr double kCalibrateAtS = 14.0;
@@ -62,8 +62,28 @@ void poll_until_sim_time(Listener& listener, Clock::time_point sim_start, double
   }
 }
 
-/// Below tests/dds's range (100..219) and mocap-sim's chain test (220..231).
-int proof_domain() { return 90 + static_cast<int>(getpid() % 10); }
+/// Apart from tests/dds (100..219), mocap-sim's chain test (220..231), mocap-web's tests (32..39) and
+/// mocap-bench's (80..99).
+int proof_domain() { return 40 + static_cast<int>(getpid() % 10); }
+
+/// config/full_body.yaml with reliable keep_all mocap/imu and mocap/segment: on a loaded machine (the
+/// test command runs two tests at once on two cores) nothing may be lost, so every run judges the
+/// filters on the same samples.
+std::string lossless_config(const std::filesystem::path& dir) {
+  const auto path = dir / "full_body_lossless.yaml";
+  std::ifstream in(kFullBody);
+  std::ofstream out(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.starts_with("  imu:") || line.starts_with("  segment:")) {
+      line =
+          line.substr(0, line.find(':') + 1) +
+          " { reliability: reliable, history: keep_all, depth: 200, heartbeat_ms: 2, max_blocking_ms: 5000 }";
+    }
+    out << line << '\n';
+  }
+  return path.string();
+}
 
 Quat yaw(double rad) { return filters::quat_from_rotation_vector(Eigen::Vector3d(0.0, 0.0, rad)); }
 Quat quat_of(const mocap::Quaternion& q) { return {q.w(), q.x(), q.y(), q.z()}; }
@@ -75,8 +95,11 @@ struct Frame {
 };
 
 /// mocapd on the proof's domain with its calibration file in `dir`.
+/// The configuration every process of the test uses (lossless_config).
+std::string g_config;
+
 ChildProcess start_daemon(const std::filesystem::path& dir, int domain, const std::string& log) {
-  return ChildProcess({MOCAPD_EXE, "--config", kConfig, "--domain", std::to_string(domain),
+  return ChildProcess({MOCAPD_EXE, "--config", g_config, "--domain", std::to_string(domain),
                        "--calibration-file", (dir / "calibration.yaml").string()},
                       dir / log);
 }
@@ -85,7 +108,7 @@ ChildProcess start_daemon(const std::filesystem::path& dir, int domain, const st
 ChildProcess start_sim(const std::filesystem::path& dir, int domain, double warmup_s, double duration_s,
                        double heading_deg, const std::string& name) {
   return ChildProcess(
-      {MOCAP_SIM_EXE, "--config", kConfig, "--domain", std::to_string(domain), "--rate",
+      {MOCAP_SIM_EXE, "--config", g_config, "--domain", std::to_string(domain), "--rate",
        std::to_string(kPace), "--warmup", std::to_string(warmup_s), "--duration", std::to_string(duration_s),
        "--seed", "11", "--heading", std::to_string(heading_deg), "--truth", (dir / (name + ".csv")).string()},
       dir / (name + ".log"));
@@ -93,7 +116,7 @@ ChildProcess start_sim(const std::filesystem::path& dir, int domain, double warm
 
 ChildProcess run_command(const std::filesystem::path& dir, int domain, const std::vector<std::string>& args,
                          const std::string& log) {
-  std::vector<std::string> argv{MOCAP_COMMAND_EXE, "--config", kConfig, "--domain", std::to_string(domain)};
+  std::vector<std::string> argv{MOCAP_COMMAND_EXE, "--config", g_config, "--domain", std::to_string(domain)};
   argv.insert(argv.end(), args.begin(), args.end());
   return ChildProcess(argv, dir / log);
 }
@@ -236,7 +259,8 @@ TEST(SkeletonProof, CalibratedBodyFollowsTheTruthSurvivesRestartAndResetsHeading
       std::filesystem::temp_directory_path() / ("mocap-skeleton-proof-" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  const auto config = server::load_config(kConfig);
+  g_config = lossless_config(dir);
+  const auto config = server::load_config(g_config);
 
   // Run 1: warm up, calibrate, then the whole scripted minute.
   std::vector<Frame> run1;
