@@ -3,7 +3,8 @@
 # The main job: installs what is missing, builds, and shows a body moving. mocap-sim plays a simulated
 # actor wearing 17 IMUs (config/full_body.yaml) in real time, mocapd estimates every segment, mocap-echo
 # prints the segment angles as a live table and mocap-web shows the skeleton in a browser (it prints the
-# URL); all four talk DDS over shared memory. Ctrl-C stops them.
+# URL); mocap-command calibrates the actor while it stands still. All of them talk DDS over shared memory.
+# Ctrl-C stops them.
 #
 #   scripts/run.sh [SECONDS]   SECONDS: stop by itself after this long (default: until Ctrl-C; without a
 #                              terminal or with CI=true, 20 s, so that it always ends)
@@ -24,7 +25,7 @@ if [ -z "$duration" ] && [ "$interactive" = false ]; then duration=20; fi
 ./scripts/install-deps.sh
 build=${MOCAP_BUILD_DIR:-build}
 cmake -S . -B "$build" -G Ninja >/dev/null
-cmake --build "$build" --target mocapd mocap-sim mocap-echo mocap-web
+cmake --build "$build" --target mocapd mocap-sim mocap-echo mocap-web mocap-command
 
 config=config/full_body.yaml
 domain_args=()
@@ -42,7 +43,9 @@ cleanup() {
 trap 'cleanup; exit 130' INT TERM
 trap cleanup EXIT
 
-./"$build"/server/mocapd --config "$config" "${domain_args[@]}" 2>"$logs/mocapd.log" &
+# A calibration of this run's own: the simulated actor's mountings are not the user's.
+./"$build"/server/mocapd --config "$config" "${domain_args[@]}" --calibration-file "$logs/calibration.yaml" \
+  2>"$logs/mocapd.log" &
 mocapd_pid=$!
 
 # The browser viewer; the table runs without it if it cannot start (e.g. the port is taken).
@@ -67,7 +70,8 @@ echo "run: $viewer"
 mkfifo "$logs/echo.fifo"
 every=30
 [ "$interactive" = true ] || every=300
-awk -v every="$every" -v redraw="$interactive" -v simlog="$logs/sim.log" -v viewer="$viewer" '
+awk -v every="$every" -v redraw="$interactive" -v simlog="$logs/sim.log" -v viewer="$viewer" \
+  -v callog="$logs/calibrate.log" '
   /^skeleton / {
     n++
     show = (n % every == 1)
@@ -76,10 +80,14 @@ awk -v every="$every" -v redraw="$interactive" -v simlog="$logs/sim.log" -v view
       while ((getline line < simlog) > 0) if (line ~ / s: /) phase = line
       close(simlog)
       sub(/^.*\] /, "", phase)
+      calibration = "waiting for the actor to stand still"
+      while ((getline line < callog) > 0) calibration = line
+      close(callog)
       if (redraw == "true") printf "\033[H\033[J"
-      printf "mocapd live: segment angles in degrees (ZYX)\n"
+      printf "mocapd live: segment angles and joint angles (j.*) in degrees, ZYX (docs/skeleton.md)\n"
       printf "%s\n", viewer
       printf "actor: %s\n", phase
+      printf "calibration: %s\n", calibration
     }
   }
   show { print; fflush() }
@@ -89,16 +97,21 @@ awk_pid=$!
   >"$logs/echo.fifo" 2>"$logs/echo.log" &
 echo_pid=$!
 
-sim_args=(--config "$config" "${domain_args[@]}" --rate realtime)
+# The actor stands still for 4 s plus the script's 5 s: mocap-command calibrates it in that pose, and the
+# calibration completes when it starts walking (its knees bend).
+sim_args=(--config "$config" "${domain_args[@]}" --rate realtime --warmup 4)
 [ -z "$duration" ] || sim_args+=(--duration "$duration")
 ./"$build"/clients/sim/mocap-sim "${sim_args[@]}" 2>"$logs/sim.log" &
 sim_pid=$!
-pids=("$sim_pid" "$echo_pid" "$web_pid" "$mocapd_pid" "$awk_pid")
+(sleep 3 && exec ./"$build"/clients/command/mocap-command --config "$config" "${domain_args[@]}" --timeout 30 \
+  calibrate) >"$logs/calibrate.log" 2>&1 &
+calibrate_pid=$!
+pids=("$sim_pid" "$echo_pid" "$web_pid" "$calibrate_pid" "$mocapd_pid" "$awk_pid")
 
 echo "run: mocapd, mocap-sim, mocap-echo and mocap-web started (logs in $logs)${duration:+, stopping after $duration s}; Ctrl-C stops"
 sim_rc=0
 wait "$sim_pid" || sim_rc=$?
-pids=("$echo_pid" "$web_pid" "$awk_pid")
+pids=("$echo_pid" "$web_pid" "$calibrate_pid" "$awk_pid")
 cleanup_rc=0
 if kill -0 "$mocapd_pid" 2>/dev/null; then
   echo
