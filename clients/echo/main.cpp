@@ -28,18 +28,6 @@ namespace {
 
 double deg(double rad) { return rad * 180.0 / std::numbers::pi; }
 
-const char* health_name(mocap::SegmentHealth h) {
-  switch (h) {
-    case mocap::SEGMENT_INITIALISING:
-      return "initialising";
-    case mocap::SEGMENT_OK:
-      return "ok";
-    case mocap::SEGMENT_STALE:
-      return "stale";
-  }
-  return "?";
-}
-
 using Clock = std::chrono::steady_clock;
 
 /// A segment's live rate in samples/s over the last second, from mocapd's `accepted` counter (so samples
@@ -78,7 +66,7 @@ void print_row(const mocap::SegmentState& s, double hz) {
               s.segment().c_str(), static_cast<double>(s.stamp_ns()) * 1e-9, deg(s.euler().roll()),
               deg(s.euler().pitch()), deg(s.euler().yaw()), deg(s.joint_euler().roll()),
               deg(s.joint_euler().pitch()), deg(s.joint_euler().yaw()), s.calibrated() ? "yes" : "no", rate,
-              health_name(s.health()), static_cast<unsigned long long>(s.accepted()),
+              mocap::clients::to_string(s.health()), static_cast<unsigned long long>(s.accepted()),
               static_cast<unsigned long long>(s.rejected()));
 }
 

@@ -17,7 +17,7 @@ target_compile_features(mocap_web_server PUBLIC cxx_std_20)
 
 add_library(mocap_web_json STATIC src/wire_json.cpp)
 target_include_directories(mocap_web_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(mocap_web_json PUBLIC mocap::idl nlohmann_json::nlohmann_json PRIVATE mocap::warnings)
+target_link_libraries(mocap_web_json PUBLIC mocap::idl nlohmann_json::nlohmann_json PRIVATE mocap::clients_dds mocap::warnings)
 target_compile_features(mocap_web_json PUBLIC cxx_std_20)
 
 # mocap_npm_ci(STAMP_VAR SOURCE_DIR DEST_DIR WHAT): `npm ci` of SOURCE_DIR's package.json and committed lock

@@ -47,6 +47,18 @@ mocap::ImuSample to_wire(const std::string& sensor_id, std::uint32_t seq, const 
   return out;
 }
 
+const char* to_string(mocap::SegmentHealth health) {
+  switch (health) {
+    case mocap::SEGMENT_INITIALISING:
+      return "initialising";
+    case mocap::SEGMENT_OK:
+      return "ok";
+    case mocap::SEGMENT_STALE:
+      return "stale";
+  }
+  return "?";
+}
+
 const char* to_string(mocap::CalibrationState state) {
   switch (state) {
     case mocap::CALIBRATION_NONE:

@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "mocap/clients/dds_client.hpp"
+
 namespace mocap::web {
 
 namespace {
@@ -30,18 +32,6 @@ bool valid_pose_name(const std::string& name) {
 }
 
 }  // namespace
-
-const char* health_name(mocap::SegmentHealth health) {
-  switch (health) {
-    case mocap::SEGMENT_INITIALISING:
-      return "initialising";
-    case mocap::SEGMENT_OK:
-      return "ok";
-    case mocap::SEGMENT_STALE:
-      return "stale";
-  }
-  return "unknown";
-}
 
 const char* calibration_name(mocap::CalibrationState state) {
   switch (state) {
@@ -82,7 +72,7 @@ json frame_json(const mocap::SkeletonFrame& frame, std::uint64_t number) {
                         {"position", vec(s.position())},
                         {"end", vec(s.end())},
                         {"calibrated", s.calibrated()},
-                        {"health", health_name(s.health())},
+                        {"health", mocap::clients::to_string(s.health())},
                         {"accepted", s.accepted()},
                         {"rejected", s.rejected()}});
   }

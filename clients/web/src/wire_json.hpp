@@ -15,7 +15,6 @@
 
 namespace mocap::web {
 
-[[nodiscard]] const char* health_name(mocap::SegmentHealth health);
 [[nodiscard]] const char* calibration_name(mocap::CalibrationState state);
 [[nodiscard]] const char* command_name(mocap::CommandKind kind);
 

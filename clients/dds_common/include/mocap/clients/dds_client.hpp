@@ -28,6 +28,8 @@ struct DdsOptions {
 
 mocap::ImuSample to_wire(const std::string& sensor_id, std::uint32_t seq, const filters::ImuSample& sample);
 filters::Quat orientation_of(const mocap::SegmentState& state);
+/// "initialising", "ok" or "stale".
+const char* to_string(mocap::SegmentHealth health);
 /// "none", "hold_pose", "await_bend", "done" or "failed".
 const char* to_string(mocap::CalibrationState state);
 
