@@ -11,7 +11,8 @@ RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DMOCAP_BUILD_TESTS
  && cmake --build /build \
  && mkdir -p /opt/mocap/bin \
  && cp /build/server/mocapd /build/clients/replay/mocap-replay /build/clients/record/mocap-record \
-       /build/clients/echo/mocap-echo /build/clients/eval/mocap-eval /opt/mocap/bin/
+       /build/clients/echo/mocap-echo /build/clients/eval/mocap-eval /build/clients/command/mocap-command \
+       /build/clients/sim/mocap-sim /opt/mocap/bin/
 
 FROM debian:bookworm
 RUN apt-get update -qq \
@@ -21,5 +22,8 @@ RUN apt-get update -qq \
 COPY --from=build /opt/mocap/bin/ /usr/local/bin/
 COPY config/ /etc/mocap/
 # Containers that do not share /dev/shm need transport: udp in the YAML (shared memory is same-host only).
+# Calibrations go to $XDG_STATE_HOME/mocapd: mount a volume there to keep them. mocap-web (its page and
+# three.js live in the build tree) is not in this image.
+ENV XDG_STATE_HOME=/var/lib
 ENTRYPOINT ["mocapd"]
 CMD ["--config", "/etc/mocap/full_body.yaml"]
