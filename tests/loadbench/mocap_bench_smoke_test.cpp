@@ -63,10 +63,10 @@ TEST(MocapBench, WritesAConfigurationMocapdAccepts) {
 
 TEST(MocapBench, TrivialLoadThroughRelayAndMocapdIsConsistent) {
   const int domain = 96 + 2 * static_cast<int>(getpid() % 2);
-  const auto r =
-      run_bench({"--actors", "2", "--sensors", "3", "--rate", "100", "--duration", "2", "--warmup", "0.5",
-                 "--domain", std::to_string(domain), "--baseline-domain", std::to_string(domain + 1)},
-                "smoke");
+  const auto r = run_bench(
+      {"--actors", "2", "--sensors", "3", "--rate", "100", "--duration", "2", "--warmup", "0.5", "--depth",
+       "100", "--domain", std::to_string(domain), "--baseline-domain", std::to_string(domain + 1)},
+      "smoke");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto j = last_json_line(r.output);
   EXPECT_EQ(j["actors"], 2);
@@ -80,8 +80,8 @@ TEST(MocapBench, TrivialLoadThroughRelayAndMocapdIsConsistent) {
     EXPECT_EQ(sent, 2U * 3U * 200U) << run;  // 2 s at 100 Hz, warm-up not counted
     EXPECT_LE(received, sent) << run;
     EXPECT_EQ(run["lost"], sent - received) << run;
-    // 600 samples/s, with 1 s of keep_last history per sensor (depth 100 at 100 Hz) so that a loaded
-    // machine's scheduling stalls of tens of ms lose nothing: every sample arrives.
+    // 600 samples/s, with 1 s of keep_last history per sensor (--depth 100 at 100 Hz; the tool's default
+    // of 8 is for high rates) so that a loaded machine's scheduling stalls of tens of ms lose nothing.
     EXPECT_EQ(run["lost"], 0) << run;
     EXPECT_EQ(run["sequence_gaps"], 0) << run;
     EXPECT_EQ(run["write_failures"], 0) << run;
