@@ -6,4 +6,5 @@ add_library(mocap_clients_dds STATIC
 add_library(mocap::clients_dds ALIAS mocap_clients_dds)
 target_include_directories(mocap_clients_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mocap_clients_dds PUBLIC mocap::dds mocap::server_core mocap::filters CLI11::CLI11
+                      mocap::server_dds
                       PRIVATE mocap::warnings)

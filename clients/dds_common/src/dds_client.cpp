@@ -5,6 +5,8 @@
 #include <cmath>
 #include <csignal>
 
+#include "dds/conversions.hpp"
+
 namespace mocap::clients {
 
 namespace {
@@ -12,14 +14,6 @@ namespace {
 std::atomic<bool> g_stop{false};
 
 extern "C" void on_stop_signal(int /*signal*/) { g_stop.store(true); }
-
-mocap::Vector3 to_wire(const Eigen::Vector3d& v) {
-  mocap::Vector3 out;
-  out.x(v.x());
-  out.y(v.y());
-  out.z(v.z());
-  return out;
-}
 
 }  // namespace
 
@@ -41,9 +35,9 @@ mocap::ImuSample to_wire(const std::string& sensor_id, std::uint32_t seq, const 
   out.sensor_id(sensor_id);
   out.seq(seq);
   out.stamp_ns(sample.stamp_ns);
-  out.gyro(to_wire(sample.gyr_S));
-  out.accel(to_wire(sample.acc_S));
-  out.mag(to_wire(sample.mag_S));
+  out.gyro(server::to_wire(sample.gyr_S));
+  out.accel(server::to_wire(sample.acc_S));
+  out.mag(server::to_wire(sample.mag_S));
   return out;
 }
 

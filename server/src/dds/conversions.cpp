@@ -7,23 +7,6 @@ namespace {
 
 Eigen::Vector3d from_wire(const mocap::Vector3& v) { return {v.x(), v.y(), v.z()}; }
 
-mocap::Quaternion to_wire(const filters::Quat& q) {
-  mocap::Quaternion out;
-  out.w(q(0));
-  out.x(q(1));
-  out.y(q(2));
-  out.z(q(3));
-  return out;
-}
-
-mocap::Vector3 to_wire(const Eigen::Vector3d& v) {
-  mocap::Vector3 out;
-  out.x(v.x());
-  out.y(v.y());
-  out.z(v.z());
-  return out;
-}
-
 mocap::EulerZyx to_wire(const filters::EulerZyx& e) {
   mocap::EulerZyx out;
   out.roll(e.roll);
@@ -45,6 +28,23 @@ mocap::SegmentHealth to_wire(Health h) {
 }
 
 }  // namespace
+
+mocap::Quaternion to_wire(const filters::Quat& q) {
+  mocap::Quaternion out;
+  out.w(q(0));
+  out.x(q(1));
+  out.y(q(2));
+  out.z(q(3));
+  return out;
+}
+
+mocap::Vector3 to_wire(const Eigen::Vector3d& v) {
+  mocap::Vector3 out;
+  out.x(v.x());
+  out.y(v.y());
+  out.z(v.z());
+  return out;
+}
 
 filters::ImuSample from_wire(const mocap::ImuSample& wire) {
   filters::ImuSample s;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The only place where generated IDL types meet filters/server types.
+// The only place where generated IDL types meet filters/server types (the clients use it too).
 #pragma once
 
 #include <string>
@@ -12,6 +12,8 @@
 
 namespace mocap::server {
 
+mocap::Vector3 to_wire(const Eigen::Vector3d& v);
+mocap::Quaternion to_wire(const filters::Quat& q);
 filters::ImuSample from_wire(const mocap::ImuSample& wire);
 mocap::SegmentState to_wire(const SegmentEstimate& estimate);
 /// The same into an existing SegmentState, names excepted: the daemon keeps one per segment with its
