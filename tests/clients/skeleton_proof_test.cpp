@@ -95,28 +95,34 @@ struct Frame {
 };
 
 /// mocapd on the proof's domain with its calibration file in `dir`.
-/// The configuration every process of the test uses (lossless_config).
-std::string g_config;
+/// Where the test's processes meet: scratch directory, DDS domain, configuration (lossless_config).
+struct Rig {
+  std::filesystem::path dir;
+  int domain;
+  std::string config;
+};
 
-ChildProcess start_daemon(const std::filesystem::path& dir, int domain, const std::string& log) {
-  return ChildProcess({MOCAPD_EXE, "--config", g_config, "--domain", std::to_string(domain),
+ChildProcess start_daemon(const Rig& rig, const std::string& log) {
+  const auto& [dir, domain, config] = rig;
+  return ChildProcess({MOCAPD_EXE, "--config", config, "--domain", std::to_string(domain),
                        "--calibration-file", (dir / "calibration.yaml").string()},
                       dir / log);
 }
 
 /// The actor warms up standing still for `warmup_s`, then plays the script until `duration_s`, at kPace.
-ChildProcess start_sim(const std::filesystem::path& dir, int domain, double warmup_s, double duration_s,
-                       double heading_deg, const std::string& name) {
+ChildProcess start_sim(const Rig& rig, double warmup_s, double duration_s, double heading_deg,
+                       const std::string& name) {
+  const auto& [dir, domain, config] = rig;
   return ChildProcess(
-      {MOCAP_SIM_EXE, "--config", g_config, "--domain", std::to_string(domain), "--rate",
-       std::to_string(kPace), "--warmup", std::to_string(warmup_s), "--duration", std::to_string(duration_s),
-       "--seed", "11", "--heading", std::to_string(heading_deg), "--truth", (dir / (name + ".csv")).string()},
+      {MOCAP_SIM_EXE, "--config", config, "--domain", std::to_string(domain), "--rate", std::to_string(kPace),
+       "--warmup", std::to_string(warmup_s), "--duration", std::to_string(duration_s), "--seed", "11",
+       "--heading", std::to_string(heading_deg), "--truth", (dir / (name + ".csv")).string()},
       dir / (name + ".log"));
 }
 
-ChildProcess run_command(const std::filesystem::path& dir, int domain, const std::vector<std::string>& args,
-                         const std::string& log) {
-  std::vector<std::string> argv{MOCAP_COMMAND_EXE, "--config", g_config, "--domain", std::to_string(domain)};
+ChildProcess run_command(const Rig& rig, const std::vector<std::string>& args, const std::string& log) {
+  const auto& [dir, domain, config] = rig;
+  std::vector<std::string> argv{MOCAP_COMMAND_EXE, "--config", config, "--domain", std::to_string(domain)};
   argv.insert(argv.end(), args.begin(), args.end());
   return ChildProcess(argv, dir / log);
 }
@@ -259,19 +265,19 @@ TEST(SkeletonProof, CalibratedBodyFollowsTheTruthSurvivesRestartAndResetsHeading
       std::filesystem::temp_directory_path() / ("mocap-skeleton-proof-" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  g_config = lossless_config(dir);
-  const auto config = server::load_config(g_config);
+  const Rig rig{dir, domain, lossless_config(dir)};
+  const auto config = server::load_config(rig.config);
 
   // Run 1: warm up, calibrate, then the whole scripted minute.
   std::vector<Frame> run1;
   {
-    ChildProcess daemon = start_daemon(dir, domain, "mocapd1.log");
+    ChildProcess daemon = start_daemon(rig, "mocapd1.log");
     Listener listener(domain, config);
     ASSERT_TRUE(listener.wait_for_daemon()) << daemon.output();
-    ChildProcess sim = start_sim(dir, domain, kWarmup1S, kWarmup1S + kScriptS, kHeading1Deg, "truth1");
+    ChildProcess sim = start_sim(rig, kWarmup1S, kWarmup1S + kScriptS, kHeading1Deg, "truth1");
     poll_until_sim_time(listener, Clock::now(), kCalibrateAtS);
     // The pose is held until the script starts walking, which bends the knees.
-    ChildProcess calibrate = run_command(dir, domain, {"--timeout", "40", "calibrate"}, "calibrate.log");
+    ChildProcess calibrate = run_command(rig, {"--timeout", "40", "calibrate"}, "calibrate.log");
     EXPECT_EQ(listener.poll_until_exit(calibrate, std::chrono::seconds(45)), 0) << calibrate.output();
     EXPECT_EQ(listener.poll_until_exit(sim, std::chrono::seconds(60)), 0) << sim.output();
     listener.poll();
@@ -302,7 +308,7 @@ TEST(SkeletonProof, CalibratedBodyFollowsTheTruthSurvivesRestartAndResetsHeading
   Clock::time_point reset_sent;
   Clock::time_point reset_done;
   {
-    ChildProcess daemon = start_daemon(dir, domain, "mocapd2.log");
+    ChildProcess daemon = start_daemon(rig, "mocapd2.log");
     Listener listener(domain, config);
     ASSERT_TRUE(listener.wait_for_daemon()) << daemon.output();
     std::this_thread::sleep_for(std::chrono::seconds(1));
@@ -310,11 +316,11 @@ TEST(SkeletonProof, CalibratedBodyFollowsTheTruthSurvivesRestartAndResetsHeading
     ASSERT_TRUE(listener.status.has_value());
     EXPECT_EQ(listener.status->calibration(), mocap::CALIBRATION_DONE)
         << listener.status->calibration_message();
-    ChildProcess sim = start_sim(dir, domain, kWarmup2S, kWarmup2S + 12.0, kHeading2Deg, "truth2");
+    ChildProcess sim = start_sim(rig, kWarmup2S, kWarmup2S + 12.0, kHeading2Deg, "truth2");
     // Asked in the warm-up, so that it lands before the script moves.
     poll_until_sim_time(listener, Clock::now(), kResetAtS);
     reset_sent = Clock::now();
-    ChildProcess reset = run_command(dir, domain, {"reset-heading"}, "reset.log");
+    ChildProcess reset = run_command(rig, {"reset-heading"}, "reset.log");
     EXPECT_EQ(listener.poll_until_exit(reset, std::chrono::seconds(20)), 0) << reset.output();
     reset_done = Clock::now();
     EXPECT_EQ(listener.poll_until_exit(sim, std::chrono::seconds(30)), 0) << sim.output();
