@@ -41,7 +41,7 @@ const char* to_string(CalibrationPhase phase) {
 }
 
 PoseCalibrator::PoseCalibrator(const SkeletonConfig& skeleton, const CalibrationConfig& config)
-    : poses_(config.poses), config_(config) {
+    : config_(config) {
   std::map<std::string, std::size_t, std::less<>> by_name;
   for (const auto& seg : skeleton.segments) {
     const auto it = by_name.find(seg.parent);
@@ -59,15 +59,15 @@ PoseCalibrator::PoseCalibrator(const SkeletonConfig& skeleton, const Calibration
 
 std::optional<std::string> PoseCalibrator::start(std::string_view pose, std::int64_t stamp_ns) {
   const std::string name = pose.empty() ? config_.pose : std::string(pose);
-  const auto it = poses_.find(name);
-  if (name != "npose" && it == poses_.end()) {
+  const auto it = config_.poses.find(name);
+  if (name != "npose" && it == config_.poses.end()) {
     std::string known = "npose";
-    for (const auto& [p, unused] : poses_) known += ", " + p;
+    for (const auto& [p, unused] : config_.poses) known += ", " + p;
     return "unknown pose '" + name + "' (known: " + known + ")";
   }
   pose_ = name;
   q_pose_B_.assign(sensors_.size(), filters::Quat(1.0, 0.0, 0.0, 0.0));
-  if (it != poses_.end()) {
+  if (it != config_.poses.end()) {
     for (std::size_t i = 0; i < sensors_.size(); ++i) {
       if (auto s = it->second.find(segment_names_[i]); s != it->second.end()) q_pose_B_[i] = s->second;
     }

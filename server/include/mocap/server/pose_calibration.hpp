@@ -77,7 +77,6 @@ class PoseCalibrator {
 
   std::vector<std::string> sensors_;
   std::vector<std::optional<std::size_t>> parents_;
-  std::map<std::string, std::map<std::string, filters::Quat>> poses_;  ///< by pose, by segment name
   std::vector<std::string> segment_names_;
   CalibrationConfig config_;
   std::vector<Hinge> hinges_;
