@@ -17,7 +17,9 @@ if(CCACHE_PROGRAM)
 endif()
 
 include(cmake/MocapWarnings.cmake)
+include(cmake/MocapProgram.cmake)
 
+add_subdirectory(server/program)
 add_subdirectory(filters)
 if(MOCAP_BUILD_SERVER)
   add_subdirectory(idl)

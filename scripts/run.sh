@@ -99,7 +99,7 @@ echo_pid=$!
 
 # The actor stands still for 4 s plus the script's 5 s: mocap-command calibrates it in that pose, and the
 # calibration completes when it starts walking (its knees bend).
-sim_args=(--config "$config" "${domain_args[@]}" --rate realtime --warmup 4)
+sim_args=(--config "$config" "${domain_args[@]}" --speed realtime --warmup 4)
 [ -z "$duration" ] || sim_args+=(--duration "$duration")
 ./"$build"/clients/sim/mocap-sim "${sim_args[@]}" 2>"$logs/sim.log" &
 sim_pid=$!

@@ -19,14 +19,18 @@ target_link_libraries(mocap_server_core PUBLIC mocap::filters mocap::dds_spec PR
 target_compile_features(mocap_server_core PUBLIC cxx_std_20)
 
 # The DDS side: participant, readers, writers, conversions, the Daemon.
+# The DDS side: participant, readers, writers, conversions, the Daemon. Its public header is the wire
+# conversion (mocap/server/dds/wire.hpp); src/ stays private to mocapd (and white-box tests).
 add_library(mocap_server_dds STATIC
   src/dds/conversions.cpp
-  src/dds/daemon.cpp)
+  src/dds/daemon.cpp
+  src/dds/wire.cpp)
 add_library(mocap::server_dds ALIAS mocap_server_dds)
-target_include_directories(mocap_server_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(mocap_server_dds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(mocap_server_dds PUBLIC mocap::server_core mocap::dds spdlog::spdlog Threads::Threads
                       PRIVATE mocap::warnings)
+set(MOCAP_SERVER_PRIVATE_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/src CACHE INTERNAL "mocapd's private headers, for white-box tests")
 
-add_executable(mocapd src/main.cpp)
-target_link_libraries(mocapd PRIVATE mocap::server_dds CLI11::CLI11 spdlog::spdlog mocap::warnings)
-target_compile_definitions(mocapd PRIVATE MOCAP_VERSION="${PROJECT_VERSION}")
+mocap_add_program(mocapd src/main.cpp)
+target_include_directories(mocapd PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(mocapd PRIVATE mocap::server_dds mocap::program spdlog::spdlog mocap::warnings)

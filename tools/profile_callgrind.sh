@@ -27,7 +27,7 @@ run() {
   local path=$([ "$name" = mocapd ] && echo mocapd || echo relay)
   local dom=$([ "$name" = mocapd ] && echo "--domain $domain" || echo "--baseline-domain $domain --domain $((domain + 1))")
   "$bench" --external --paths "$path" $dom --actors 1 --sensors "$sensors" --rate "$rate" --duration "$seconds" \
-    --warmup 2 --match-timeout 60 --drain 5 | tail -1 >"$out/$name.json"
+    --warmup 2 --timeout 60 --drain 5 | tail -1 >"$out/$name.json"
   kill -INT $pid
   wait $pid || true
 }

@@ -14,6 +14,7 @@
 #include "mocap/clients/dds_client.hpp"
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/topics.hpp"
+#include "mocap/server/dds/wire.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
 
@@ -21,7 +22,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr int kExitRefused = 3;
+namespace program = mocap::program;
 
 /// The newest status of `server`, if one arrived.
 std::optional<mocap::ServerStatus> take_status(fdds::DataReader& reader, const std::string& server) {
@@ -38,9 +39,12 @@ std::optional<mocap::ServerStatus> take_status(fdds::DataReader& reader, const s
 
 int main(int argc, char** argv) {
   CLI::App app{"mocap-command: send a command to mocapd and report its outcome"};
-  app.footer(
-      "Exit codes: 0 done, 1 bad command line or configuration, 2 DDS failure or no daemon answered, 3 the "
-      "daemon refused the command or the calibration failed or timed out.");
+  program::add_conventions(app, "mocap-command",
+                           "Exits 0 when the daemon did it (calibrate: the calibration is done), 4 when no "
+                           "daemon answered or the calibration did not finish within --timeout, 6 when the "
+                           "daemon refused the command or the calibration failed, 5 when a signal stopped it "
+                           "before the daemon had "
+                           "answered or finished.");
   mocap::clients::DdsOptions dds_options;
   dds_options.add_to(app);
   std::string server;
@@ -59,14 +63,15 @@ int main(int argc, char** argv) {
   app.add_subcommand("reset-heading", "turn the skeleton frame about up so the pelvis faces +x (yaw only)");
   app.add_subcommand("status", "print the calibration state and each sensor's rate and flags");
   app.require_subcommand(1);
-  if (auto code = mocap::clients::parse_command_line(app, argc, argv)) return *code;
+  if (auto code = program::parse_command_line(app, argc, argv)) return *code;
+  program::install_stop_signals();
 
   mocap::server::ServerConfig config;
   try {
     config = dds_options.load();
   } catch (const mocap::server::ConfigErrors& e) {
     std::fprintf(stderr, "%s\n", e.what());
-    return 1;
+    return program::kExitConfig;
   }
   if (server.empty()) server = config.name;
   const std::string action = app.get_subcommands().front()->get_name();
@@ -77,30 +82,31 @@ int main(int argc, char** argv) {
     auto* statuses = participant.make_reader<mocap::ServerStatusPubSubType>(mocap::dds::kStatusTopic,
                                                                             config.topics.status);
     if (action == "status") {
-      while (Clock::now() < deadline) {
+      while (Clock::now() < deadline && !program::stop_requested()) {
         if (auto s = take_status(*statuses, server)) {
-          std::printf("%s: calibration %s: %s\n", server.c_str(), mocap::clients::to_string(s->calibration()),
+          std::printf("%s: calibration %s: %s\n", server.c_str(), mocap::server::to_string(s->calibration()),
                       s->calibration_message().c_str());
           for (const auto& sensor : s->sensors()) {
             std::printf("  %-10s %-12s %7.1f Hz%s%s\n", sensor.sensor_id().c_str(), sensor.segment().c_str(),
                         sensor.rate_hz(), sensor.stale() ? "  stale" : "",
                         sensor.calibrated() ? "  calibrated" : "");
           }
-          return 0;
+          return program::kExitOk;
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
       std::fprintf(stderr, "no status from '%s' on domain %d within %.0f s\n", server.c_str(), config.domain,
                    timeout_s);
-      return 2;
+      return program::kExitTimeout;
     }
 
     auto* writer =
         participant.make_writer<mocap::CommandPubSubType>(mocap::dds::kCommandTopic, config.topics.command);
     if (!mocap::dds::wait_for_readers(
             *writer, 1, std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()))) {
-      std::fprintf(stderr, "no daemon reads %s on domain %d\n", mocap::dds::kCommandTopic, config.domain);
-      return 2;
+      std::fprintf(stderr, "no daemon reads %s on domain %d within %.0f s\n", mocap::dds::kCommandTopic,
+                   config.domain, timeout_s);
+      return program::kExitTimeout;
     }
     mocap::Command command;
     command.server(server);
@@ -111,7 +117,7 @@ int main(int argc, char** argv) {
     bool answered = false;
     std::string last_message;
     auto next_send = Clock::now();
-    while (Clock::now() < deadline) {
+    while (Clock::now() < deadline && !program::stop_requested()) {
       if (!answered && Clock::now() >= next_send) {
         writer->write(&command);
         next_send = Clock::now() + std::chrono::seconds(1);
@@ -122,23 +128,27 @@ int main(int argc, char** argv) {
       if (!answered) {
         answered = true;
         std::printf("%s: %s\n", action.c_str(), s->last_command_result().c_str());
-        if (s->last_command_result() != "accepted") return kExitRefused;
-        if (action != "calibrate" || no_wait) return 0;
+        if (s->last_command_result() != "accepted") return program::kExitRefused;
+        if (action != "calibrate" || no_wait) return program::kExitOk;
       }
       if (s->calibration_message() != last_message) {
         last_message = s->calibration_message();
-        std::printf("calibration %s: %s\n", mocap::clients::to_string(s->calibration()),
-                    last_message.c_str());
+        std::printf("calibration %s: %s\n", mocap::server::to_string(s->calibration()), last_message.c_str());
         std::fflush(stdout);
       }
-      if (s->calibration() == mocap::CALIBRATION_DONE) return 0;
-      if (s->calibration() == mocap::CALIBRATION_FAILED) return kExitRefused;
+      if (s->calibration() == mocap::CALIBRATION_DONE) return program::kExitOk;
+      if (s->calibration() == mocap::CALIBRATION_FAILED) return program::kExitRefused;
+    }
+    if (program::stop_requested()) {
+      std::fprintf(stderr, "mocap-command: interrupted before the daemon %s\n",
+                   answered ? "finished" : "answered");
+      return program::kExitIncomplete;
     }
     std::fprintf(stderr, answered ? "calibration not finished within %.0f s\n" : "no answer within %.0f s\n",
                  timeout_s);
-    return answered ? kExitRefused : 2;
+    return program::kExitTimeout;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mocap-command: %s\n", e.what());
-    return 2;
+    return program::kExitRuntime;
   }
 }

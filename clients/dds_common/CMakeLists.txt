@@ -1,10 +1,11 @@
 find_package(CLI11 REQUIRED)
 
-# Shared by mocap-replay, mocap-record and mocap-echo: options, wire conversions, stop signals.
+# Shared by the DDS clients: the DDS options, --speed, the exit-code mapping (and, through mocap::program,
+# the command-line and signal conventions).
 add_library(mocap_clients_dds STATIC
   src/dds_client.cpp)
 add_library(mocap::clients_dds ALIAS mocap_clients_dds)
 target_include_directories(mocap_clients_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mocap_clients_dds PUBLIC mocap::dds mocap::server_core mocap::filters CLI11::CLI11
-                      mocap::server_dds
+target_link_libraries(mocap_clients_dds PUBLIC mocap::dds mocap::server_core mocap::server_dds mocap::filters
+                      mocap::program CLI11::CLI11
                       PRIVATE mocap::warnings)

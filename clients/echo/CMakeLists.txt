@@ -1,2 +1,2 @@
-add_executable(mocap-echo main.cpp)
+mocap_add_program(mocap-echo main.cpp)
 target_link_libraries(mocap-echo PRIVATE mocap::clients_dds mocap::warnings)

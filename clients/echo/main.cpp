@@ -7,9 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
-#include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -20,11 +18,15 @@
 #include "ServerStatusPubSubTypes.h"
 #include "mocap/clients/dds_client.hpp"
 #include "mocap/dds/participant.hpp"
+#include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
+#include "mocap/server/dds/wire.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
 
 namespace {
+
+namespace program = mocap::program;
 
 double deg(double rad) { return rad * 180.0 / std::numbers::pi; }
 
@@ -66,7 +68,7 @@ void print_row(const mocap::SegmentState& s, double hz) {
               s.segment().c_str(), static_cast<double>(s.stamp_ns()) * 1e-9, deg(s.euler().roll()),
               deg(s.euler().pitch()), deg(s.euler().yaw()), deg(s.joint_euler().roll()),
               deg(s.joint_euler().pitch()), deg(s.joint_euler().yaw()), s.calibrated() ? "yes" : "no", rate,
-              mocap::clients::to_string(s.health()), static_cast<unsigned long long>(s.accepted()),
+              mocap::server::to_string(s.health()), static_cast<unsigned long long>(s.accepted()),
               static_cast<unsigned long long>(s.rejected()));
 }
 
@@ -119,7 +121,7 @@ void print(const mocap::ServerStatus& st) {
   std::printf(
       "status %s unknown_sensor_samples=%llu last_unknown=%s calibration=%s (%s) last_command=%u: %s\n",
       st.server().c_str(), static_cast<unsigned long long>(st.unknown_sensor_samples()),
-      st.last_unknown_sensor().c_str(), mocap::clients::to_string(st.calibration()),
+      st.last_unknown_sensor().c_str(), mocap::server::to_string(st.calibration()),
       st.calibration_message().c_str(), st.last_command_id(), st.last_command_result().c_str());
   for (const auto& s : st.sensors()) {
     std::printf(
@@ -147,46 +149,46 @@ int echo(mocap::dds::Participant& participant, const char* topic, const mocap::d
   waitset.attach_condition(reader->get_statuscondition());
   const auto start = Clock::now();
   std::uint64_t shown = 0;
-  while (!mocap::clients::stop_requested() && (count == 0 || shown < count)) {
-    if (timeout_s > 0 && Clock::now() - start > std::chrono::duration<double>(timeout_s)) return 3;
+  while (!program::stop_requested() && (count == 0 || shown < count)) {
+    if (timeout_s > 0 && Clock::now() - start > std::chrono::duration<double>(timeout_s)) {
+      return program::kExitTimeout;
+    }
     fdds::ConditionSeq active;
     waitset.wait(active, eprosima::fastrtps::Duration_t(0, 100'000'000));
-    fdds::LoanableSequence<T> samples;
-    fdds::SampleInfoSeq infos;
-    while (reader->take(samples, infos, 64) == ReturnCode_t::RETCODE_OK) {
-      const auto now = Clock::now();
-      for (fdds::LoanableCollection::size_type i = 0; i < samples.length(); ++i) {
-        if (!infos[i].valid_data || (count != 0 && shown >= count)) continue;
-        show(samples[i], now);
-        ++shown;
-      }
-      reader->return_loan(samples, infos);
-    }
+    const auto now = Clock::now();
+    mocap::dds::take_available<T>(*reader, [&](const T& sample, const auto& /*info*/) {
+      if (count != 0 && shown >= count) return;
+      show(sample, now);
+      ++shown;
+    });
     tick(Clock::now());
     std::fflush(stdout);
   }
-  return 0;
+  return program::kExitOk;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"mocap-echo: print what mocapd publishes"};
+  program::add_conventions(app, "mocap-echo",
+                           "segment/skeleton: on a terminal a table redrawn in place, otherwise one row per "
+                           "state. Exits 0 when --count was reached or after SIGINT/SIGTERM/SIGHUP, 4 when "
+                           "--timeout expired first.");
   mocap::clients::DdsOptions dds_options;
   dds_options.add_to(app);
   std::string topic = "segment";
   std::uint64_t count = 0;
   double timeout_s = 0.0;
   app.add_option("--topic", topic, "segment, skeleton or status")
+      ->capture_default_str()
       ->check(CLI::IsMember({"segment", "skeleton", "status"}));
-  app.add_option("--count", count, "exit after printing this many samples (0 = until SIGINT/SIGTERM)");
-  app.add_option("--timeout", timeout_s, "give up after this many seconds (0 = never); exit code 3");
-  app.footer(
-      "segment/skeleton: on a terminal a table redrawn in place, otherwise one row per state. Exit codes: 0 "
-      "--count reached or a signal, 1 bad command line, 2 configuration or DDS error, 3 --timeout expired.");
-  if (const auto rc = mocap::clients::parse_command_line(app, argc, argv)) return *rc;
-  mocap::clients::install_stop_signals();
-  try {
+  app.add_option("--count", count, "exit after printing this many samples (0 = until a signal)");
+  app.add_option("--timeout", timeout_s, "give up after this many seconds (0 = never); exit code 4")
+      ->check(CLI::NonNegativeNumber);
+  if (const auto rc = program::parse_command_line(app, argc, argv)) return *rc;
+  program::install_stop_signals();
+  return mocap::clients::run_client("mocap-echo", [&] {
     const auto config = dds_options.load();
     mocap::dds::Participant participant(config.domain, config.transport, "mocap-echo");
     if (topic == "status") {
@@ -203,8 +205,5 @@ int main(int argc, char** argv) {
     }
     return echo<mocap::SkeletonFramePubSubType, mocap::SkeletonFrame>(
         participant, mocap::dds::kSkeletonTopic, config.topics.skeleton, count, timeout_s, add, redraw);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "mocap-echo: %s\n", e.what());
-    return 2;
-  }
+  });
 }

@@ -3,10 +3,10 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 
-add_executable(mocap-eval
+mocap_add_program(mocap-eval
   evaluation.cpp
   main.cpp
   report.cpp
   sweep.cpp)
 target_link_libraries(mocap-eval PRIVATE
-  mocap::clients_common CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads mocap::warnings)
+  mocap::clients_common mocap::program CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads mocap::warnings)

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: MIT
 // mocap-eval: runs an orientation filter over BROAD-layout CSV trials offline and prints the BROAD error
 // metrics, or sweeps filter parameters for the one set that is best over all trials together.
-// Exit codes: 0 done, 1 a file could not be read or written, 2 a bad command line or parameter.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <filesystem>
@@ -14,6 +13,8 @@
 #include "evaluation.hpp"
 #include "mocap/clients/broad_metrics.hpp"
 #include "mocap/clients/trial_csv.hpp"
+#include "mocap/program/command_line.hpp"
+#include "mocap/program/exit_codes.hpp"
 #include "report.hpp"
 #include "sweep.hpp"
 
@@ -25,8 +26,7 @@ using mocap::clients::Trial;
 
 namespace {
 
-constexpr int kExitIo = 1;
-constexpr int kExitUsage = 2;
+namespace program = mocap::program;
 constexpr std::string_view kDefaultFilter = filters::kFilterNames[0];
 
 struct Options {
@@ -187,7 +187,7 @@ int sweep(const Options& opt, const filters::FilterParams& base,
   }
   if (!errors.empty()) {
     print_errors(errors);
-    return kExitUsage;
+    return program::kExitConfig;
   }
   std::cout << "base " << eval::params_line(base) << '\n'
             << "sweeping " << candidates.size() << " combinations over " << trials.size() << " trials\n";
@@ -207,7 +207,7 @@ int sweep(const Options& opt, const filters::FilterParams& base,
     }
     eval::write_json(opt.json_file, doc);
   }
-  return 0;
+  return program::kExitOk;
 }
 
 }  // namespace
@@ -220,7 +220,7 @@ int main(int argc, char** argv) {
       "(RMSE of the total, heading and inclination error over the movement phase, in degrees; see\n"
       "../shared/data/broad/README.md), or sweeps parameters for the one set best over all trials.",
       "mocap-eval"};
-  app.footer(parameter_help(filter_from_argv(argc, argv)));
+  program::add_conventions(app, "mocap-eval", parameter_help(filter_from_argv(argc, argv)));
   std::vector<std::string> names(std::begin(filters::kFilterNames), std::end(filters::kFilterNames));
   app.add_option("--filter", opt.filter, "filter to run")->check(CLI::IsMember(names))->capture_default_str();
   app.add_option("--set", opt.sets, "NAME=VALUE: override one filter parameter (repeatable)")
@@ -238,31 +238,33 @@ int main(int argc, char** argv) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
       ->excludes(out);
   app.add_option("trials", opt.trials, "trial CSV files (t,gyr_*,acc_*,mag_*[,opt_q*,movement])")->required();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : kExitUsage;
-  }
+  if (const auto rc = program::parse_command_line(app, argc, argv)) return *rc;
 
   const auto params = build_params(opt);
-  if (!params) return kExitUsage;
+  if (!params) return program::kExitUsage;
   if (const auto errors = check_paths(opt); !errors.empty()) {
     print_errors(errors);
-    return kExitUsage;
+    return program::kExitUsage;
   }
   std::optional<std::vector<eval::Candidate>> candidates;
   if (!opt.sweeps.empty()) {
     candidates = build_candidates(opt, *params);
-    if (!candidates) return kExitUsage;
+    if (!candidates) return program::kExitUsage;
   }
+  std::vector<Trial> trials;
   try {
-    const auto trials = read_trials(opt.trials);
-    if (candidates) return sweep(opt, *params, *candidates, trials);
-    evaluate(opt, *params, trials);
-    return 0;
+    trials = read_trials(opt.trials);
   } catch (const std::exception& e) {
     // CsvError's text already is "FILE:LINE: message".
     std::cerr << "mocap-eval: " << e.what() << '\n';
-    return kExitIo;
+    return program::kExitConfig;
+  }
+  try {
+    if (candidates) return sweep(opt, *params, *candidates, trials);
+    evaluate(opt, *params, trials);
+    return program::kExitOk;
+  } catch (const std::exception& e) {
+    std::cerr << "mocap-eval: " << e.what() << '\n';
+    return program::kExitRuntime;
   }
 }

@@ -5,7 +5,7 @@ add_library(mocap_loadbench STATIC bench_config.cpp load_pass.cpp process.cpp)
 target_include_directories(mocap_loadbench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mocap_loadbench PUBLIC mocap::clients_dds PRIVATE mocap::warnings)
 # mocap-bench: starts mocap-relay and mocapd itself, measures both side by side.
-add_executable(mocap-bench main.cpp)
+mocap_add_program(mocap-bench main.cpp)
 target_link_libraries(mocap-bench PRIVATE mocap_loadbench nlohmann_json::nlohmann_json spdlog::spdlog
                       mocap::warnings)
 target_compile_definitions(mocap-bench PRIVATE MOCAPD_EXE="$<TARGET_FILE:mocapd>"

@@ -52,17 +52,11 @@ std::string config_yaml(const Volume& v, const std::string& transport, int domai
   y << "# SPDX-License-Identifier: MIT\n"
     << "# Written by mocap-bench --write-config: " << v.actors << " actor(s) x " << v.sensors
     << " sensors, one skeleton.\n"
-    << "server: { name: mocapd, skeleton_rate_hz: 60, status_period_s: 1.0, stale_after_s: 0.5 }\n"
     << "dds: { domain: " << domain << ", transport: " << transport << " }\n"
+    << "# Everything else is mocapd's default (config.hpp); only the live topics' depth and keys differ.\n"
     << "topics:\n"
-    << "  imu:      { reliability: best_effort, history: keep_last, depth: " << depth
-    << ", max_instances: " << instances << " }\n"
-    << "  segment:  { reliability: best_effort, history: keep_last, depth: " << depth
-    << ", max_instances: " << instances << " }\n"
-    << "  skeleton: { reliability: reliable, history: keep_last, depth: 1, durability: transient_local }\n"
-    << "  status:   { reliability: reliable, history: keep_last, depth: 1, durability: transient_local }\n"
-    << "earth_frame: enu\n"
-    << "filter: { type: robust_two_stage_ekf }\n"
+    << "  imu:      { depth: " << depth << ", max_instances: " << instances << " }\n"
+    << "  segment:  { depth: " << depth << ", max_instances: " << instances << " }\n"
     << "skeleton:\n"
     << "  name: bench\n"
     << "  segments:\n";

@@ -24,9 +24,9 @@ struct Volume {
 [[nodiscard]] std::optional<std::size_t> sensor_index(const Volume& v, std::string_view id);
 
 /// A mocapd YAML configuration for the volume: every segment a child of its actor's first segment, the
-/// actors' first segments children of a1_s01 (one tree), live QoS (best effort; keep_last `depth` per
-/// key on mocap/imu and mocap/segment so that a reader late by a few periods loses nothing),
-/// max_instances above the number of sensors.
+/// actors' first segments children of a1_s01 (one tree), mocapd's default QoS and filter except keep_last
+/// `depth` per key on mocap/imu and mocap/segment (so that a reader late by a few periods loses nothing)
+/// and max_instances above the number of sensors.
 [[nodiscard]] std::string config_yaml(const Volume& v, const std::string& transport, int domain, int depth);
 
 }  // namespace mocap::clients::loadbench

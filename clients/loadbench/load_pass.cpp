@@ -11,8 +11,9 @@
 #include "ImuSamplePubSubTypes.h"
 #include "SegmentStatePubSubTypes.h"
 #include "ServerStatusPubSubTypes.h"
-#include "mocap/clients/take_loop.hpp"
+#include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
+#include "mocap/program/stop_signals.hpp"
 #include "process.hpp"
 
 namespace mocap::clients::loadbench {
@@ -79,10 +80,10 @@ LoadPass::LoadPass(const server::ServerConfig& config, const PassOptions& option
   samples_.resize(options.volume.total());
   for (std::size_t i = 0; i < samples_.size(); ++i) samples_[i].sensor_id(sensor_id(options.volume, i));
   receiver_ = std::thread([this] {
-    take_loop<mocap::SegmentState>(
+    dds::take_loop<mocap::SegmentState>(
         *reader_, &stop_receiving_, [this] { return receiving_done_.load(); },
-        [this](const mocap::SegmentState& s, Clock::time_point now) {
-          on_reply(s.sensor_id(), s.stamp_ns(), now);
+        [this](const mocap::SegmentState& s, const auto& /*info*/) {
+          on_reply(s.sensor_id(), s.stamp_ns(), Clock::now());
         });
   });
 }
@@ -135,7 +136,7 @@ void LoadPass::on_reply(const std::string& sensor, std::int64_t stamp_ns, Clock:
   received_.fetch_add(1, std::memory_order_release);
 }
 
-PassResult LoadPass::run(pid_t target, const std::atomic<bool>& stop) {
+PassResult LoadPass::run(pid_t target) {
   // The default 50 µs timer slack would make every sleep_until that late: the pacing wants better.
   prctl(PR_SET_TIMERSLACK, 1UL);
   PassResult r;
@@ -153,7 +154,7 @@ PassResult LoadPass::run(pid_t target, const std::atomic<bool>& stop) {
   const auto rate_ticks = static_cast<std::int64_t>(std::max(1.0, std::round(options_.rate_hz)));
   const auto t0 = Clock::now() + std::chrono::milliseconds(10);
   std::int64_t warm = max_warm_ticks_;
-  for (std::int64_t k = 0; k < warm + measured_ticks_ && !stop.load(); ++k) {
+  for (std::int64_t k = 0; k < warm + measured_ticks_ && !program::stop_requested(); ++k) {
     if (k < warm && k >= min_warm_ticks_ &&
         (sensors_answered_.load(std::memory_order_acquire) == samples_.size() || k == max_warm_ticks_ - 1)) {
       warm = k + 1;  // counting starts with the next tick

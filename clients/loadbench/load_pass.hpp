@@ -75,8 +75,8 @@ class LoadPass {
   /// Waits until the measured process reads mocap/imu and writes mocap/segment.
   bool wait_matched(std::chrono::milliseconds timeout);
   /// Publishes the whole load (warm-up + duration), waits for the replies; `target` is the measured
-  /// process (for /proc figures); `stop` interrupts it.
-  PassResult run(pid_t target, const std::atomic<bool>& stop);
+  /// process (for /proc figures); a stop signal (mocap/program/stop_signals.hpp) interrupts it.
+  PassResult run(pid_t target);
   /// After the measured mocapd stopped: its final ServerStatus (input sequence gaps, accepted).
   void read_status(PassResult& result, std::chrono::milliseconds timeout);
 

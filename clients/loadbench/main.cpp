@@ -8,9 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -30,19 +28,16 @@ using mocap::clients::loadbench::PassOptions;
 using mocap::clients::loadbench::PassResult;
 using mocap::clients::loadbench::Spawned;
 
-constexpr int kExitUsage = 1;
-constexpr int kExitError = 2;
-constexpr int kExitNoMatch = 3;
-constexpr int kExitTargetDied = 4;
+namespace program = mocap::program;
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int /*signal*/) { g_stop.store(true); }
+/// mocapd's domain without --domain or --config; mocap-relay's is the next one.
+constexpr int kDefaultDomain = 90;
 
 struct Options {
   PassOptions pass;
   std::string transport = "shm";
-  int domain = 90;
-  int baseline_domain = 91;
+  int domain = kDefaultDomain;
+  int baseline_domain = kDefaultDomain + 1;
   std::string paths = "both";
   int repeat = 1;
   int depth = 8;
@@ -51,7 +46,7 @@ struct Options {
   std::string log_dir;
   bool external = false;
   int target_pid = -1;  ///< with --external: the process whose CPU and RSS are read
-  double match_timeout_s = 10.0;
+  double timeout_s = 10.0;
 };
 
 nlohmann::json to_json(const PassResult& r) {
@@ -145,24 +140,24 @@ int run_pass(const Options& o, const std::string& path, int round, const std::st
     process = std::make_unique<Spawned>(argv, o.log_dir + "/" + path + ".log");
   }
   LoadPass pass(config, o.pass, daemon);
-  if (!pass.wait_matched(std::chrono::milliseconds(std::llround(o.match_timeout_s * 1000)))) {
+  if (!pass.wait_matched(std::chrono::milliseconds(std::llround(o.timeout_s * 1000)))) {
     std::fprintf(stderr, "mocap-bench: %s on domain %d did not match within %.0f s (log: %s/%s.log)\n",
-                 path.c_str(), domain, o.match_timeout_s, o.log_dir.c_str(), path.c_str());
-    return kExitNoMatch;
+                 path.c_str(), domain, o.timeout_s, o.log_dir.c_str(), path.c_str());
+    return program::kExitTimeout;
   }
-  result = pass.run(process ? process->pid() : o.target_pid, g_stop);
+  result = pass.run(process ? process->pid() : o.target_pid);
   result.path = path;
   result.round = round;
   if (process) {
     if (!process->running()) {
       std::fprintf(stderr, "mocap-bench: %s exited during the pass (log: %s/%s.log)\n", path.c_str(),
                    o.log_dir.c_str(), path.c_str());
-      return kExitTargetDied;
+      return program::kExitRuntime;
     }
     result.exit_code = process->stop(std::chrono::seconds(5));
   }
   if (daemon) pass.read_status(result, std::chrono::seconds(2));
-  return 0;
+  return program::kExitOk;
 }
 
 }  // namespace
@@ -171,12 +166,18 @@ int main(int argc, char** argv) {
   CLI::App app{
       "mocap-bench: publish A actors x S sensors at R Hz, measure write -> SegmentState latency, rate and "
       "drops through mocap-relay (raw Fast DDS) and mocapd, side by side"};
-  app.footer(
-      "Starts mocap-relay and mocapd itself (fresh processes per pass, logs in --log-dir), each on its own "
-      "domain, with a generated configuration. Prints a table and, last, one JSON line. Exit codes: 0 "
-      "measured (drops are reported, not an error), 1 bad command line, 2 error, 3 a process did not match, "
-      "4 a measured process died.");
+  program::add_conventions(
+      app, "mocap-bench",
+      "Starts mocap-relay and mocapd itself (fresh processes per pass, logs in --log-dir), mocapd on "
+      "--domain "
+      "(default 90) and mocap-relay on --baseline-domain (default: the next one), with a generated "
+      "configuration whose transport is --transport or the --config file's. Prints a table and, last, one "
+      "JSON line. Exits 0 when measured (drops are reported, not an error), 4 when a process did not match "
+      "within --timeout, 3 when a measured process died.");
   Options o;
+  mocap::clients::DdsOptions dds_options;
+  dds_options.add_to(app);
+  std::optional<int> baseline_domain;
   std::string write_config;
   app.add_option("--actors", o.pass.volume.actors, "actors")->check(CLI::Range(1, 100));
   app.add_option("--sensors", o.pass.volume.sensors, "sensors per actor")->check(CLI::Range(1, 99));
@@ -187,10 +188,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 60.0));
   app.add_option("--drain", o.pass.drain_s, "seconds to wait for missing replies after the last write")
       ->check(CLI::Range(0.0, 60.0));
-  app.add_option("--transport", o.transport, "shm or udp (UDPv4 loopback)")
-      ->check(CLI::IsMember({"shm", "udp"}));
-  app.add_option("--domain", o.domain, "DDS domain of mocapd")->check(CLI::Range(0, 232));
-  app.add_option("--baseline-domain", o.baseline_domain, "DDS domain of mocap-relay")
+  app.add_option("--baseline-domain", baseline_domain, "DDS domain of mocap-relay (default: --domain + 1)")
       ->check(CLI::Range(0, 232));
   app.add_option("--paths", o.paths, "both (relay, then mocapd, per round), mocapd or relay")
       ->check(CLI::IsMember({"both", "mocapd", "relay"}));
@@ -206,14 +204,29 @@ int main(int argc, char** argv) {
                "do not start processes: measure the mocapd (--domain) and mocap-relay (--baseline-domain) "
                "already running with a configuration from --write-config");
   app.add_option("--target-pid", o.target_pid, "with --external: read CPU time and VmRSS of this process");
-  app.add_option("--match-timeout", o.match_timeout_s, "seconds to wait for the measured process to match")
+  app.add_option("--timeout", o.timeout_s, "seconds to wait for the measured process to match")
+      ->capture_default_str()
       ->check(CLI::Range(0.1, 120.0));
   app.add_option("--write-config", write_config,
                  "only write the mocapd configuration for --actors/--sensors/--transport/--domain to FILE");
-  if (const auto rc = mocap::clients::parse_command_line(app, argc, argv)) return *rc;
+  if (const auto rc = program::parse_command_line(app, argc, argv)) return *rc;
+  mocap::server::ServerConfig user_config;
+  try {
+    user_config = dds_options.load();
+  } catch (const mocap::server::ConfigErrors& e) {
+    for (const auto& error : e.errors()) std::fprintf(stderr, "%s\n", error.text().c_str());
+    return program::kExitConfig;
+  }
+  if (dds_options.domain || !dds_options.config_path.empty()) o.domain = user_config.domain;
+  o.baseline_domain = baseline_domain.value_or(o.domain + 1);
+  o.transport = mocap::dds::to_string(user_config.transport.kind);
+  if (user_config.transport.kind == mocap::dds::TransportKind::kDiscoveryServer) {
+    std::fprintf(stderr, "mocap-bench: --transport: the generated configuration supports shm and udp\n");
+    return program::kExitUsage;
+  }
   if (write_config.empty() && o.domain == o.baseline_domain && o.paths == "both") {
     std::fprintf(stderr, "mocap-bench: --domain and --baseline-domain must differ\n");
-    return kExitUsage;
+    return program::kExitUsage;
   }
   spdlog::set_level(spdlog::level::warn);
   const auto& v = o.pass.volume;
@@ -221,13 +234,9 @@ int main(int argc, char** argv) {
   if (!write_config.empty()) {
     std::ofstream(write_config) << yaml;
     std::printf("%s: %zu segments\n", write_config.c_str(), v.total());
-    return 0;
+    return program::kExitOk;
   }
-  struct sigaction action {};
-  action.sa_handler = on_signal;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
+  program::install_stop_signals();
   try {
     if (o.log_dir.empty()) {
       std::string tmpl = (std::filesystem::temp_directory_path() / "mocap-bench-XXXXXX").string();
@@ -251,14 +260,14 @@ int main(int argc, char** argv) {
                 "lost", "gaps", "p50_us", "p99_us", "max_us", "out/s", "cpu_us", "rss_MB", "lag_p99");
     std::fflush(stdout);
     std::vector<PassResult> runs;
-    for (int round = 1; round <= o.repeat && !g_stop.load(); ++round) {
+    for (int round = 1; round <= o.repeat && !program::stop_requested(); ++round) {
       for (const auto& path : order) {
         PassResult r;
         if (const int rc = run_pass(o, path, round, config_file, base, r)) return rc;
         print_row(r);
         std::fflush(stdout);
         runs.push_back(r);
-        if (g_stop.load()) break;
+        if (program::stop_requested()) break;
       }
     }
     nlohmann::json summary = {{"relay", path_summary(runs, "relay")},
@@ -294,14 +303,14 @@ int main(int argc, char** argv) {
                           {"cores", sysconf(_SC_NPROCESSORS_ONLN)},
                           {"load_start", load_start},
                           {"load_end", mocap::clients::loadbench::load_average()},
-                          {"interrupted", g_stop.load()},
+                          {"interrupted", program::stop_requested()},
                           {"runs", nlohmann::json::array()},
                           {"summary", summary}};
     for (const auto& r : runs) out["runs"].push_back(to_json(r));
     std::printf("%s\n", out.dump().c_str());
-    return 0;
+    return program::kExitOk;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mocap-bench: %s\n", e.what());
-    return kExitError;
+    return program::kExitRuntime;
   }
 }

@@ -6,9 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fstream>
 #include <optional>
 #include <string>
@@ -18,15 +16,15 @@
 #include "mocap/clients/dds_client.hpp"
 #include "mocap/clients/trial_csv.hpp"
 #include "mocap/dds/participant.hpp"
+#include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
+#include "mocap/server/dds/wire.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
 
 namespace {
 
-// Exit codes, also listed in --help.
-constexpr int kExitError = 2;
-constexpr int kExitTimeout = 3;
+namespace program = mocap::program;
 
 using Clock = std::chrono::steady_clock;
 
@@ -34,16 +32,11 @@ using Clock = std::chrono::steady_clock;
 std::size_t take_rows(fdds::DataReader& reader, const std::string& segment,
                       std::vector<mocap::clients::OrientationRow>& rows) {
   const std::size_t before = rows.size();
-  fdds::LoanableSequence<mocap::SegmentState> samples;
-  fdds::SampleInfoSeq infos;
-  while (reader.take(samples, infos, 512) == ReturnCode_t::RETCODE_OK) {
-    for (fdds::LoanableCollection::size_type i = 0; i < samples.length(); ++i) {
-      if (!infos[i].valid_data || samples[i].segment() != segment) continue;
-      rows.push_back(
-          {static_cast<double>(samples[i].stamp_ns()) * 1e-9, mocap::clients::orientation_of(samples[i])});
+  mocap::dds::take_available<mocap::SegmentState>(reader, [&](const mocap::SegmentState& s, const auto&) {
+    if (s.segment() == segment) {
+      rows.push_back({static_cast<double>(s.stamp_ns()) * 1e-9, mocap::server::from_wire(s.orientation())});
     }
-    reader.return_loan(samples, infos);
-  }
+  });
   return rows.size() - before;
 }
 
@@ -51,11 +44,12 @@ std::size_t take_rows(fdds::DataReader& reader, const std::string& segment,
 
 int main(int argc, char** argv) {
   CLI::App app{"mocap-record: record one segment's orientation from mocap/segment to CSV"};
-  app.footer(
+  program::add_conventions(
+      app, "mocap-record",
       "Stops on --count, --idle, --timeout or SIGINT/SIGTERM/SIGHUP; every row received is written on each "
       "of "
-      "these paths, and on errors after recording started. Exit codes: 0 stopped by --count, --idle or a "
-      "signal, 1 bad command line, 2 configuration, DDS or file error, 3 --timeout expired first.");
+      "these paths, and on errors after recording started. Exits 0 when stopped by --count, --idle or a "
+      "signal, 4 when --timeout expired first.");
   mocap::clients::DdsOptions dds_options;
   dds_options.add_to(app);
   std::string segment;
@@ -71,13 +65,13 @@ int main(int argc, char** argv) {
                  "stop once no new sample arrived for this many seconds, counted from the first sample "
                  "(0 = never)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--timeout", timeout_s, "give up after this many seconds in all (0 = never); exit code 3")
+  app.add_option("--timeout", timeout_s, "give up after this many seconds in all (0 = never); exit code 4")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--ready-file", ready_file,
                  "created once a writer of mocap/segment is matched (for scripts)");
-  if (const auto rc = mocap::clients::parse_command_line(app, argc, argv)) return *rc;
+  if (const auto rc = program::parse_command_line(app, argc, argv)) return *rc;
   spdlog::set_default_logger(spdlog::stderr_color_mt("mocap-record"));
-  mocap::clients::install_stop_signals();
+  program::install_stop_signals();
   std::vector<mocap::clients::OrientationRow> rows;
   // Writes what was received, whatever ended the recording.
   const auto finish = [&](int exit_code, const char* why) {
@@ -85,7 +79,7 @@ int main(int argc, char** argv) {
       mocap::clients::write_orientation_csv(out_path, rows);
     } catch (const std::exception& e) {
       spdlog::critical("{}", e.what());
-      return kExitError;
+      return program::kExitRuntime;
     }
     spdlog::info("wrote {} rows of segment '{}' to {} ({})", rows.size(), segment, out_path, why);
     return exit_code;
@@ -103,9 +97,9 @@ int main(int argc, char** argv) {
     std::optional<Clock::time_point> last_sample;
     bool ready = ready_file.empty();
     while (count == 0 || rows.size() < count) {
-      if (mocap::clients::stop_requested()) {
+      if (program::stop_requested()) {
         take_rows(*reader, segment, rows);  // what already arrived belongs in the file
-        return finish(0, "signal");
+        return finish(program::kExitOk, "signal");
       }
       if (!ready && mocap::dds::wait_for_writers(*reader, 1, std::chrono::milliseconds(0))) {
         std::ofstream{ready_file} << "matched\n";
@@ -113,19 +107,22 @@ int main(int argc, char** argv) {
       }
       const auto now = Clock::now();
       if (timeout_s > 0 && now - start > std::chrono::duration<double>(timeout_s))
-        return finish(kExitTimeout, "timed out");
+        return finish(program::kExitTimeout, "timed out");
       if (idle_s > 0 && last_sample && now - *last_sample > std::chrono::duration<double>(idle_s)) {
-        return finish(0, "idle");
+        return finish(program::kExitOk, "idle");
       }
       fdds::ConditionSeq active;
       waitset.wait(active, eprosima::fastrtps::Duration_t(0, 50'000'000));
       if (take_rows(*reader, segment, rows) > 0) last_sample = Clock::now();
     }
     rows.resize(std::min<std::size_t>(rows.size(), count));  // the last batch may go past --count
-    return finish(0, "count");
+    return finish(program::kExitOk, "count");
+  } catch (const mocap::server::ConfigErrors& e) {
+    for (const auto& error : e.errors()) std::fprintf(stderr, "%s\n", error.text().c_str());
+    return program::kExitConfig;
   } catch (const std::exception& e) {
     spdlog::critical("{}", e.what());
-    if (!rows.empty()) finish(kExitError, "error");
-    return kExitError;
+    if (!rows.empty()) finish(program::kExitRuntime, "error");
+    return program::kExitRuntime;
   }
 }

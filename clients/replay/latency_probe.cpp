@@ -2,7 +2,7 @@
 #include "latency_probe.hpp"
 
 #include "SegmentStatePubSubTypes.h"
-#include "mocap/clients/take_loop.hpp"
+#include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
 
 namespace mocap::clients {
@@ -27,9 +27,10 @@ void LatencyProbe::sending(const std::string& sensor_id, std::int64_t stamp_ns) 
 }
 
 void LatencyProbe::receive_loop() {
-  take_loop<mocap::SegmentState>(
+  dds::take_loop<mocap::SegmentState>(
       *reader_, &stop_, [this] { return stop_.get_trigger_value(); },
-      [this](const mocap::SegmentState& s, Clock::time_point now) {
+      [this](const mocap::SegmentState& s, const auto& /*info*/) {
+        const auto now = Clock::now();
         const std::lock_guard lock(mutex_);
         const auto it = pending_.find({s.sensor_id(), s.stamp_ns()});
         if (it == pending_.end()) return;

@@ -19,18 +19,15 @@
 #include "mocap/clients/trial_csv.hpp"
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/topics.hpp"
+#include "mocap/dds/write.hpp"
+#include "mocap/server/dds/wire.hpp"
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
 using mocap::clients::LatencyStats;
 
-// Exit codes, also listed in --help.
-constexpr int kExitUsage = 1;
-constexpr int kExitError = 2;
-constexpr int kExitNoMatch = 3;
-constexpr int kExitWriteFailed = 4;
-constexpr int kExitNotAcknowledged = 5;
+namespace program = mocap::program;
 
 struct Source {
   std::string sensor_id;
@@ -81,11 +78,11 @@ class Progress {
 };
 
 struct Options {
-  double rate = 1.0;  ///< speed factor; 0 = max
+  double speed = 1.0;  ///< factor on the recorded pace; 0 = max
   int wait_readers = 1;
-  double wait_timeout_s = 10.0;
-  [[nodiscard]] std::chrono::milliseconds wait_timeout() const {
-    return std::chrono::milliseconds(std::llround(wait_timeout_s * 1000.0));
+  double timeout_s = 10.0;
+  [[nodiscard]] std::chrono::milliseconds timeout() const {
+    return std::chrono::milliseconds(std::llround(timeout_s * 1000.0));
   }
   bool latency = false;
 };
@@ -108,19 +105,19 @@ PassResult replay_pass(std::vector<Source>& sources, int domain, const mocap::se
   mocap::dds::Participant participant(domain, config.transport, "mocap-replay");
   auto* writer =
       participant.make_writer<mocap::ImuSamplePubSubType>(mocap::dds::kImuTopic, config.topics.imu);
-  if (!mocap::dds::wait_for_readers(*writer, options.wait_readers, options.wait_timeout())) {
+  if (!mocap::dds::wait_for_readers(*writer, options.wait_readers, options.timeout())) {
     spdlog::error("{}: no {} reader(s) of {} on domain {} within {} s", label, options.wait_readers,
-                  mocap::dds::kImuTopic, domain, options.wait_timeout_s);
-    result.exit_code = kExitNoMatch;
+                  mocap::dds::kImuTopic, domain, options.timeout_s);
+    result.exit_code = program::kExitTimeout;
     return result;
   }
   std::optional<mocap::clients::LatencyProbe> probe;
   if (options.latency) {
     probe.emplace(participant, config.topics.segment);
-    if (!probe->wait_matched(options.wait_timeout())) {
+    if (!probe->wait_matched(options.timeout())) {
       spdlog::error("{}: no writer of {} on domain {} within {} s", label, mocap::dds::kSegmentTopic, domain,
-                    options.wait_timeout_s);
-      result.exit_code = kExitNoMatch;
+                    options.timeout_s);
+      result.exit_code = program::kExitTimeout;
       return result;
     }
   }
@@ -132,40 +129,43 @@ PassResult replay_pass(std::vector<Source>& sources, int domain, const mocap::se
   Progress progress(label, total);
   const auto start = Clock::now();
   std::uint64_t done = 0;
-  std::uint64_t retries = 0;
   std::vector<std::uint32_t> seq(sources.size(), 0);
   while (Source* s = next_source(sources)) {
-    if (mocap::clients::stop_requested()) {
+    if (program::stop_requested()) {
       result.interrupted = true;
       break;
     }
     const auto index = static_cast<std::size_t>(s - sources.data());
     const auto& row = s->trial.rows[s->next++];
-    if (options.rate > 0.0) {
+    if (options.speed > 0.0) {
       std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(
-                                                std::chrono::duration<double>(row.t / options.rate)));
+                                                std::chrono::duration<double>(row.t / options.speed)));
     }
-    auto wire = mocap::clients::to_wire(s->sensor_id, seq[index]++, row.sample);
+    auto wire = mocap::server::to_wire(s->sensor_id, seq[index]++, row.sample);
     if (probe) probe->sending(s->sensor_id, wire.stamp_ns());
-    // A reliable keep_all writer blocks on a full window; a false return means the readers are slow.
-    while (!writer->write(&wire)) {
-      if (++retries > 100 || mocap::clients::stop_requested()) {
-        spdlog::error("{}: write failed after {} retries at sample {}", label, retries, done);
-        result.exit_code = kExitWriteFailed;
-        return result;
-      }
+    const auto written =
+        mocap::dds::write_with_retry(*writer, wire, [] { return program::stop_requested(); });
+    if (written == mocap::dds::WriteResult::kStopped) {
+      result.interrupted = true;
+      break;
+    }
+    if (written == mocap::dds::WriteResult::kGaveUp) {
+      spdlog::error("{}: {} write attempts failed at sample {}: the readers do not keep up", label,
+                    mocap::dds::kWriteAttempts, done);
+      result.exit_code = program::kExitIncomplete;
+      return result;
     }
     ++result.sent[index];
     progress.update(++done, start);
   }
   result.send_s = std::chrono::duration<double>(Clock::now() - start).count();
-  const auto acked = writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(options.wait_timeout_s));
+  const auto acked = writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(options.timeout_s));
   result.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   if (acked != ReturnCode_t::RETCODE_OK) {
-    spdlog::error("{}: not every sample was acknowledged within {} s", label, options.wait_timeout_s);
-    result.exit_code = kExitNotAcknowledged;
+    spdlog::error("{}: not every sample was acknowledged within {} s", label, options.timeout_s);
+    result.exit_code = program::kExitIncomplete;
   }
-  if (probe) result.latency = probe->summary(options.wait_timeout());
+  if (probe) result.latency = probe->summary(options.timeout());
   return result;
 }
 
@@ -191,28 +191,29 @@ void print_latency_row(const char* what, const LatencyStats& s) {
 
 int main(int argc, char** argv) {
   CLI::App app{"mocap-replay: publish recorded IMU trials (BROAD CSV layout) on mocap/imu"};
-  app.footer(
-      "Exit codes: 0 every sample sent and acknowledged, 1 bad command line or --rate max with a lossy "
-      "topics.imu QoS, 2 configuration, file or DDS error, 3 no reader (or, with --latency, no SegmentState "
-      "writer) matched within --wait-timeout, 4 write() kept failing, 5 not every sample acknowledged.");
+  program::add_conventions(
+      app, "mocap-replay",
+      "Exits 0 once every sample was sent and acknowledged (or after SIGINT/SIGTERM/SIGHUP, which stop "
+      "sending and wait for the acknowledgements); 4 when no reader (or, with --latency, no SegmentState "
+      "writer) matched within --timeout; 5 when writes kept failing or not every sample was acknowledged.");
   mocap::clients::DdsOptions dds_options;
   dds_options.add_to(app);
   std::vector<std::string> sensors;
   std::vector<std::string> files;
-  std::string rate_text = "realtime";
   Options options;
   std::optional<int> baseline_domain;
   app.add_option("-s,--sensor", sensors, "sensor_id for each file, in order (repeat: one per file)")
       ->required()
       ->allow_extra_args(false);
-  app.add_option("files", files, "trial CSV files")->required()->check(CLI::ExistingFile);
-  app.add_option("--rate", rate_text,
-                 "realtime = the recorded pace, max = as fast as reliable delivery allows (needs reliable "
-                 "keep_all on topics.imu, so nothing is lost), a number = that multiple of the recorded pace")
-      ->check(mocap::clients::pace_validator());
-  app.add_option("--wait-readers", options.wait_readers, "wait for this many matched readers before sending");
-  app.add_option("--wait-timeout", options.wait_timeout_s,
-                 "seconds to wait for readers and for acknowledgements");
+  app.add_option("files", files, "trial CSV files")->required();
+  mocap::clients::add_speed_option(app, options.speed);
+  app.add_option("--wait-readers", options.wait_readers, "wait for this many matched readers before sending")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--timeout", options.timeout_s,
+                 "seconds to wait for the readers, and for the acknowledgements at the end")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   auto* latency = app.add_flag("--latency", options.latency,
                                "also subscribe to mocap/segment and report write -> SegmentState latency");
   app.add_option("--baseline-domain", baseline_domain,
@@ -221,38 +222,42 @@ int main(int argc, char** argv) {
                  "mocapd, and print both side by side")
       ->check(CLI::Range(0, 232))
       ->needs(latency);
-  if (const auto rc = mocap::clients::parse_command_line(app, argc, argv)) return *rc;
+  if (const auto rc = program::parse_command_line(app, argc, argv)) return *rc;
   if (sensors.size() != files.size()) {
     std::fprintf(stderr, "mocap-replay: %zu --sensor ids for %zu files: give one id per file\n",
                  sensors.size(), files.size());
-    return kExitUsage;
+    return program::kExitUsage;
   }
-  options.rate = *mocap::clients::parse_pace(rate_text);
   spdlog::set_default_logger(spdlog::stderr_color_mt("mocap-replay"));
-  mocap::clients::install_stop_signals();
-  try {
+  program::install_stop_signals();
+  return mocap::clients::run_client("mocap-replay", [&] {
     const auto config = dds_options.load();
     const auto& imu = config.topics.imu;
-    if (options.rate == 0.0 && (imu.reliability != mocap::dds::Reliability::kReliable ||
-                                imu.history != mocap::dds::History::kKeepAll)) {
+    if (options.speed == 0.0 && (imu.reliability != mocap::dds::Reliability::kReliable ||
+                                 imu.history != mocap::dds::History::kKeepAll)) {
       spdlog::error(
-          "--rate max needs reliable keep_all on topics.imu, or samples are lost "
+          "--speed max needs reliable keep_all on topics.imu, or samples are lost "
           "(config/broad_replay.yaml has it)");
-      return kExitUsage;
+      return program::kExitConfig;
     }
     std::vector<Source> sources;
     for (std::size_t i = 0; i < files.size(); ++i) {
-      sources.push_back({sensors[i], files[i], mocap::clients::read_trial_csv(files[i]), 0});
+      try {
+        sources.push_back({sensors[i], files[i], mocap::clients::read_trial_csv(files[i]), 0});
+      } catch (const mocap::clients::CsvError& e) {
+        std::fprintf(stderr, "mocap-replay: %s\n", e.what());
+        return program::kExitConfig;
+      }
     }
     std::optional<PassResult> baseline;
     if (baseline_domain) {
       baseline = replay_pass(sources, *baseline_domain, config, options, "baseline");
       if (baseline->exit_code != 0) return baseline->exit_code;
       print_report(sources, *baseline, "baseline");
-      if (baseline->interrupted) return 0;
+      if (baseline->interrupted) return program::kExitOk;
     }
     const auto result = replay_pass(sources, config.domain, config, options, "mocapd");
-    if (result.exit_code == kExitNoMatch || result.exit_code == kExitWriteFailed) return result.exit_code;
+    if (result.exit_code == program::kExitTimeout) return result.exit_code;
     print_report(sources, result, "mocapd");
     if (result.latency) {
       std::printf("%-26s %8s %8s %9s %9s %9s %9s\n", "latency (us)", "sent", "replies", "p50", "p90", "p99",
@@ -261,8 +266,5 @@ int main(int argc, char** argv) {
       print_latency_row("mocapd", *result.latency);
     }
     return result.exit_code;
-  } catch (const std::exception& e) {
-    spdlog::critical("{}", e.what());
-    return kExitError;
-  }
+  });
 }

@@ -19,14 +19,14 @@
 #include "mocap/clients/imu_simulator.hpp"
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/topics.hpp"
+#include "mocap/dds/write.hpp"
+#include "mocap/server/dds/wire.hpp"
 
 namespace {
 
 namespace mc = mocap::clients;
 
-constexpr int kExitUsage = 2;  // bad arguments or configuration
-constexpr int kExitNoReader = 3;
-constexpr int kExitRuntime = 1;
+namespace program = mocap::program;
 
 struct FileCloser {
   void operator()(std::FILE* f) const { std::fclose(f); }
@@ -69,30 +69,29 @@ int main(int argc, char** argv) {
   CLI::App app{
       "mocap-sim: a simulated actor (calibration pose, walking in place, arm raises, squats, a turn; a "
       "one-minute loop) wearing one IMU per segment of the configuration's skeleton, published on "
-      "mocap/imu. Exit codes: 0 done, 2 bad arguments or configuration, 3 no reader, 1 DDS failure."};
+      "mocap/imu."};
+  program::add_conventions(app, "mocap-sim",
+                           "Exits 0 after --duration or SIGINT/SIGTERM/SIGHUP, 4 when no reader matched "
+                           "within --timeout, 5 when writes kept failing (the readers do not keep up).");
   mc::DdsOptions dds_options;
   dds_options.add_to(app);
   app.get_option("--config")->required();
   mc::ImuSimulatorParams sim;
-  std::string pace_text = "realtime";
+  double speed = 1.0;  // 0 = max
   double duration_s = 0.0;
   double heading_deg = 0.0;
   double warmup_s = 0.0;
   std::string truth_path;
   bool no_noise = false;
   int wait_readers = 1;
-  double wait_timeout_s = 10.0;
+  double timeout_s = 10.0;
   std::string stop_sensor;
   double stop_after_s = 0.0;
-  app.add_option("--sample-rate", sim.rate_hz, "samples per second per sensor")
+  app.add_option("--rate", sim.rate_hz, "samples per second per sensor")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 2000.0));
-  app.add_option("--rate", pace_text,
-                 "realtime, a factor on real time (e.g. 2), or max (as fast as QoS allows)")
-      ->capture_default_str()
-      ->check(mc::pace_validator());
-  app.add_option("--duration", duration_s,
-                 "seconds of simulated time, then exit (0: loop until SIGINT/SIGTERM)")
+  mc::add_speed_option(app, speed);
+  app.add_option("--duration", duration_s, "seconds of simulated time, then exit (0: loop until a signal)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--seed", sim.seed, "random seed of the mountings and the noise")->capture_default_str();
@@ -109,10 +108,12 @@ int main(int argc, char** argv) {
   app.add_option("--mag-disturbance", sim.mag_disturbance_segment,
                  "segment whose magnetometer sees a 30 uT disturbance around t = 26 s of every loop")
       ->check(CLI::IsMember(mc::kBodySegmentNames));
-  app.add_option("--wait-readers", wait_readers, "wait for this many mocap/imu readers before sending")
+  app.add_option("--wait-readers", wait_readers,
+                 "wait for this many mocap/imu readers before sending (0: send at once)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--wait-timeout", wait_timeout_s, "seconds to wait for readers and acknowledgements")
+  app.add_option("--timeout", timeout_s,
+                 "seconds to wait for the readers, and for the acknowledgements at the end")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   auto* stop_sensor_option =
@@ -122,22 +123,17 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber)
       ->needs(stop_sensor_option);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : kExitUsage;
-  }
-  const double pace = *mc::parse_pace(pace_text);  // 0 = max
+  if (const auto rc = program::parse_command_line(app, argc, argv)) return *rc;
   if (no_noise) sim.noise = mc::ImuNoise::none();
 
   spdlog::set_default_logger(spdlog::stderr_color_mt("mocap-sim"));
-  mc::install_stop_signals();
+  program::install_stop_signals();
   mocap::server::ServerConfig config;
   try {
     config = dds_options.load();
   } catch (const mocap::server::ConfigErrors& e) {
     for (const auto& error : e.errors()) std::fprintf(stderr, "%s\n", error.text().c_str());
-    return kExitUsage;
+    return program::kExitConfig;
   }
   mc::BodyMotionParams body_params{
       .heading_rad = heading_deg * std::numbers::pi / 180.0, .lengths = {}, .warmup_s = warmup_s};
@@ -148,7 +144,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "mocap-sim: %s: segment '%s' is not one the simulated actor has (%s, ...)\n",
                    config.source.c_str(), segment.name.c_str(),
                    std::string(mc::kBodySegmentNames[0]).c_str());
-      return kExitUsage;
+      return program::kExitConfig;
     }
     if (segment.length > 0.0) body_params.lengths[segment.name] = segment.length;
     sensors.emplace_back(segment.sensor, *index);
@@ -160,7 +156,7 @@ int main(int argc, char** argv) {
   if (!stop_sensor.empty() && !stopped_sensor) {
     std::fprintf(stderr, "mocap-sim: --stop-sensor %s: no such sensor in %s\n", stop_sensor.c_str(),
                  config.source.c_str());
-    return kExitUsage;
+    return program::kExitUsage;
   }
   const mc::BodyMotion body(body_params);
   mc::ImuSimulator simulator(body, sensors, sim);
@@ -175,14 +171,15 @@ int main(int argc, char** argv) {
     mocap::dds::Participant participant(config.domain, config.transport, "mocap-sim");
     auto* writer =
         participant.make_writer<mocap::ImuSamplePubSubType>(mocap::dds::kImuTopic, config.topics.imu);
-    const auto timeout = std::chrono::milliseconds(static_cast<std::int64_t>(wait_timeout_s * 1000));
+    const auto timeout = std::chrono::milliseconds(static_cast<std::int64_t>(timeout_s * 1000));
     if (wait_readers > 0 && !mocap::dds::wait_for_readers(*writer, wait_readers, timeout)) {
-      spdlog::error("no {} reader(s) of {} within {} s", wait_readers, mocap::dds::kImuTopic, wait_timeout_s);
-      return kExitNoReader;
+      spdlog::error("no {} reader(s) of {} within {} s", wait_readers, mocap::dds::kImuTopic, timeout_s);
+      return program::kExitTimeout;
     }
-    spdlog::info("{} sensors at {} Hz, rate {}, {}, seed {}, heading {} deg{}", sensors.size(), sim.rate_hz,
-                 pace_text, duration_s > 0 ? fmt::format("{} s", duration_s) : std::string("looping"),
-                 sim.seed, heading_deg, no_noise ? ", no noise" : "");
+    spdlog::info("{} sensors at {} Hz, speed {}, {}, seed {}, heading {} deg{}", sensors.size(), sim.rate_hz,
+                 speed > 0.0 ? fmt::format("{}", speed) : std::string("max"),
+                 duration_s > 0 ? fmt::format("{} s", duration_s) : std::string("looping"), sim.seed,
+                 heading_deg, no_noise ? ", no noise" : "");
     const auto ticks = static_cast<std::uint64_t>(std::llround(duration_s * sim.rate_hz));
     const auto start = std::chrono::steady_clock::now();
     std::vector<std::uint32_t> seq(sensors.size(), 0);
@@ -190,12 +187,12 @@ int main(int argc, char** argv) {
     std::uint64_t sent = 0;
     std::uint64_t ticks_done = 0;
     bool stop_logged = false;
-    while (!mc::stop_requested() && (ticks == 0 || ticks_done < ticks)) {
+    while (!program::stop_requested() && (ticks == 0 || ticks_done < ticks)) {
       const mc::SimulatedTick tick = simulator.next();
       ++ticks_done;
-      if (pace > 0.0) {
+      if (speed > 0.0) {
         std::this_thread::sleep_until(start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                  std::chrono::duration<double>(tick.t_s / pace)));
+                                                  std::chrono::duration<double>(tick.t_s / speed)));
       }
       if (const auto now = tick.t_s < warmup_s ? std::string_view("warm-up, standing still")
                                                : mc::BodyMotion::phase(tick.t_s - warmup_s);
@@ -210,26 +207,30 @@ int main(int argc, char** argv) {
       }
       for (std::size_t i = 0; i < sensors.size(); ++i) {
         if (silence && i == *stopped_sensor) continue;
-        auto wire = mc::to_wire(sensors[i].first, seq[i]++, tick.samples[i]);
-        // A reliable keep_all writer refuses a sample while its window is full: the readers are slow.
-        int retries = 0;
-        while (!writer->write(&wire)) {
-          if (++retries > 100 || mc::stop_requested()) {
-            spdlog::error("write failed after {} retries at sample {}", retries, sent);
-            return kExitRuntime;
-          }
+        auto wire = mocap::server::to_wire(sensors[i].first, seq[i]++, tick.samples[i]);
+        const auto written =
+            mocap::dds::write_with_retry(*writer, wire, [] { return program::stop_requested(); });
+        if (written == mocap::dds::WriteResult::kStopped) break;
+        if (written == mocap::dds::WriteResult::kGaveUp) {
+          spdlog::error("{} write attempts failed at sample {}: the readers do not keep up",
+                        mocap::dds::kWriteAttempts, sent);
+          return program::kExitIncomplete;
         }
         ++sent;
       }
       if (truth) write_truth(truth.get(), tick);
     }
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const auto acked = writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(wait_timeout_s));
-    spdlog::info("sent {} samples in {:.3f} s{}", sent, elapsed,
-                 acked == ReturnCode_t::RETCODE_OK ? "" : ", NOT all acknowledged");
-    return 0;
+    const auto acked = writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(timeout_s));
+    if (acked != ReturnCode_t::RETCODE_OK) {
+      spdlog::error("sent {} samples in {:.3f} s, NOT all acknowledged within {} s", sent, elapsed,
+                    timeout_s);
+      return program::kExitIncomplete;
+    }
+    spdlog::info("sent {} samples in {:.3f} s", sent, elapsed);
+    return program::kExitOk;
   } catch (const std::exception& e) {
     spdlog::critical("{}", e.what());
-    return kExitRuntime;
+    return program::kExitRuntime;
   }
 }

@@ -67,7 +67,7 @@ add_custom_target(mocap_web_page ALL
   DEPENDS ${page_outputs} ${vendor}/three.module.js ${vendor}/three.core.js
           ${vendor}/addons/controls/OrbitControls.js ${vendor}/LICENSE)
 
-add_executable(mocap-web src/main.cpp)
+mocap_add_program(mocap-web src/main.cpp)
 target_link_libraries(mocap-web PRIVATE mocap_web_server mocap_web_json mocap::clients_dds spdlog::spdlog
                       mocap::warnings)
 target_compile_definitions(mocap-web PRIVATE MOCAP_WEB_ROOT="${MOCAP_WEB_PAGE_DIR}")

@@ -10,13 +10,17 @@
 
 namespace mocap::server {
 
-namespace {
-
-filters::Quat yaw_rotation(double yaw_rad) {
-  return filters::quat_from_rotation_vector(Eigen::Vector3d(0.0, 0.0, yaw_rad));
+const char* to_string(Health health) {
+  switch (health) {
+    case Health::kInitialising:
+      return "initialising";
+    case Health::kOk:
+      return "ok";
+    case Health::kStale:
+      return "stale";
+  }
+  return "?";
 }
-
-}  // namespace
 
 FilterBank::FilterBank(const ServerConfig& config)
     : model_(config.skeleton),
@@ -130,7 +134,7 @@ std::span<const SegmentEstimate> FilterBank::frame(std::int64_t now_ns) {
 
 void FilterBank::set_calibration(const Calibration& calibration) {
   calibration_ = calibration;
-  q_EtoF_ = yaw_rotation(-calibration.heading_rad);
+  q_EtoF_ = filters::yaw_rotation(-calibration.heading_rad);
   for (std::size_t i = 0; i < size(); ++i) {
     Slot& slot = segments_[i];
     const auto it = calibration.mountings.find(slot.config->sensor);

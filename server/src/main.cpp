@@ -1,34 +1,28 @@
 // SPDX-License-Identifier: MIT
 // mocapd: CLI, logging and signals. Everything below main reports failures by exceptions.
+#include <poll.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include <CLI/CLI.hpp>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <optional>
 
 #include "dds/daemon.hpp"
+#include "mocap/program/command_line.hpp"
+#include "mocap/program/exit_codes.hpp"
+#include "mocap/program/stop_signals.hpp"
 #include "mocap/server/config.hpp"
 
-namespace {
-
-mocap::server::Daemon* g_daemon = nullptr;
-
-extern "C" void on_signal(int /*signal*/) {
-  if (g_daemon != nullptr) g_daemon->stop();
-}
-
-}  // namespace
+namespace program = mocap::program;
 
 int main(int argc, char** argv) {
   CLI::App app{"mocapd: inertial motion-capture server over DDS"};
-  app.footer(
-      "Exit codes: 0 clean stop or valid configuration, 1 bad command line or configuration, 2 a DDS entity "
-      "could not be created.");
-  app.set_version_flag("--version", std::string("mocapd ") + MOCAP_VERSION);
+  program::add_conventions(
+      app, "mocapd",
+      "SIGINT/SIGTERM/SIGQUIT: drain what was received, publish it and exit 0. SIGHUP is "
+      "logged; mocapd keeps running.");
   std::string config_path;
   bool check_only = false;
   std::string log_level = "info";
@@ -41,12 +35,7 @@ int main(int argc, char** argv) {
   std::string calibration_file;
   app.add_option("--calibration-file", calibration_file,
                  "override calibration.file (where calibrations are kept)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    // A bad command line is a configuration error like a bad file: exit 1 (CLI11's own codes start at 100).
-    return app.exit(e) == 0 ? 0 : 1;
-  }
+  if (const auto rc = program::parse_command_line(app, argc, argv)) return *rc;
 
   auto logger = spdlog::stderr_color_mt("mocapd");
   spdlog::set_default_logger(logger);
@@ -58,7 +47,7 @@ int main(int argc, char** argv) {
   } catch (const mocap::server::ConfigErrors& e) {
     for (const auto& error : e.errors()) std::fprintf(stderr, "%s\n", error.text().c_str());
     std::fprintf(stderr, "%zu error(s) in %s\n", e.errors().size(), config_path.c_str());
-    return 1;
+    return program::kExitConfig;
   }
   if (domain) config.domain = *domain;
   if (!calibration_file.empty())
@@ -67,27 +56,32 @@ int main(int argc, char** argv) {
   if (check_only) {
     std::fprintf(stdout, "%s: configuration ok (%zu segments)\n", config_path.c_str(),
                  config.skeleton.segments.size());
-    return 0;
+    return program::kExitOk;
   }
 
+  program::install_stop_signals(program::HangupAction::kRecord);
   std::unique_ptr<mocap::server::Daemon> daemon;
   try {
     daemon = std::make_unique<mocap::server::Daemon>(config);
+    daemon->start();
   } catch (const std::exception& e) {
     spdlog::critical("cannot start: {}", e.what());
-    return 2;
+    return program::kExitRuntime;
   }
-  g_daemon = daemon.get();
-  struct sigaction action {};
-  action.sa_handler = on_signal;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
   spdlog::info("running: {} segments on domain {} ({})", config.skeleton.segments.size(), config.domain,
                mocap::dds::to_string(config.transport.kind));
-  daemon->run();
-  g_daemon = nullptr;
+  std::uint64_t hangups_seen = 0;
+  pollfd wake{program::stop_fd(), POLLIN, 0};
+  while (!program::stop_requested()) {
+    poll(&wake, 1, -1);  // EINTR or a byte: a signal arrived
+    program::drain_stop_fd();
+    if (const auto hangups = program::hangups(); hangups != hangups_seen) {
+      hangups_seen = hangups;
+      spdlog::info("SIGHUP: configuration reload is not supported yet; still running");
+    }
+  }
+  daemon->stop();
   daemon.reset();
   spdlog::info("stopped");
-  return 0;
+  return program::kExitOk;
 }

@@ -15,10 +15,6 @@ namespace {
 constexpr int kBendsNeeded = 30;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-filters::Quat yaw_rotation(double heading_rad) {
-  return filters::quat_from_rotation_vector(Eigen::Vector3d(0.0, 0.0, heading_rad));
-}
-
 std::string seconds(double s) { return filters::format_value(s) + " s"; }
 std::string degrees(double d) { return filters::format_value(d) + "°"; }
 
@@ -164,7 +160,7 @@ bool PoseCalibrator::observe_bend(std::span<const SensorReading> sensors) {
 
 bool PoseCalibrator::finish(double heading_rad) {
   result_ = Calibration{pose_, heading_rad, {}};
-  const filters::Quat q_heading = yaw_rotation(heading_rad);
+  const filters::Quat q_heading = filters::yaw_rotation(heading_rad);
   for (std::size_t i = 0; i < sensors_.size(); ++i) {
     // In the pose the segment is at q_heading ⊗ q_pose_B; the sensor was at q_StoE_pose.
     const filters::Quat q_SegToE = filters::quat_mul(q_heading, q_pose_B_[i]);

@@ -16,6 +16,7 @@
 #include "mocap/clients/broad_metrics.hpp"
 #include "mocap/clients/trial_csv.hpp"
 #include "mocap/filters/orientation_filter.hpp"
+#include "required_data.hpp"
 
 namespace mocap::clients {
 namespace {
@@ -45,11 +46,6 @@ constexpr std::array<std::string_view, 12> kTrials = {
     "30_disturbed_stationary_magnet_C",
     "34_disturbed_attached_magnet_3cm",
 };
-
-fs::path broad_dir() {
-  const char* env = std::getenv("MOCAP_BROAD_DIR");
-  return env != nullptr && *env != '\0' ? fs::path(env) : fs::path(MOCAP_BROAD_DIR_DEFAULT);
-}
 
 /// BROAD's truth is sensor→ENU, so the estimates must be too.
 bool is_enu(const filters::FilterParams& params) {
@@ -90,13 +86,8 @@ Results evaluate_all(const fs::path& dir, const filters::FilterParams& robust,
 }
 
 TEST(BroadRegression, DefaultFilterKeepsItsClaimedAccuracyAndBeatsThePaperFilter) {
-  const fs::path dir = broad_dir();
-  if (!fs::is_directory(dir)) {
-    GTEST_SKIP() << "no BROAD trials at " << dir
-                 << ": get BROAD from https://github.com/dlaidig/broad, convert the trials listed in "
-                    "../shared/data/broad/README.md to its CSV layout, and set MOCAP_BROAD_DIR to their "
-                    "directory";
-  }
+  MOCAP_REQUIRE(::mocap::test::broad_missing());
+  const fs::path dir = ::mocap::test::broad_dir();
   for (std::string_view name : kTrials) {
     ASSERT_TRUE(fs::is_regular_file(dir / (std::string(name) + ".csv")))
         << "missing " << name << ".csv in " << dir;

@@ -14,6 +14,7 @@
 
 #include "mocap/clients/trial_csv.hpp"
 #include "mocap/filters/orientation_filter.hpp"
+#include "required_data.hpp"
 
 namespace mocap::clients {
 namespace {
@@ -69,34 +70,34 @@ class EvalTest : public ::testing::Test {
   fs::path dir_;
 };
 
-TEST_F(EvalTest, UnknownSetNameExits2AndNamesIt) {
+TEST_F(EvalTest, UnknownSetNameIsABadCommandLineAndNamed) {
   const RunResult r = eval({"--set", "no_such_param=1", (kCsvDir / "static_level.csv").string()});
-  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("no_such_param"), std::string::npos) << r.err;
   EXPECT_EQ(r.out.find("static_level"), std::string::npos) << "nothing may run:\n" << r.out;
 }
 
-TEST_F(EvalTest, BadValueAndInvalidParameterExit2) {
+TEST_F(EvalTest, BadValueAndInvalidParameterAreBadCommandLines) {
   const RunResult bad = eval({"--set", "gyro_noise=fast", (kCsvDir / "static_level.csv").string()});
-  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("gyro_noise"), std::string::npos) << bad.err;
   const RunResult invalid = eval({"--set", "accel_noise=-1", (kCsvDir / "static_level.csv").string()});
-  EXPECT_EQ(invalid.exit_code, 2);
+  EXPECT_EQ(invalid.exit_code, 1);
   EXPECT_NE(invalid.err.find("accel_noise"), std::string::npos) << invalid.err;
 }
 
 TEST_F(EvalTest, MissingFileFailsClearly) {
   const std::string missing = (dir_ / "no_such_trial.csv").string();
   const RunResult r = eval({missing});
-  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find(missing), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("cannot open"), std::string::npos) << r.err;
 }
 
-TEST_F(EvalTest, MalformedCsvExits1WithFileAndLine) {
+TEST_F(EvalTest, MalformedCsvIsAnInvalidInputWithFileAndLine) {
   const fs::path broken = kCsvDir / "not_a_number.csv";
   const RunResult r = eval({(kCsvDir / "static_level.csv").string(), broken.string()});
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find(broken.string() + ":3:"), std::string::npos) << r.err;
 }
 
@@ -143,7 +144,7 @@ TEST_F(EvalTest, OutWritesTheFiltersOutputPerRowAndNoTruthIsNa) {
 TEST_F(EvalTest, RefusesToOverwriteAnInput) {
   fs::copy_file(kCsvDir / "static_level.csv", dir_ / "static_level.csv");
   const RunResult r = eval({"--out", dir_.string(), (dir_ / "static_level.csv").string()});
-  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("overwrite"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(dir_ / "static_level.csv"), slurp(kCsvDir / "static_level.csv"));
 }
@@ -162,26 +163,20 @@ TEST_F(EvalTest, SweepRanksCombinationsAndPrintsTheBestAsSetList) {
 
 TEST_F(EvalTest, SweepRejectsBadValuesAndTrialsWithoutTruth) {
   const RunResult bad = eval({"--sweep", "k_a=1,-1", (kCsvDir / "static_level.csv").string()});
-  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("k_a"), std::string::npos) << bad.err;
   const RunResult no_truth = eval({"--sweep", "k_a=1,2", (kCsvDir / "static_level_no_truth.csv").string()});
   EXPECT_EQ(no_truth.exit_code, 2);
   EXPECT_NE(no_truth.err.find("truth"), std::string::npos) << no_truth.err;
 }
 
-fs::path broad_dir() {
-  const char* env = std::getenv("MOCAP_BROAD_DIR");
-  return env != nullptr && *env != '\0' ? fs::path(env) : fs::path(MOCAP_BROAD_DIR_DEFAULT);
-}
-
 TEST_F(EvalTest, MetricsAgreeWithIndependentPythonOnBroad) {
-  const fs::path trial = broad_dir() / kBroadTrial;
-  if (!fs::exists(trial)) {
-    GTEST_SKIP() << trial
-                 << " not found: get BROAD from https://github.com/dlaidig/broad (converted to CSV as "
-                 << "described in ../shared/data/broad/README.md) and set MOCAP_BROAD_DIR to the folder";
-  }
-  if (std::string(MOCAP_PYTHON3).empty()) GTEST_SKIP() << "no python3 found at configure time";
+  MOCAP_REQUIRE(::mocap::test::broad_missing(kBroadTrial));
+  MOCAP_REQUIRE(
+      std::string(MOCAP_PYTHON3).empty()
+          ? std::optional<std::string>("no python3 found at configure time: run scripts/install-deps.sh")
+          : std::nullopt);
+  const fs::path trial = ::mocap::test::broad_dir() / kBroadTrial;
   const RunResult e =
       eval({"--out", (dir_ / "out").string(), "--json", (dir_ / "eval.json").string(), trial.string()});
   ASSERT_EQ(e.exit_code, 0) << e.err;

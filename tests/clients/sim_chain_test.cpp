@@ -18,6 +18,7 @@
 #include "mocap/dds/topics.hpp"
 #include "mocap/filters/quaternion.hpp"
 #include "mocap/server/config.hpp"
+#include "mocap/server/dds/wire.hpp"
 #include "sim_truth.hpp"
 
 namespace mocap::test {
@@ -92,7 +93,7 @@ TEST(SimulatedActor, ChainSimToDaemonFollowsTheTruth) {
     // and what it writes before then never reaches the reader. Give discovery time to finish both ways.
     std::this_thread::sleep_for(std::chrono::seconds(1));
 
-    ChildProcess sim({MOCAP_SIM_EXE, "--config", config_path, "--domain", std::to_string(domain), "--rate",
+    ChildProcess sim({MOCAP_SIM_EXE, "--config", config_path, "--domain", std::to_string(domain), "--speed",
                       "max", "--duration", std::to_string(kDurationS), "--seed", "7", "--heading", "-120",
                       "--truth", (dir / "truth.csv").string()},
                      dir / "sim.log");
@@ -104,7 +105,7 @@ TEST(SimulatedActor, ChainSimToDaemonFollowsTheTruth) {
       fdds::SampleInfo info;
       while (segments->take_next_sample(&state, &info) == ReturnCode_t::RETCODE_OK) {
         if (!info.valid_data) continue;
-        published[state.segment()].emplace_back(state.stamp_ns(), clients::orientation_of(state));
+        published[state.segment()].emplace_back(state.stamp_ns(), server::from_wire(state.orientation()));
         ++received;
       }
       mocap::ServerStatus s;

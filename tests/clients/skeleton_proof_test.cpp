@@ -49,7 +49,7 @@ constexpr double kWarmup2S = 20.0;
 constexpr double kResetAtS = 15.0;
 constexpr double kScriptS = clients::BodyMotion::kLoopSeconds;
 constexpr double kStillS = clients::BodyMotion::kCalibrationSeconds;
-constexpr double kPace = 2.0;  // mocap-sim --rate
+constexpr double kPace = 2.0;  // mocap-sim --speed
 
 /// Polls `listener` until the sim, started at `sim_start`, reaches `sim_s`.
 template <class Listener>
@@ -114,9 +114,9 @@ ChildProcess start_sim(const Rig& rig, double warmup_s, double duration_s, doubl
                        const std::string& name) {
   const auto& [dir, domain, config] = rig;
   return ChildProcess(
-      {MOCAP_SIM_EXE, "--config", config, "--domain", std::to_string(domain), "--rate", std::to_string(kPace),
-       "--warmup", std::to_string(warmup_s), "--duration", std::to_string(duration_s), "--seed", "11",
-       "--heading", std::to_string(heading_deg), "--truth", (dir / (name + ".csv")).string()},
+      {MOCAP_SIM_EXE, "--config", config, "--domain", std::to_string(domain), "--speed",
+       std::to_string(kPace), "--warmup", std::to_string(warmup_s), "--duration", std::to_string(duration_s),
+       "--seed", "11", "--heading", std::to_string(heading_deg), "--truth", (dir / (name + ".csv")).string()},
       dir / (name + ".log"));
 }
 

@@ -17,6 +17,7 @@
 
 #include "child_process.hpp"
 #include "mocap/clients/trial_csv.hpp"
+#include "required_data.hpp"
 
 namespace mocap::test {
 
@@ -24,11 +25,6 @@ namespace mocap::test {
 /// mocap-sim test uses 220..231); the pid picks one inside it so that the same test run by two ctest
 /// processes at once (two build trees) rarely meets itself.
 inline int test_domain(int index) { return 100 + 10 * index + static_cast<int>(getpid() % 10); }
-
-inline std::filesystem::path broad_dir() {
-  const char* env = std::getenv("MOCAP_BROAD_DIR");
-  return env ? env : MOCAP_BROAD_DIR_DEFAULT;
-}
 
 /// A fresh scratch directory, removed when the test passes (kept for reading when it fails).
 class ScratchDir {
@@ -102,7 +98,7 @@ class Chain {
   /// Runs mocap-replay as fast as possible over (sensor id, file) pairs; returns its exit code.
   std::optional<int> replay(const std::vector<std::pair<std::string, std::filesystem::path>>& sources) {
     std::vector<std::string> argv{MOCAP_REPLAY_EXE, "--config", config_, "--domain",
-                                  domain_,          "--rate",   "max"};
+                                  domain_,          "--speed",  "max"};
     for (const auto& [sensor, file] : sources) {
       argv.push_back("--sensor");
       argv.push_back(sensor);

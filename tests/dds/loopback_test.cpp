@@ -39,7 +39,7 @@ TEST(Loopback, ImuSampleInSegmentStateOut) {
     auto config = server::load_config(std::string(MOCAP_CONFIG_DIR) + "/broad_replay.yaml");
     config.domain = test_domain(0);
     server::Daemon daemon(config);
-    std::thread runner([&] { daemon.run(); });
+    daemon.start();
 
     dds::Participant participant(config.domain, config.transport, "loopback-test");
     auto* writer = participant.make_writer<mocap::ImuSamplePubSubType>(dds::kImuTopic, config.topics.imu);
@@ -56,7 +56,6 @@ TEST(Loopback, ImuSampleInSegmentStateOut) {
               ReturnCode_t::RETCODE_OK);
     // stop() right away: whatever mocapd holds unprocessed must still come out.
     daemon.stop();
-    runner.join();
 
     std::vector<mocap::SegmentState> got;
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);

@@ -46,13 +46,13 @@ throughput() {
   sleep 0.5 # mocapd's writer may match the recorder a little after the recorder matched it
   local t0 t1
   t0=$(date +%s.%N)
-  "$replay" --config "$config" --domain "$domain" --rate max --sensor broad "$trial" 2>&1 | sed 's/^.*\] //'
+  "$replay" --config "$config" --domain "$domain" --speed max --sensor broad "$trial" 2>&1 | sed 's/^.*\] //'
   wait "$r"
   t1=$(date +%s.%N)
   echo "end to end: $rows samples recorded in $(echo "$t1 - $t0" | bc) s"
 }
 
-echo "== throughput, SHM, reliable keep_all (config/broad_replay.yaml), one 207 s trial with --rate max"
+echo "== throughput, SHM, reliable keep_all (config/broad_replay.yaml), one 207 s trial with --speed max"
 with_daemon "$repo/config/broad_replay.yaml" throughput "$repo/config/broad_replay.yaml"
 
 echo "== throughput, UDPv4 loopback (same file with transport: udp)"
@@ -68,7 +68,7 @@ latency() {
   "$relay" --config "$config" --domain $((domain + 1)) 2>"$work/relay.log" &
   local r=$!
   pids+=("$r")
-  "$replay" --config "$config" --domain "$domain" --rate 0.35 --latency --baseline-domain $((domain + 1)) \
+  "$replay" --config "$config" --domain "$domain" --speed 0.35 --latency --baseline-domain $((domain + 1)) \
     "${args[@]}" "${files[@]}" 2>&1 | sed 's/^.*\] //' | grep -v ': sensor imu-'
   kill -INT "$r"
   wait "$r"

@@ -68,13 +68,8 @@ std::filesystem::path evaluate_offline(const std::filesystem::path& trial, const
 class Pipeline : public ::testing::Test {
  protected:
   void SetUp() override {
-#ifndef MOCAP_EVAL_EXE
-    GTEST_SKIP() << "mocap-eval was not built: no offline reference to compare with";
-#endif
-    if (!std::filesystem::exists(broad_dir() / "02_undisturbed_slow_rotation_B.csv")) {
-      GTEST_SKIP() << "BROAD not found in " << broad_dir()
-                   << " (set MOCAP_BROAD_DIR to ../shared/data/broad)";
-    }
+    MOCAP_REQUIRE(::mocap::test::broad_missing("02_undisturbed_slow_rotation_B.csv"));
+    MOCAP_REQUIRE(::mocap::test::broad_missing("07_undisturbed_fast_rotation_B.csv"));
     shm_before_ = fastdds_shm_files();
   }
   void TearDown() override {

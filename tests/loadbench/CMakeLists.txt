@@ -4,6 +4,7 @@ find_package(nlohmann_json 3 REQUIRED)
 mocap_add_test(mocap_hot_path_alloc_tests server
   SOURCES hot_path_alloc_test.cpp
   LIBS mocap::server_dds mocap_loadbench)
+target_include_directories(mocap_hot_path_alloc_tests PRIVATE ${MOCAP_SERVER_PRIVATE_INCLUDE})
 # DDS (domains 92-93): write/take of ImuSample and SegmentState, in process.
 mocap_add_test(mocap_dds_hot_path_alloc_tests dds
   SOURCES dds_hot_path_alloc_test.cpp

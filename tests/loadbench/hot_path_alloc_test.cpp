@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // mocapd's per-sample path must not touch the heap: the ingest checks, FilterBank::push of accepted
-// samples and the estimate it publishes, for one actor (17 segments) and ten (170), and the conversion of
-// an estimate to the SegmentState that is written. Counted with an interposed malloc (counting_malloc.hpp).
+// samples and the estimate it publishes, for one actor (17 segments) and ten (170), and fill_wire() of an
+// estimate into the SegmentState the daemon keeps per segment and writes. Counted with an interposed malloc
+// (counting_malloc.hpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -66,12 +67,15 @@ TEST(HotPathAllocations, IngestCheckAcceptsWithoutAllocating) {
   EXPECT_EQ(n, 0);
 }
 
-/// push() + estimate() + to_wire() of every sensor for `ticks` ticks after a warm-up of 3 s: allocations.
+/// push() + estimate() + fill_wire() of every sensor for `ticks` ticks after a warm-up of 3 s, as the daemon
+/// does (one SegmentState kept per segment): allocations.
 long bank_allocations(const Volume& v, std::int64_t ticks) {
   const auto config = volume_config(v);
   server::FilterBank bank(config);
   std::vector<std::string> ids;
   for (std::size_t i = 0; i < v.total(); ++i) ids.push_back(clients::loadbench::sensor_id(v, i));
+  std::vector<mocap::SegmentState> wire;
+  for (std::size_t i = 0; i < bank.size(); ++i) wire.push_back(server::to_wire(bank.estimate(i, 0)));
   std::size_t rejected = 0;
   const auto feed = [&](std::int64_t from, std::int64_t to, bool publish) {
     for (std::int64_t k = from; k < to; ++k) {
@@ -83,7 +87,8 @@ long bank_allocations(const Volume& v, std::int64_t ticks) {
           continue;
         }
         if (publish) {
-          const auto state = server::to_wire(bank.estimate(*r.segment, now));
+          mocap::SegmentState& state = wire[*r.segment];
+          server::fill_wire(state, bank.estimate(*r.segment, now));
           if (state.stamp_ns() != sample_at(i, k).stamp_ns) ++rejected;
         }
       }
@@ -99,21 +104,19 @@ TEST(HotPathAllocations, FilterBankPushOneActor) { EXPECT_EQ(bank_allocations({1
 
 TEST(HotPathAllocations, FilterBankPushTenActors) { EXPECT_EQ(bank_allocations({10, 17}, 200), 0); }
 
-/// to_wire() copies the segment name and sensor id into the SegmentState's std::strings: free while they
-/// fit the small-string buffer (15 characters in libstdc++, as every generated and example name does),
-/// one allocation per string beyond. docs/performance.md, "Proposed daemon changes".
-TEST(HotPathAllocations, SegmentStateStringsAllocateOnlyBeyondTheSmallStringBuffer) {
+/// fill_wire() leaves the names alone (they are set once, when the daemon makes the message), so a sample
+/// costs no allocation whatever the length of its segment name and sensor id.
+TEST(HotPathAllocations, FillWireCopiesNoNameOfAnyLength) {
   server::SegmentConfig seg;
+  seg.name = "left_upper_arm_segment_with_a_name_far_beyond_the_small_string_buffer";
+  seg.sensor = "xsens-awinda-00B4ABCD-on-the-left-upper-arm";
   server::SegmentEstimate e;
   e.segment = &seg;
-  seg.name = "a10_s17";
-  seg.sensor = "a10-imu-17";
-  EXPECT_EQ(allocations_in([&] { [[maybe_unused]] const auto s = server::to_wire(e); }), 0);
-  seg.name = "left_upper_arm_segment";
-  seg.sensor = "xsens-awinda-00B4ABCD";
-  const long long_names = allocations_in([&] { [[maybe_unused]] const auto s = server::to_wire(e); });
-  RecordProperty("allocations_with_long_names", std::to_string(long_names));
-  EXPECT_LE(long_names, 2);
+  mocap::SegmentState state = server::to_wire(e);
+  e.stamp_ns = 42;
+  EXPECT_EQ(allocations_in([&] { server::fill_wire(state, e); }), 0);
+  EXPECT_EQ(state.stamp_ns(), 42);
+  EXPECT_EQ(state.segment(), seg.name);
 }
 
 }  // namespace

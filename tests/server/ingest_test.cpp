@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "mocap/clients/trial_csv.hpp"
+#include "required_data.hpp"
 
 namespace mocap::server {
 namespace {
@@ -109,12 +110,9 @@ TEST(Ingest, LongStampGapAsksForAFilterRestart) {
 
 // The daemon must feed the same samples as mocap-eval, so the defaults must accept every BROAD sample.
 TEST(Ingest, DefaultsAcceptEveryBroadSample) {
-  const char* env = std::getenv("MOCAP_BROAD_DIR");
-  const std::filesystem::path dir = env ? env : MOCAP_BROAD_DIR_DEFAULT;
-  if (!std::filesystem::exists(dir / "24_disturbed_tapping_A.csv")) {
-    GTEST_SKIP() << "BROAD not found in " << dir
-                 << " (set MOCAP_BROAD_DIR to the CSV folder of ../shared/data/broad)";
-  }
+  MOCAP_REQUIRE(::mocap::test::broad_missing("24_disturbed_tapping_A.csv"));
+  MOCAP_REQUIRE(::mocap::test::broad_missing("07_undisturbed_fast_rotation_B.csv"));
+  const std::filesystem::path dir = ::mocap::test::broad_dir();
   // The trials with the largest accelerations and rotation rates.
   for (const char* name : {"24_disturbed_tapping_A.csv", "07_undisturbed_fast_rotation_B.csv"}) {
     const auto trial = clients::read_trial_csv(dir / name);

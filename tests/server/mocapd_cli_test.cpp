@@ -41,7 +41,7 @@ TEST(MocapdCli, CheckConfigAcceptsTheExamples) {
 TEST(MocapdCli, CheckConfigListsEveryErrorAndFails) {
   const std::string file = std::string(MOCAP_TEST_DATA_DIR) + "/config/many_errors.yaml";
   const auto r = run_mocapd({"--config", file, "--check-config"}, "bad");
-  EXPECT_EQ(r.rc, 1) << r.output;
+  EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_NE(r.output.find(file + ":4: dds.transport: "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find(file + ":10: skeleton.segments[1].name: "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("4 error(s)"), std::string::npos) << r.output;
@@ -50,7 +50,7 @@ TEST(MocapdCli, CheckConfigListsEveryErrorAndFails) {
 TEST(MocapdCli, SyntaxErrorNamesFileAndLine) {
   const std::string file = std::string(MOCAP_TEST_DATA_DIR) + "/config/syntax_error.yaml";
   const auto r = run_mocapd({"--config", file, "--check-config"}, "syntax");
-  EXPECT_EQ(r.rc, 1) << r.output;
+  EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_NE(r.output.find(file + ":"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("YAML syntax"), std::string::npos) << r.output;
 }
@@ -77,7 +77,7 @@ TEST(MocapdCli, WrongArgumentsExitOneWithAMessage) {
 
 TEST(MocapdCli, UnreadableFileIsNamedWithoutALineNumber) {
   const auto r = run_mocapd({"--config", "/nonexistent/mocap.yaml", "--check-config"}, "unreadable");
-  EXPECT_EQ(r.rc, 1);
+  EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.output.find("/nonexistent/mocap.yaml: cannot open file"), std::string::npos) << r.output;
 }
 

@@ -2,7 +2,7 @@
 // The viewer in a real browser: mocapd + mocap-sim (17 IMUs, real time) + mocap-web, and Debian's Chromium
 // headless driven by playwright-core. Asserts from the page's state (window.mocapViewer) that frames
 // arrive at no more than --max-rate and bones move, that pressing calibrate takes the daemon to
-// CALIBRATION_DONE, that a sensor whose stream stops shows as stale (and no other), that reset heading
+// done, that a sensor whose stream stops shows as stale (and no other), that reset heading
 // reaches the daemon, and that the page reconnects by itself when mocap-web and when mocapd restart.
 // Saves a screenshot (mocap-web.png) in the output directory.
 import fs from 'node:fs';
@@ -65,13 +65,13 @@ await main(async () => {
   await until(() => viewerState(() => mocapViewer.connected && mocapViewer.status !== null), 15000,
     'the page to connect and show the daemon status');
   const initial = await viewerState(() => ({ calibration: mocapViewer.calibration, webgl: mocapViewer.webgl }));
-  check(initial.calibration === 'CALIBRATION_NONE', `before calibrating the page shows ${initial.calibration}`);
+  check(initial.calibration === 'none', `before calibrating the page shows ${initial.calibration}`);
   check(initial.webgl, 'the page has a WebGL 3D view');
   // Calibrate needs mocapd's command reader to have matched mocap-web's writer.
   await until(() => viewerState(() => mocapViewer.link?.command_readers > 0), 10000, 'mocapd to read mocap/command');
 
   // The actor: the still calibration pose, then walking; one hand's sensor dies at stopAfterS.
-  const actor = new Proc('mocap-sim', sim, [...dds, '--rate', 'realtime', '--warmup', String(warmupS),
+  const actor = new Proc('mocap-sim', sim, [...dds, '--speed', 'realtime', '--warmup', String(warmupS),
     '--stop-sensor', stoppedSensor, '--stop-after', String(stopAfterS)], { outDir });
   const simStart = Date.now();
   await until(() => viewerState(() => mocapViewer.frames > 0 && Object.keys(mocapViewer.segments).length === 17), 10000,
@@ -87,12 +87,12 @@ await main(async () => {
   await until(async () => {
     const c = await viewerState(() => mocapViewer.calibration);
     seen.add(c);
-    return c === 'CALIBRATION_DONE' || c === 'CALIBRATION_FAILED';
-  }, 30000, 'the daemon to report CALIBRATION_DONE');
+    return c === 'done' || c === 'failed';
+  }, 30000, 'the daemon to report calibration done');
   const afterCalibration = await viewerState(() => ({
     calibration: mocapViewer.calibration, status: mocapViewer.status, command: mocapViewer.commands[0] }));
-  check(afterCalibration.calibration === 'CALIBRATION_DONE',
-    `the daemon's status says CALIBRATION_DONE after ${((Date.now() - simStart) / 1000).toFixed(1)} s (states seen: ${[...seen].join(', ')}; ${afterCalibration.status.calibration_message})`);
+  check(afterCalibration.calibration === 'done',
+    `the daemon's status says calibration done after ${((Date.now() - simStart) / 1000).toFixed(1)} s (states seen: ${[...seen].join(', ')}; ${afterCalibration.status.calibration_message})`);
   check(afterCalibration.status.last_command_id === sent.id, `the daemon's last command is ours (${sent.id}): ${afterCalibration.status.last_command_result}`);
   const calibratedSegments = await viewerState(() => Object.values(mocapViewer.segments).filter((s) => s.calibrated).length);
   check(calibratedSegments === 17, `every segment is calibrated in the frames (${calibratedSegments} of 17)`);

@@ -83,7 +83,7 @@ TEST(WireJson, StatusNamesTheCalibrationStateAndEverySensorCounter) {
   status.sensors().push_back(sensor);
   const auto j = status_json(status);
   EXPECT_EQ(j["type"], "status");
-  EXPECT_EQ(j["calibration"], "CALIBRATION_AWAIT_BEND");
+  EXPECT_EQ(j["calibration"], "await_bend");
   EXPECT_EQ(j["calibration_message"], "bend a knee");
   EXPECT_EQ(j["last_command_id"], 12);
   EXPECT_EQ(j["last_command_result"], "accepted");
@@ -96,9 +96,15 @@ TEST(WireJson, StatusNamesTheCalibrationStateAndEverySensorCounter) {
                           "gap_resets", "mag_dropped", "calibrated", "last_error"}) {
     EXPECT_TRUE(s.contains(key)) << key;
   }
-  for (auto state : {mocap::CALIBRATION_NONE, mocap::CALIBRATION_HOLD_POSE, mocap::CALIBRATION_DONE,
-                     mocap::CALIBRATION_FAILED}) {
-    EXPECT_EQ(std::string(calibration_name(state)).rfind("CALIBRATION_", 0), 0u);
+  // The page shows the names every other program shows (mocap-echo, mocap-command, the daemon's log).
+  const std::pair<mocap::CalibrationState, const char*> names[] = {
+      {mocap::CALIBRATION_NONE, "none"},
+      {mocap::CALIBRATION_HOLD_POSE, "hold_pose"},
+      {mocap::CALIBRATION_DONE, "done"},
+      {mocap::CALIBRATION_FAILED, "failed"}};
+  for (const auto& [state, name] : names) {
+    status.calibration(state);
+    EXPECT_EQ(status_json(status)["calibration"], name);
   }
 }
 

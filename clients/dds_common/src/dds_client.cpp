@@ -1,100 +1,37 @@
 // SPDX-License-Identifier: MIT
 #include "mocap/clients/dds_client.hpp"
 
-#include <atomic>
 #include <cmath>
-#include <csignal>
-
-#include "dds/conversions.hpp"
+#include <map>
 
 namespace mocap::clients {
 
 namespace {
 
-std::atomic<bool> g_stop{false};
-
-extern "C" void on_stop_signal(int /*signal*/) { g_stop.store(true); }
+const std::map<std::string, dds::TransportKind> kTransports = {
+    {"shm", dds::TransportKind::kShm},
+    {"udp", dds::TransportKind::kUdp},
+    {"discovery_server", dds::TransportKind::kDiscoveryServer}};
 
 }  // namespace
 
 void DdsOptions::add_to(CLI::App& app) {
-  app.add_option("-c,--config", config_path, "mocapd YAML configuration: domain, transport and topic QoS")
-      ->check(CLI::ExistingFile);
+  // No ExistingFile check: a missing file is a configuration error (exit 2) like a malformed one.
+  app.add_option("-c,--config", config_path, "mocapd YAML configuration: domain, transport and topic QoS");
   app.add_option("--domain", domain, "override dds.domain (0..232)")->check(CLI::Range(0, 232));
+  app.add_option("--transport", transport, "override dds.transport: shm, udp or discovery_server")
+      ->check(CLI::IsMember({"shm", "udp", "discovery_server"}));
 }
 
 server::ServerConfig DdsOptions::load() const {
   server::ServerConfig config;
   if (!config_path.empty()) config = server::load_config(config_path);
   if (domain) config.domain = *domain;
+  if (!transport.empty()) config.transport.kind = kTransports.at(transport);
   return config;
 }
 
-mocap::ImuSample to_wire(const std::string& sensor_id, std::uint32_t seq, const filters::ImuSample& sample) {
-  mocap::ImuSample out;
-  out.sensor_id(sensor_id);
-  out.seq(seq);
-  out.stamp_ns(sample.stamp_ns);
-  out.gyro(server::to_wire(sample.gyr_S));
-  out.accel(server::to_wire(sample.acc_S));
-  out.mag(server::to_wire(sample.mag_S));
-  return out;
-}
-
-const char* to_string(mocap::SegmentHealth health) {
-  switch (health) {
-    case mocap::SEGMENT_INITIALISING:
-      return "initialising";
-    case mocap::SEGMENT_OK:
-      return "ok";
-    case mocap::SEGMENT_STALE:
-      return "stale";
-  }
-  return "?";
-}
-
-const char* to_string(mocap::CalibrationState state) {
-  switch (state) {
-    case mocap::CALIBRATION_NONE:
-      return "none";
-    case mocap::CALIBRATION_HOLD_POSE:
-      return "hold_pose";
-    case mocap::CALIBRATION_AWAIT_BEND:
-      return "await_bend";
-    case mocap::CALIBRATION_DONE:
-      return "done";
-    case mocap::CALIBRATION_FAILED:
-      return "failed";
-  }
-  return "?";
-}
-
-filters::Quat orientation_of(const mocap::SegmentState& state) {
-  const auto& q = state.orientation();
-  return {q.w(), q.x(), q.y(), q.z()};
-}
-
-std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv) {
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 1;
-  }
-  return std::nullopt;
-}
-
-void install_stop_signals() {
-  struct sigaction action {};
-  action.sa_handler = on_stop_signal;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
-  sigaction(SIGHUP, &action, nullptr);
-}
-
-bool stop_requested() { return g_stop.load(); }
-
-std::optional<double> parse_pace(const std::string& text) {
+std::optional<double> parse_speed(const std::string& text) {
   if (text == "realtime") return 1.0;
   if (text == "max") return 0.0;
   try {
@@ -106,12 +43,16 @@ std::optional<double> parse_pace(const std::string& text) {
   return std::nullopt;
 }
 
-CLI::Validator pace_validator() {
-  return CLI::Validator(
-      [](const std::string& text) {
-        return parse_pace(text) ? std::string{} : "expected realtime, max or a positive factor";
-      },
-      "realtime|max|FACTOR");
+void add_speed_option(CLI::App& app, double& speed) {
+  app.add_option_function<std::string>(
+         "--speed", [&speed](const std::string& text) { speed = *parse_speed(text); },
+         "pace: realtime (the recorded or simulated pace), max (as fast as the QoS allows) or a factor on "
+         "real time, e.g. 2 [realtime]")
+      ->check(CLI::Validator(
+          [](const std::string& text) {
+            return parse_speed(text) ? std::string{} : "expected realtime, max or a positive factor";
+          },
+          "realtime|max|FACTOR"));
 }
 
 }  // namespace mocap::clients

@@ -8,9 +8,7 @@
 
 #include <chrono>
 #include <cstdio>
-#include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <mutex>
 #include <random>
 #include <string>
@@ -21,6 +19,7 @@
 #include "ServerStatusPubSubTypes.h"
 #include "mocap/clients/dds_client.hpp"
 #include "mocap/dds/participant.hpp"
+#include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
 #include "web_server.hpp"
 #include "wire_json.hpp"
@@ -31,8 +30,7 @@ namespace fdds = eprosima::fastdds::dds;
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
-constexpr int kExitConfig = 2;  // configuration or DDS error
-constexpr int kExitListen = 3;  // cannot listen
+namespace program = mocap::program;
 
 bool is_ip_address(const std::string& text) {
   unsigned char buffer[16];
@@ -113,19 +111,6 @@ class Bridge {
   std::uint32_t next_id_;
 };
 
-/// Takes every valid sample `reader` holds, calling `use(sample)` for each.
-template <class T, class Use>
-void take_all(fdds::DataReader& reader, Use use) {
-  fdds::LoanableSequence<T> samples;
-  fdds::SampleInfoSeq infos;
-  while (reader.take(samples, infos, 32) == ReturnCode_t::RETCODE_OK) {
-    for (fdds::LoanableCollection::size_type i = 0; i < samples.length(); ++i) {
-      if (infos[i].valid_data) use(samples[i]);
-    }
-    reader.return_loan(samples, infos);
-  }
-}
-
 int matched_writers(fdds::DataReader& reader) {
   fdds::SubscriptionMatchedStatus status;
   reader.get_subscription_matched_status(status);
@@ -139,6 +124,10 @@ int main(int argc, char** argv) {
       "mocap-web: a live 3D view of mocapd's skeleton in the browser. Subscribes to mocap/skeleton and "
       "mocap/status, serves the page over HTTP and streams both over a WebSocket (/ws); the page's "
       "calibrate and reset-heading buttons publish mocap/command. Prints the page's URL at start."};
+  program::add_conventions(
+      app, "mocap-web",
+      "Runs until SIGINT/SIGTERM/SIGHUP (exit 0); 3 also when it cannot listen (e.g. the "
+      "port is in use).");
   mocap::clients::DdsOptions dds_options;
   dds_options.add_to(app);
   int port = 8080;
@@ -163,22 +152,12 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   app.add_option("--server", server_filter,
                  "show and command only the mocapd of this name (its server.name; default: any)");
-  app.footer(
-      "Exit codes: 0 stopped by SIGINT/SIGTERM/SIGHUP, 1 bad command line, 2 configuration or DDS error, "
-      "3 cannot listen (e.g. the port is in use).");
-  if (const auto rc = mocap::clients::parse_command_line(app, argc, argv)) return *rc;
+  if (const auto rc = program::parse_command_line(app, argc, argv)) return *rc;
 
   spdlog::set_default_logger(spdlog::stderr_color_mt("mocap-web"));
-  mocap::clients::install_stop_signals();
-  mocap::server::ServerConfig config;
-  try {
-    config = dds_options.load();
-  } catch (const mocap::server::ConfigErrors& e) {
-    for (const auto& error : e.errors()) std::fprintf(stderr, "%s\n", error.text().c_str());
-    return kExitConfig;
-  }
-
-  try {
+  program::install_stop_signals();
+  return mocap::clients::run_client("mocap-web", [&] {
+    const auto config = dds_options.load();
     mocap::dds::Participant participant(config.domain, config.transport, "mocap-web");
     auto* skeleton_reader = participant.make_reader<mocap::SkeletonFramePubSubType>(
         mocap::dds::kSkeletonTopic, config.topics.skeleton);
@@ -201,7 +180,7 @@ int main(int argc, char** argv) {
           [&bridge] { return bridge.welcome(); });
     } catch (const mocap::web::ListenError& e) {
       std::fprintf(stderr, "mocap-web: %s\n", e.what());
-      return kExitListen;
+      return program::kExitRuntime;
     }
     const std::string host = bind.find(':') != std::string::npos ? "[" + bind + "]" : bind;
     spdlog::info("domain {}, {} files from {}, at most {} frames/s to each browser", config.domain,
@@ -225,7 +204,7 @@ int main(int argc, char** argv) {
     bool frame_pending = false;
     std::uint64_t frames_in = 0;
     std::uint64_t frames_out = 0;
-    while (!mocap::clients::stop_requested()) {
+    while (!program::stop_requested()) {
       auto now = Clock::now();
       auto wait = std::chrono::milliseconds(50);
       if (frame_pending) {
@@ -235,18 +214,20 @@ int main(int argc, char** argv) {
       fdds::ConditionSeq active;
       waitset.wait(active,
                    eprosima::fastrtps::Duration_t(0, static_cast<std::uint32_t>(wait.count() * 1'000'000)));
-      take_all<mocap::SkeletonFrame>(*skeleton_reader, [&](const mocap::SkeletonFrame& frame) {
-        latest = frame;
-        frame_pending = true;
-        ++frames_in;
-      });
-      take_all<mocap::ServerStatus>(*status_reader, [&](const mocap::ServerStatus& status) {
-        if (!server_filter.empty() && status.server() != server_filter) return;
-        bridge.set_server(status.server());
-        auto text = mocap::web::status_json(status).dump();
-        bridge.remember("status", text);
-        web->broadcast(std::move(text));
-      });
+      mocap::dds::take_available<mocap::SkeletonFrame>(
+          *skeleton_reader, [&](const mocap::SkeletonFrame& frame, const auto& /*info*/) {
+            latest = frame;
+            frame_pending = true;
+            ++frames_in;
+          });
+      mocap::dds::take_available<mocap::ServerStatus>(
+          *status_reader, [&](const mocap::ServerStatus& status, const auto& /*info*/) {
+            if (!server_filter.empty() && status.server() != server_filter) return;
+            bridge.set_server(status.server());
+            auto text = mocap::web::status_json(status).dump();
+            bridge.remember("status", text);
+            web->broadcast(std::move(text));
+          });
       now = Clock::now();
       if (frame_pending && now >= next_frame_at) {
         auto text = mocap::web::frame_json(latest, frames_in).dump();
@@ -276,9 +257,6 @@ int main(int argc, char** argv) {
     }
     spdlog::info("stopping: {} frames received, {} sent to browsers", frames_in, frames_out);
     web->stop();
-    return 0;
-  } catch (const std::exception& e) {
-    spdlog::critical("{}", e.what());
-    return kExitConfig;
-  }
+    return program::kExitOk;
+  });
 }

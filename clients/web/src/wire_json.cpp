@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "mocap/clients/dds_client.hpp"
+#include "mocap/server/dds/wire.hpp"
 
 namespace mocap::web {
 
@@ -33,22 +33,6 @@ bool valid_pose_name(const std::string& name) {
 
 }  // namespace
 
-const char* calibration_name(mocap::CalibrationState state) {
-  switch (state) {
-    case mocap::CALIBRATION_NONE:
-      return "CALIBRATION_NONE";
-    case mocap::CALIBRATION_HOLD_POSE:
-      return "CALIBRATION_HOLD_POSE";
-    case mocap::CALIBRATION_AWAIT_BEND:
-      return "CALIBRATION_AWAIT_BEND";
-    case mocap::CALIBRATION_DONE:
-      return "CALIBRATION_DONE";
-    case mocap::CALIBRATION_FAILED:
-      return "CALIBRATION_FAILED";
-  }
-  return "unknown";
-}
-
 const char* command_name(mocap::CommandKind kind) {
   switch (kind) {
     case mocap::COMMAND_CALIBRATE_POSE:
@@ -72,7 +56,7 @@ json frame_json(const mocap::SkeletonFrame& frame, std::uint64_t number) {
                         {"position", vec(s.position())},
                         {"end", vec(s.end())},
                         {"calibrated", s.calibrated()},
-                        {"health", mocap::clients::to_string(s.health())},
+                        {"health", mocap::server::to_string(s.health())},
                         {"accepted", s.accepted()},
                         {"rejected", s.rejected()}});
   }
@@ -105,7 +89,7 @@ json status_json(const mocap::ServerStatus& status) {
           {"wall_ns", status.wall_ns()},
           {"unknown_sensor_samples", status.unknown_sensor_samples()},
           {"last_unknown_sensor", status.last_unknown_sensor()},
-          {"calibration", calibration_name(status.calibration())},
+          {"calibration", mocap::server::to_string(status.calibration())},
           {"calibration_message", status.calibration_message()},
           {"last_command_id", status.last_command_id()},
           {"last_command_result", status.last_command_result()},

@@ -15,12 +15,12 @@
 
 namespace mocap::web {
 
-[[nodiscard]] const char* calibration_name(mocap::CalibrationState state);
 [[nodiscard]] const char* command_name(mocap::CommandKind kind);
 
 /// {"type":"frame", skeleton, stamp_ns, number (frames received by mocap-web so far), segments: [...]}.
 [[nodiscard]] nlohmann::json frame_json(const mocap::SkeletonFrame& frame, std::uint64_t number);
-/// {"type":"status", server, wall_ns, calibration, calibration_message, last_command_id, ..., sensors:
+/// {"type":"status", server, wall_ns, calibration (mocap::server::to_string of the phase),
+/// calibration_message, last_command_id, ..., sensors:
 /// [...]}.
 [[nodiscard]] nlohmann::json status_json(const mocap::ServerStatus& status);
 

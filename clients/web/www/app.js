@@ -18,7 +18,7 @@ const state = {
   link: null, // mocap-web's view of DDS: matched writers, frames in and out
   status: null, // the latest ServerStatus
   server: null,
-  calibration: null, // e.g. 'CALIBRATION_DONE'
+  calibration: null, // e.g. 'done' (none, hold_pose, await_bend, done, failed)
   segments: {}, // segment → what the table shows
   sensors: {}, // sensor id → { segment, stale, staleInFrame, staleInStatus, rate_hz, rejecting, calibrated }
   commands: [], // { id, command, argument, result } per command sent
@@ -180,10 +180,10 @@ function onStatus(st) {
       showMessage(`command ${c.id} (${c.command.replace('_', ' ')}): ${c.result}`, !c.result.startsWith('accepted'));
     }
   }
-  const label = st.calibration.replace('CALIBRATION_', '').toLowerCase().replace('_', ' ');
+  const label = st.calibration.replace('_', ' ');
   setBadge('calibration', st.calibration, `calibration: ${label}`);
   $('calibration').title = st.calibration_message;
-  if (st.calibration !== previous && st.calibration_message) showMessage(st.calibration_message, st.calibration === 'CALIBRATION_FAILED');
+  if (st.calibration !== previous && st.calibration_message) showMessage(st.calibration_message, st.calibration === 'failed');
   const unknown = st.unknown_sensor_samples ? ` · ${st.unknown_sensor_samples} samples of unknown sensors (last ${st.last_unknown_sensor})` : '';
   $('status-line').textContent = `${st.server}: ${st.sensors.length} sensors` +
     ` · last command ${st.last_command_id}: ${st.last_command_result || '-'}${unknown}`;

@@ -5,8 +5,6 @@ namespace mocap::server {
 
 namespace {
 
-Eigen::Vector3d from_wire(const mocap::Vector3& v) { return {v.x(), v.y(), v.z()}; }
-
 mocap::EulerZyx to_wire(const filters::EulerZyx& e) {
   mocap::EulerZyx out;
   out.roll(e.roll);
@@ -15,45 +13,7 @@ mocap::EulerZyx to_wire(const filters::EulerZyx& e) {
   return out;
 }
 
-mocap::SegmentHealth to_wire(Health h) {
-  switch (h) {
-    case Health::kInitialising:
-      return mocap::SEGMENT_INITIALISING;
-    case Health::kOk:
-      return mocap::SEGMENT_OK;
-    case Health::kStale:
-      return mocap::SEGMENT_STALE;
-  }
-  return mocap::SEGMENT_STALE;
-}
-
 }  // namespace
-
-mocap::Quaternion to_wire(const filters::Quat& q) {
-  mocap::Quaternion out;
-  out.w(q(0));
-  out.x(q(1));
-  out.y(q(2));
-  out.z(q(3));
-  return out;
-}
-
-mocap::Vector3 to_wire(const Eigen::Vector3d& v) {
-  mocap::Vector3 out;
-  out.x(v.x());
-  out.y(v.y());
-  out.z(v.z());
-  return out;
-}
-
-filters::ImuSample from_wire(const mocap::ImuSample& wire) {
-  filters::ImuSample s;
-  s.stamp_ns = wire.stamp_ns();
-  s.gyr_S = from_wire(wire.gyro());
-  s.acc_S = from_wire(wire.accel());
-  s.mag_S = from_wire(wire.mag());
-  return s;
-}
 
 mocap::SegmentState to_wire(const SegmentEstimate& e) {
   mocap::SegmentState out;
@@ -95,22 +55,6 @@ mocap::SensorStatus to_wire(const SegmentConfig& segment, const IngestCheck& ing
   out.calibrated(calibrated);
   out.last_error(ingest.last_error());
   return out;
-}
-
-mocap::CalibrationState to_wire(CalibrationPhase phase) {
-  switch (phase) {
-    case CalibrationPhase::kNone:
-      return mocap::CALIBRATION_NONE;
-    case CalibrationPhase::kHoldPose:
-      return mocap::CALIBRATION_HOLD_POSE;
-    case CalibrationPhase::kAwaitBend:
-      return mocap::CALIBRATION_AWAIT_BEND;
-    case CalibrationPhase::kDone:
-      return mocap::CALIBRATION_DONE;
-    case CalibrationPhase::kFailed:
-      return mocap::CALIBRATION_FAILED;
-  }
-  return mocap::CALIBRATION_FAILED;
 }
 
 }  // namespace mocap::server

@@ -1,13 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "daemon.hpp"
 
-#include <fcntl.h>
-#include <poll.h>
 #include <spdlog/spdlog.h>
-#include <unistd.h>
 
-#include <cerrno>
-#include <cstring>
 #include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
@@ -19,6 +14,7 @@
 #include "SegmentStatePubSubTypes.h"
 #include "ServerStatusPubSubTypes.h"
 #include "conversions.hpp"
+#include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
 #include "mocap/server/calibration_file.hpp"
 
@@ -27,8 +23,6 @@ namespace mocap::server {
 namespace fdds = eprosima::fastdds::dds;
 
 namespace {
-
-constexpr std::int32_t kTakeBatch = 256;
 
 std::int64_t steady_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -62,9 +56,6 @@ Daemon::Daemon(const ServerConfig& config)
       accepted_at_last_status_(bank_.size(), 0),
       rejection_logged_(bank_.size(), false),
       last_skeleton_(bank_.size(), SkeletonMark{~std::uint64_t{0}, Health::kInitialising}) {
-  if (pipe2(stop_pipe_, O_CLOEXEC) != 0) {
-    throw std::runtime_error(std::string("cannot create the stop pipe: ") + std::strerror(errno));
-  }
   load_calibration_file();
   for (std::size_t i = 0; i < bank_.size(); ++i) {
     segment_wire_.push_back(to_wire(bank_.estimate(i, steady_ns())));
@@ -111,28 +102,17 @@ CalibrationPhase Daemon::calibration_phase() const {
   return bank_.all_calibrated() ? CalibrationPhase::kDone : CalibrationPhase::kNone;
 }
 
-Daemon::~Daemon() {
-  close(stop_pipe_[0]);
-  close(stop_pipe_[1]);
+Daemon::~Daemon() { stop(); }
+
+void Daemon::start() {
+  if (!ingest_.joinable()) ingest_ = std::thread([this] { ingest_loop(); });
 }
 
 void Daemon::stop() {
-  stop_requested_.store(true);
-  const char byte = 1;
-  // A full pipe already holds a wake-up, so a short write loses nothing.
-  [[maybe_unused]] const auto n = write(stop_pipe_[1], &byte, 1);
-}
-
-void Daemon::run() {
-  std::thread ingest([this] { ingest_loop(); });
-  pollfd fd{stop_pipe_[0], POLLIN, 0};
-  while (!stop_requested_.load()) {
-    // EINTR is the signal that called stop(): the loop condition sees it.
-    poll(&fd, 1, -1);
-  }
+  if (!ingest_.joinable()) return;
   spdlog::info("stopping: draining what was received");
   drain_and_exit_.set_trigger_value(true);
-  ingest.join();
+  ingest_.join();
 }
 
 void Daemon::ingest_loop() {
@@ -184,37 +164,34 @@ void Daemon::ingest_loop() {
 
 std::size_t Daemon::drain() {
   std::size_t total = 0;
-  while (true) {
-    fdds::LoanableSequence<mocap::ImuSample> samples;
-    fdds::SampleInfoSeq infos;
-    if (imu_reader_->take(samples, infos, kTakeBatch) != ReturnCode_t::RETCODE_OK) return total;
-    const std::int64_t now = steady_ns();
-    for (fdds::LoanableCollection::size_type i = 0; i < samples.length(); ++i) {
-      if (!infos[i].valid_data) continue;
-      ++total;
-      const mocap::ImuSample& wire = samples[i];
-      const PushResult r = bank_.push(wire.sensor_id(), wire.seq(), from_wire(wire), now);
-      if (!r.segment) {
-        if (r.first_unknown)
-          spdlog::warn("unknown sensor '{}': its samples are counted and dropped", wire.sensor_id());
-        continue;
-      }
-      if (!accepted(r.verdict)) {
-        const auto level = rejection_logged_[*r.segment] ? spdlog::level::debug : spdlog::level::warn;
-        rejection_logged_[*r.segment] = true;
-        spdlog::log(level, "sensor '{}': sample rejected ({}): {}", wire.sensor_id(), to_string(r.verdict),
-                    bank_.ingest(*r.segment).last_error());
-        continue;
-      }
-      if (r.verdict == Verdict::kAcceptedAfterGap) {
-        spdlog::warn("sensor '{}': stamp gap above ingest.dt_max_s, filter restarted", wire.sensor_id());
-      }
-      mocap::SegmentState& state = segment_wire_[*r.segment];
-      fill_wire(state, bank_.estimate(*r.segment, now));
-      if (!segment_writer_->write(&state)) ++publish_failures_;
-    }
-    imu_reader_->return_loan(samples, infos);
+  while (const std::size_t n = dds::take_available<mocap::ImuSample>(
+             *imu_reader_, [this](const mocap::ImuSample& wire, const auto& /*info*/) { ingest(wire); })) {
+    total += n;
   }
+  return total;
+}
+
+void Daemon::ingest(const mocap::ImuSample& wire) {
+  const std::int64_t now = steady_ns();
+  const PushResult r = bank_.push(wire.sensor_id(), wire.seq(), from_wire(wire), now);
+  if (!r.segment) {
+    if (r.first_unknown)
+      spdlog::warn("unknown sensor '{}': its samples are counted and dropped", wire.sensor_id());
+    return;
+  }
+  if (!accepted(r.verdict)) {
+    const auto level = rejection_logged_[*r.segment] ? spdlog::level::debug : spdlog::level::warn;
+    rejection_logged_[*r.segment] = true;
+    spdlog::log(level, "sensor '{}': sample rejected ({}): {}", wire.sensor_id(), to_string(r.verdict),
+                bank_.ingest(*r.segment).last_error());
+    return;
+  }
+  if (r.verdict == Verdict::kAcceptedAfterGap) {
+    spdlog::warn("sensor '{}': stamp gap above ingest.dt_max_s, filter restarted", wire.sensor_id());
+  }
+  mocap::SegmentState& state = segment_wire_[*r.segment];
+  fill_wire(state, bank_.estimate(*r.segment, now));
+  if (!segment_writer_->write(&state)) ++publish_failures_;
 }
 
 bool Daemon::handle_commands() {

@@ -1,9 +1,8 @@
 // SPDX-License-Identifier: MIT
 // mocapd's DDS side, in the shape of Fast DDS's Application: the constructor builds everything or
-// throws naming what failed, run() blocks, stop() may be called from a signal handler.
+// throws naming what failed, start() runs the ingest thread, stop() drains it and returns.
 #pragma once
 
-#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
@@ -13,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "ImuSample.h"
 #include "SegmentState.h"
 #include "mocap/dds/participant.hpp"
 #include "mocap/server/config.hpp"
@@ -28,9 +28,10 @@ class Daemon {
   Daemon(const Daemon&) = delete;
   Daemon& operator=(const Daemon&) = delete;
 
-  /// Ingests and publishes until stop(); then drains what was received, publishes it and returns.
-  void run();
-  /// Async-signal-safe: an atomic store and a write() to a self-pipe.
+  /// Starts ingesting and publishing on a thread of its own.
+  void start();
+  /// Drains what was received, publishes it, waits for the acknowledgements and joins the thread;
+  /// idempotent, also done by the destructor.
   void stop();
 
  private:
@@ -39,6 +40,8 @@ class Daemon {
   void ingest_loop();
   /// take()s every available sample in batches; returns how many were taken.
   std::size_t drain();
+  /// Checks one sample, feeds its segment's filter and publishes the new estimate.
+  void ingest(const mocap::ImuSample& wire);
   /// Publishes the SkeletonFrame if any segment changed since the last one (or if `force`); feeds the
   /// calibration, if one runs, with the frame's instant. Returns true if the calibration state changed.
   bool publish_skeleton(std::int64_t now_ns, bool force);
@@ -63,8 +66,7 @@ class Daemon {
   eprosima::fastdds::dds::DataWriter* status_writer_;
   eprosima::fastdds::dds::DataReader* command_reader_;
   eprosima::fastdds::dds::GuardCondition drain_and_exit_;
-  std::atomic<bool> stop_requested_{false};
-  int stop_pipe_[2] = {-1, -1};
+  std::thread ingest_;
   std::vector<std::uint64_t> accepted_at_last_status_;
   std::vector<bool> rejection_logged_;
   std::uint64_t publish_failures_ = 0;

@@ -49,6 +49,11 @@ Vec3<T> rotate(const Vec4<T>& q, const Vec3<T>& v) {
 /// Quaternion of a rotation by |rotvec| radians about rotvec's direction (the exponential map).
 Quat quat_from_rotation_vector(const Eigen::Vector3d& rotvec);
 
+/// Rotation by `yaw_rad` about +z (up in ENU, down in NED).
+inline Quat yaw_rotation(double yaw_rad) {
+  return quat_from_rotation_vector(Eigen::Vector3d(0.0, 0.0, yaw_rad));
+}
+
 /// Rotation vector (axis · angle, angle in [0, π]) of a unit quaternion: the logarithm map.
 Eigen::Vector3d rotation_vector(const Quat& q);
 

@@ -24,6 +24,8 @@
 namespace mocap::server {
 
 enum class Health { kInitialising, kOk, kStale };
+/// "initialising", "ok" or "stale": the one spelling every program shows.
+const char* to_string(Health health);
 
 /// What the server publishes about one segment.
 struct SegmentEstimate {

@@ -37,6 +37,7 @@ struct SensorReading {
 };
 
 enum class CalibrationPhase { kNone, kHoldPose, kAwaitBend, kDone, kFailed };
+/// "none", "hold_pose", "await_bend", "done" or "failed": the one spelling every program shows.
 const char* to_string(CalibrationPhase phase);
 
 class PoseCalibrator {

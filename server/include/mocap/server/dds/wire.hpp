@@ -1,0 +1,34 @@
+// SPDX-License-Identifier: MIT
+// Where the generated wire types meet the filters' and the server's own, for mocapd and the clients alike
+// (the daemon's private conversions of whole estimates and counters build on these).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "ImuSample.h"
+#include "SegmentState.h"
+#include "ServerStatus.h"
+#include "mocap/filters/imu_sample.hpp"
+#include "mocap/server/filter_bank.hpp"
+#include "mocap/server/pose_calibration.hpp"
+
+namespace mocap::server {
+
+mocap::Vector3 to_wire(const Eigen::Vector3d& v);
+Eigen::Vector3d from_wire(const mocap::Vector3& v);
+mocap::Quaternion to_wire(const filters::Quat& q);
+filters::Quat from_wire(const mocap::Quaternion& q);
+mocap::ImuSample to_wire(const std::string& sensor_id, std::uint32_t seq, const filters::ImuSample& sample);
+filters::ImuSample from_wire(const mocap::ImuSample& wire);
+
+mocap::SegmentHealth to_wire(Health health);
+Health from_wire(mocap::SegmentHealth health);
+mocap::CalibrationState to_wire(CalibrationPhase phase);
+CalibrationPhase from_wire(mocap::CalibrationState state);
+
+/// The names of to_string(Health) and to_string(CalibrationPhase), for what arrived over the wire.
+inline const char* to_string(mocap::SegmentHealth health) { return to_string(from_wire(health)); }
+inline const char* to_string(mocap::CalibrationState state) { return to_string(from_wire(state)); }
+
+}  // namespace mocap::server

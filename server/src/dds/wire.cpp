@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: MIT
+#include "mocap/server/dds/wire.hpp"
+
+namespace mocap::server {
+
+mocap::Vector3 to_wire(const Eigen::Vector3d& v) {
+  mocap::Vector3 out;
+  out.x(v.x());
+  out.y(v.y());
+  out.z(v.z());
+  return out;
+}
+
+Eigen::Vector3d from_wire(const mocap::Vector3& v) { return {v.x(), v.y(), v.z()}; }
+
+mocap::Quaternion to_wire(const filters::Quat& q) {
+  mocap::Quaternion out;
+  out.w(q(0));
+  out.x(q(1));
+  out.y(q(2));
+  out.z(q(3));
+  return out;
+}
+
+filters::Quat from_wire(const mocap::Quaternion& q) { return {q.w(), q.x(), q.y(), q.z()}; }
+
+mocap::ImuSample to_wire(const std::string& sensor_id, std::uint32_t seq, const filters::ImuSample& sample) {
+  mocap::ImuSample out;
+  out.sensor_id(sensor_id);
+  out.seq(seq);
+  out.stamp_ns(sample.stamp_ns);
+  out.gyro(to_wire(sample.gyr_S));
+  out.accel(to_wire(sample.acc_S));
+  out.mag(to_wire(sample.mag_S));
+  return out;
+}
+
+filters::ImuSample from_wire(const mocap::ImuSample& wire) {
+  filters::ImuSample s;
+  s.stamp_ns = wire.stamp_ns();
+  s.gyr_S = from_wire(wire.gyro());
+  s.acc_S = from_wire(wire.accel());
+  s.mag_S = from_wire(wire.mag());
+  return s;
+}
+
+mocap::SegmentHealth to_wire(Health health) {
+  switch (health) {
+    case Health::kInitialising:
+      return mocap::SEGMENT_INITIALISING;
+    case Health::kOk:
+      return mocap::SEGMENT_OK;
+    case Health::kStale:
+      return mocap::SEGMENT_STALE;
+  }
+  return mocap::SEGMENT_STALE;
+}
+
+Health from_wire(mocap::SegmentHealth health) {
+  switch (health) {
+    case mocap::SEGMENT_INITIALISING:
+      return Health::kInitialising;
+    case mocap::SEGMENT_OK:
+      return Health::kOk;
+    case mocap::SEGMENT_STALE:
+      return Health::kStale;
+  }
+  return Health::kStale;
+}
+
+mocap::CalibrationState to_wire(CalibrationPhase phase) {
+  switch (phase) {
+    case CalibrationPhase::kNone:
+      return mocap::CALIBRATION_NONE;
+    case CalibrationPhase::kHoldPose:
+      return mocap::CALIBRATION_HOLD_POSE;
+    case CalibrationPhase::kAwaitBend:
+      return mocap::CALIBRATION_AWAIT_BEND;
+    case CalibrationPhase::kDone:
+      return mocap::CALIBRATION_DONE;
+    case CalibrationPhase::kFailed:
+      return mocap::CALIBRATION_FAILED;
+  }
+  return mocap::CALIBRATION_FAILED;
+}
+
+CalibrationPhase from_wire(mocap::CalibrationState state) {
+  switch (state) {
+    case mocap::CALIBRATION_NONE:
+      return CalibrationPhase::kNone;
+    case mocap::CALIBRATION_HOLD_POSE:
+      return CalibrationPhase::kHoldPose;
+    case mocap::CALIBRATION_AWAIT_BEND:
+      return CalibrationPhase::kAwaitBend;
+    case mocap::CALIBRATION_DONE:
+      return CalibrationPhase::kDone;
+    case mocap::CALIBRATION_FAILED:
+      return CalibrationPhase::kFailed;
+  }
+  return CalibrationPhase::kFailed;
+}
+
+}  // namespace mocap::server
