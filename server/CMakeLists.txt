@@ -2,6 +2,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(utf8cpp REQUIRED)
 
 # Config, ingest checks, filter bank, skeleton and calibration: no DDS include, so it is tested without DDS.
 add_library(mocap_server_core STATIC
@@ -10,12 +11,14 @@ add_library(mocap_server_core STATIC
   src/config_print.cpp
   src/filter_bank.cpp
   src/ingest.cpp
+  src/names.cpp
   src/orientation_history.cpp
   src/pose_calibration.cpp
-  src/skeleton_model.cpp)
+  src/skeleton_model.cpp
+  src/unknown_sensors.cpp)
 add_library(mocap::server_core ALIAS mocap_server_core)
 target_include_directories(mocap_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mocap_server_core PUBLIC mocap::filters mocap::dds_spec PRIVATE yaml-cpp mocap::warnings)
+target_link_libraries(mocap_server_core PUBLIC mocap::filters mocap::dds_spec PRIVATE yaml-cpp utf8cpp mocap::warnings)
 target_compile_features(mocap_server_core PUBLIC cxx_std_20)
 
 # The DDS side: participant, readers, writers, conversions, the Daemon.
@@ -24,6 +27,7 @@ target_compile_features(mocap_server_core PUBLIC cxx_std_20)
 add_library(mocap_server_dds STATIC
   src/dds/conversions.cpp
   src/dds/daemon.cpp
+  src/dds/sensor_filter.cpp
   src/dds/wire.cpp)
 add_library(mocap::server_dds ALIAS mocap_server_dds)
 target_include_directories(mocap_server_dds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

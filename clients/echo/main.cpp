@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // mocap-echo: prints the live segment table (segment, roll/pitch/yaw in degrees, rate, status) from
-// mocap/segment or mocap/skeleton, or the server status.
+// mocap/v2/segment or mocap/v2/skeleton, or the server status. Every name from the network is shown escaped.
 #include <unistd.h>
 
 #include <chrono>
@@ -21,12 +21,15 @@
 #include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
 #include "mocap/server/dds/wire.hpp"
+#include "mocap/server/names.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
 
 namespace {
 
 namespace program = mocap::program;
+using mocap::server::escaped;
+using mocap::server::view;
 
 double deg(double rad) { return rad * 180.0 / std::numbers::pi; }
 
@@ -57,19 +60,31 @@ class RateMeter {
 // Angles in degrees: the segment in the skeleton frame, then its joint to the parent (docs/skeleton.md:
 // j.pitch is flexion, j.roll abduction, j.yaw axial rotation, with per-joint signs).
 void print_header() {
-  std::printf("%-12s %10s %7s %7s %7s %7s %7s %7s %6s %7s %-12s %9s %8s\n", "segment", "t s", "roll", "pitch",
-              "yaw", "j.roll", "j.pitch", "j.yaw", "calib", "rate Hz", "status", "accepted", "rejected");
+  std::printf("%-10s %-12s %10s %7s %7s %7s %7s %7s %7s %6s %7s %-12s %5s %9s %8s\n", "actor", "segment",
+              "t s", "roll", "pitch", "yaw", "j.roll", "j.pitch", "j.yaw", "calib", "rate Hz", "status",
+              "flags", "accepted", "rejected");
+}
+
+/// The filter's view of the segment's last sample: R at rest, M magnetometer rejected, A acceleration
+/// gated; "-" for none.
+std::string flags_of(const mocap::SegmentState& s) {
+  std::string flags;
+  if (s.at_rest()) flags += 'R';
+  if (s.mag_rejected()) flags += 'M';
+  if (s.accel_gated()) flags += 'A';
+  return flags.empty() ? "-" : flags;
 }
 
 void print_row(const mocap::SegmentState& s, double hz) {
   char rate[16] = "-";
   if (std::isfinite(hz)) std::snprintf(rate, sizeof rate, "%.1f", hz);
-  std::printf("%-12s %10.4f %7.1f %7.1f %7.1f %7.1f %7.1f %7.1f %6s %7s %-12s %9llu %8llu\n",
-              s.segment().c_str(), static_cast<double>(s.stamp_ns()) * 1e-9, deg(s.euler().roll()),
-              deg(s.euler().pitch()), deg(s.euler().yaw()), deg(s.joint_euler().roll()),
-              deg(s.joint_euler().pitch()), deg(s.joint_euler().yaw()), s.calibrated() ? "yes" : "no", rate,
-              mocap::server::to_string(s.health()), static_cast<unsigned long long>(s.accepted()),
-              static_cast<unsigned long long>(s.rejected()));
+  std::printf("%-10s %-12s %10.4f %7.1f %7.1f %7.1f %7.1f %7.1f %7.1f %6s %7s %-12s %5s %9llu %8llu\n",
+              escaped(view(s.actor())).c_str(), escaped(view(s.segment())).c_str(),
+              static_cast<double>(s.stamp_ns()) * 1e-9, deg(s.euler().roll()), deg(s.euler().pitch()),
+              deg(s.euler().yaw()), deg(s.joint_euler().roll()), deg(s.joint_euler().pitch()),
+              deg(s.joint_euler().yaw()), s.calibrated() ? "yes" : "no", rate,
+              mocap::server::to_string(s.health()), flags_of(s).c_str(),
+              static_cast<unsigned long long>(s.accepted()), static_cast<unsigned long long>(s.rejected()));
 }
 
 /// The segment table: on a terminal one row per segment, redrawn in place five times a second; otherwise
@@ -79,7 +94,7 @@ class SegmentTable {
   explicit SegmentTable(bool live) : live_(live) {}
 
   void add(const mocap::SegmentState& s, Clock::time_point now) {
-    auto& row = rows_[s.segment()];
+    auto& row = rows_[{s.actor().to_string(), s.segment().to_string()}];
     row.state = s;
     row.rate.add(now, s.accepted());
     if (live_) return;
@@ -89,7 +104,8 @@ class SegmentTable {
   }
   void add(const mocap::SkeletonFrame& f, Clock::time_point now) {
     char title[160];
-    std::snprintf(title, sizeof title, "skeleton %s t=%.4f, %zu segments", f.skeleton().c_str(),
+    std::snprintf(title, sizeof title, "skeleton %s frame %llu t=%.4f, %zu segments",
+                  escaped(view(f.actor())).c_str(), static_cast<unsigned long long>(f.frame()),
                   static_cast<double>(f.stamp_ns()) * 1e-9, f.segments().size());
     title_ = title;
     // Each frame in a log carries its own column header, so any excerpt of it reads alone.
@@ -113,28 +129,44 @@ class SegmentTable {
   bool live_;
   bool header_due_ = true;
   std::string title_ = "mocap/segment";
-  std::map<std::string, Row> rows_;
+  std::map<std::pair<std::string, std::string>, Row> rows_;  ///< by (actor, segment)
   Clock::time_point last_draw_;
 };
 
 void print(const mocap::ServerStatus& st) {
   std::printf(
-      "status %s unknown_sensor_samples=%llu last_unknown=%s calibration=%s (%s) last_command=%u: %s\n",
-      st.server().c_str(), static_cast<unsigned long long>(st.unknown_sensor_samples()),
-      st.last_unknown_sensor().c_str(), mocap::server::to_string(st.calibration()),
-      st.calibration_message().c_str(), st.last_command_id(), st.last_command_result().c_str());
+      "status %s unknown_sensor_samples=%llu last_unknown=%s unknown_forgotten=%llu invalid=%llu lost=%llu "
+      "rejected=%llu overloaded_turns=%llu segment_readers=%u skeleton_readers=%u last_command=%u: %s "
+      "recording=%d take=%s\n",
+      escaped(view(st.server())).c_str(), static_cast<unsigned long long>(st.unknown_sensor_samples()),
+      escaped(view(st.last_unknown_sensor())).c_str(),
+      static_cast<unsigned long long>(st.unknown_sensors_forgotten()),
+      static_cast<unsigned long long>(st.invalid_samples()),
+      static_cast<unsigned long long>(st.samples_lost()),
+      static_cast<unsigned long long>(st.samples_rejected()),
+      static_cast<unsigned long long>(st.overloaded_turns()), st.segment_readers(), st.skeleton_readers(),
+      st.last_command_id(), escaped(view(st.last_command_result())).c_str(), st.recording() ? 1 : 0,
+      escaped(view(st.take())).c_str());
+  for (const auto& a : st.actors()) {
+    std::printf("  actor %s calibration=%s (%s)\n", escaped(view(a.actor())).c_str(),
+                mocap::server::to_string(a.calibration()), escaped(view(a.calibration_message())).c_str());
+  }
   for (const auto& s : st.sensors()) {
     std::printf(
-        "  %s (%s) accepted=%llu non_finite=%llu out_of_range=%llu stamp_order=%llu seq_gaps=%llu "
-        "gap_resets=%llu "
-        "mag_dropped=%llu rate=%.1f Hz stale=%d calibrated=%d last_error=%s\n",
-        s.sensor_id().c_str(), s.segment().c_str(), static_cast<unsigned long long>(s.accepted()),
+        "  %s (%s/%s) accepted=%llu non_finite=%llu out_of_range=%llu stamp_order=%llu clock_resets=%llu "
+        "seq_gaps=%llu gap_resets=%llu mag_dropped=%llu rate=%.1f Hz stale=%d calibrated=%d "
+        "initialising=%d at_rest=%d mag_rejected=%d accel_gated=%d bias=[%.5f %.5f %.5f] bias_sigma=%.5f "
+        "last_error=%s\n",
+        escaped(view(s.sensor_id())).c_str(), escaped(view(s.actor())).c_str(),
+        escaped(view(s.segment())).c_str(), static_cast<unsigned long long>(s.accepted()),
         static_cast<unsigned long long>(s.rejected_non_finite()),
         static_cast<unsigned long long>(s.rejected_out_of_range()),
         static_cast<unsigned long long>(s.rejected_stamp_order()),
-        static_cast<unsigned long long>(s.sequence_gaps()), static_cast<unsigned long long>(s.gap_resets()),
-        static_cast<unsigned long long>(s.mag_dropped()), s.rate_hz(), s.stale() ? 1 : 0,
-        s.calibrated() ? 1 : 0, s.last_error().c_str());
+        static_cast<unsigned long long>(s.clock_resets()), static_cast<unsigned long long>(s.sequence_gaps()),
+        static_cast<unsigned long long>(s.gap_resets()), static_cast<unsigned long long>(s.mag_dropped()),
+        s.rate_hz(), s.stale() ? 1 : 0, s.calibrated() ? 1 : 0, s.initialising() ? 1 : 0, s.at_rest() ? 1 : 0,
+        s.mag_rejected() ? 1 : 0, s.accel_gated() ? 1 : 0, s.gyro_bias().x(), s.gyro_bias().y(),
+        s.gyro_bias().z(), s.gyro_bias_sigma(), escaped(view(s.last_error())).c_str());
   }
 }
 

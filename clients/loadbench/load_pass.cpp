@@ -83,7 +83,7 @@ LoadPass::LoadPass(const server::ServerConfig& config, const PassOptions& option
     dds::take_loop<mocap::SegmentState>(
         *reader_, &stop_receiving_, [this] { return receiving_done_.load(); },
         [this](const mocap::SegmentState& s, const auto& /*info*/) {
-          on_reply(s.sensor_id(), s.stamp_ns(), Clock::now());
+          on_reply({s.sensor_id().c_str(), s.sensor_id().size()}, s.stamp_ns(), Clock::now());
         });
   });
 }
@@ -102,7 +102,7 @@ std::size_t LoadPass::ring_slot(std::size_t sensor, std::int64_t seq) const {
   return sensor * static_cast<std::size_t>(kRing) + static_cast<std::size_t>(seq % kRing);
 }
 
-void LoadPass::on_reply(const std::string& sensor, std::int64_t stamp_ns, Clock::time_point now) {
+void LoadPass::on_reply(std::string_view sensor, std::int64_t stamp_ns, Clock::time_point now) {
   const auto index = sensor_index(options_.volume, sensor);
   if (!index || stamp_ns < kStampBase || (stamp_ns - kStampBase) % period_ns_ != 0) return;
   const std::int64_t seq = (stamp_ns - kStampBase) / period_ns_;

@@ -86,7 +86,7 @@ class LoadPass {
     std::int64_t highest = -1;
     bool answered = false;  ///< a reply arrived during the warm-up
   };
-  void on_reply(const std::string& sensor, std::int64_t stamp_ns, std::chrono::steady_clock::time_point now);
+  void on_reply(std::string_view sensor, std::int64_t stamp_ns, std::chrono::steady_clock::time_point now);
   [[nodiscard]] std::size_t ring_slot(std::size_t sensor, std::int64_t seq) const;
 
   PassOptions options_;

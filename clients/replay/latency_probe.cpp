@@ -32,7 +32,7 @@ void LatencyProbe::receive_loop() {
       [this](const mocap::SegmentState& s, const auto& /*info*/) {
         const auto now = Clock::now();
         const std::lock_guard lock(mutex_);
-        const auto it = pending_.find({s.sensor_id(), s.stamp_ns()});
+        const auto it = pending_.find({s.sensor_id().to_string(), s.stamp_ns()});
         if (it == pending_.end()) return;
         histogram_.add(std::chrono::duration<double, std::micro>(now - it->second).count());
         pending_.erase(it);

@@ -58,6 +58,21 @@ fdds::DataReader* Participant::make_reader(fdds::Topic* topic, const QosSpec& qo
   return reader;
 }
 
+fdds::DataReader* Participant::make_filtered_reader(fdds::Topic* topic, const QosSpec& qos,
+                                                    const char* filter_class,
+                                                    fdds::IContentFilterFactory& filter) {
+  if (participant_->lookup_content_filter_factory(filter_class) == nullptr &&
+      participant_->register_content_filter_factory(filter_class, &filter) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError(std::string("cannot register the content filter ") + filter_class);
+  }
+  const std::string name = topic->get_name() + "/" + filter_class;
+  auto* filtered = participant_->create_contentfilteredtopic(name, topic, filter_class, {}, filter_class);
+  if (filtered == nullptr) throw DdsError("cannot create the filtered topic '" + name + "'");
+  auto* reader = subscriber_->create_datareader(filtered, reader_qos(qos));
+  if (reader == nullptr) throw DdsError("cannot create a reader on '" + name + "' (QoS rejected)");
+  return reader;
+}
+
 namespace {
 
 template <class Matched>

@@ -44,17 +44,12 @@ PushResult FilterBank::push(std::string_view sensor_id, std::uint32_t seq, filte
                             std::int64_t now_ns) {
   PushResult result;
   const auto it = by_sensor_.find(sensor_id);
-  if (it == by_sensor_.end()) {
-    ++unknown_samples_;
-    last_unknown_ = std::string(sensor_id);
-    result.first_unknown = unknown_[last_unknown_]++ == 0;
-    return result;
-  }
+  if (it == by_sensor_.end()) return result;
   Slot& slot = segments_[it->second];
   result.segment = it->second;
-  result.verdict = slot.check.check(seq, sample);
+  result.verdict = slot.check.check(seq, sample, now_ns);
   if (!accepted(result.verdict)) return result;
-  if (result.verdict == Verdict::kAcceptedAfterGap) {
+  if (restarts_filter(result.verdict)) {
     slot.filter->reset();
     slot.history.clear();
   }

@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "mocap/filters/stamp.hpp"
+
 namespace mocap::server {
 
 const char* to_string(Verdict v) {
@@ -11,6 +13,8 @@ const char* to_string(Verdict v) {
       return "accepted";
     case Verdict::kAcceptedAfterGap:
       return "accepted_after_gap";
+    case Verdict::kAcceptedAfterClockReset:
+      return "accepted_after_clock_reset";
     case Verdict::kRejectedNonFinite:
       return "non_finite";
     case Verdict::kRejectedOutOfRange:
@@ -27,11 +31,11 @@ Verdict IngestCheck::reject(Verdict v, std::uint64_t& counter, std::string messa
   return v;
 }
 
-Verdict IngestCheck::check(std::uint32_t seq, filters::ImuSample& sample) {
+Verdict IngestCheck::check(std::uint32_t seq, filters::ImuSample& sample, std::int64_t receive_ns) {
   // Sequence numbers only tell how many samples were lost; a reordered one is caught by its stamp.
-  const std::uint32_t step = seq - last_seq_;  // unsigned: wraps like the sensor's counter
-  if (!have_seq_ || (step >= 1 && step < 0x80000000U)) {
-    if (have_seq_) counters_.sequence_gaps += step - 1;
+  const std::uint32_t seq_step = seq - last_seq_;  // unsigned: wraps like the sensor's counter
+  if (!have_seq_ || (seq_step >= 1 && seq_step < 0x80000000U)) {
+    if (have_seq_) counters_.sequence_gaps += seq_step - 1;
     have_seq_ = true;
     last_seq_ = seq;
   }
@@ -44,26 +48,45 @@ Verdict IngestCheck::check(std::uint32_t seq, filters::ImuSample& sample) {
     return reject(Verdict::kRejectedOutOfRange, counters_.rejected_out_of_range,
                   "gyro or accel out of range at stamp " + std::to_string(sample.stamp_ns));
   }
-  if (have_stamp_ && sample.stamp_ns <= last_stamp_ns_) {
-    return reject(
-        Verdict::kRejectedStampOrder, counters_.rejected_stamp_order,
-        "stamp " + std::to_string(sample.stamp_ns) + " not after " + std::to_string(last_stamp_ns_));
+  const std::int64_t dt_max_ns = dt_max_ns_;
+  Verdict verdict = Verdict::kAccepted;
+  if (have_stamp_) {
+    const std::int64_t step = filters::stamp_difference(sample.stamp_ns, last_stamp_ns_);
+    const std::int64_t silence = filters::stamp_difference(receive_ns, last_receive_ns_);
+    const bool in_line = step > 0 && step <= dt_max_ns;
+    // A sensor that stopped and came back: its stamps jumped about as far as it was silent.
+    const bool after_silence = step > dt_max_ns && silence >= filters::stamp_difference(step, dt_max_ns);
+    if (after_silence) {
+      verdict = Verdict::kAcceptedAfterGap;
+    } else if (!in_line) {
+      const std::int64_t run_step = filters::stamp_difference(sample.stamp_ns, run_stamp_ns_);
+      run_length_ = run_length_ > 0 && run_step > 0 && run_step <= dt_max_ns ? run_length_ + 1 : 1;
+      run_stamp_ns_ = sample.stamp_ns;
+      if (run_length_ < kResyncRun) {
+        return reject(Verdict::kRejectedStampOrder, counters_.rejected_stamp_order,
+                      "stamp " + std::to_string(sample.stamp_ns) + " out of line with " +
+                          std::to_string(last_stamp_ns_) + " (a clock jump is taken after " +
+                          std::to_string(kResyncRun) + " consistent samples)");
+      }
+      verdict = Verdict::kAcceptedAfterClockReset;
+    }
   }
+  run_length_ = 0;
   const bool some_mag = sample.mag_S.array().isFinite().any();
   if (some_mag && !sample.mag_S.allFinite()) {
     ++counters_.mag_dropped;
     sample.mag_S.setConstant(std::nan(""));
   }
-  const bool gap =
-      have_stamp_ && static_cast<double>(sample.stamp_ns - last_stamp_ns_) * 1e-9 > config_.dt_max_s;
   have_stamp_ = true;
   last_stamp_ns_ = sample.stamp_ns;
+  last_receive_ns_ = receive_ns;
   ++counters_.accepted;
-  if (gap) {
-    ++counters_.gap_resets;
-    return Verdict::kAcceptedAfterGap;
+  if (verdict == Verdict::kAcceptedAfterGap) ++counters_.gap_resets;
+  if (verdict == Verdict::kAcceptedAfterClockReset) {
+    ++counters_.clock_resets;
+    last_seq_ = seq;  // a rebooted sensor counts from 0 again
   }
-  return Verdict::kAccepted;
+  return verdict;
 }
 
 }  // namespace mocap::server

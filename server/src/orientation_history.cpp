@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 
 #include "mocap/filters/quaternion.hpp"
+#include "mocap/filters/stamp.hpp"
 
 namespace mocap::server {
 
@@ -29,7 +30,8 @@ filters::Quat OrientationHistory::at(std::int64_t stamp_ns) const {
   }
   const Entry& a = entry(lo);
   const Entry& b = entry(hi);
-  const double u = static_cast<double>(stamp_ns - a.stamp_ns) / static_cast<double>(b.stamp_ns - a.stamp_ns);
+  const double u = static_cast<double>(filters::stamp_difference(stamp_ns, a.stamp_ns)) /
+                   static_cast<double>(filters::stamp_difference(b.stamp_ns, a.stamp_ns));
   // Eigen's slerp takes the shorter arc, so q and −q in the history do not matter.
   return filters::from_eigen(filters::to_eigen(a.q).slerp(u, filters::to_eigen(b.q)));
 }

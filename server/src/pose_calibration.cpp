@@ -6,6 +6,7 @@
 
 #include "mocap/filters/param_field.hpp"
 #include "mocap/filters/quaternion.hpp"
+#include "mocap/filters/stamp.hpp"
 
 namespace mocap::server {
 
@@ -71,7 +72,7 @@ std::optional<std::string> PoseCalibrator::start(std::string_view pose, std::int
   phase_ = CalibrationPhase::kHoldPose;
   message_ = "hold the " + pose_ + " still for " + seconds(config_.hold_s);
   start_ns_ = stamp_ns != 0 ? std::optional<std::int64_t>(stamp_ns) : std::nullopt;
-  window_start_ns_ = -1;
+  window_start_ns_.reset();
   heading_cos_ = heading_sin_ = 0.0;
   bends_seen_ = 0;
   return std::nullopt;
@@ -87,7 +88,7 @@ bool PoseCalibrator::observe(std::int64_t stamp_ns, std::span<const SensorReadin
   if (!active()) return false;
   // Started before any sensor streamed: the time-out counts from the first look.
   if (!start_ns_) start_ns_ = stamp_ns;
-  if (static_cast<double>(stamp_ns - *start_ns_) * 1e-9 > config_.timeout_s) {
+  if (filters::stamp_difference_s(stamp_ns, *start_ns_) > config_.timeout_s) {
     return fail(phase_ == CalibrationPhase::kHoldPose
                     ? "timed out: the " + pose_ + " was not held still for " + seconds(config_.hold_s) +
                           " with every sensor streaming"
@@ -96,7 +97,7 @@ bool PoseCalibrator::observe(std::int64_t stamp_ns, std::span<const SensorReadin
   if (phase_ == CalibrationPhase::kHoldPose) {
     for (std::size_t i = 0; i < sensors.size(); ++i) {
       if (!sensors[i].ready) {
-        window_start_ns_ = -1;
+        window_start_ns_.reset();
         message_ = "waiting for sensor '" + sensors_[i] + "' to stream";
         return false;
       }
@@ -107,7 +108,7 @@ bool PoseCalibrator::observe(std::int64_t stamp_ns, std::span<const SensorReadin
 }
 
 bool PoseCalibrator::observe_hold(std::int64_t stamp_ns, std::span<const SensorReading> sensors) {
-  bool still = window_start_ns_ >= 0;
+  bool still = window_start_ns_.has_value();
   for (std::size_t i = 0; still && i < sensors.size(); ++i) {
     still = filters::angle_between(sensors[i].q_StoE, window_first_[i]) <= config_.still_deg * kDeg;
   }
@@ -123,7 +124,7 @@ bool PoseCalibrator::observe_hold(std::int64_t stamp_ns, std::span<const SensorR
     const filters::Quat& q = sensors[i].q_StoE;
     window_sum_[i] += q.dot(window_first_[i]) >= 0.0 ? q : Eigen::Vector4d(-q);
   }
-  if (static_cast<double>(stamp_ns - window_start_ns_) * 1e-9 < config_.hold_s) return false;
+  if (filters::stamp_difference_s(stamp_ns, *window_start_ns_) < config_.hold_s) return false;
   q_StoE_pose_.clear();
   for (const auto& sum : window_sum_) q_StoE_pose_.push_back(sum.normalized());
   if (hinges_.empty()) {

@@ -105,7 +105,8 @@ TEST(SimulatedActor, ChainSimToDaemonFollowsTheTruth) {
       fdds::SampleInfo info;
       while (segments->take_next_sample(&state, &info) == ReturnCode_t::RETCODE_OK) {
         if (!info.valid_data) continue;
-        published[state.segment()].emplace_back(state.stamp_ns(), server::from_wire(state.orientation()));
+        published[state.segment().to_string()].emplace_back(state.stamp_ns(),
+                                                            server::from_wire(state.orientation()));
         ++received;
       }
       mocap::ServerStatus s;

@@ -51,17 +51,6 @@ constexpr double kScriptS = clients::BodyMotion::kLoopSeconds;
 constexpr double kStillS = clients::BodyMotion::kCalibrationSeconds;
 constexpr double kPace = 2.0;  // mocap-sim --speed
 
-/// Polls `listener` until the sim, started at `sim_start`, reaches `sim_s`.
-template <class Listener>
-void poll_until_sim_time(Listener& listener, Clock::time_point sim_start, double sim_s) {
-  const auto until =
-      sim_start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(sim_s / kPace));
-  while (Clock::now() < until) {
-    listener.poll();
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-}
-
 /// Apart from tests/dds (100..219), mocap-sim's chain test (220..231), mocap-web's tests (32..39) and
 /// mocap-bench's (80..99).
 int proof_domain() { return 40 + static_cast<int>(getpid() % 10); }
@@ -161,15 +150,16 @@ std::map<std::string, Errors> compare(const std::vector<Frame>& frames,
     if (t < from_s || t >= to_s) continue;
     const std::size_t tick = tick_of(f.frame.stamp_ns());
     std::map<std::string, const mocap::SegmentState*> by_name;
-    for (const auto& s : f.frame.segments()) by_name[s.segment()] = &s;
+    for (const auto& s : f.frame.segments()) by_name[s.segment().to_string()] = &s;
     const auto& pelvis_truth = truth.at("pelvis").at(tick);
     const Eigen::Vector3d pelvis = vec_of(by_name.at("pelvis")->position());
     for (const auto& s : f.frame.segments()) {
-      const auto& t_seg = truth.at(s.segment()).at(tick);
-      Errors& e = out[s.segment()];
+      const auto& t_seg = truth.at(s.segment().to_string()).at(tick);
+      Errors& e = out[s.segment().to_string()];
       const double orientation =
           filters::angle_between(quat_of(s.orientation()), filters::quat_mul(q_EtoF, t_seg.q_SegToE)) / kDeg;
-      const auto parent = clients::BodyMotion::parent(*clients::BodyMotion::segment_index(s.segment()));
+      const auto parent =
+          clients::BodyMotion::parent(*clients::BodyMotion::segment_index(s.segment().to_string()));
       const Quat joint_truth =
           parent ? filters::quat_mul(
                        filters::quat_conj(
@@ -239,6 +229,29 @@ class Listener {
     }
   }
 
+  /// Polls until a frame of the sim's time `sim_s` (its stamps: kStartStampNs + simulated time) arrived:
+  /// the sim's own clock, whatever the load does to its pace.
+  bool poll_until_sim_time(double sim_s, std::chrono::seconds timeout = std::chrono::seconds(120)) {
+    const auto stamp = kStartStampNs + static_cast<std::int64_t>(sim_s * 1e9);
+    const auto deadline = Clock::now() + timeout;
+    while (frames.empty() || frames.back().frame.stamp_ns() < stamp) {
+      if (Clock::now() >= deadline) return false;
+      poll();
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return true;
+  }
+
+  /// Polls until a status arrived.
+  bool poll_until_status(std::chrono::seconds timeout = std::chrono::seconds(15)) {
+    const auto deadline = Clock::now() + timeout;
+    while (!status && Clock::now() < deadline) {
+      poll();
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return status.has_value();
+  }
+
   /// Polls until `child` exits (its exit code) or `timeout` passes (nullopt).
   std::optional<int> poll_until_exit(ChildProcess& child, std::chrono::seconds timeout) {
     const auto deadline = Clock::now() + timeout;
@@ -275,15 +288,16 @@ TEST(SkeletonProof, CalibratedBodyFollowsTheTruthSurvivesRestartAndResetsHeading
     Listener listener(domain, config);
     ASSERT_TRUE(listener.wait_for_daemon()) << daemon.output();
     ChildProcess sim = start_sim(rig, kWarmup1S, kWarmup1S + kScriptS, kHeading1Deg, "truth1");
-    poll_until_sim_time(listener, Clock::now(), kCalibrateAtS);
+    ASSERT_TRUE(listener.poll_until_sim_time(kCalibrateAtS)) << sim.output();
     // The pose is held until the script starts walking, which bends the knees.
     ChildProcess calibrate = run_command(rig, {"--timeout", "40", "calibrate"}, "calibrate.log");
     EXPECT_EQ(listener.poll_until_exit(calibrate, std::chrono::seconds(45)), 0) << calibrate.output();
     EXPECT_EQ(listener.poll_until_exit(sim, std::chrono::seconds(60)), 0) << sim.output();
     listener.poll();
     ASSERT_TRUE(listener.status.has_value());
-    EXPECT_EQ(listener.status->calibration(), mocap::CALIBRATION_DONE)
-        << listener.status->calibration_message();
+    ASSERT_EQ(listener.status->actors().size(), 1u);
+    EXPECT_EQ(listener.status->actors()[0].calibration(), mocap::CALIBRATION_DONE)
+        << listener.status->actors()[0].calibration_message();
     daemon.signal(SIGTERM);
     EXPECT_EQ(daemon.wait(std::chrono::seconds(15)), 0) << daemon.output();
     run1 = std::move(listener.frames);
@@ -311,14 +325,13 @@ TEST(SkeletonProof, CalibratedBodyFollowsTheTruthSurvivesRestartAndResetsHeading
     ChildProcess daemon = start_daemon(rig, "mocapd2.log");
     Listener listener(domain, config);
     ASSERT_TRUE(listener.wait_for_daemon()) << daemon.output();
-    std::this_thread::sleep_for(std::chrono::seconds(1));
-    listener.poll();
-    ASSERT_TRUE(listener.status.has_value());
-    EXPECT_EQ(listener.status->calibration(), mocap::CALIBRATION_DONE)
-        << listener.status->calibration_message();
+    ASSERT_TRUE(listener.poll_until_status()) << daemon.output();
+    ASSERT_EQ(listener.status->actors().size(), 1u);
+    EXPECT_EQ(listener.status->actors()[0].calibration(), mocap::CALIBRATION_DONE)
+        << listener.status->actors()[0].calibration_message();
     ChildProcess sim = start_sim(rig, kWarmup2S, kWarmup2S + 12.0, kHeading2Deg, "truth2");
     // Asked in the warm-up, so that it lands before the script moves.
-    poll_until_sim_time(listener, Clock::now(), kResetAtS);
+    ASSERT_TRUE(listener.poll_until_sim_time(kResetAtS)) << sim.output();
     reset_sent = Clock::now();
     ChildProcess reset = run_command(rig, {"reset-heading"}, "reset.log");
     EXPECT_EQ(listener.poll_until_exit(reset, std::chrono::seconds(20)), 0) << reset.output();
@@ -370,12 +383,12 @@ TEST(SkeletonProof, CalibratedBodyFollowsTheTruthSurvivesRestartAndResetsHeading
 
   // The reset turns every segment by one rotation about the vertical, and the pelvis then faces +x.
   std::map<std::string, Quat> q_before;
-  for (const auto& s : before->frame.segments()) q_before[s.segment()] = quat_of(s.orientation());
+  for (const auto& s : before->frame.segments()) q_before[s.segment().to_string()] = quat_of(s.orientation());
   std::optional<double> turn;
   for (const auto& s : after->frame.segments()) {
     SCOPED_TRACE(s.segment());
-    const Eigen::Vector3d r = filters::rotation_vector(
-        filters::quat_mul(quat_of(s.orientation()), filters::quat_conj(q_before.at(s.segment()))));
+    const Eigen::Vector3d r = filters::rotation_vector(filters::quat_mul(
+        quat_of(s.orientation()), filters::quat_conj(q_before.at(s.segment().to_string()))));
     EXPECT_LT(std::hypot(r.x(), r.y()) / kDeg, 0.5);
     if (!turn) turn = r.z();
     EXPECT_NEAR(r.z() / kDeg, *turn / kDeg, 0.5);

@@ -168,7 +168,7 @@ TEST_F(Pipeline, BadInputIsRejectedPerSensor) {
   EXPECT_EQ(hurt.rejected_non_finite(), non_finite);
   EXPECT_EQ(hurt.rejected_out_of_range(), out_of_range);
   EXPECT_EQ(hurt.rejected_stamp_order(), stamp_order);
-  EXPECT_FALSE(hurt.last_error().empty());
+  EXPECT_NE(hurt.last_error().size(), 0u);
   chain.stop_daemon();
   const std::string log = chain.daemon().output();
   const auto first = log.find("unknown sensor 'ghost'");
@@ -202,16 +202,16 @@ TEST_F(Pipeline, LateJoinerSeesLastState) {
                     dir.path() / "echo.log");
   ASSERT_EQ(echo.wait(std::chrono::seconds(10)), 0) << echo.output();
   const std::string out = echo.output();
-  EXPECT_NE(out.find("skeleton broad t=3.4965"), std::string::npos) << out;  // last stamp of 1000 rows
+  EXPECT_NE(out.find("skeleton broad frame "), std::string::npos) << out;  // last stamp of 1000 rows
   // The table: segment, t, roll, pitch, yaw and the joint's (degrees), calibrated, rate (none from a
   // single frame), status, counters.
   EXPECT_TRUE(std::regex_search(
       out,
       std::regex(
-          R"(segment +t s +roll +pitch +yaw +j.roll +j.pitch +j.yaw +calib +rate Hz +status +accepted)")))
+          R"(actor +segment +t s +roll +pitch +yaw +j.roll +j.pitch +j.yaw +calib +rate Hz +status +flags +accepted)")))
       << out;
-  EXPECT_TRUE(
-      std::regex_search(out, std::regex(R"(\nimu +3\.4965( +-?[0-9]+\.[0-9]){6} +no +- +stale +1000 +0\n)")))
+  EXPECT_TRUE(std::regex_search(
+      out, std::regex(R"(\nbroad +imu +3\.4965( +-?[0-9]+\.[0-9]){6} +no +- +stale +- +1000 +0\n)")))
       << out;
 
   const auto status = await_status(

@@ -56,12 +56,12 @@ TEST(HotPathAllocations, IngestCheckAcceptsWithoutAllocating) {
   server::IngestCheck check{server::IngestConfig{}};
   for (std::int64_t k = 0; k < 100; ++k) {
     auto s = sample_at(0, k);
-    ASSERT_TRUE(server::accepted(check.check(static_cast<std::uint32_t>(k), s)));
+    ASSERT_TRUE(server::accepted(check.check(static_cast<std::uint32_t>(k), s, s.stamp_ns)));
   }
   const long n = allocations_in([&] {
     for (std::int64_t k = 100; k < 10'100; ++k) {
       auto s = sample_at(0, k);
-      if (!server::accepted(check.check(static_cast<std::uint32_t>(k), s))) std::abort();
+      if (!server::accepted(check.check(static_cast<std::uint32_t>(k), s, s.stamp_ns))) std::abort();
     }
   });
   EXPECT_EQ(n, 0);
@@ -75,7 +75,7 @@ long bank_allocations(const Volume& v, std::int64_t ticks) {
   std::vector<std::string> ids;
   for (std::size_t i = 0; i < v.total(); ++i) ids.push_back(clients::loadbench::sensor_id(v, i));
   std::vector<mocap::SegmentState> wire;
-  for (std::size_t i = 0; i < bank.size(); ++i) wire.push_back(server::to_wire(bank.estimate(i, 0)));
+  for (std::size_t i = 0; i < bank.size(); ++i) wire.push_back(server::to_wire(bank.estimate(i, 0), "actor"));
   std::size_t rejected = 0;
   const auto feed = [&](std::int64_t from, std::int64_t to, bool publish) {
     for (std::int64_t k = from; k < to; ++k) {
@@ -112,7 +112,7 @@ TEST(HotPathAllocations, FillWireCopiesNoNameOfAnyLength) {
   seg.sensor = "xsens-awinda-00B4ABCD-on-the-left-upper-arm";
   server::SegmentEstimate e;
   e.segment = &seg;
-  mocap::SegmentState state = server::to_wire(e);
+  mocap::SegmentState state = server::to_wire(e, "actor");
   e.stamp_ns = 42;
   EXPECT_EQ(allocations_in([&] { server::fill_wire(state, e); }), 0);
   EXPECT_EQ(state.stamp_ns(), 42);

@@ -31,7 +31,7 @@ filters::ImuSample moving_sample(int i) {
   return s;
 }
 
-TEST(FilterBank, RoutesBySensorAndCountsUnknownOnce) {
+TEST(FilterBank, RoutesBySensorAndLeavesUnknownIdsAlone) {
   const auto config = two_segments();
   FilterBank bank(config);
   ASSERT_EQ(bank.size(), 2u);
@@ -41,13 +41,11 @@ TEST(FilterBank, RoutesBySensorAndCountsUnknownOnce) {
   EXPECT_EQ(bank.estimate(*r.segment, 0).accepted, 1u);
   EXPECT_EQ(bank.estimate(0, 0).accepted, 0u);
 
-  const auto u1 = bank.push("ghost", 0, moving_sample(1), 0);
-  const auto u2 = bank.push("ghost", 1, moving_sample(2), 0);
-  EXPECT_FALSE(u1.segment.has_value());
-  EXPECT_TRUE(u1.first_unknown);
-  EXPECT_FALSE(u2.first_unknown);
-  EXPECT_EQ(bank.unknown_sensor_samples(), 2u);
-  EXPECT_EQ(bank.last_unknown_sensor(), "ghost");
+  const auto u = bank.push("ghost", 0, moving_sample(1), 0);
+  EXPECT_FALSE(u.segment.has_value());
+  EXPECT_FALSE(bank.has_sensor("ghost"));
+  EXPECT_TRUE(bank.has_sensor("s2"));
+  EXPECT_EQ(bank.estimate(0, 0).accepted + bank.estimate(1, 0).accepted, 1u);
 }
 
 // A rejected sample never reaches its filter and never disturbs another sensor.

@@ -3,10 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
+#include <vector>
 
 #include "mocap/clients/trial_csv.hpp"
 #include "required_data.hpp"
@@ -29,7 +31,7 @@ TEST(Ingest, AcceptsIncreasingStamps) {
   IngestCheck check{IngestConfig{}};
   for (std::uint32_t i = 0; i < 10; ++i) {
     auto s = sample_at(i * 10'000'000);
-    EXPECT_EQ(check.check(i, s), Verdict::kAccepted);
+    EXPECT_EQ(check.check(i, s, s.stamp_ns), Verdict::kAccepted);
   }
   EXPECT_EQ(check.counters().accepted, 10u);
   EXPECT_EQ(check.counters().rejected(), 0u);
@@ -40,17 +42,17 @@ TEST(Ingest, NanGyroOrAccelIsRejectedNanMagIsAbsent) {
   IngestCheck check{IngestConfig{}};
   auto a = sample_at(1);
   a.gyr_S.x() = kNaN;
-  EXPECT_EQ(check.check(0, a), Verdict::kRejectedNonFinite);
+  EXPECT_EQ(check.check(0, a, a.stamp_ns), Verdict::kRejectedNonFinite);
   auto b = sample_at(2);
   b.acc_S.z() = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(check.check(1, b), Verdict::kRejectedNonFinite);
+  EXPECT_EQ(check.check(1, b, b.stamp_ns), Verdict::kRejectedNonFinite);
   auto c = sample_at(3);
   c.mag_S.setConstant(kNaN);
-  EXPECT_EQ(check.check(2, c), Verdict::kAccepted);
+  EXPECT_EQ(check.check(2, c, c.stamp_ns), Verdict::kAccepted);
   EXPECT_EQ(check.counters().mag_dropped, 0u);
   auto d = sample_at(4);
   d.mag_S.y() = kNaN;
-  EXPECT_EQ(check.check(3, d), Verdict::kAccepted);
+  EXPECT_EQ(check.check(3, d, d.stamp_ns), Verdict::kAccepted);
   EXPECT_FALSE(d.has_mag());
   EXPECT_EQ(check.counters().mag_dropped, 1u);
   EXPECT_EQ(check.counters().rejected_non_finite, 2u);
@@ -65,10 +67,10 @@ TEST(Ingest, OutOfRangeIsRejected) {
   IngestCheck check{config};
   auto a = sample_at(1);
   a.gyr_S.y() = -10.5;
-  EXPECT_EQ(check.check(0, a), Verdict::kRejectedOutOfRange);
+  EXPECT_EQ(check.check(0, a, a.stamp_ns), Verdict::kRejectedOutOfRange);
   auto b = sample_at(2);
   b.acc_S.x() = 51.0;
-  EXPECT_EQ(check.check(1, b), Verdict::kRejectedOutOfRange);
+  EXPECT_EQ(check.check(1, b, b.stamp_ns), Verdict::kRejectedOutOfRange);
   EXPECT_EQ(check.counters().rejected_out_of_range, 2u);
 }
 
@@ -78,10 +80,10 @@ TEST(Ingest, DuplicateAndBackwardStampsAreRejected) {
   auto dup = sample_at(1000);
   auto back = sample_at(500);
   auto next = sample_at(2000);
-  EXPECT_EQ(check.check(0, s0), Verdict::kAccepted);
-  EXPECT_EQ(check.check(1, dup), Verdict::kRejectedStampOrder);
-  EXPECT_EQ(check.check(2, back), Verdict::kRejectedStampOrder);
-  EXPECT_EQ(check.check(3, next), Verdict::kAccepted);
+  EXPECT_EQ(check.check(0, s0, s0.stamp_ns), Verdict::kAccepted);
+  EXPECT_EQ(check.check(1, dup, dup.stamp_ns), Verdict::kRejectedStampOrder);
+  EXPECT_EQ(check.check(2, back, back.stamp_ns), Verdict::kRejectedStampOrder);
+  EXPECT_EQ(check.check(3, next, next.stamp_ns), Verdict::kAccepted);
   EXPECT_EQ(check.counters().rejected_stamp_order, 2u);
 }
 
@@ -90,7 +92,7 @@ TEST(Ingest, SequenceGapsAreCountedAcrossWrapAround) {
   std::int64_t t = 0;
   for (std::uint32_t seq : {0xFFFFFFFEU, 0xFFFFFFFFU, 2U, 3U, 7U}) {
     auto s = sample_at(t += 1000);
-    EXPECT_TRUE(accepted(check.check(seq, s)));
+    EXPECT_TRUE(accepted(check.check(seq, s, s.stamp_ns)));
   }
   EXPECT_EQ(check.counters().sequence_gaps, 2u + 3u);  // 0, 1 and 4, 5, 6 missing
 }
@@ -102,10 +104,119 @@ TEST(Ingest, LongStampGapAsksForAFilterRestart) {
   auto a = sample_at(0);
   auto b = sample_at(100'000'000);
   auto c = sample_at(300'000'000);
-  EXPECT_EQ(check.check(0, a), Verdict::kAccepted);
-  EXPECT_EQ(check.check(1, b), Verdict::kAccepted);
-  EXPECT_EQ(check.check(2, c), Verdict::kAcceptedAfterGap);
+  EXPECT_EQ(check.check(0, a, a.stamp_ns), Verdict::kAccepted);
+  EXPECT_EQ(check.check(1, b, b.stamp_ns), Verdict::kAccepted);
+  EXPECT_EQ(check.check(2, c, c.stamp_ns), Verdict::kAcceptedAfterGap);
   EXPECT_EQ(check.counters().gap_resets, 1u);
+}
+
+// One glitch (a far-future stamp, a stray publisher) costs that sample only: the stream goes on.
+TEST(Ingest, AnIsolatedFarFutureStampIsRejectedAndTheStreamGoesOn) {
+  IngestCheck check{IngestConfig{}};
+  std::uint32_t seq = 0;
+  for (std::int64_t t = 0; t < 100; ++t) {
+    auto s = sample_at(t * 10'000'000);
+    if (t == 50) s.stamp_ns = std::int64_t{1} << 62;  // ~146 years ahead
+    const Verdict v = check.check(seq++, s, t * 10'000'000);
+    EXPECT_EQ(v, t == 50 ? Verdict::kRejectedStampOrder : Verdict::kAccepted) << t;
+  }
+  EXPECT_EQ(check.counters().accepted, 99u);
+  EXPECT_EQ(check.counters().rejected_stamp_order, 1u);
+  EXPECT_EQ(check.counters().clock_resets, 0u);
+}
+
+/// Feeds `n` samples 10 ms apart on the sensor clock from `first_stamp`, received 10 ms apart from
+/// `first_receive`, and returns the verdicts.
+std::vector<Verdict> feed(IngestCheck& check, std::uint32_t& seq, std::int64_t first_stamp,
+                          std::int64_t first_receive, int n) {
+  std::vector<Verdict> out;
+  for (int i = 0; i < n; ++i) {
+    auto s = sample_at(first_stamp + i * 10'000'000);
+    out.push_back(check.check(seq++, s, first_receive + i * 10'000'000));
+  }
+  return out;
+}
+
+// A sensor that reboots starts its clock again from 0: after kResyncRun samples of the new clock it is
+// followed again (its filter restarted), however long it had run before.
+TEST(Ingest, ARebootedClockIsFollowedAfterAShortRun) {
+  IngestCheck check{IngestConfig{}};
+  std::uint32_t seq = 0;
+  const std::int64_t hour = 3'600'000'000'000;
+  feed(check, seq, hour, 0, 100);
+  seq = 0;  // the sensor's counter restarts too
+  const auto after = feed(check, seq, 0, 1'000'000'000, 20);
+  for (int i = 0; i < kResyncRun - 1; ++i) EXPECT_EQ(after[i], Verdict::kRejectedStampOrder) << i;
+  EXPECT_EQ(after[kResyncRun - 1], Verdict::kAcceptedAfterClockReset);
+  for (std::size_t i = kResyncRun; i < after.size(); ++i) EXPECT_EQ(after[i], Verdict::kAccepted) << i;
+  EXPECT_EQ(check.counters().clock_resets, 1u);
+  EXPECT_EQ(check.counters().rejected_stamp_order, static_cast<std::uint64_t>(kResyncRun - 1));
+  EXPECT_EQ(check.counters().sequence_gaps, 0u) << "the new counter is the new baseline";
+}
+
+// Replaying a whole trial a second time into a running mocapd: stamps start again from the beginning.
+TEST(Ingest, ATrialReplayedAgainIsFollowedAfterAShortRun) {
+  IngestCheck check{IngestConfig{}};
+  std::uint32_t seq = 0;
+  feed(check, seq, 0, 0, 1000);
+  const auto again = feed(check, seq, 0, 20'000'000'000, 1000);
+  EXPECT_EQ(std::count(again.begin(), again.end(), Verdict::kAccepted), 1000 - kResyncRun);
+  EXPECT_EQ(check.counters().clock_resets, 1u);
+}
+
+// A clock that steps forward while the samples keep coming (e.g. a time sync) is not a silence.
+TEST(Ingest, AForwardClockStepWhileStreamingIsFollowedAfterAShortRun) {
+  IngestCheck check{IngestConfig{}};
+  std::uint32_t seq = 0;
+  feed(check, seq, 0, 0, 50);
+  const auto stepped = feed(check, seq, 500'000'000'000, 500'000'000, 10);
+  EXPECT_EQ(stepped[0], Verdict::kRejectedStampOrder);
+  EXPECT_EQ(stepped[kResyncRun - 1], Verdict::kAcceptedAfterClockReset);
+  EXPECT_EQ(check.counters().clock_resets, 1u);
+}
+
+// A sensor that stops and comes back is taken at once: it was silent about as long as its stamps jumped.
+TEST(Ingest, ASensorBackFromSilenceIsAcceptedAtOnce) {
+  IngestCheck check{IngestConfig{}};
+  std::uint32_t seq = 0;
+  feed(check, seq, 0, 0, 50);
+  const auto back = feed(check, seq, 3'000'000'000, 3'000'000'000, 5);
+  EXPECT_EQ(back[0], Verdict::kAcceptedAfterGap);
+  EXPECT_EQ(back[1], Verdict::kAccepted);
+  EXPECT_EQ(check.counters().gap_resets, 1u);
+  EXPECT_EQ(check.counters().clock_resets, 0u);
+}
+
+// Out-of-line samples that do not agree with each other never make a run: no resync on noise.
+TEST(Ingest, ScatteredBadStampsNeverResynchronise) {
+  IngestCheck check{IngestConfig{}};
+  std::uint32_t seq = 0;
+  std::int64_t t = 0;
+  for (int i = 0; i < 200; ++i) {
+    auto s = sample_at(t);
+    if (i % 2 == 1) s.stamp_ns = (i % 4 == 1 ? 1 : -1) * (std::int64_t{1} << 40) * i;
+    const Verdict v = check.check(seq++, s, t);
+    if (i % 2 == 0) {
+      EXPECT_EQ(v, Verdict::kAccepted) << i;
+      t += 10'000'000;
+    }
+  }
+  EXPECT_EQ(check.counters().clock_resets, 0u);
+  EXPECT_EQ(check.counters().rejected_stamp_order, 100u);
+}
+
+// Stamps at the ends of int64 must not overflow any difference (UBSan checks this in the sanitizer build).
+TEST(Ingest, ExtremeStampsAreJudgedWithoutOverflow) {
+  IngestCheck check{IngestConfig{}};
+  constexpr auto kMin = std::numeric_limits<std::int64_t>::min();
+  constexpr auto kMax = std::numeric_limits<std::int64_t>::max();
+  std::uint32_t seq = 0;
+  for (const std::int64_t stamp : {kMin, kMax, kMin + 1, std::int64_t{0}, kMax - 1, kMin, kMax}) {
+    auto s = sample_at(stamp);
+    const std::int64_t receive = seq % 2 == 0 ? kMin : kMax;
+    check.check(seq++, s, receive);
+  }
+  EXPECT_EQ(check.counters().accepted + check.counters().rejected(), 7u);
 }
 
 // The daemon must feed the same samples as mocap-eval, so the defaults must accept every BROAD sample.
@@ -119,7 +230,7 @@ TEST(Ingest, DefaultsAcceptEveryBroadSample) {
     IngestCheck check{IngestConfig{}};
     std::uint32_t seq = 0;
     for (auto row : trial.rows)
-      ASSERT_TRUE(accepted(check.check(seq++, row.sample))) << name << " t=" << row.t;
+      ASSERT_TRUE(accepted(check.check(seq++, row.sample, row.sample.stamp_ns))) << name << " t=" << row.t;
     EXPECT_EQ(check.counters().accepted, trial.rows.size());
     EXPECT_EQ(check.counters().gap_resets, 0u);
   }

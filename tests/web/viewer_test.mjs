@@ -142,7 +142,7 @@ await main(async () => {
   await page.click('#reset-heading');
   const reset = await until(() => viewerState(() => mocapViewer.commands.find((c) => c.command === 'reset_heading' && c.result !== null)),
     5000, 'the daemon to answer reset heading');
-  check(reset.result.startsWith('accepted'), `reset heading (command ${reset.id}): ${reset.result}`);
+  check(reset.result === 'done', `reset heading (command ${reset.id}): ${reset.result}`);
 
   // mocap-web restarts on the same port: the page reconnects by itself and frames flow again.
   check((await viewer.stop()) === 0, 'mocap-web stops with exit 0 on SIGTERM');

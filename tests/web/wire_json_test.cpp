@@ -30,13 +30,15 @@ mocap::SegmentState segment(const std::string& name, mocap::SegmentHealth health
 
 TEST(WireJson, FrameCarriesEverySegmentFieldInWireUnits) {
   mocap::SkeletonFrame frame;
-  frame.skeleton("actor1");
+  frame.actor("actor1");
+  frame.frame(12);
   frame.stamp_ns(1'500'000'000);
   frame.segments().push_back(segment("pelvis", mocap::SEGMENT_OK));
   frame.segments().push_back(segment("hand_l", mocap::SEGMENT_STALE));
   const auto j = frame_json(frame, 7);
   EXPECT_EQ(j["type"], "frame");
-  EXPECT_EQ(j["skeleton"], "actor1");
+  EXPECT_EQ(j["actor"], "actor1");
+  EXPECT_EQ(j["frame"], 12);
   EXPECT_EQ(j["stamp_ns"], 1'500'000'000);
   EXPECT_EQ(j["number"], 7);
   ASSERT_EQ(j["segments"].size(), 2u);
@@ -70,8 +72,11 @@ TEST(WireJson, NonFiniteValuesBecomeNull) {
 TEST(WireJson, StatusNamesTheCalibrationStateAndEverySensorCounter) {
   mocap::ServerStatus status;
   status.server("mocapd");
-  status.calibration(mocap::CALIBRATION_AWAIT_BEND);
-  status.calibration_message("bend a knee");
+  mocap::ActorStatus actor;
+  actor.actor("actor1");
+  actor.calibration(mocap::CALIBRATION_AWAIT_BEND);
+  actor.calibration_message("bend a knee");
+  status.actors().push_back(actor);
   status.last_command_id(12);
   status.last_command_result("accepted");
   mocap::SensorStatus sensor;
@@ -103,8 +108,9 @@ TEST(WireJson, StatusNamesTheCalibrationStateAndEverySensorCounter) {
       {mocap::CALIBRATION_DONE, "done"},
       {mocap::CALIBRATION_FAILED, "failed"}};
   for (const auto& [state, name] : names) {
-    status.calibration(state);
+    status.actors()[0].calibration(state);
     EXPECT_EQ(status_json(status)["calibration"], name);
+    EXPECT_EQ(status_json(status)["actors"][0]["calibration"], name);
   }
 }
 

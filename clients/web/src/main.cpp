@@ -223,7 +223,7 @@ int main(int argc, char** argv) {
       mocap::dds::take_available<mocap::ServerStatus>(
           *status_reader, [&](const mocap::ServerStatus& status, const auto& /*info*/) {
             if (!server_filter.empty() && status.server() != server_filter) return;
-            bridge.set_server(status.server());
+            bridge.set_server(status.server().to_string());
             auto text = mocap::web::status_json(status).dump();
             bridge.remember("status", text);
             web->broadcast(std::move(text));

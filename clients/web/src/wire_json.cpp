@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "mocap/server/dds/wire.hpp"
+#include "mocap/server/names.hpp"
 
 namespace mocap::web {
 
@@ -23,6 +24,12 @@ json euler(const mocap::EulerZyx& e) {
   return json::array({rounded(e.roll()), rounded(e.pitch()), rounded(e.yaw())});
 }
 
+/// A bounded wire string as JSON text: escaped, so that no byte from the network can break the encoder.
+template <std::size_t N>
+std::string text(const eprosima::fastrtps::fixed_string<N>& wire) {
+  return mocap::server::escaped(mocap::server::view(wire), N);
+}
+
 bool valid_pose_name(const std::string& name) {
   if (name.size() > 32) return false;
   for (const char c : name) {
@@ -39,6 +46,10 @@ const char* command_name(mocap::CommandKind kind) {
       return "calibrate";
     case mocap::COMMAND_RESET_HEADING:
       return "reset_heading";
+    case mocap::COMMAND_RECORD_START:
+      return "record_start";
+    case mocap::COMMAND_RECORD_STOP:
+      return "record_stop";
   }
   return "unknown";
 }
@@ -46,8 +57,9 @@ const char* command_name(mocap::CommandKind kind) {
 json frame_json(const mocap::SkeletonFrame& frame, std::uint64_t number) {
   json segments = json::array();
   for (const auto& s : frame.segments()) {
-    segments.push_back({{"segment", s.segment()},
-                        {"sensor_id", s.sensor_id()},
+    segments.push_back({{"actor", text(s.actor())},
+                        {"segment", text(s.segment())},
+                        {"sensor_id", text(s.sensor_id())},
                         {"stamp_ns", s.stamp_ns()},
                         {"orientation", quat(s.orientation())},
                         {"euler", euler(s.euler())},
@@ -57,42 +69,63 @@ json frame_json(const mocap::SkeletonFrame& frame, std::uint64_t number) {
                         {"end", vec(s.end())},
                         {"calibrated", s.calibrated()},
                         {"health", mocap::server::to_string(s.health())},
+                        {"at_rest", s.at_rest()},
+                        {"mag_rejected", s.mag_rejected()},
+                        {"accel_gated", s.accel_gated()},
                         {"accepted", s.accepted()},
                         {"rejected", s.rejected()}});
   }
-  return {{"type", "frame"},
-          {"skeleton", frame.skeleton()},
-          {"stamp_ns", frame.stamp_ns()},
-          {"number", number},
-          {"segments", std::move(segments)}};
+  return {{"type", "frame"},        {"actor", text(frame.actor())},
+          {"frame", frame.frame()}, {"stamp_ns", frame.stamp_ns()},
+          {"number", number},       {"segments", std::move(segments)}};
 }
 
 json status_json(const mocap::ServerStatus& status) {
   json sensors = json::array();
   for (const auto& s : status.sensors()) {
-    sensors.push_back({{"sensor_id", s.sensor_id()},
-                       {"segment", s.segment()},
+    sensors.push_back({{"sensor_id", text(s.sensor_id())},
+                       {"actor", text(s.actor())},
+                       {"segment", text(s.segment())},
                        {"accepted", s.accepted()},
                        {"rejected_non_finite", s.rejected_non_finite()},
                        {"rejected_out_of_range", s.rejected_out_of_range()},
                        {"rejected_stamp_order", s.rejected_stamp_order()},
                        {"sequence_gaps", s.sequence_gaps()},
                        {"gap_resets", s.gap_resets()},
+                       {"clock_resets", s.clock_resets()},
                        {"mag_dropped", s.mag_dropped()},
                        {"rate_hz", rounded(s.rate_hz())},
                        {"stale", s.stale()},
                        {"calibrated", s.calibrated()},
-                       {"last_error", s.last_error()}});
+                       {"initialising", s.initialising()},
+                       {"at_rest", s.at_rest()},
+                       {"mag_rejected", s.mag_rejected()},
+                       {"accel_gated", s.accel_gated()},
+                       {"last_error", text(s.last_error())}});
   }
+  json actors = json::array();
+  for (const auto& a : status.actors()) {
+    actors.push_back({{"actor", text(a.actor())},
+                      {"calibration", mocap::server::to_string(a.calibration())},
+                      {"calibration_message", text(a.calibration_message())}});
+  }
+  // The page shows one actor: the first one's calibration at the top level.
+  const json first = actors.empty() ? json{{"calibration", "none"}, {"calibration_message", ""}} : actors[0];
   return {{"type", "status"},
-          {"server", status.server()},
+          {"server", text(status.server())},
           {"wall_ns", status.wall_ns()},
           {"unknown_sensor_samples", status.unknown_sensor_samples()},
-          {"last_unknown_sensor", status.last_unknown_sensor()},
-          {"calibration", mocap::server::to_string(status.calibration())},
-          {"calibration_message", status.calibration_message()},
+          {"last_unknown_sensor", text(status.last_unknown_sensor())},
+          {"invalid_samples", status.invalid_samples()},
+          {"samples_lost", status.samples_lost()},
+          {"overloaded_turns", status.overloaded_turns()},
+          {"calibration", first["calibration"]},
+          {"calibration_message", first["calibration_message"]},
+          {"actors", std::move(actors)},
           {"last_command_id", status.last_command_id()},
-          {"last_command_result", status.last_command_result()},
+          {"last_command_result", text(status.last_command_result())},
+          {"recording", status.recording()},
+          {"take", text(status.take())},
           {"sensors", std::move(sensors)}};
 }
 

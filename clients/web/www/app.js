@@ -177,7 +177,7 @@ function onStatus(st) {
   for (const c of state.commands) {
     if (c.id === st.last_command_id && c.result === null) {
       c.result = st.last_command_result;
-      showMessage(`command ${c.id} (${c.command.replace('_', ' ')}): ${c.result}`, !c.result.startsWith('accepted'));
+      showMessage(`command ${c.id} (${c.command.replace('_', ' ')}): ${c.result}`, !['accepted', 'done'].includes(c.result));
     }
   }
   const label = st.calibration.replace('_', ' ');

@@ -15,8 +15,9 @@ mocap::EulerZyx to_wire(const filters::EulerZyx& e) {
 
 }  // namespace
 
-mocap::SegmentState to_wire(const SegmentEstimate& e) {
+mocap::SegmentState to_wire(const SegmentEstimate& e, const std::string& actor) {
   mocap::SegmentState out;
+  out.actor(actor);
   out.segment(e.segment->name);
   out.sensor_id(e.segment->sensor);
   fill_wire(out, e);
@@ -37,11 +38,12 @@ void fill_wire(mocap::SegmentState& out, const SegmentEstimate& e) {
   out.rejected(e.rejected);
 }
 
-mocap::SensorStatus to_wire(const SegmentConfig& segment, const IngestCheck& ingest, double rate_hz,
-                            bool stale, bool calibrated) {
+mocap::SensorStatus to_wire(const SegmentConfig& segment, const std::string& actor, const IngestCheck& ingest,
+                            double rate_hz, bool stale, bool calibrated) {
   const IngestCounters& c = ingest.counters();
   mocap::SensorStatus out;
   out.sensor_id(segment.sensor);
+  out.actor(actor);
   out.segment(segment.name);
   out.accepted(c.accepted);
   out.rejected_non_finite(c.rejected_non_finite);
@@ -49,6 +51,7 @@ mocap::SensorStatus to_wire(const SegmentConfig& segment, const IngestCheck& ing
   out.rejected_stamp_order(c.rejected_stamp_order);
   out.sequence_gaps(c.sequence_gaps);
   out.gap_resets(c.gap_resets);
+  out.clock_resets(c.clock_resets);
   out.mag_dropped(c.mag_dropped);
   out.rate_hz(rate_hz);
   out.stale(stale);

@@ -10,12 +10,13 @@
 
 namespace mocap::server {
 
-mocap::SegmentState to_wire(const SegmentEstimate& estimate);
+/// A SegmentState of `actor` with its names and the estimate.
+mocap::SegmentState to_wire(const SegmentEstimate& estimate, const std::string& actor);
 /// The same into an existing SegmentState, names excepted: the daemon keeps one per segment with its
 /// names set once, so a sample copies no string (no allocation for names of any length).
 void fill_wire(mocap::SegmentState& out, const SegmentEstimate& estimate);
 /// The counters of one segment's sensor; `rate_hz` is computed by the caller over its period.
-mocap::SensorStatus to_wire(const SegmentConfig& segment, const IngestCheck& ingest, double rate_hz,
-                            bool stale, bool calibrated);
+mocap::SensorStatus to_wire(const SegmentConfig& segment, const std::string& actor, const IngestCheck& ingest,
+                            double rate_hz, bool stale, bool calibrated);
 
 }  // namespace mocap::server

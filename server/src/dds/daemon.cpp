@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: MIT
 #include "daemon.hpp"
 
+#include <fastrtps/rtps/common/Guid.h>
 #include <spdlog/spdlog.h>
 
-#include <fastdds/dds/core/LoanableSequence.hpp>
+#include <algorithm>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <numbers>
+#include <sstream>
 #include <stdexcept>
 
 #include "CommandPubSubTypes.h"
@@ -17,12 +19,19 @@
 #include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
 #include "mocap/server/calibration_file.hpp"
+#include "mocap/server/names.hpp"
 
 namespace mocap::server {
 
 namespace fdds = eprosima::fastdds::dds;
 
 namespace {
+
+/// Samples per ingest turn at most: at 1 kHz × 17 sensors, about 0.1 s of input, so frames, status and
+/// commands keep their pace when the input exceeds what the filters can take.
+constexpr std::size_t kIngestBatch = 2048;
+/// Commands remembered to ignore a repeat of.
+constexpr std::size_t kRecentCommands = 64;
 
 std::int64_t steady_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -36,15 +45,45 @@ std::int64_t wall_ns() {
       .count();
 }
 
+std::vector<std::string> sensor_ids(const ServerConfig& config) {
+  std::vector<std::string> ids;
+  for (const auto& segment : config.skeleton.segments) ids.push_back(segment.sensor);
+  return ids;
+}
+
+/// Readers of mocap/imu hold every configured sensor, whatever the configuration's max_instances says.
+dds::QosSpec imu_reader_qos(const ServerConfig& config) {
+  dds::QosSpec qos = config.topics.imu;
+  qos.max_instances = std::max(qos.max_instances, static_cast<int>(config.skeleton.segments.size()));
+  return qos;
+}
+
+std::string writer_of(const fdds::SampleInfo& info) {
+  eprosima::fastrtps::rtps::GUID_t guid;
+  eprosima::fastrtps::rtps::iHandle2GUID(guid, info.publication_handle);
+  std::ostringstream out;
+  out << guid;
+  return out.str();
+}
+
+std::uint32_t matched_readers(fdds::DataWriter& writer) {
+  fdds::PublicationMatchedStatus status;
+  writer.get_publication_matched_status(status);
+  return static_cast<std::uint32_t>(std::max(0, status.current_count));
+}
+
 }  // namespace
 
-Daemon::Daemon(const ServerConfig& config)
+Daemon::Daemon(const ServerConfig& config, std::function<void()> on_fatal)
     : config_(config),
+      on_fatal_(std::move(on_fatal)),
+      sensor_filter_(sensor_ids(config_), unknown_),
       bank_(config_),
       calibrator_(config_.skeleton, config_.calibration),
       calibration_path_(calibration_path(config_)),
       participant_(config_.domain, config_.transport, config_.name),
-      imu_reader_(participant_.make_reader<mocap::ImuSamplePubSubType>(dds::kImuTopic, config_.topics.imu)),
+      imu_reader_(participant_.make_filtered_reader<mocap::ImuSamplePubSubType>(
+          dds::kImuTopic, imu_reader_qos(config_), SensorFilter::kClassName, sensor_filter_)),
       segment_writer_(participant_.make_writer<mocap::SegmentStatePubSubType>(dds::kSegmentTopic,
                                                                               config_.topics.segment)),
       skeleton_writer_(participant_.make_writer<mocap::SkeletonFramePubSubType>(dds::kSkeletonTopic,
@@ -58,9 +97,9 @@ Daemon::Daemon(const ServerConfig& config)
       last_skeleton_(bank_.size(), SkeletonMark{~std::uint64_t{0}, Health::kInitialising}) {
   load_calibration_file();
   for (std::size_t i = 0; i < bank_.size(); ++i) {
-    segment_wire_.push_back(to_wire(bank_.estimate(i, steady_ns())));
+    segment_wire_.push_back(to_wire(bank_.estimate(i, steady_ns()), config_.skeleton.name));
   }
-  skeleton_wire_.skeleton(config_.skeleton.name);
+  skeleton_wire_.actor(config_.skeleton.name);
   skeleton_wire_.segments() = segment_wire_;
 }
 
@@ -76,22 +115,24 @@ void Daemon::load_calibration_file() {
     std::size_t applied = 0;
     for (std::size_t i = 0; i < bank_.size(); ++i) applied += bank_.calibrated(i) ? 1 : 0;
     calibration_message_ = "loaded " + std::to_string(applied) + " of " + std::to_string(bank_.size()) +
-                           " mountings (" + calibration->pose + ") from " + calibration_path_.string();
+                           " mountings (" + escaped(calibration->pose) + ") from " +
+                           calibration_path_.string();
     spdlog::info("{}", calibration_message_);
   } catch (const ConfigErrors& e) {
     // A broken calibration file must not keep the server down: it runs uncalibrated and says why.
     for (const auto& error : e.errors()) spdlog::error("{}", error.text());
-    calibration_message_ = "not calibrated: " + calibration_path_.string() + " is malformed (see the log)";
+    calibration_message_ = "not calibrated: " + calibration_path_.string() + " is unusable (see the log)";
   }
 }
 
-void Daemon::save_calibration_file() {
+std::string Daemon::save_calibration_file() {
   try {
     save_calibration(calibration_path_, bank_.calibration());
     spdlog::info("calibration saved to {}", calibration_path_.string());
+    return {};
   } catch (const std::exception& e) {
     spdlog::error("calibration not saved: {}", e.what());
-    calibration_message_ += " (not saved: " + std::string(e.what()) + ")";
+    return e.what();
   }
 }
 
@@ -116,6 +157,20 @@ void Daemon::stop() {
 }
 
 void Daemon::ingest_loop() {
+  // No exception may leave the thread (it would end the process without a word): log it, report it.
+  try {
+    run();
+  } catch (const std::exception& e) {
+    spdlog::critical("ingest stopped: {}", e.what());
+    failed_.store(true);
+  } catch (...) {
+    spdlog::critical("ingest stopped: unknown exception");
+    failed_.store(true);
+  }
+  if (failed_.load() && on_fatal_) on_fatal_();
+}
+
+void Daemon::run() {
   fdds::WaitSet waitset;
   auto& data_condition = imu_reader_->get_statuscondition();
   data_condition.set_enabled_statuses(fdds::StatusMask::data_available());
@@ -138,8 +193,9 @@ void Daemon::ingest_loop() {
     waitset.wait(active, eprosima::fastrtps::Duration_t(
                              0, static_cast<uint32_t>(std::max<std::int64_t>(
                                     0, std::min<std::int64_t>(wait.count(), 999'999'999)))));
-    drain();
+    if (ingest_turn() == kIngestBatch) ++overloaded_turns_;
     bool status_changed = handle_commands();
+    log_news();
     const auto now = Clock::now();
     if (now >= next_skeleton) {
       status_changed = publish_skeleton(steady_ns(), false) || status_changed;
@@ -153,7 +209,8 @@ void Daemon::ingest_loop() {
   }
   // Whatever the readers hold when stop arrives is still processed and published.
   std::size_t drained = 0;
-  while (const std::size_t n = drain()) drained += n;
+  while (const std::size_t n = ingest_turn()) drained += n;
+  log_news();
   publish_skeleton(steady_ns(), true);
   publish_status(std::chrono::duration<double>(Clock::now() - last_status).count());
   spdlog::info("drained {} samples at exit; {} publish failures", drained, publish_failures_);
@@ -162,65 +219,99 @@ void Daemon::ingest_loop() {
   }
 }
 
-std::size_t Daemon::drain() {
-  std::size_t total = 0;
-  while (const std::size_t n = dds::take_available<mocap::ImuSample>(
-             *imu_reader_, [this](const mocap::ImuSample& wire, const auto& /*info*/) { ingest(wire); })) {
-    total += n;
-  }
-  return total;
+std::size_t Daemon::ingest_turn() {
+  return dds::take_available<mocap::ImuSample>(
+      *imu_reader_, [this](const mocap::ImuSample& wire, const auto& /*info*/) { ingest(wire); },
+      kIngestBatch);
 }
 
 void Daemon::ingest(const mocap::ImuSample& wire) {
   const std::int64_t now = steady_ns();
-  const PushResult r = bank_.push(wire.sensor_id(), wire.seq(), from_wire(wire), now);
+  const std::string_view id(wire.sensor_id().c_str(), wire.sensor_id().size());
+  const PushResult r = bank_.push(id, wire.seq(), from_wire(wire), now);
   if (!r.segment) {
-    if (r.first_unknown)
-      spdlog::warn("unknown sensor '{}': its samples are counted and dropped", wire.sensor_id());
+    // The reader's filter passes configured sensors only; this is a sample it let through anyway.
+    unknown_.record(id);
     return;
   }
   if (!accepted(r.verdict)) {
     const auto level = rejection_logged_[*r.segment] ? spdlog::level::debug : spdlog::level::warn;
     rejection_logged_[*r.segment] = true;
-    spdlog::log(level, "sensor '{}': sample rejected ({}): {}", wire.sensor_id(), to_string(r.verdict),
+    spdlog::log(level, "sensor '{}': sample rejected ({}): {}", escaped(id), to_string(r.verdict),
                 bank_.ingest(*r.segment).last_error());
     return;
   }
   if (r.verdict == Verdict::kAcceptedAfterGap) {
-    spdlog::warn("sensor '{}': stamp gap above ingest.dt_max_s, filter restarted", wire.sensor_id());
+    spdlog::warn("sensor '{}': back after a silence longer than ingest.dt_max_s, filter restarted",
+                 escaped(id));
+  } else if (r.verdict == Verdict::kAcceptedAfterClockReset) {
+    spdlog::warn(
+        "sensor '{}': its clock jumped (a reboot?); followed again after {} consistent samples, "
+        "filter restarted",
+        escaped(id), kResyncRun);
   }
   mocap::SegmentState& state = segment_wire_[*r.segment];
   fill_wire(state, bank_.estimate(*r.segment, now));
   if (!segment_writer_->write(&state)) ++publish_failures_;
 }
 
+void Daemon::log_news() {
+  for (const auto& line : unknown_.take_news()) spdlog::warn("{}", line);
+}
+
 bool Daemon::handle_commands() {
   bool any = false;
-  mocap::Command command;
-  fdds::SampleInfo info;
-  while (command_reader_->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
-    if (!info.valid_data || command.server() != config_.name) continue;
-    any = true;
-    last_command_id_ = command.id();
-    switch (command.kind()) {
-      case mocap::COMMAND_CALIBRATE_POSE: {
-        bank_.frame(steady_ns());
-        const auto error = calibrator_.start(command.argument(), bank_.frame_stamp_ns());
-        last_command_result_ = error ? "rejected: " + *error : "accepted";
-        break;
-      }
-      case mocap::COMMAND_RESET_HEADING:
-        bank_.reset_heading();
-        save_calibration_file();
-        last_command_result_ = "accepted";
-        break;
-      default:
-        last_command_result_ = "rejected: unknown command kind " + std::to_string(command.kind());
-        break;
-    }
-    spdlog::info("command {} ({}): {}", command.id(), static_cast<int>(command.kind()), last_command_result_);
-  }
+  dds::take_available<mocap::Command>(
+      *command_reader_, [&](const mocap::Command& command, const fdds::SampleInfo& info) {
+        if (command.server() != config_.name) return;
+        const std::string sender = writer_of(info);
+        const std::pair<std::string, std::uint32_t> key{sender, command.id()};
+        if (std::find(recent_commands_.begin(), recent_commands_.end(), key) != recent_commands_.end())
+          return;
+        recent_commands_.push_back(key);
+        if (recent_commands_.size() > kRecentCommands) recent_commands_.pop_front();
+        any = true;
+        last_command_id_ = command.id();
+        last_command_result_ = execute(command);
+        spdlog::info("command {} ({}) from writer {}: {}", command.id(), static_cast<int>(command.kind()),
+                     sender, last_command_result_);
+      });
   return any;
+}
+
+std::string Daemon::execute(const mocap::Command& command) {
+  const std::string_view actor(command.actor().c_str(), command.actor().size());
+  const std::string_view argument(command.argument().c_str(), command.argument().size());
+  if (!actor.empty() && actor != config_.skeleton.name) return "rejected: no actor '" + escaped(actor) + "'";
+  if (!argument.empty()) {
+    if (const auto problem = name_problem(argument, mocap::NAME_LENGTH)) {
+      return "rejected: argument '" + escaped(argument) + "': " + *problem;
+    }
+  }
+  switch (command.kind()) {
+    case mocap::COMMAND_CALIBRATE_POSE: {
+      bank_.frame(steady_ns());
+      if (const auto error = calibrator_.start(argument, bank_.frame_stamp_ns()))
+        return "rejected: " + *error;
+      calibration_command_id_ = command.id();
+      return "accepted";
+    }
+    case mocap::COMMAND_RESET_HEADING: {
+      bank_.reset_heading();
+      const std::string error = save_calibration_file();
+      return error.empty() ? "done" : "not saved: " + error;
+    }
+    case mocap::COMMAND_RECORD_START:
+      if (argument.empty()) return "rejected: a take needs a name";
+      recording_ = true;
+      take_ = argument;
+      return "done";
+    case mocap::COMMAND_RECORD_STOP:
+      if (!recording_) return "rejected: no take is being recorded";
+      recording_ = false;
+      return "done";
+  }
+  return "rejected: unknown command kind " + std::to_string(static_cast<int>(command.kind()));
 }
 
 bool Daemon::publish_skeleton(std::int64_t now_ns, bool force) {
@@ -228,12 +319,20 @@ bool Daemon::publish_skeleton(std::int64_t now_ns, bool force) {
   bool calibration_changed = false;
   if (calibrator_.active()) {
     calibration_changed = calibrator_.observe(bank_.frame_stamp_ns(), bank_.frame_sensors());
-    if (calibrator_.phase() == CalibrationPhase::kDone && calibration_changed) {
+    const bool finished = calibration_changed && !calibrator_.active();
+    if (finished && calibrator_.phase() == CalibrationPhase::kDone) {
       bank_.set_calibration(calibrator_.result());
       calibration_message_ = calibrator_.message();
-      save_calibration_file();
+      const std::string error = save_calibration_file();
       spdlog::info("{}: heading {:.1f} deg", calibrator_.message(),
                    calibrator_.result().heading_rad * 180.0 / std::numbers::pi);
+      if (last_command_id_ == calibration_command_id_) {
+        last_command_result_ = error.empty() ? "done" : "not saved: " + error;
+      }
+    } else if (finished) {
+      spdlog::warn("calibration failed: {}", calibrator_.message());
+      if (last_command_id_ == calibration_command_id_)
+        last_command_result_ = "failed: " + calibrator_.message();
     } else if (calibration_changed) {
       spdlog::info("calibration: {}", calibrator_.message());
     }
@@ -250,6 +349,7 @@ bool Daemon::publish_skeleton(std::int64_t now_ns, bool force) {
   for (std::size_t i = 0; i < frame_estimates.size(); ++i)
     fill_wire(skeleton_wire_.segments()[i], frame_estimates[i]);
   skeleton_wire_.stamp_ns(bank_.frame_stamp_ns());
+  skeleton_wire_.frame(skeleton_wire_.frame() + 1);
   if (!skeleton_writer_->write(&skeleton_wire_)) ++publish_failures_;
   return calibration_changed;
 }
@@ -258,23 +358,39 @@ void Daemon::publish_status(double period_s) {
   mocap::ServerStatus status;
   status.server(config_.name);
   status.wall_ns(wall_ns());
-  status.unknown_sensor_samples(bank_.unknown_sensor_samples());
-  status.last_unknown_sensor(bank_.last_unknown_sensor());
-  const CalibrationPhase phase = calibration_phase();
-  status.calibration(to_wire(phase));
-  status.calibration_message(calibrator_.active() || calibrator_.phase() == CalibrationPhase::kFailed
-                                 ? calibrator_.message()
-                                 : calibration_message_);
+  const auto unknown = unknown_.counts();
+  status.unknown_sensor_samples(unknown.samples);
+  status.last_unknown_sensor(unknown.last);
+  status.unknown_sensors_forgotten(unknown.forgotten);
+  status.invalid_samples(unknown.invalid);
+  fdds::SampleLostStatus lost;
+  imu_reader_->get_sample_lost_status(lost);
+  status.samples_lost(static_cast<std::uint64_t>(lost.total_count));
+  fdds::SampleRejectedStatus rejected;
+  imu_reader_->get_sample_rejected_status(rejected);
+  status.samples_rejected(rejected.total_count);
+  status.overloaded_turns(overloaded_turns_);
+  status.segment_readers(matched_readers(*segment_writer_));
+  status.skeleton_readers(matched_readers(*skeleton_writer_));
+  mocap::ActorStatus actor;
+  actor.actor(config_.skeleton.name);
+  actor.calibration(to_wire(calibration_phase()));
+  actor.calibration_message(calibrator_.active() || calibrator_.phase() == CalibrationPhase::kFailed
+                                ? calibrator_.message()
+                                : calibration_message_);
+  status.actors().push_back(actor);
   status.last_command_id(last_command_id_);
   status.last_command_result(last_command_result_);
+  status.recording(recording_);
+  status.take(take_);
   const std::int64_t now = steady_ns();
   for (std::size_t i = 0; i < bank_.size(); ++i) {
     const auto accepted_now = bank_.ingest(i).counters().accepted;
     const double rate =
         period_s > 0.0 ? static_cast<double>(accepted_now - accepted_at_last_status_[i]) / period_s : 0.0;
     accepted_at_last_status_[i] = accepted_now;
-    status.sensors().push_back(
-        to_wire(bank_.segment(i), bank_.ingest(i), rate, bank_.stale(i, now), bank_.calibrated(i)));
+    status.sensors().push_back(to_wire(bank_.segment(i), config_.skeleton.name, bank_.ingest(i), rate,
+                                       bank_.stale(i, now), bank_.calibrated(i)));
   }
   if (!status_writer_->write(&status)) ++publish_failures_;
 }

@@ -3,27 +3,34 @@
 // throws naming what failed, start() runs the ingest thread, stop() drains it and returns.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <deque>
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <thread>
 #include <utility>
 #include <vector>
 
+#include "Command.h"
 #include "ImuSample.h"
 #include "SegmentState.h"
 #include "mocap/dds/participant.hpp"
 #include "mocap/server/config.hpp"
 #include "mocap/server/filter_bank.hpp"
 #include "mocap/server/pose_calibration.hpp"
+#include "mocap/server/unknown_sensors.hpp"
+#include "sensor_filter.hpp"
 
 namespace mocap::server {
 
 class Daemon {
  public:
-  explicit Daemon(const ServerConfig& config);
+  /// `on_fatal` runs on the ingest thread if it fails (an exception): the caller should stop the process.
+  explicit Daemon(const ServerConfig& config, std::function<void()> on_fatal = {});
   ~Daemon();
   Daemon(const Daemon&) = delete;
   Daemon& operator=(const Daemon&) = delete;
@@ -33,13 +40,16 @@ class Daemon {
   /// Drains what was received, publishes it, waits for the acknowledgements and joins the thread;
   /// idempotent, also done by the destructor.
   void stop();
+  /// The ingest thread ended on an error (logged): the daemon no longer works.
+  [[nodiscard]] bool failed() const { return failed_.load(); }
 
  private:
   using Clock = std::chrono::steady_clock;
 
   void ingest_loop();
-  /// take()s every available sample in batches; returns how many were taken.
-  std::size_t drain();
+  void run();
+  /// One bounded turn: take()s at most kIngestBatch samples; returns how many were taken.
+  std::size_t ingest_turn();
   /// Checks one sample, feeds its segment's filter and publishes the new estimate.
   void ingest(const mocap::ImuSample& wire);
   /// Publishes the SkeletonFrame if any segment changed since the last one (or if `force`); feeds the
@@ -48,17 +58,30 @@ class Daemon {
   void publish_status(double period_s);
   /// take()s and acts on every command addressed to this server; returns true if any was.
   bool handle_commands();
+  /// What a command does; the text is its result for ServerStatus.last_command_result.
+  std::string execute(const mocap::Command& command);
+  /// Logs what the edge filter and the unknown-id table saw since the last call.
+  void log_news();
   void load_calibration_file();
-  void save_calibration_file();
+  /// Saves the calibration in force; the error text, or empty when it was written.
+  std::string save_calibration_file();
   [[nodiscard]] CalibrationPhase calibration_phase() const;
 
   ServerConfig config_;  // owned: bank_ points into it
+  std::function<void()> on_fatal_;
+  UnknownSensors unknown_;
+  SensorFilter sensor_filter_;  // outlives participant_, whose reader uses it
   FilterBank bank_;
   PoseCalibrator calibrator_;
   std::filesystem::path calibration_path_;
   std::string calibration_message_;  ///< when no calibration runs: what is in force
   std::uint32_t last_command_id_ = 0;
   std::string last_command_result_;
+  std::uint32_t calibration_command_id_ = 0;  ///< the command whose calibration runs or ran last
+  /// (writer, id) of recent commands: a command sent again (mocap-command retries) is acted on once.
+  std::deque<std::pair<std::string, std::uint32_t>> recent_commands_;
+  bool recording_ = false;
+  std::string take_;
   dds::Participant participant_;
   eprosima::fastdds::dds::DataReader* imu_reader_;
   eprosima::fastdds::dds::DataWriter* segment_writer_;
@@ -67,9 +90,11 @@ class Daemon {
   eprosima::fastdds::dds::DataReader* command_reader_;
   eprosima::fastdds::dds::GuardCondition drain_and_exit_;
   std::thread ingest_;
+  std::atomic<bool> failed_{false};
   std::vector<std::uint64_t> accepted_at_last_status_;
   std::vector<bool> rejection_logged_;
   std::uint64_t publish_failures_ = 0;
+  std::uint64_t overloaded_turns_ = 0;
   /// What the last SkeletonFrame said per segment: samples judged, health.
   using SkeletonMark = std::pair<std::uint64_t, Health>;
   std::vector<SkeletonMark> last_skeleton_;

@@ -7,6 +7,7 @@
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/IContentFilterFactory.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <map>
@@ -43,12 +44,25 @@ class Participant {
     return make_reader(topic_for(topic, eprosima::fastdds::dds::TypeSupport(new PubSub())), qos);
   }
 
+  /// A reader on `topic` that only receives what `filter` passes: a content filter registered under
+  /// `filter_class`, evaluated before a sample enters the reader's history. `filter` must outlive this.
+  template <class PubSub>
+  eprosima::fastdds::dds::DataReader* make_filtered_reader(
+      const std::string& topic, const QosSpec& qos, const char* filter_class,
+      eprosima::fastdds::dds::IContentFilterFactory& filter) {
+    return make_filtered_reader(topic_for(topic, eprosima::fastdds::dds::TypeSupport(new PubSub())), qos,
+                                filter_class, filter);
+  }
+
   [[nodiscard]] eprosima::fastdds::dds::DomainParticipant* get() const { return participant_; }
 
  private:
   eprosima::fastdds::dds::Topic* topic_for(const std::string& name, eprosima::fastdds::dds::TypeSupport type);
   eprosima::fastdds::dds::DataWriter* make_writer(eprosima::fastdds::dds::Topic* topic, const QosSpec& qos);
   eprosima::fastdds::dds::DataReader* make_reader(eprosima::fastdds::dds::Topic* topic, const QosSpec& qos);
+  eprosima::fastdds::dds::DataReader* make_filtered_reader(
+      eprosima::fastdds::dds::Topic* topic, const QosSpec& qos, const char* filter_class,
+      eprosima::fastdds::dds::IContentFilterFactory& filter);
 
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;

@@ -1,13 +1,17 @@
 // SPDX-License-Identifier: MIT
-// Topic names: the single source for the server, the clients and the tests.
+// Topic names: the single source for the server, the clients and the tests. Topics whose type changed in
+// wire version 2 carry it in their name, so that a client built before it matches nothing instead of
+// decoding another layout (Fast DDS 2.9 matches by type name alone); mocap/imu kept its layout and name.
 #pragma once
 
 namespace mocap::dds {
 
 inline constexpr const char* kImuTopic = "mocap/imu";
-inline constexpr const char* kSegmentTopic = "mocap/segment";
-inline constexpr const char* kSkeletonTopic = "mocap/skeleton";
-inline constexpr const char* kStatusTopic = "mocap/status";
-inline constexpr const char* kCommandTopic = "mocap/command";
+inline constexpr const char* kImuBatchTopic = "mocap/imu_batch";
+inline constexpr const char* kSegmentTopic = "mocap/v2/segment";
+inline constexpr const char* kSegmentBatchTopic = "mocap/v2/segments";
+inline constexpr const char* kSkeletonTopic = "mocap/v2/skeleton";
+inline constexpr const char* kStatusTopic = "mocap/v2/status";
+inline constexpr const char* kCommandTopic = "mocap/v2/command";
 
 }  // namespace mocap::dds

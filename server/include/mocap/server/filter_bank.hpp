@@ -43,9 +43,8 @@ struct SegmentEstimate {
 };
 
 struct PushResult {
-  std::optional<std::size_t> segment;  ///< nullopt: unknown sensor
+  std::optional<std::size_t> segment;  ///< nullopt: a sensor id no segment has
   Verdict verdict = Verdict::kAccepted;
-  bool first_unknown = false;  ///< the first sample of this unknown sensor id: log it once
 };
 
 class FilterBank {
@@ -53,7 +52,7 @@ class FilterBank {
   explicit FilterBank(const ServerConfig& config);
 
   /// Checks one sample of `sensor_id` and, if accepted, updates that segment's filter only.
-  /// `now_ns` is the receiving clock (steady), used for staleness only.
+  /// `now_ns` is the receiving clock (steady): staleness, and telling a silence from a clock jump.
   PushResult push(std::string_view sensor_id, std::uint32_t seq, filters::ImuSample sample,
                   std::int64_t now_ns);
 
@@ -84,8 +83,8 @@ class FilterBank {
     return health(index, now_ns) == Health::kStale;
   }
 
-  [[nodiscard]] std::uint64_t unknown_sensor_samples() const { return unknown_samples_; }
-  [[nodiscard]] const std::string& last_unknown_sensor() const { return last_unknown_; }
+  /// Whether some segment is on `sensor_id`.
+  [[nodiscard]] bool has_sensor(std::string_view sensor_id) const { return by_sensor_.contains(sensor_id); }
 
  private:
   struct Slot {
@@ -106,9 +105,6 @@ class FilterBank {
   SkeletonModel model_;
   std::vector<Slot> segments_;
   std::map<std::string, std::size_t, std::less<>> by_sensor_;
-  std::map<std::string, std::uint64_t, std::less<>> unknown_;
-  std::uint64_t unknown_samples_ = 0;
-  std::string last_unknown_;
   std::int64_t stale_after_ns_;
   Calibration calibration_;
   filters::Quat q_EtoF_{1.0, 0.0, 0.0, 0.0};

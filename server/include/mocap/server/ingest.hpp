@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: MIT
-// Per-sensor checks between the wire and the filter: the filter never sees a sample refused here.
+// Per-sensor checks between the wire and the filter: the filter never sees a sample refused here. A clock
+// fault never locks a sensor out: an isolated stamp out of line is refused, a run of consistent ones on a new
+// timeline (a reboot, a clock step) is taken as the sensor's clock after kResyncRun samples.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -12,14 +15,22 @@ namespace mocap::server {
 
 enum class Verdict {
   kAccepted,
-  kAcceptedAfterGap,    ///< accepted, but the stamp gap exceeds dt_max_s: restart the filter first
-  kRejectedNonFinite,   ///< NaN or inf in gyro or accel (NaN in mag only means "no magnetometer")
-  kRejectedOutOfRange,  ///< |gyro| or |accel| component above the configured limit
-  kRejectedStampOrder,  ///< stamp not after the previous accepted one (duplicate or reordered)
+  kAcceptedAfterGap,         ///< the sensor was silent longer than dt_max_s: restart the filter first
+  kAcceptedAfterClockReset,  ///< the sensor's clock jumped and a run confirmed it: restart the filter first
+  kRejectedNonFinite,        ///< NaN or inf in gyro or accel (NaN in mag only means "no magnetometer")
+  kRejectedOutOfRange,       ///< |gyro| or |accel| component above the configured limit
+  kRejectedStampOrder,       ///< stamp out of line with the sensor's clock (duplicate, reordered, a jump)
 };
 
+/// Consistent samples on a new timeline that re-synchronise a sensor whose clock jumped.
+inline constexpr int kResyncRun = 5;
+
 [[nodiscard]] inline bool accepted(Verdict v) {
-  return v == Verdict::kAccepted || v == Verdict::kAcceptedAfterGap;
+  return v == Verdict::kAccepted || v == Verdict::kAcceptedAfterGap || v == Verdict::kAcceptedAfterClockReset;
+}
+/// An accepted sample after which the filter starts again.
+[[nodiscard]] inline bool restarts_filter(Verdict v) {
+  return v == Verdict::kAcceptedAfterGap || v == Verdict::kAcceptedAfterClockReset;
 }
 const char* to_string(Verdict v);
 
@@ -30,6 +41,7 @@ struct IngestCounters {
   std::uint64_t rejected_stamp_order = 0;
   std::uint64_t sequence_gaps = 0;  ///< samples missing by sequence number (lost on the way)
   std::uint64_t gap_resets = 0;     ///< filter restarts after a stamp gap
+  std::uint64_t clock_resets = 0;   ///< re-synchronisations after a clock jump
   std::uint64_t mag_dropped = 0;    ///< magnetometer partly non-finite: used as absent
   [[nodiscard]] std::uint64_t rejected() const {
     return rejected_non_finite + rejected_out_of_range + rejected_stamp_order;
@@ -39,11 +51,18 @@ struct IngestCounters {
 /// The checks of one sensor; keeps the state of its previous accepted sample.
 class IngestCheck {
  public:
-  explicit IngestCheck(const IngestConfig& config) : config_(config) {}
+  explicit IngestCheck(const IngestConfig& config)
+      : config_(config), dt_max_ns_(static_cast<std::int64_t>(std::llround(config.dt_max_s * 1e9))) {}
 
-  /// Judges one sample and counts the verdict. May clean `sample`: a magnetometer with some but not
-  /// all components finite is made absent, since a partial field direction is meaningless.
-  Verdict check(std::uint32_t seq, filters::ImuSample& sample);
+  /// Judges one sample, received at `receive_ns` (the host's steady clock), and counts the verdict. May
+  /// clean `sample`: a magnetometer with some but not all components finite is made absent, since a
+  /// partial field direction is meaningless.
+  ///
+  /// Stamps: a step in (0, dt_max_s] is accepted; a longer one too when the sensor was silent for about as
+  /// long (a sensor that stopped and came back; the filter restarts). Anything else is out of line and
+  /// refused, unless it is the kResyncRun-th of a run whose own steps are in (0, dt_max_s]: then the run's
+  /// timeline becomes the sensor's (a clock reset; the filter restarts).
+  Verdict check(std::uint32_t seq, filters::ImuSample& sample, std::int64_t receive_ns);
 
   [[nodiscard]] const IngestCounters& counters() const { return counters_; }
   /// What the last rejected sample had wrong, for ServerStatus; empty until one is rejected.
@@ -53,10 +72,14 @@ class IngestCheck {
   Verdict reject(Verdict v, std::uint64_t& counter, std::string message);
 
   IngestConfig config_;
+  std::int64_t dt_max_ns_;
   IngestCounters counters_;
   std::string last_error_;
   bool have_stamp_ = false;
-  std::int64_t last_stamp_ns_ = 0;
+  std::int64_t last_stamp_ns_ = 0;    ///< of the last accepted sample
+  std::int64_t last_receive_ns_ = 0;  ///< when it arrived
+  int run_length_ = 0;                ///< consistent out-of-line samples in a row
+  std::int64_t run_stamp_ns_ = 0;     ///< the last of them
   bool have_seq_ = false;
   std::uint32_t last_seq_ = 0;
 };

@@ -85,13 +85,13 @@ class PoseCalibrator {
   CalibrationPhase phase_ = CalibrationPhase::kNone;
   std::string message_ = "not calibrated";
   std::string pose_;
-  std::vector<filters::Quat> q_pose_B_;   ///< each segment's orientation in the body frame in the pose
-  std::optional<std::int64_t> start_ns_;  ///< nullopt: started before any sample
-  std::int64_t window_start_ns_ = 0;
-  std::vector<filters::Quat> window_first_;  ///< each sensor at the start of the still window
-  std::vector<Eigen::Vector4d> window_sum_;  ///< sums of the window's quaternions, for the mean
-  std::vector<filters::Quat> q_StoE_pose_;   ///< each sensor's mean orientation in the held pose
-  double heading_cos_ = 0.0;                 ///< weighted sums of the heading seen by bending hinges
+  std::vector<filters::Quat> q_pose_B_;          ///< each segment's orientation in the body frame in the pose
+  std::optional<std::int64_t> start_ns_;         ///< nullopt: started before any sample
+  std::optional<std::int64_t> window_start_ns_;  ///< nullopt: no still window open
+  std::vector<filters::Quat> window_first_;      ///< each sensor at the start of the still window
+  std::vector<Eigen::Vector4d> window_sum_;      ///< sums of the window's quaternions, for the mean
+  std::vector<filters::Quat> q_StoE_pose_;       ///< each sensor's mean orientation in the held pose
+  double heading_cos_ = 0.0;                     ///< weighted sums of the heading seen by bending hinges
   double heading_sin_ = 0.0;
   int bends_seen_ = 0;
   Calibration result_;

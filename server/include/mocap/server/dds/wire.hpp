@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "ImuSample.h"
 #include "SegmentState.h"
@@ -26,6 +27,12 @@ mocap::SegmentHealth to_wire(Health health);
 Health from_wire(mocap::SegmentHealth health);
 mocap::CalibrationState to_wire(CalibrationPhase phase);
 CalibrationPhase from_wire(mocap::CalibrationState state);
+
+/// The characters of a bounded wire string (mocap::Name, mocap::Text), without a copy.
+template <std::size_t N>
+[[nodiscard]] std::string_view view(const eprosima::fastrtps::fixed_string<N>& text) {
+  return {text.c_str(), text.size()};
+}
 
 /// The names of to_string(Health) and to_string(CalibrationPhase), for what arrived over the wire.
 inline const char* to_string(mocap::SegmentHealth health) { return to_string(from_wire(health)); }

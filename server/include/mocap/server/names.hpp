@@ -1,0 +1,23 @@
+// SPDX-License-Identifier: MIT
+// Names that arrive from the network (sensor ids, actors, servers, command arguments) are hostile until
+// checked: bounded, valid UTF-8, no control characters. Whatever is shown to people (logs, terminal tables,
+// JSON, status messages) goes through escaped(), so no name can break a log line, a terminal or an encoder.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace mocap::server {
+
+/// Why `name` is not usable as a name, or nullopt. `max_length` is the wire bound (NAME_LENGTH): a name of
+/// that many bytes may have been cut by the receiver, so only shorter ones pass.
+[[nodiscard]] std::optional<std::string> name_problem(std::string_view name, std::size_t max_length);
+
+/// `text` safe to print and to encode as JSON: valid UTF-8 stays as it is, except that control characters
+/// (C0, DEL, C1) and bytes that are not UTF-8 become \xNN and a backslash becomes \\ (so an escape can
+/// always be told from text); at most `max_bytes` of the input are shown (then "...").
+[[nodiscard]] std::string escaped(std::string_view text, std::size_t max_bytes = 256);
+
+}  // namespace mocap::server

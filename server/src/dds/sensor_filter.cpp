@@ -1,0 +1,55 @@
+// SPDX-License-Identifier: MIT
+#include "sensor_filter.hpp"
+
+#include <cstring>
+
+#include "Common.h"
+#include "mocap/server/names.hpp"
+
+namespace mocap::server {
+
+std::optional<std::string_view> sensor_id_of(const std::uint8_t* data, std::size_t length) {
+  // 4 bytes of encapsulation (XCDR1: 0x0000 big endian, 0x0001 little endian, then options), then the
+  // string: a 4-byte length that counts its terminating NUL, and the characters.
+  constexpr std::size_t kHeader = 8;
+  if (data == nullptr || length < kHeader + 1 || data[0] != 0 || data[1] > 1) return std::nullopt;
+  std::uint32_t size = 0;
+  std::memcpy(&size, data + 4, sizeof size);
+  if (data[1] == 0) size = __builtin_bswap32(size);
+  if (size == 0 || size > length - kHeader || data[kHeader + size - 1] != 0) return std::nullopt;
+  return std::string_view(reinterpret_cast<const char*>(data + kHeader), size - 1);
+}
+
+SensorFilter::SensorFilter(const std::vector<std::string>& sensor_ids, UnknownSensors& unknown)
+    : sensor_ids_(sensor_ids.begin(), sensor_ids.end()), unknown_(unknown) {}
+
+bool SensorFilter::evaluate(const SerializedPayload& payload, const FilterSampleInfo& /*sample_info*/,
+                            const GUID_t& /*reader_guid*/) const {
+  const auto id = sensor_id_of(payload.data, payload.length);
+  if (!id) {
+    unknown_.record_invalid({}, "malformed sample");
+    return false;
+  }
+  if (sensor_ids_.contains(*id)) return true;
+  if (const auto problem = name_problem(*id, mocap::NAME_LENGTH)) {
+    unknown_.record_invalid(*id, *problem);
+  } else {
+    unknown_.record(*id);
+  }
+  return false;
+}
+
+SensorFilter::ReturnCode_t SensorFilter::create_content_filter(
+    const char* /*filter_class_name*/, const char* /*type_name*/,
+    const eprosima::fastdds::dds::TopicDataType* /*data_type*/, const char* /*filter_expression*/,
+    const ParameterSeq& /*filter_parameters*/, IContentFilter*& filter_instance) {
+  filter_instance = this;
+  return ReturnCode_t::RETCODE_OK;
+}
+
+SensorFilter::ReturnCode_t SensorFilter::delete_content_filter(const char* /*filter_class_name*/,
+                                                               IContentFilter* /*filter_instance*/) {
+  return ReturnCode_t::RETCODE_OK;
+}
+
+}  // namespace mocap::server

@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: MIT
+// The content filter of mocapd's mocap/imu reader: it passes samples of configured sensors only. It runs in
+// Fast DDS's receive path before a sample enters the reader's history, so unknown ids never take one of the
+// reader's instance slots (a flood of them cannot lock out a sensor that starts later) and ids that are
+// not valid names (too long, not UTF-8, control characters) never reach any code that might choke on
+// them. What it drops is counted in UnknownSensors.
+#pragma once
+
+#include <fastdds/dds/topic/IContentFilter.hpp>
+#include <fastdds/dds/topic/IContentFilterFactory.hpp>
+#include <functional>
+#include <optional>
+#include <set>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "mocap/server/unknown_sensors.hpp"
+
+namespace mocap::server {
+
+/// The sensor id at the front of a serialized ImuSample (its first member), or nullopt when the payload
+/// is too short or malformed for one.
+[[nodiscard]] std::optional<std::string_view> sensor_id_of(const std::uint8_t* data, std::size_t length);
+
+class SensorFilter final : public eprosima::fastdds::dds::IContentFilterFactory,
+                           public eprosima::fastdds::dds::IContentFilter {
+ public:
+  /// The class name under which the filter is registered on a participant.
+  static constexpr const char* kClassName = "MOCAP_CONFIGURED_SENSORS";
+
+  SensorFilter(const std::vector<std::string>& sensor_ids, UnknownSensors& unknown);
+
+  /// True for a sample of a configured sensor; counts the others. Runs on Fast DDS's threads.
+  bool evaluate(const SerializedPayload& payload, const FilterSampleInfo& sample_info,
+                const GUID_t& reader_guid) const override;
+
+  ReturnCode_t create_content_filter(const char* filter_class_name, const char* type_name,
+                                     const eprosima::fastdds::dds::TopicDataType* data_type,
+                                     const char* filter_expression, const ParameterSeq& filter_parameters,
+                                     IContentFilter*& filter_instance) override;
+  ReturnCode_t delete_content_filter(const char* filter_class_name, IContentFilter* filter_instance) override;
+
+ private:
+  std::set<std::string, std::less<>> sensor_ids_;
+  UnknownSensors& unknown_;
+};
+
+}  // namespace mocap::server

@@ -1,0 +1,97 @@
+// SPDX-License-Identifier: MIT
+// Samples that reach no filter are counted in bounded memory, whatever arrives, and each new id is
+// reported once.
+#include "mocap/server/unknown_sensors.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "mocap/server/names.hpp"
+
+namespace mocap::server {
+namespace {
+
+TEST(UnknownSensors, CountsEverySampleAndReportsEachIdOnce) {
+  UnknownSensors unknown;
+  unknown.record("ghost");
+  unknown.record("ghost");
+  unknown.record("imu-99");
+  const auto news = unknown.take_news();
+  ASSERT_EQ(news.size(), 2u);
+  EXPECT_NE(news[0].find("'ghost'"), std::string::npos);
+  unknown.record("ghost");
+  EXPECT_TRUE(unknown.take_news().empty());
+  const auto c = unknown.counts();
+  EXPECT_EQ(c.samples, 4u);
+  EXPECT_EQ(c.last, "ghost");
+  EXPECT_EQ(c.forgotten, 0u);
+}
+
+TEST(UnknownSensors, AFloodOfIdsStaysBoundedAndCountsWhatWasForgotten) {
+  UnknownSensors unknown(8);
+  for (int i = 0; i < 10'000; ++i) unknown.record("flood-" + std::to_string(i));
+  const auto c = unknown.counts();
+  EXPECT_EQ(c.samples, 10'000u);
+  EXPECT_EQ(c.forgotten, 10'000u - 8u);
+  EXPECT_LE(unknown.take_news().size(), 8u);
+  // The table holds the 8 newest: the newest is not reported again, the first one is (it was forgotten).
+  unknown.record("flood-9999");
+  unknown.record("flood-0");
+  const auto news = unknown.take_news();
+  ASSERT_EQ(news.size(), 1u);
+  EXPECT_NE(news[0].find("flood-0'"), std::string::npos);
+}
+
+TEST(UnknownSensors, InvalidIdsAreCountedAndShownEscapedOncePerPeriod) {
+  UnknownSensors unknown;
+  const std::string bad = "\xff\xfe\x1b[31m";
+  for (int i = 0; i < 5; ++i) unknown.record_invalid(bad, "not UTF-8 at byte 0");
+  const auto news = unknown.take_news();
+  ASSERT_EQ(news.size(), 1u);
+  EXPECT_NE(news[0].find("\\xff\\xfe\\x1b[31m"), std::string::npos) << news[0];
+  EXPECT_EQ(news[0].find('\x1b'), std::string::npos) << "no raw escape reaches a terminal";
+  EXPECT_EQ(unknown.counts().invalid, 5u);
+  unknown.record_invalid(bad, "again");
+  EXPECT_EQ(unknown.take_news().size(), 1u);
+}
+
+// Fast DDS's receive threads and the ingest thread record at once.
+TEST(UnknownSensors, ConcurrentRecordsAreAllCounted) {
+  UnknownSensors unknown(4);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&unknown, t] {
+      for (int i = 0; i < 5000; ++i) unknown.record("t" + std::to_string(t) + "-" + std::to_string(i % 7));
+    });
+  }
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(unknown.counts().samples, 20'000u);
+}
+
+TEST(Names, ValidNamesPassAndEveryKindOfBadOneIsNamed) {
+  EXPECT_FALSE(name_problem("imu-07", 64));
+  EXPECT_FALSE(name_problem("Ümit's thigh", 64));
+  EXPECT_EQ(name_problem("", 64), "empty");
+  EXPECT_FALSE(name_problem(std::string(63, 'a'), 64));
+  EXPECT_TRUE(name_problem(std::string(64, 'a'), 64)) << "as long as the bound: may have been cut";
+  EXPECT_TRUE(name_problem("\xff\xfe", 64));
+  EXPECT_TRUE(name_problem("tab\there", 64));
+  EXPECT_TRUE(name_problem(std::string("nul\0x", 5), 64));
+  EXPECT_TRUE(name_problem("c1\xc2\x85", 64)) << "U+0085, a C1 control";
+}
+
+TEST(Names, EscapedTextIsSafeForTerminalsLogsAndJson) {
+  EXPECT_EQ(escaped("imu-07"), "imu-07");
+  EXPECT_EQ(escaped("Ümit"), "Ümit");
+  EXPECT_EQ(escaped("a\"b\\c"), "a\"b\\\\c");
+  EXPECT_EQ(escaped("\xff\xfe"), "\\xff\\xfe");
+  EXPECT_EQ(escaped("\x1b[2J\r\n"), "\\x1b[2J\\x0d\\x0a");
+  EXPECT_EQ(escaped("c1\xc2\x85"), "c1\\xc2\\x85");
+  EXPECT_EQ(escaped(std::string(300, 'x'), 10), std::string(10, 'x') + "...");
+}
+
+}  // namespace
+}  // namespace mocap::server
