@@ -12,10 +12,12 @@ add_library(mocap_server_core STATIC
   src/ingest.cpp
   src/orientation_history.cpp
   src/pose_calibration.cpp
-  src/skeleton_model.cpp)
+  src/skeleton_model.cpp
+  src/yaml_reader.cpp)
 add_library(mocap::server_core ALIAS mocap_server_core)
 target_include_directories(mocap_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mocap_server_core PUBLIC mocap::filters mocap::dds_spec PRIVATE yaml-cpp mocap::warnings)
+# yaml-cpp is public: mocap/server/yaml_reader.hpp reads YAML::Node.
+target_link_libraries(mocap_server_core PUBLIC mocap::filters mocap::dds_spec yaml-cpp PRIVATE mocap::warnings)
 target_compile_features(mocap_server_core PUBLIC cxx_std_20)
 
 # The DDS side: participant, readers, writers, conversions, the Daemon.

@@ -1,25 +1,27 @@
 // SPDX-License-Identifier: MIT
 #include "mocap/server/calibration_file.hpp"
 
-#include <yaml-cpp/yaml.h>
+#include <fcntl.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
-#include <fstream>
 #include <numbers>
+#include <random>
+#include <sstream>
 #include <stdexcept>
 #include <system_error>
+
+#include "mocap/filters/param_field.hpp"
+#include "mocap/server/yaml_reader.hpp"
 
 namespace mocap::server {
 
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-
-ConfigError error_at(const std::filesystem::path& path, const YAML::Node& node, const std::string& key,
-                     const std::string& message) {
-  return {path.string(), node.IsDefined() && node.Mark().line >= 0 ? node.Mark().line + 1 : 0, key, message};
-}
 
 /// A double-quoted YAML scalar: quotes, backslashes and control characters escaped.
 std::string quoted(const std::string& text) {
@@ -40,86 +42,147 @@ std::string quoted(const std::string& text) {
   return out + "\"";
 }
 
+std::string file_text(const Calibration& calibration) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "# mocapd pose calibration (docs/skeleton.md), written by mocapd and read at its start.\n"
+      << "# mountings: sensor id -> [w, x, y, z], the rotation sensor -> segment.\n"
+      << "pose: " << quoted(calibration.pose) << "\n"
+      << "heading_deg: " << calibration.heading_rad / kDeg << "\n"
+      << "mountings:" << (calibration.mountings.empty() ? " {}" : "") << "\n";
+  for (const auto& [sensor, q] : calibration.mountings) {
+    out << "  " << quoted(sensor) << ": [" << q(0) << ", " << q(1) << ", " << q(2) << ", " << q(3) << "]\n";
+  }
+  return out.str();
+}
+
+Calibration read_calibration(YamlReader& reader) {
+  Calibration c;
+  if (reader.has_errors()) return c;  // the file could not be read at all
+  if (!reader.root() || reader.root().IsNull()) {
+    reader.error_at_line(1, "", "empty calibration file");
+    return c;
+  }
+  const auto m = reader.map(reader.root(), "", {"pose", "heading_deg", "mountings"});
+  if (!m) return c;
+  m->require({"pose", "heading_deg", "mountings"});
+  m->read("pose", c.pose);
+  if (double deg = 0.0; m->read("heading_deg", deg, Range::closed(-360, 360))) c.heading_rad = deg * kDeg;
+  if (const auto mountings = m->map("mountings")) {
+    for (const auto& e : mountings->entries()) {
+      const std::string key = mountings->path(e.key);
+      const auto q = reader.vector4(e.value, key, Range::finite());
+      if (!q) continue;
+      if (std::abs(q->norm() - 1.0) > 1e-6) {
+        reader.error(
+            e.value, key,
+            "expected a unit quaternion [w, x, y, z], its norm is " + filters::format_value(q->norm()));
+        continue;
+      }
+      c.mountings[e.key] = *q;
+    }
+  }
+  return c;
+}
+
+/// A file descriptor, closed once.
+class Fd {
+ public:
+  explicit Fd(int fd = -1) : fd_(fd) {}
+  Fd(Fd&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
+  Fd& operator=(Fd&& other) noexcept {
+    std::swap(fd_, other.fd_);
+    return *this;
+  }
+  Fd(const Fd&) = delete;
+  Fd& operator=(const Fd&) = delete;
+  ~Fd() { close(); }
+  [[nodiscard]] int get() const { return fd_; }
+  explicit operator bool() const { return fd_ >= 0; }
+  /// close(2)'s result: a write may first fail here (NFS, quotas).
+  int close() { return fd_ >= 0 ? ::close(std::exchange(fd_, -1)) : 0; }
+
+ private:
+  int fd_;
+};
+
+/// `what` and the current errno, as save_calibration's exception.
+[[noreturn]] void fail(const std::filesystem::path& path, const std::string& what) {
+  throw std::runtime_error("cannot save calibration to " + path.string() + ": " + what + ": " +
+                           std::generic_category().message(errno));
+}
+
+/// Replaces `path` by a file holding `text`, so that `path` always holds the old or the new file, whole
+/// (a crash or a full disk never leaves half a file), and stays so after a power cut: a fresh temporary
+/// file in the same directory, fsync, rename over `path`, fsync of the directory. The temporary file is
+/// created with O_EXCL (which never opens what is already there, a symlink included) under a name no one
+/// can plant in advance; rename replaces a symlink at `path` instead of writing through it.
+void write_atomically(const std::filesystem::path& path, const std::string& text) {
+  if (!path.has_filename()) {
+    errno = EISDIR;
+    fail(path, "not a file name");
+  }
+  const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) {
+    errno = ec.value();
+    fail(path, "cannot create " + dir.string());
+  }
+  const Fd dir_fd(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+  if (!dir_fd) fail(path, "cannot open " + dir.string());
+  const std::string name = path.filename().string();
+  std::random_device random;
+  std::string temp;
+  Fd out;
+  for (int attempt = 0; attempt < 8 && !out; ++attempt) {
+    char suffix[48];
+    std::snprintf(suffix, sizeof suffix, ".%ld.%08x%08x.tmp", static_cast<long>(::getpid()), random(),
+                  random());
+    temp = "." + name + suffix;
+    out =
+        Fd(::openat(dir_fd.get(), temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666));
+    if (!out && errno != EEXIST) break;
+  }
+  if (!out) fail(path, "cannot create a temporary file in " + dir.string());
+  // Removes the temporary file on every failure below.
+  struct TempFile {
+    int dir;
+    const std::string& name;
+    bool renamed = false;
+    ~TempFile() {
+      if (!renamed) ::unlinkat(dir, name.c_str(), 0);
+    }
+  } guard{dir_fd.get(), temp};
+  for (std::size_t done = 0; done < text.size();) {
+    const ssize_t n = ::write(out.get(), text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) fail(path, "cannot write " + (dir / temp).string());
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(out.get()) != 0) fail(path, "cannot sync " + (dir / temp).string());
+  if (out.close() != 0) fail(path, "cannot write " + (dir / temp).string());
+  if (::renameat(dir_fd.get(), temp.c_str(), dir_fd.get(), name.c_str()) != 0) {
+    fail(path, "cannot rename " + (dir / temp).string() + " over it");
+  }
+  guard.renamed = true;
+  if (::fsync(dir_fd.get()) != 0) fail(path, "cannot sync " + dir.string());
+}
+
 }  // namespace
 
 void save_calibration(const std::filesystem::path& path, const Calibration& calibration) {
-  std::error_code ec;
-  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
-  if (ec) throw std::runtime_error("cannot create " + path.parent_path().string() + ": " + ec.message());
-  const std::filesystem::path temp = path.string() + ".tmp";
-  {
-    std::ofstream out(temp);
-    if (!out) throw std::runtime_error("cannot write " + temp.string());
-    out.precision(17);
-    out << "# mocapd pose calibration (docs/skeleton.md), written by mocapd and read at its start.\n"
-        << "# mountings: sensor id -> [w, x, y, z], the rotation sensor -> segment.\n"
-        << "pose: " << quoted(calibration.pose) << "\n"
-        << "heading_deg: " << calibration.heading_rad / kDeg << "\n"
-        << "mountings:" << (calibration.mountings.empty() ? " {}" : "") << "\n";
-    for (const auto& [sensor, q] : calibration.mountings) {
-      out << "  " << quoted(sensor) << ": [" << q(0) << ", " << q(1) << ", " << q(2) << ", " << q(3) << "]\n";
-    }
-    if (!out.flush()) throw std::runtime_error("cannot write " + temp.string());
-  }
-  std::filesystem::rename(temp, path, ec);
-  if (ec) throw std::runtime_error("cannot replace " + path.string() + ": " + ec.message());
+  write_atomically(path, file_text(calibration));
 }
 
 std::optional<Calibration> load_calibration(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) return std::nullopt;
-  std::vector<ConfigError> errors;
-  Calibration c;
-  try {
-    const YAML::Node root = YAML::LoadFile(path.string());
-    if (!root.IsMap()) throw ConfigErrors({{path.string(), 1, "", "expected a mapping"}});
-    for (const auto& kv : root) {
-      const auto key = kv.first.as<std::string>();
-      if (key != "pose" && key != "heading_deg" && key != "mountings") {
-        errors.push_back(error_at(path, kv.first, key, "unknown key (known: pose, heading_deg, mountings)"));
-      }
-    }
-    if (root["pose"] && root["pose"].IsScalar()) {
-      c.pose = root["pose"].Scalar();
-    } else {
-      errors.push_back(error_at(path, root, "pose", "missing"));
-    }
-    try {
-      c.heading_rad = root["heading_deg"].as<double>() * kDeg;
-      if (!std::isfinite(c.heading_rad)) throw YAML::Exception(YAML::Mark(), "not finite");
-    } catch (const YAML::Exception&) {
-      errors.push_back(error_at(path, root["heading_deg"] ? root["heading_deg"] : root, "heading_deg",
-                                "expected a finite number"));
-    }
-    const YAML::Node mountings = root["mountings"];
-    if (!mountings || !mountings.IsMap()) {
-      errors.push_back(error_at(path, mountings ? mountings : root, "mountings",
-                                "expected a mapping of sensor id to [w, x, y, z]"));
-    }
-    for (const auto& m : mountings&& mountings.IsMap() ? mountings : YAML::Node()) {
-      const auto sensor = m.first.as<std::string>();
-      const std::string key = "mountings." + sensor;
-      filters::Quat q;
-      bool ok = m.second.IsSequence() && m.second.size() == 4;
-      for (std::size_t i = 0; ok && i < 4; ++i) {
-        try {
-          q(static_cast<Eigen::Index>(i)) = m.second[i].as<double>();
-        } catch (const YAML::Exception&) {
-          ok = false;
-        }
-      }
-      if (!ok || !q.allFinite() || std::abs(q.norm() - 1.0) > 1e-6) {
-        errors.push_back(error_at(path, m.second, key, "expected a unit quaternion [w, x, y, z]"));
-        continue;
-      }
-      c.mountings[sensor] = q;
-    }
-  } catch (const YAML::ParserException& e) {
-    errors.push_back({path.string(), e.mark.line + 1, "", "YAML syntax: " + e.msg});
-  } catch (const YAML::BadFile&) {
-    errors.push_back({path.string(), 0, "", "cannot open file"});
-  }
-  if (!errors.empty()) throw ConfigErrors(std::move(errors));
-  return c;
+  return read_document(
+      path.string(), [&] { return YamlReader::from_file_if_exists(path); }, read_calibration);
+}
+
+Calibration load_calibration_text(const std::string& text, const std::string& source) {
+  return *read_document(
+      source, [&] { return YamlReader(text, source); }, read_calibration);
 }
 
 }  // namespace mocap::server

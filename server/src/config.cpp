@@ -1,21 +1,17 @@
 // SPDX-License-Identifier: MIT
 #include "mocap/server/config.hpp"
 
-#include <yaml-cpp/yaml.h>
-
-#include <algorithm>
-#include <cmath>
+#include <cctype>
 #include <cstdlib>
-#include <fstream>
-#include <functional>
 #include <map>
 #include <numbers>
 #include <optional>
-#include <regex>
-#include <set>
-#include <sstream>
+#include <string_view>
+#include <utility>
 
 #include "mocap/filters/euler.hpp"
+#include "mocap/filters/param_field.hpp"
+#include "mocap/server/yaml_reader.hpp"
 
 namespace mocap::server {
 
@@ -43,366 +39,224 @@ namespace {
 /// The filter of a configuration without filter.type: the project's default, as in mocap-eval.
 constexpr std::string_view kDefaultFilter = filters::kFilterNames[0];
 
-/// Walks the YAML tree once, filling the structs and collecting every error with its line.
+constexpr Choice<dds::TransportKind> kTransports[] = {
+    {"discovery_server", dds::TransportKind::kDiscoveryServer},
+    {"shm", dds::TransportKind::kShm},
+    {"udp", dds::TransportKind::kUdp}};
+constexpr Choice<dds::Reliability> kReliabilities[] = {{"best_effort", dds::Reliability::kBestEffort},
+                                                       {"reliable", dds::Reliability::kReliable}};
+constexpr Choice<dds::History> kHistories[] = {{"keep_last", dds::History::kKeepLast},
+                                               {"keep_all", dds::History::kKeepAll}};
+constexpr Choice<dds::Durability> kDurabilities[] = {{"volatile", dds::Durability::kVolatile},
+                                                     {"transient_local", dds::Durability::kTransientLocal}};
+
+/// Twelve hex bytes separated by dots, as fast-discovery-server prints its GUID prefix.
+bool is_guid_prefix(std::string_view text) {
+  if (text.size() != 12 * 3 - 1) return false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const bool ok = i % 3 == 2 ? text[i] == '.' : std::isxdigit(static_cast<unsigned char>(text[i])) != 0;
+    if (!ok) return false;
+  }
+  return true;
+}
+
+/// mocapd's keys, their ranges (config/README.md) and the defaults that depend on other keys; the
+/// YamlReader does the YAML and collects the errors.
 class Loader {
  public:
-  explicit Loader(std::string source) : source_(std::move(source)) {}
+  explicit Loader(YamlReader& reader) : reader_(reader) {}
 
-  void error(const YAML::Node& node, const std::string& key, const std::string& message) {
-    // yaml-cpp lines are 0-based; a null node (a missing key) has no mark: point at its parent instead.
-    const int line = node.IsDefined() && node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
-    errors_.push_back({source_, line, key, message});
-  }
-
-  /// Errors on keys outside `known` and on duplicate keys (which yaml-cpp would silently merge).
-  bool check_map(const YAML::Node& node, const std::string& path, std::initializer_list<const char*> known) {
-    if (!node.IsMap()) {
-      error(node, path, "expected a mapping");
-      return false;
-    }
-    std::set<std::string> seen;
-    for (const auto& kv : node) {
-      const auto key = kv.first.as<std::string>();
-      if (!seen.insert(key).second) error(kv.first, join(path, key), "duplicate key");
-      if (std::find_if(known.begin(), known.end(), [&](const char* k) { return key == k; }) == known.end()) {
-        std::string list;
-        for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-        error(kv.first, join(path, key), "unknown key (known: " + list + ")");
-      }
-    }
-    return true;
-  }
-
-  /// Reads node[key] into `out` when present; a bad value is an error and leaves `out` unchanged.
-  template <class T>
-  bool read(const YAML::Node& map, const char* key, const std::string& path, T& out) {
-    const YAML::Node node = map[key];
-    if (!node) return false;
-    if (!node.IsScalar()) {
-      error(node, join(path, key), "expected a single value");
-      return false;
-    }
-    try {
-      out = node.as<T>();
-      return true;
-    } catch (const YAML::Exception&) {
-      error(node, join(path, key), "'" + node.Scalar() + "' is not " + kind_name<T>());
-      return false;
-    }
-  }
-
-  template <class T>
-  void read_positive(const YAML::Node& map, const char* key, const std::string& path, T& out) {
-    if (read(map, key, path, out) && !(out > T{0})) error(map[key], join(path, key), "must be > 0");
-  }
-
-  /// Reads one of the names in `choices` into `out`.
-  template <class E>
-  void read_enum(const YAML::Node& map, const char* key, const std::string& path,
-                 const std::map<std::string, E>& choices, E& out) {
-    std::string text;
-    if (!read(map, key, path, text)) return;
-    if (auto it = choices.find(text); it != choices.end()) {
-      out = it->second;
-      return;
-    }
-    std::string list;
-    for (const auto& [name, value] : choices) list += (list.empty() ? "" : ", ") + name;
-    error(map[key], join(path, key), "'" + text + "' is not one of " + list);
-  }
-
-  /// Reads a list of three numbers.
-  std::optional<Eigen::Vector3d> read_vector3(const YAML::Node& node, const std::string& path) {
-    if (!node.IsSequence() || node.size() != 3) {
-      error(node, path, "expected a list of three numbers, e.g. [0, 0, 1]");
-      return std::nullopt;
-    }
-    Eigen::Vector3d v;
-    for (std::size_t i = 0; i < 3; ++i) {
-      try {
-        v(static_cast<Eigen::Index>(i)) = node[i].as<double>();
-      } catch (const YAML::Exception&) {
-        error(node[i], path, "'" + (node[i].IsScalar() ? node[i].Scalar() : "?") + "' is not a number");
-        return std::nullopt;
-      }
-    }
-    if (!v.allFinite()) {
-      error(node, path, "must be finite");
-      return std::nullopt;
-    }
-    return v;
-  }
-
-  /// A unit direction: one of the body-frame names or a non-zero [x, y, z] (normalised).
-  std::optional<Eigen::Vector3d> read_direction(const YAML::Node& node, const std::string& path) {
-    static const std::map<std::string, Eigen::Vector3d> kNames = {
-        {"forward", Eigen::Vector3d::UnitX()}, {"back", -Eigen::Vector3d::UnitX()},
-        {"left", Eigen::Vector3d::UnitY()},    {"right", -Eigen::Vector3d::UnitY()},
-        {"up", Eigen::Vector3d::UnitZ()},      {"down", -Eigen::Vector3d::UnitZ()}};
-    if (node.IsScalar()) {
-      if (auto it = kNames.find(node.Scalar()); it != kNames.end()) return it->second;
-      error(node, path,
-            "'" + node.Scalar() + "' is not one of back, down, forward, left, right, up or [x, y, z]");
-      return std::nullopt;
-    }
-    auto v = read_vector3(node, path);
-    if (v && v->norm() < 1e-9) {
-      error(node, path, "must not be zero");
-      return std::nullopt;
-    }
-    if (v) v->normalize();
-    return v;
-  }
-
-  /// Reads a list of IPv4 addresses.
-  void read_addresses(const YAML::Node& map, const char* key, const std::string& path,
-                      std::vector<std::string>& out) {
-    const YAML::Node node = map[key];
-    if (!node) return;
-    if (!node.IsSequence()) {
-      error(node, join(path, key), "expected a list");
-      return;
-    }
-    out.clear();
-    for (const auto& item : node) {
-      const auto text = item.as<std::string>();
-      if (!is_ipv4(text)) error(item, join(path, key), "'" + text + "' is not an IPv4 address");
-      out.push_back(text);
-    }
-  }
-
-  ServerConfig load(const YAML::Node& root) {
+  ServerConfig load() {
     ServerConfig config;
-    config.source = source_;
+    config.source = reader_.source();
+    if (reader_.has_errors()) return config;  // the document could not be read at all
+    const YAML::Node& root = reader_.root();
     if (!root || root.IsNull()) {
-      errors_.push_back({source_, 1, "", "empty configuration"});
+      reader_.error_at_line(1, "", "empty configuration");
       return config;
     }
-    if (!check_map(
-            root, "",
-            {"server", "dds", "topics", "ingest", "earth_frame", "filter", "skeleton", "calibration"})) {
-      return config;
+    const auto top = reader_.map(
+        root, "", {"server", "dds", "topics", "ingest", "earth_frame", "filter", "skeleton", "calibration"});
+    if (!top) return config;
+    if (const auto m = top->map("server", {"name", "skeleton_rate_hz", "status_period_s", "stale_after_s"})) {
+      load_server(*m, config);
     }
-    load_server(root["server"], config);
-    load_dds(root["dds"], config);
-    load_topics(root["topics"], config.topics);
-    load_ingest(root["ingest"], config.ingest);
-    if (const auto e = root["earth_frame"]) earth_frame_ = e;
-    config.filter = load_filter(root["filter"], "filter", std::nullopt);
-    load_skeleton(root["skeleton"], root, config);
-    load_calibration(root["calibration"], config);
+    if (const auto m = top->map("dds", {"domain", "transport", "udp", "discovery_server"}))
+      load_dds(*m, config);
+    if (const auto m = top->map("topics", {"imu", "segment", "skeleton", "status", "command"})) {
+      load_topics(*m, config.topics);
+    }
+    if (const auto m = top->map("ingest", {"gyro_max", "accel_max", "dt_max_s"}))
+      load_ingest(*m, config.ingest);
+    if (const YAML::Node* e = top->find("earth_frame")) {
+      if (auto text = reader_.text(*e, "earth_frame")) earth_frame_ = {*text, *e};
+    }
+    config.filter = load_filter(top->find("filter"), "filter", std::nullopt);
+    load_skeleton(*top, config);
+    if (const auto m = top->map("calibration", {"file", "pose", "hold_s", "still_deg", "bend_deg",
+                                                "timeout_s", "poses", "hinges"})) {
+      load_calibration(*m, config);
+    }
     return config;
   }
 
-  std::vector<ConfigError>& errors() { return errors_; }
-
  private:
-  static bool is_ipv4(const std::string& text) {
-    static const std::regex kIpv4(
-        "((25[0-5]|2[0-4][0-9]|1?[0-9]?[0-9])\\.){3}(25[0-5]|2[0-4][0-9]|1?[0-9]?[0-9])");
-    return std::regex_match(text, kIpv4);
+  static void load_server(const YamlMap& m, ServerConfig& c) {
+    m.read("name", c.name);
+    // A faster loop only spins a core: 1000 Hz is above any display and any IMU rate mocapd is fed.
+    m.read("skeleton_rate_hz", c.skeleton_rate_hz, Range::closed(1, 1000));
+    m.read("status_period_s", c.status_period_s, Range::closed(0.05, 3600));
+    m.read("stale_after_s", c.stale_after_s, Range::closed(0.01, 3600));
   }
 
-  static std::string join(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
-  }
-
-  template <class T>
-  static std::string kind_name() {
-    if constexpr (std::is_same_v<T, bool>) return "true or false";
-    if constexpr (std::is_integral_v<T>) return "an integer";
-    if constexpr (std::is_floating_point_v<T>) return "a number";
-    return "text";
-  }
-
-  void load_server(const YAML::Node& node, ServerConfig& c) {
-    if (!node ||
-        !check_map(node, "server", {"name", "skeleton_rate_hz", "status_period_s", "stale_after_s"})) {
-      return;
+  static void load_dds(const YamlMap& m, ServerConfig& c) {
+    m.read("domain", c.domain, IntRange{0, 232});  // the largest domain id whose UDP ports fit in 16 bits
+    m.read("transport", c.transport.kind, kTransports);
+    if (const auto udp = m.map("udp", {"interfaces", "initial_peers"})) {
+      udp->read_ipv4_list("interfaces", c.transport.interfaces);
+      udp->read_ipv4_list("initial_peers", c.transport.initial_peers);
     }
-    read(node, "name", "server", c.name);
-    read_positive(node, "skeleton_rate_hz", "server", c.skeleton_rate_hz);
-    read_positive(node, "status_period_s", "server", c.status_period_s);
-    read_positive(node, "stale_after_s", "server", c.stale_after_s);
-  }
-
-  void load_dds(const YAML::Node& node, ServerConfig& c) {
-    if (!node || !check_map(node, "dds", {"domain", "transport", "udp", "discovery_server"})) return;
-    if (read(node, "domain", "dds", c.domain) && (c.domain < 0 || c.domain > 232)) {
-      error(node["domain"], "dds.domain", "must be in 0..232");
-    }
-    read_enum(
-        node, "transport", "dds",
-        std::map<std::string, dds::TransportKind>{{"shm", dds::TransportKind::kShm},
-                                                  {"udp", dds::TransportKind::kUdp},
-                                                  {"discovery_server", dds::TransportKind::kDiscoveryServer}},
-        c.transport.kind);
-    if (const auto udp = node["udp"]; udp && check_map(udp, "dds.udp", {"interfaces", "initial_peers"})) {
-      read_addresses(udp, "interfaces", "dds.udp", c.transport.interfaces);
-      read_addresses(udp, "initial_peers", "dds.udp", c.transport.initial_peers);
-    }
-    if (const auto ds = node["discovery_server"];
-        ds && check_map(ds, "dds.discovery_server", {"address", "port", "guid_prefix"})) {
-      if (read(ds, "address", "dds.discovery_server", c.transport.server_address) &&
-          !is_ipv4(c.transport.server_address)) {
-        error(ds["address"], "dds.discovery_server.address",
-              "'" + c.transport.server_address + "' is not an IPv4 address");
-      }
-      read_positive(ds, "port", "dds.discovery_server", c.transport.server_port);
-      if (read(ds, "guid_prefix", "dds.discovery_server", c.transport.server_guid_prefix) &&
-          !std::regex_match(c.transport.server_guid_prefix,
-                            std::regex("([0-9a-fA-F]{2}\\.){11}[0-9a-fA-F]{2}"))) {
-        error(ds["guid_prefix"], "dds.discovery_server.guid_prefix",
-              "expected 12 hex bytes separated by dots");
+    if (const auto ds = m.map("discovery_server", {"address", "port", "guid_prefix"})) {
+      ds->read_ipv4("address", c.transport.server_address);
+      ds->read("port", c.transport.server_port, IntRange{1, 65535});
+      std::string prefix;
+      if (ds->read("guid_prefix", prefix)) {
+        if (is_guid_prefix(prefix)) {
+          c.transport.server_guid_prefix = prefix;
+        } else {
+          ds->error("guid_prefix", "expected 12 hex bytes separated by dots");
+        }
       }
     }
   }
 
-  void load_qos(const YAML::Node& node, const std::string& path, dds::QosSpec& q) {
-    if (!node || !check_map(node, path,
-                            {"reliability", "history", "depth", "durability", "heartbeat_ms",
-                             "max_blocking_ms", "max_instances"})) {
-      return;
-    }
-    read_enum(node, "reliability", path,
-              std::map<std::string, dds::Reliability>{{"best_effort", dds::Reliability::kBestEffort},
-                                                      {"reliable", dds::Reliability::kReliable}},
-              q.reliability);
-    read_enum(node, "history", path,
-              std::map<std::string, dds::History>{{"keep_last", dds::History::kKeepLast},
-                                                  {"keep_all", dds::History::kKeepAll}},
-              q.history);
-    read_enum(node, "durability", path,
-              std::map<std::string, dds::Durability>{{"volatile", dds::Durability::kVolatile},
-                                                     {"transient_local", dds::Durability::kTransientLocal}},
-              q.durability);
-    read_positive(node, "depth", path, q.depth);
-    read_positive(node, "heartbeat_ms", path, q.heartbeat_ms);
-    read_positive(node, "max_blocking_ms", path, q.max_blocking_ms);
-    read_positive(node, "max_instances", path, q.max_instances);
+  static void load_qos(const YamlMap& topics, const char* topic, dds::QosSpec& q) {
+    const auto m = topics.map(topic, {"reliability", "history", "depth", "durability", "heartbeat_ms",
+                                      "max_blocking_ms", "max_instances"});
+    if (!m) return;
+    m->read("reliability", q.reliability, kReliabilities);
+    m->read("history", q.history, kHistories);
+    m->read("durability", q.durability, kDurabilities);
+    m->read("depth", q.depth, IntRange{1, 10'000});
+    m->read("heartbeat_ms", q.heartbeat_ms, IntRange{1, 60'000});
+    m->read("max_blocking_ms", q.max_blocking_ms, IntRange{0, 60'000});
+    m->read("max_instances", q.max_instances, IntRange{1, 100'000});
   }
 
-  void load_topics(const YAML::Node& node, TopicsConfig& t) {
-    if (!node || !check_map(node, "topics", {"imu", "segment", "skeleton", "status", "command"})) return;
-    load_qos(node["imu"], "topics.imu", t.imu);
-    load_qos(node["segment"], "topics.segment", t.segment);
-    load_qos(node["skeleton"], "topics.skeleton", t.skeleton);
-    load_qos(node["status"], "topics.status", t.status);
-    load_qos(node["command"], "topics.command", t.command);
+  static void load_topics(const YamlMap& m, TopicsConfig& t) {
+    load_qos(m, "imu", t.imu);
+    load_qos(m, "segment", t.segment);
+    load_qos(m, "skeleton", t.skeleton);
+    load_qos(m, "status", t.status);
+    load_qos(m, "command", t.command);
   }
 
-  void load_ingest(const YAML::Node& node, IngestConfig& in) {
-    if (!node || !check_map(node, "ingest", {"gyro_max", "accel_max", "dt_max_s"})) return;
-    read_positive(node, "gyro_max", "ingest", in.gyro_max);
-    read_positive(node, "accel_max", "ingest", in.accel_max);
-    read_positive(node, "dt_max_s", "ingest", in.dt_max_s);
+  static void load_ingest(const YamlMap& m, IngestConfig& in) {
+    m.read("gyro_max", in.gyro_max, Range::above(0, 1000));
+    m.read("accel_max", in.accel_max, Range::above(0, 10'000));
+    m.read("dt_max_s", in.dt_max_s, Range::above(0, 60));
   }
 
   /// The params of a `filter:` mapping: `base` (the top-level filter) unless it names another type,
   /// then the global earth_frame, then every key, each by its C++ field name.
-  filters::FilterParams load_filter(const YAML::Node& node, const std::string& path,
+  filters::FilterParams load_filter(const YAML::Node* node, const std::string& path,
                                     const std::optional<filters::FilterParams>& base) {
     filters::FilterParams params = base.value_or(*filters::default_params(kDefaultFilter));
-    const bool has_node = node && !node.IsNull();
-    if (has_node && !node.IsMap()) {
-      error(node, path, "expected a mapping");
-      return params;
+    std::optional<YamlMap> m;
+    if (node != nullptr && !node->IsNull()) {
+      m = reader_.map(*node, path);
+      if (!m) return params;
     }
     bool fresh = !base.has_value();
-    if (has_node && node["type"]) {
-      std::string type;
-      if (read(node, "type", path, type)) {
-        if (auto p = filters::default_params(type)) {
-          fresh = fresh || filters::filter_name(*p) != filters::filter_name(params);
-          if (fresh) params = *p;
-        } else {
-          error(node["type"], join(path, "type"),
-                "unknown filter type '" + type + "' (known: " + filters::filter_names_list() + ")");
-        }
+    if (std::string type; m && m->read("type", type)) {
+      if (auto p = filters::default_params(type)) {
+        fresh = fresh || filters::filter_name(*p) != filters::filter_name(params);
+        if (fresh) params = *p;
+      } else {
+        m->error("type", "unknown filter type " + quote_for_error(type) +
+                             " (known: " + filters::filter_names_list() + ")");
       }
     }
     if (fresh && earth_frame_) {
-      if (auto e = filters::set_param(params, "earth_frame", earth_frame_->Scalar())) {
-        error(*earth_frame_, "earth_frame", *e);
+      if (auto e = filters::set_param(params, "earth_frame", earth_frame_->first)) {
+        reader_.error(earth_frame_->second, "earth_frame", *e);
       }
     }
-    if (!has_node) return params;
-    std::set<std::string> seen;
-    for (const auto& kv : node) {
-      const auto key = kv.first.as<std::string>();
-      if (!seen.insert(key).second) error(kv.first, join(path, key), "duplicate key");
-      if (key == "type") continue;
-      if (!kv.second.IsScalar()) {
-        error(kv.second, join(path, key), "expected a single value");
-      } else if (auto e = filters::set_param(params, key, kv.second.Scalar())) {
-        error(kv.first, join(path, key), *e);
+    if (!m) return params;
+    for (const auto& entry : m->entries()) {
+      if (entry.key == "type") continue;
+      if (const auto text = reader_.text(entry.value, m->path(entry.key))) {
+        if (auto e = filters::set_param(params, entry.key, *text))
+          reader_.error(entry.key_node, m->path(entry.key), *e);
       }
     }
-    for (const auto& pe : filters::validate(params)) {
-      const YAML::Node field = node[pe.field];
-      error(field ? field : node, join(path, pe.field), pe.message);
-    }
+    for (const auto& pe : filters::validate(params)) m->error(pe.field, pe.message);
     return params;
   }
 
-  void load_skeleton(const YAML::Node& node, const YAML::Node& root, ServerConfig& c) {
-    if (!node) {
-      error(root, "skeleton", "missing: a skeleton with at least one segment is required");
+  void load_skeleton(const YamlMap& top, ServerConfig& c) {
+    const YAML::Node* node = top.find("skeleton");
+    if (node == nullptr) {
+      reader_.error(top.node(), "skeleton", "missing: a skeleton with at least one segment is required");
       return;
     }
-    if (!check_map(node, "skeleton", {"name", "floor", "segments"})) return;
-    read(node, "name", "skeleton", c.skeleton.name);
-    read(node, "floor", "skeleton", c.skeleton.floor);
-    const YAML::Node segments = node["segments"];
-    if (!segments || !segments.IsSequence() || segments.size() == 0) {
-      error(segments ? segments : node, "skeleton.segments", "expected a non-empty list of segments");
+    const auto m = reader_.map(*node, "skeleton", {"name", "floor", "segments"});
+    if (!m) return;
+    m->read("name", c.skeleton.name);
+    m->read("floor", c.skeleton.floor);
+    const YAML::Node* segments = m->find("segments");
+    const auto items = segments != nullptr ? reader_.list(*segments, "skeleton.segments") : std::nullopt;
+    if (!items) {
+      if (segments == nullptr) m->error("segments", "expected a non-empty list of segments");
+      return;
+    }
+    if (items->empty()) {
+      m->error("segments", "expected a non-empty list of segments");
       return;
     }
     std::vector<SegmentConfig> parsed;
-    std::vector<YAML::Node> nodes;
+    std::vector<YamlMap> maps;  // of each parsed segment, for errors found later
     std::map<std::string, std::size_t> by_name;
     std::map<std::string, std::size_t> by_sensor;
     std::map<std::string, Eigen::Vector3d> directions;  // given in the file, by segment name
     std::map<std::string, Eigen::Vector3d> offsets;
-    for (std::size_t i = 0; i < segments.size(); ++i) {
-      const YAML::Node s = segments[i];
-      const std::string path = "skeleton.segments[" + std::to_string(i) + "]";
-      if (!check_map(s, path, {"name", "sensor", "parent", "length", "direction", "offset", "filter"}))
-        continue;
+    for (std::size_t i = 0; i < items->size(); ++i) {
+      const auto s = reader_.map((*items)[i], "skeleton.segments[" + std::to_string(i) + "]",
+                                 {"name", "sensor", "parent", "length", "direction", "offset", "filter"});
+      if (!s) continue;
       SegmentConfig seg;
-      if (!s["name"]) error(s, path + ".name", "missing");
-      if (!s["sensor"]) error(s, path + ".sensor", "missing");
-      read(s, "name", path, seg.name);
-      read(s, "sensor", path, seg.sensor);
-      if (s["parent"] && !s["parent"].IsNull()) read(s, "parent", path, seg.parent);
-      if (read(s, "length", path, seg.length) && seg.length < 0.0)
-        error(s["length"], path + ".length", "must be >= 0");
-      if (s["direction"]) {
-        if (auto d = read_direction(s["direction"], path + ".direction")) directions[seg.name] = *d;
+      s->require({"name", "sensor"});
+      s->read("name", seg.name);
+      s->read("sensor", seg.sensor);
+      if (const YAML::Node* parent = s->find("parent"); parent != nullptr && !parent->IsNull()) {
+        s->read("parent", seg.parent);
       }
-      if (s["offset"]) {
-        if (auto o = read_vector3(s["offset"], path + ".offset")) offsets[seg.name] = *o;
+      s->read("length", seg.length, Range::closed(0, 100));
+      if (const YAML::Node* d = s->find("direction")) {
+        if (auto v = reader_.direction(*d, s->path("direction"))) directions[seg.name] = *v;
       }
-      seg.filter = load_filter(s["filter"], path + ".filter", c.filter);
+      if (const YAML::Node* o = s->find("offset")) {
+        if (auto v = reader_.vector3(*o, s->path("offset"), Range::closed(-100, 100))) offsets[seg.name] = *v;
+      }
+      seg.filter = load_filter(s->find("filter"), s->path("filter"), c.filter);
       if (!seg.name.empty() && !by_name.emplace(seg.name, parsed.size()).second) {
-        error(s["name"], path + ".name", "duplicate segment name '" + seg.name + "'");
+        s->error("name", "duplicate segment name " + quote_for_error(seg.name));
       }
       if (!seg.sensor.empty()) {
         if (auto [it, fresh] = by_sensor.emplace(seg.sensor, parsed.size()); !fresh) {
-          error(s["sensor"], path + ".sensor",
-                "sensor '" + seg.sensor + "' is already used by segment '" + parsed[it->second].name + "'");
+          s->error("sensor", "sensor " + quote_for_error(seg.sensor) + " is already used by segment " +
+                                 quote_for_error(parsed[it->second].name));
         }
       }
       parsed.push_back(seg);
-      nodes.push_back(s);
+      maps.push_back(*s);
     }
     for (std::size_t i = 0; i < parsed.size(); ++i) {
       if (!parsed[i].parent.empty() && !by_name.contains(parsed[i].parent)) {
-        error(nodes[i]["parent"], "skeleton.segments[" + std::to_string(i) + "].parent",
-              "unknown parent segment '" + parsed[i].parent + "'");
+        maps[i].error("parent", "unknown parent segment " + quote_for_error(parsed[i].parent));
       }
     }
-    c.skeleton.segments = order_parents_first(parsed, nodes, by_name);
+    c.skeleton.segments = order_parents_first(parsed, maps, by_name);
     // Chains continue where and in the direction their parent ends unless the file says otherwise.
     std::map<std::string, const SegmentConfig*> done;
     for (auto& seg : c.skeleton.segments) {
@@ -418,43 +272,36 @@ class Loader {
     }
   }
 
-  void load_calibration(const YAML::Node& node, ServerConfig& c) {
-    if (!node) return;
-    const std::string path = "calibration";
-    if (!check_map(node, path,
-                   {"file", "pose", "hold_s", "still_deg", "bend_deg", "timeout_s", "poses", "hinges"})) {
-      return;
-    }
+  void load_calibration(const YamlMap& m, ServerConfig& c) {
     CalibrationConfig& cal = c.calibration;
-    read(node, "file", path, cal.file);
-    read(node, "pose", path, cal.pose);
-    read_positive(node, "hold_s", path, cal.hold_s);
-    read_positive(node, "still_deg", path, cal.still_deg);
-    read_positive(node, "bend_deg", path, cal.bend_deg);
-    read_positive(node, "timeout_s", path, cal.timeout_s);
-    const auto segment_known = [&](const std::string& name) {
-      return std::any_of(c.skeleton.segments.begin(), c.skeleton.segments.end(),
-                         [&](const SegmentConfig& s) { return s.name == name; });
-    };
-    if (const auto poses = node["poses"]) {
-      if (!poses.IsMap()) error(poses, path + ".poses", "expected a mapping of pose name to segments");
-      for (const auto& pose : poses.IsMap() ? poses : YAML::Node()) {
-        const auto name = pose.first.as<std::string>();
-        const std::string pose_path = path + ".poses." + name;
-        if (name == "npose") error(pose.first, pose_path, "npose is built in: every segment upright");
-        if (!pose.second.IsMap()) {
-          error(pose.second, pose_path,
-                "expected a mapping of segment name to [roll, pitch, yaw] in degrees");
-          continue;
-        }
-        auto& rotations = cal.poses[name];
-        for (const auto& seg : pose.second) {
-          const auto seg_name = seg.first.as<std::string>();
-          const std::string seg_path = pose_path + "." + seg_name;
-          if (!segment_known(seg_name)) error(seg.first, seg_path, "unknown segment '" + seg_name + "'");
-          if (auto rpy = read_vector3(seg.second, seg_path)) {
+    m.read("file", cal.file);
+    m.read("pose", cal.pose);
+    m.read("hold_s", cal.hold_s, Range::above(0, 60));
+    m.read("still_deg", cal.still_deg, Range::above(0, 90));
+    m.read("bend_deg", cal.bend_deg, Range::above(0, 180));
+    m.read("timeout_s", cal.timeout_s, Range::above(0, 3600));
+    if (cal.timeout_s <= cal.hold_s) {
+      m.error("timeout_s", "must be longer than hold_s (" + filters::format_value(cal.hold_s) +
+                               " s): the pose must be held before the calibration times out");
+    }
+    std::map<std::string, const SegmentConfig*> segments;
+    for (const auto& s : c.skeleton.segments) segments.emplace(s.name, &s);
+    if (const auto poses = m.map("poses")) {
+      for (const auto& pose : poses->entries()) {
+        const std::string pose_path = poses->path(pose.key);
+        if (pose.key == "npose")
+          reader_.error(pose.key_node, pose_path, "npose is built in: every segment upright");
+        const auto rotations = reader_.map(pose.value, pose_path);
+        if (!rotations) continue;
+        auto& out = cal.poses[pose.key];
+        for (const auto& seg : rotations->entries()) {
+          const std::string seg_path = rotations->path(seg.key);
+          if (!segments.contains(seg.key)) {
+            reader_.error(seg.key_node, seg_path, "unknown segment " + quote_for_error(seg.key));
+          }
+          if (auto rpy = reader_.vector3(seg.value, seg_path, Range::closed(-360, 360))) {
             const Eigen::Vector3d rad = *rpy * (std::numbers::pi / 180.0);
-            rotations[seg_name] = filters::from_euler({rad.x(), rad.y(), rad.z()});
+            out[seg.key] = filters::from_euler({rad.x(), rad.y(), rad.z()});
           }
         }
       }
@@ -462,71 +309,61 @@ class Loader {
     if (cal.pose != "npose" && !cal.poses.contains(cal.pose)) {
       std::string list = "npose";
       for (const auto& [name, unused] : cal.poses) list += ", " + name;
-      error(node["pose"], path + ".pose", "unknown pose '" + cal.pose + "' (known: " + list + ")");
+      m.error("pose", "unknown pose " + quote_for_error(cal.pose) + " (known: " + list + ")");
     }
-    if (const auto hinges = node["hinges"]) {
-      if (!hinges.IsMap()) error(hinges, path + ".hinges", "expected a mapping of segment name to axis");
-      for (const auto& h : hinges.IsMap() ? hinges : YAML::Node()) {
-        HingeConfig hinge{h.first.as<std::string>()};
-        const std::string hinge_path = path + ".hinges." + hinge.segment;
-        const auto seg = std::find_if(c.skeleton.segments.begin(), c.skeleton.segments.end(),
-                                      [&](const SegmentConfig& s) { return s.name == hinge.segment; });
-        if (seg == c.skeleton.segments.end()) {
-          error(h.first, hinge_path, "unknown segment '" + hinge.segment + "'");
-        } else if (seg->parent.empty()) {
-          error(h.first, hinge_path, "a hinge needs a parent segment; '" + hinge.segment + "' is a root");
+    if (const auto hinges = m.map("hinges")) {
+      for (const auto& h : hinges->entries()) {
+        const std::string hinge_path = hinges->path(h.key);
+        const auto seg = segments.find(h.key);
+        if (seg == segments.end()) {
+          reader_.error(h.key_node, hinge_path, "unknown segment " + quote_for_error(h.key));
+        } else if (seg->second->parent.empty()) {
+          reader_.error(h.key_node, hinge_path,
+                        "a hinge needs a parent segment; " + quote_for_error(h.key) + " is a root");
         }
-        if (auto axis = read_direction(h.second, hinge_path)) {
-          hinge.axis = *axis;
-          cal.hinges.push_back(hinge);
-        }
+        if (auto axis = reader_.direction(h.value, hinge_path)) cal.hinges.push_back({h.key, *axis});
       }
     }
   }
 
-  /// Topological order (parents first); segments on a cycle are reported once each.
+  /// Parents before children, without recursion (a chain may be as long as the file allows); each
+  /// segment whose parent chain runs into a cycle is reported.
   std::vector<SegmentConfig> order_parents_first(const std::vector<SegmentConfig>& segs,
-                                                 const std::vector<YAML::Node>& nodes,
+                                                 const std::vector<YamlMap>& maps,
                                                  const std::map<std::string, std::size_t>& by_name) {
-    std::vector<int> state(segs.size(), 0);  // 0 new, 1 on the current path, 2 done
+    enum class State { kNew, kOnChain, kPlaced, kOnCycle };
+    std::vector<State> state(segs.size(), State::kNew);
     std::vector<SegmentConfig> ordered;
-    std::function<bool(std::size_t)> visit = [&](std::size_t i) {
-      if (state[i] == 2) return true;
-      if (state[i] == 1) return false;
-      state[i] = 1;
-      bool ok = true;
-      if (auto it = by_name.find(segs[i].parent); !segs[i].parent.empty() && it != by_name.end()) {
-        ok = visit(it->second);
-      }
-      state[i] = 2;
-      if (ok) {
-        ordered.push_back(segs[i]);
-      } else {
-        error(nodes[i]["parent"], "skeleton.segments[" + std::to_string(i) + "].parent",
-              "the parent chain of segment '" + segs[i].name + "' has a cycle");
-      }
-      return ok;
+    const auto parent_of = [&](std::size_t i) -> std::optional<std::size_t> {
+      const auto it = by_name.find(segs[i].parent);
+      if (segs[i].parent.empty() || it == by_name.end()) return std::nullopt;  // a root, or reported
+      return it->second;
     };
-    for (std::size_t i = 0; i < segs.size(); ++i) visit(i);
+    for (std::size_t i = 0; i < segs.size(); ++i) {
+      std::vector<std::size_t> chain;  // i, its parent, its grandparent, ... up to a segment seen before
+      std::optional<std::size_t> next = i;
+      while (next && state[*next] == State::kNew) {
+        state[*next] = State::kOnChain;
+        chain.push_back(*next);
+        next = parent_of(*next);
+      }
+      const bool placed = !next || state[*next] == State::kPlaced;  // ends at a root or a placed segment
+      for (auto k = chain.rbegin(); k != chain.rend(); ++k) {
+        state[*k] = placed ? State::kPlaced : State::kOnCycle;
+        if (placed) {
+          ordered.push_back(segs[*k]);
+        } else {
+          maps[*k].error("parent",
+                         "the parent chain of segment " + quote_for_error(segs[*k].name) + " has a cycle");
+        }
+      }
+    }
     return ordered;
   }
 
-  std::string source_;
-  std::vector<ConfigError> errors_;
-  std::optional<YAML::Node> earth_frame_;
+  YamlReader& reader_;
+  std::optional<std::pair<std::string, YAML::Node>> earth_frame_;  ///< its text and where it stands
 };
-
-ServerConfig load_root(const std::function<YAML::Node()>& parse, const std::string& source) {
-  Loader loader(source);
-  ServerConfig config;
-  try {
-    config = loader.load(parse());
-  } catch (const YAML::ParserException& e) {
-    loader.errors().push_back({source, e.mark.line + 1, "", "YAML syntax: " + e.msg});
-  }
-  if (!loader.errors().empty()) throw ConfigErrors(std::move(loader.errors()));
-  return config;
-}
 
 }  // namespace
 
@@ -548,15 +385,14 @@ std::filesystem::path calibration_path(const ServerConfig& config) {
 }
 
 ServerConfig load_config(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigErrors({{path.string(), 0, "", "cannot open file"}});
-  std::stringstream text;
-  text << in.rdbuf();
-  return load_config_text(text.str(), path.string());
+  return *read_document(
+      path.string(), [&] { return YamlReader::from_file(path); },
+      [](YamlReader& r) { return Loader(r).load(); });
 }
 
 ServerConfig load_config_text(const std::string& text, const std::string& source) {
-  return load_root([&] { return YAML::Load(text); }, source);
+  return *read_document(
+      source, [&] { return YamlReader(text, source); }, [](YamlReader& r) { return Loader(r).load(); });
 }
 
 }  // namespace mocap::server

@@ -6,18 +6,25 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <stdexcept>
 #include <string>
+#include <system_error>
 #include <vector>
 
+#include "config_errors.hpp"
 #include "quat_matchers.hpp"
 
 namespace mocap::server {
 namespace {
 
 namespace fs = std::filesystem;
+using test::has_error;
+using namespace std::string_literals;
 
 /// A fresh directory per test, removed afterwards.
 class CalibrationFile : public ::testing::Test {
@@ -39,32 +46,17 @@ class CalibrationFile : public ::testing::Test {
 
   /// The errors load_calibration throws for `path` (none: ADD_FAILURE).
   static std::vector<ConfigError> errors_of(const fs::path& path) {
-    try {
-      load_calibration(path);
-    } catch (const ConfigErrors& e) {
-      EXPECT_FALSE(e.errors().empty());
-      return e.errors();
-    }
-    ADD_FAILURE() << path << " loaded without error";
-    return {};
+    auto errors = test::errors_of([&] { load_calibration(path); });
+    if (errors.empty()) ADD_FAILURE() << path << " loaded without error";
+    return errors;
   }
 
-  /// One of `errors` is at `line` with `key`, and its text is "FILE:LINE: KEY: message".
-  static void expect_error(const std::vector<ConfigError>& errors, const fs::path& path, int line,
-                           const std::string& key) {
-    std::string all;
-    for (const auto& e : errors) {
-      all += e.text() + "\n";
-      if (e.line == line && e.key == key) {
-        EXPECT_EQ(e.file, path.string());
-        const std::string prefix =
-            path.string() + ":" + std::to_string(line) + ": " + (key.empty() ? "" : key + ": ");
-        EXPECT_EQ(e.text().rfind(prefix, 0), 0u) << e.text();
-        EXPECT_FALSE(e.message.empty());
-        return;
-      }
-    }
-    ADD_FAILURE() << "no error at line " << line << " key '" << key << "'; got:\n" << all;
+  /// The names in the test's directory.
+  [[nodiscard]] std::vector<std::string> listing() const {
+    std::vector<std::string> names;
+    for (const auto& entry : fs::directory_iterator(dir_)) names.push_back(entry.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
   }
 
   fs::path dir_;
@@ -151,9 +143,7 @@ TEST_F(CalibrationFile, SaveReplacesTheFileAndLeavesNoTemporary) {
   const auto loaded = load_calibration(path);
   ASSERT_TRUE(loaded.has_value());
   expect_equal(*loaded, second);  // replaced, not merged
-  std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(dir_)) names.push_back(entry.path().filename().string());
-  EXPECT_EQ(names, std::vector<std::string>{"actor.calibration.yaml"});
+  EXPECT_EQ(listing(), std::vector<std::string>{"actor.calibration.yaml"});
 }
 
 TEST_F(CalibrationFile, MissingFileIsNoCalibration) {
@@ -170,9 +160,9 @@ TEST_F(CalibrationFile, NotAUnitQuaternionIsReportedAtItsLine) {
                               "  imu-03: [1, 0, 0]\n"
                               "  imu-04: [1, zero, 0, 0]\n");
   const auto errors = errors_of(path);
-  expect_error(errors, path, 5, "mountings.imu-02");
-  expect_error(errors, path, 6, "mountings.imu-03");
-  expect_error(errors, path, 7, "mountings.imu-04");
+  EXPECT_TRUE(has_error(errors, path.string(), 5, "mountings.imu-02", ""));
+  EXPECT_TRUE(has_error(errors, path.string(), 6, "mountings.imu-03", ""));
+  EXPECT_TRUE(has_error(errors, path.string(), 7, "mountings.imu-04", ""));
   EXPECT_EQ(errors.size(), 3u);
 }
 
@@ -184,7 +174,7 @@ TEST_F(CalibrationFile, UnknownKeyIsReportedAtItsLine) {
                               "mountings:\n"
                               "  imu-01: [1, 0, 0, 0]\n");
   const auto errors = errors_of(path);
-  expect_error(errors, path, 3, "colour");
+  EXPECT_TRUE(has_error(errors, path.string(), 3, "colour", ""));
   EXPECT_EQ(errors.size(), 1u);
 }
 
@@ -194,7 +184,7 @@ TEST_F(CalibrationFile, BadHeadingIsReportedAtItsLine) {
                               "mountings:\n"
                               "  imu-01: [1, 0, 0, 0]\n"
                               "heading_deg: north\n");
-  expect_error(errors_of(path), path, 4, "heading_deg");
+  EXPECT_TRUE(has_error(errors_of(path), path.string(), 4, "heading_deg", ""));
 }
 
 TEST_F(CalibrationFile, YamlSyntaxErrorIsReportedAtItsLine) {
@@ -211,6 +201,167 @@ TEST_F(CalibrationFile, YamlSyntaxErrorIsReportedAtItsLine) {
   EXPECT_EQ(errors[0].text().rfind(path.string() + ":" + std::to_string(errors[0].line) + ": ", 0), 0u)
       << errors[0].text();
   EXPECT_NE(errors[0].message.find("YAML"), std::string::npos) << errors[0].message;
+}
+
+// --- A corrupt or unreadable file is ConfigErrors naming it, never another exception (issue 12) -----
+
+// A directory used to escape as "basic_filebuf::underflow", and mocapd did not start.
+TEST_F(CalibrationFile, DirectoryIsAnError) {
+  const fs::path path = dir_ / "actor.calibration.yaml";
+  fs::create_directory(path);
+  EXPECT_TRUE(has_error(errors_of(path), path.string(), 0, "", "is a directory"));
+}
+
+// Read fails after open succeeds: /proc/self/mem at offset 0 is unmapped memory (EIO), for root too,
+// whom permission bits do not stop.
+TEST_F(CalibrationFile, UnreadableFileIsAnError) {
+  const fs::path path = "/proc/self/mem";
+  EXPECT_TRUE(has_error(errors_of(path), path.string(), 0, "",
+                        "cannot read file: " + std::generic_category().message(EIO)));
+}
+
+TEST_F(CalibrationFile, FileAboveOneMebibyteIsAnError) {
+  const fs::path path = write("big.yaml", "pose: npose\nheading_deg: 0\nmountings: {}\n#" +
+                                              std::string(std::size_t{1} << 20, 'x') + "\n");
+  EXPECT_TRUE(has_error(errors_of(path), path.string(), 0, "", "too big"));
+}
+
+// A path through a regular file names no file, like a missing one: nothing to load.
+TEST_F(CalibrationFile, PathThroughAFileIsNoCalibration) {
+  std::ofstream(dir_ / "file") << "x";
+  EXPECT_EQ(load_calibration(dir_ / "file" / "actor.calibration.yaml"), std::nullopt);
+}
+
+TEST_F(CalibrationFile, KeysThatAreNotTextAreReportedAtTheirLine) {
+  const fs::path path = write("keys.yaml",
+                              "[pose]: npose\n"
+                              "heading_deg: 0\n"
+                              "mountings:\n"
+                              "  { imu: 1 }: [1, 0, 0, 0]\n"
+                              "  imu-02: [1, 0, 0, 0]\n");
+  const auto errors = errors_of(path);
+  EXPECT_TRUE(has_error(errors, path.string(), 1, "", "a key must be text, not a list"));
+  EXPECT_TRUE(has_error(errors, path.string(), 4, "mountings", "a key must be text, not a mapping"));
+  EXPECT_TRUE(has_error(errors, path.string(), 1, "pose", "missing"));
+  EXPECT_EQ(errors.size(), 3u);
+}
+
+TEST_F(CalibrationFile, DuplicateKeysAreReportedAtTheirLine) {
+  const fs::path path = write("duplicates.yaml",
+                              "pose: npose\n"
+                              "heading_deg: 0\n"
+                              "mountings:\n"
+                              "  imu-01: [1, 0, 0, 0]\n"
+                              "  imu-01: [0, 1, 0, 0]\n"
+                              "pose: tpose\n");
+  const auto errors = errors_of(path);
+  EXPECT_TRUE(has_error(errors, path.string(), 5, "mountings.imu-01", "duplicate key"));
+  EXPECT_TRUE(has_error(errors, path.string(), 6, "pose", "duplicate key"));
+  EXPECT_EQ(errors.size(), 2u);
+}
+
+TEST_F(CalibrationFile, BinaryJunkIsAnError) {
+  const fs::path path = write("junk.yaml", "\x89PNG\r\n\x1a\n\0\0\0\rIHDR"s);
+  EXPECT_TRUE(has_error(errors_of(path), path.string(), 1, "", "column 1: byte 0x89 is not UTF-8"));
+}
+
+TEST_F(CalibrationFile, NulByteIsAnError) {
+  const fs::path path = write("nul.yaml", "pose: np\0se\nheading_deg: 0\nmountings: {}\n"s);
+  EXPECT_TRUE(has_error(errors_of(path), path.string(), 1, "", "column 9: control character 0x00"));
+}
+
+TEST_F(CalibrationFile, EmptyFileIsAnError) {
+  const fs::path path = write("empty.yaml", "");
+  EXPECT_TRUE(has_error(errors_of(path), path.string(), 1, "", "empty calibration file"));
+}
+
+TEST_F(CalibrationFile, OtherShapesAreErrorsAtTheirLine) {
+  const fs::path path = write("shapes.yaml",
+                              "pose: [npose]\n"
+                              "heading_deg: 1e6\n"
+                              "mountings:\n"
+                              "  imu-01: { w: 1 }\n"
+                              "  imu-02: [1, 0, 0, .nan]\n");
+  const auto errors = errors_of(path);
+  EXPECT_TRUE(has_error(errors, path.string(), 1, "pose", "expected text, not a list"));
+  EXPECT_TRUE(has_error(errors, path.string(), 2, "heading_deg", "must be >= -360 and <= 360"));
+  EXPECT_TRUE(has_error(errors, path.string(), 4, "mountings.imu-01", "four numbers"));
+  EXPECT_TRUE(has_error(errors, path.string(), 5, "mountings.imu-02", "finite"));
+  EXPECT_EQ(errors.size(), 4u);
+}
+
+// --- save_calibration: atomic, durable, never through a symlink, no leftovers ----------------------
+
+// For root, permission bits stop no write, so the read-only directory is /proc/self: no one can create
+// a file there.
+TEST_F(CalibrationFile, SaveIntoAReadOnlyDirectoryNamesThePathAndTheReason) {
+  const fs::path path = "/proc/self/mocap_calibration_file_test.yaml";
+  try {
+    save_calibration(path, sample_calibration());
+    ADD_FAILURE() << "saved into /proc/self";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(path.string()), std::string::npos) << what;
+    EXPECT_NE(what.find(std::generic_category().message(ENOENT)), std::string::npos) << what;
+  }
+}
+
+TEST_F(CalibrationFile, SaveThroughARegularFileNamesThePath) {
+  const fs::path file = write("file", "untouched");
+  const fs::path path = file / "actor.calibration.yaml";
+  try {
+    save_calibration(path, sample_calibration());
+    ADD_FAILURE() << "saved below a regular file";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(listing(), std::vector<std::string>{"file"});
+  std::ifstream in(file);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "untouched");
+}
+
+// The rename fails after the temporary file is written: it must not stay behind.
+TEST_F(CalibrationFile, FailedSaveLeavesNoTemporaryFile) {
+  const fs::path path = dir_ / "actor.calibration.yaml";
+  fs::create_directory(path);
+  try {
+    save_calibration(path, sample_calibration());
+    ADD_FAILURE() << "saved over a directory";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(path.string()), std::string::npos) << what;
+    EXPECT_NE(what.find(std::generic_category().message(EISDIR)), std::string::npos) << what;
+  }
+  EXPECT_EQ(listing(), std::vector<std::string>{"actor.calibration.yaml"});
+  EXPECT_TRUE(fs::is_directory(path));
+}
+
+// A symlink at the destination is replaced by the file; what it pointed to is never opened.
+TEST_F(CalibrationFile, SymlinkAtTheDestinationIsReplacedNotWrittenThrough) {
+  const fs::path target = write("precious.txt", "precious");
+  const fs::path path = dir_ / "actor.calibration.yaml";
+  fs::create_symlink(target, path);
+  const Calibration saved = sample_calibration();
+  save_calibration(path, saved);
+  EXPECT_FALSE(fs::is_symlink(path));
+  std::ifstream in(target);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "precious");
+  const auto loaded = load_calibration(path);
+  ASSERT_TRUE(loaded.has_value());
+  expect_equal(*loaded, saved);
+}
+
+// The temporary file used to be PATH.tmp, opened without O_EXCL: a symlink planted there was written
+// through.
+TEST_F(CalibrationFile, SymlinkAtAPredictableTemporaryNameIsNotWrittenThrough) {
+  const fs::path target = write("precious.txt", "precious");
+  const fs::path path = dir_ / "actor.calibration.yaml";
+  fs::create_symlink(target, path.string() + ".tmp");
+  save_calibration(path, sample_calibration());
+  std::ifstream in(target);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "precious");
+  EXPECT_EQ(listing(), (std::vector<std::string>{"actor.calibration.yaml", "actor.calibration.yaml.tmp",
+                                                 "precious.txt"}));
 }
 
 }  // namespace

@@ -2,24 +2,26 @@
 #include "mocap/server/config.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
+#include "config_errors.hpp"
+
 namespace mocap::server {
 namespace {
+
+using test::has_error;
+using namespace std::string_literals;
 
 const std::filesystem::path kFixtures = std::filesystem::path(MOCAP_TEST_DATA_DIR) / "config";
 const std::filesystem::path kExamples = MOCAP_CONFIG_DIR;
 
 std::vector<ConfigError> errors_of(const std::filesystem::path& file) {
-  try {
-    load_config(file);
-  } catch (const ConfigErrors& e) {
-    return e.errors();
-  }
-  return {};
+  return test::errors_of([&] { load_config(file); });
 }
 
 struct Expected {
@@ -34,20 +36,7 @@ class BrokenConfig : public ::testing::TestWithParam<Expected> {};
 TEST_P(BrokenConfig, NamesFileLineAndKey) {
   const Expected& want = GetParam();
   const auto path = kFixtures / want.file;
-  const auto errors = errors_of(path);
-  ASSERT_FALSE(errors.empty()) << want.file << " loaded without error";
-  bool found = false;
-  for (const auto& e : errors) {
-    if (e.line == want.line && e.key == want.key && e.message.find(want.message_part) != std::string::npos) {
-      found = true;
-      EXPECT_EQ(e.file, path.string());
-      EXPECT_EQ(e.text(),
-                path.string() + ":" + std::to_string(want.line) + ": " + want.key + ": " + e.message);
-    }
-  }
-  std::string all;
-  for (const auto& e : errors) all += e.text() + "\n";
-  EXPECT_TRUE(found) << "expected line " << want.line << " key " << want.key << " got:\n" << all;
+  EXPECT_TRUE(has_error(errors_of(path), path.string(), want.line, want.key, want.message_part));
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -147,6 +136,260 @@ TEST(ConfigPrint, OneLinePerKey) {
   EXPECT_TRUE(has("topics.imu.history = keep_all"));
   EXPECT_TRUE(has("filter.type = robust_two_stage_ekf"));
   EXPECT_TRUE(has("skeleton.segments.imu.sensor = broad"));
+}
+
+// --- Every value has a range, and every shape mistake is an error at its line ---------------------
+
+/// The documented size limit of a configuration file (config/README.md).
+constexpr std::size_t kOneMebibyte = std::size_t{1} << 20;
+
+/// A valid skeleton, for cases that break something else.
+const std::string kSkeleton = "skeleton:\n  segments:\n    - { name: pelvis, sensor: imu-01 }\n";
+
+struct BadText {
+  const char* name;
+  std::string text;
+  int line;
+  const char* key;
+  const char* message_part;
+};
+
+void PrintTo(const BadText& c, std::ostream* out) { *out << c.name; }
+
+std::vector<ConfigError> errors_of_text(const std::string& text, const std::string& source) {
+  return test::errors_of([&] { load_config_text(text, source); });
+}
+
+class BadConfigText : public ::testing::TestWithParam<BadText> {};
+
+TEST_P(BadConfigText, NamesLineAndKey) {
+  const BadText& want = GetParam();
+  const std::string source = std::string(want.name) + ".yaml";
+  EXPECT_TRUE(has_error(errors_of_text(want.text, source), source, want.line, want.key, want.message_part));
+}
+
+// A list or a mapping where one value belongs (or as a key) used to escape load_config as a yaml-cpp
+// exception, which ends mocapd without a word.
+INSTANTIATE_TEST_SUITE_P(
+    NotOneValue, BadConfigText,
+    ::testing::Values(
+        BadText{"nested_interface", "dds:\n  udp: { interfaces: [[1, 2]] }\n" + kSkeleton, 2,
+                "dds.udp.interfaces", "not a list"},
+        BadText{"list_key_at_root", "[a, b]: 1\n" + kSkeleton, 1, "", "a key must be text, not a list"},
+        BadText{"mapping_key_in_server", "server:\n  { a: 1 }: x\n" + kSkeleton, 2, "server",
+                "not a mapping"},
+        BadText{"list_key_in_filter", "filter:\n  [gyro_noise]: 1\n" + kSkeleton, 2, "filter", "not a list"},
+        BadText{"list_key_in_poses", kSkeleton + "calibration:\n  poses:\n    [p]: {}\n", 6,
+                "calibration.poses", "not a list"},
+        BadText{"null_key_in_hinges", kSkeleton + "calibration:\n  hinges:\n    ~: [0, 1, 0]\n", 6,
+                "calibration.hinges", "not empty"},
+        BadText{"list_as_name", "server:\n  name: [a]\n" + kSkeleton, 2, "server.name",
+                "expected text, not a list"},
+        BadText{"list_as_earth_frame", "earth_frame: [enu]\n" + kSkeleton, 1, "earth_frame", "not a list"},
+        BadText{"list_in_direction",
+                "skeleton:\n  segments:\n    - { name: a, sensor: s, direction: [[1], 0, 0] }\n", 3,
+                "skeleton.segments[0].direction", "expected a number, not a list"},
+        BadText{"list_as_port", "dds:\n  discovery_server: { port: [1] }\n" + kSkeleton, 2,
+                "dds.discovery_server.port", "not a list"},
+        BadText{"mapping_as_filter_value", "filter:\n  gyro_noise: { a: 1 }\n" + kSkeleton, 2,
+                "filter.gyro_noise", "not a mapping"},
+        BadText{"list_as_segment", "skeleton:\n  segments:\n    - [a]\n", 3, "skeleton.segments[0]",
+                "expected a mapping, not a list"},
+        BadText{"mapping_as_segments", "skeleton:\n  segments: { a: 1 }\n", 2, "skeleton.segments",
+                "expected a list, not a mapping"},
+        BadText{"duplicate_key", "server:\n  name: a\n  name: b\n" + kSkeleton, 3, "server.name",
+                "duplicate key"}),
+    [](const ::testing::TestParamInfo<BadText>& p) { return std::string(p.param.name); });
+
+// Issue 12: 1e-300 s and .inf Hz were accepted, and the first two spin a core.
+INSTANTIATE_TEST_SUITE_P(
+    OutOfRange, BadConfigText,
+    ::testing::Values(
+        BadText{"status_period_tiny", "server: { status_period_s: 1e-300 }\n" + kSkeleton, 1,
+                "server.status_period_s", "must be >= 0.05 and <= 3600, got '1e-300'"},
+        BadText{"skeleton_rate_inf", "server: { skeleton_rate_hz: .inf }\n" + kSkeleton, 1,
+                "server.skeleton_rate_hz", "must be >= 1 and <= 1000, got '.inf'"},
+        BadText{"stale_after_inf", "server: { stale_after_s: .inf }\n" + kSkeleton, 1, "server.stale_after_s",
+                "must be >= 0.01 and <= 3600"},
+        BadText{"stale_after_nan", "server: { stale_after_s: .nan }\n" + kSkeleton, 1, "server.stale_after_s",
+                "must be >= 0.01 and <= 3600"},
+        BadText{"skeleton_rate_overflow", "server: { skeleton_rate_hz: 1e999 }\n" + kSkeleton, 1,
+                "server.skeleton_rate_hz", "beyond the range of a double"},
+        BadText{"domain_233", "dds: { domain: 233 }\n" + kSkeleton, 1, "dds.domain",
+                "must be an integer in 0..232"},
+        BadText{"domain_huge", "dds: { domain: 99999999999999999999 }\n" + kSkeleton, 1, "dds.domain",
+                "must be an integer in 0..232"},
+        BadText{"domain_fraction", "dds: { domain: 1.5 }\n" + kSkeleton, 1, "dds.domain", "not an integer"},
+        BadText{"port_zero", "dds: { discovery_server: { port: 0 } }\n" + kSkeleton, 1,
+                "dds.discovery_server.port", "1..65535"},
+        BadText{"port_65536", "dds: { discovery_server: { port: 65536 } }\n" + kSkeleton, 1,
+                "dds.discovery_server.port", "1..65535"},
+        BadText{"depth_zero", "topics:\n  imu: { depth: 0 }\n" + kSkeleton, 2, "topics.imu.depth",
+                "1..10000"},
+        BadText{"depth_10001", "topics:\n  command: { depth: 10001 }\n" + kSkeleton, 2,
+                "topics.command.depth", "1..10000"},
+        BadText{"heartbeat_zero", "topics:\n  segment: { heartbeat_ms: 0 }\n" + kSkeleton, 2,
+                "topics.segment.heartbeat_ms", "1..60000"},
+        BadText{"max_blocking_negative", "topics:\n  imu: { max_blocking_ms: -1 }\n" + kSkeleton, 2,
+                "topics.imu.max_blocking_ms", "0..60000"},
+        BadText{"max_instances_100001", "topics:\n  status: { max_instances: 100001 }\n" + kSkeleton, 2,
+                "topics.status.max_instances", "1..100000"},
+        BadText{"gyro_max_nan", "ingest: { gyro_max: .nan }\n" + kSkeleton, 1, "ingest.gyro_max",
+                "must be > 0 and <= 1000"},
+        BadText{"accel_max_inf", "ingest: { accel_max: .inf }\n" + kSkeleton, 1, "ingest.accel_max",
+                "must be > 0 and <= 10000"},
+        BadText{"dt_max_zero", "ingest: { dt_max_s: 0 }\n" + kSkeleton, 1, "ingest.dt_max_s",
+                "must be > 0 and <= 60"},
+        BadText{"dt_max_61", "ingest: { dt_max_s: 61 }\n" + kSkeleton, 1, "ingest.dt_max_s",
+                "must be > 0 and <= 60"},
+        BadText{"length_101", "skeleton:\n  segments:\n    - { name: a, sensor: s, length: 101 }\n", 3,
+                "skeleton.segments[0].length", "must be >= 0 and <= 100"},
+        BadText{"offset_far", "skeleton:\n  segments:\n    - { name: a, sensor: s, offset: [0, 0, 1e9] }\n",
+                3, "skeleton.segments[0].offset", "must be >= -100 and <= 100"},
+        BadText{"direction_inf",
+                "skeleton:\n  segments:\n    - { name: a, sensor: s, direction: [0, .inf, 1] }\n", 3,
+                "skeleton.segments[0].direction", "must be a finite number"},
+        BadText{"pose_angle",
+                kSkeleton + "calibration:\n  poses: { p: { pelvis: [0, 1000, 0] } }\n  pose: p\n", 5,
+                "calibration.poses.p.pelvis", "must be >= -360 and <= 360"},
+        BadText{"hold_huge", "calibration: { hold_s: 1e9 }\n" + kSkeleton, 1, "calibration.hold_s",
+                "must be > 0 and <= 60"},
+        BadText{"still_zero", "calibration: { still_deg: 0 }\n" + kSkeleton, 1, "calibration.still_deg",
+                "must be > 0 and <= 90"},
+        BadText{"bend_181", "calibration: { bend_deg: 181 }\n" + kSkeleton, 1, "calibration.bend_deg",
+                "must be > 0 and <= 180"},
+        BadText{"timeout_inf", "calibration: { timeout_s: .inf }\n" + kSkeleton, 1, "calibration.timeout_s",
+                "must be > 0 and <= 3600"},
+        BadText{"timeout_below_hold", "calibration:\n  hold_s: 10\n  timeout_s: 5\n" + kSkeleton, 3,
+                "calibration.timeout_s", "longer than hold_s"}),
+    [](const ::testing::TestParamInfo<BadText>& p) { return std::string(p.param.name); });
+
+std::string nested_lists(int depth) { return std::string(depth, '[') + std::string(depth, ']'); }
+
+/// Pose `p0` maps 2000 segments to angles; poses p1..p200 are aliases of it: 1.6 million nodes to walk
+/// (and as many "unknown segment" errors) from 60 kB of text.
+std::string aliased_poses() {
+  std::string text = kSkeleton + "calibration:\n  poses:\n    p0: &big {";
+  for (int i = 0; i < 2000; ++i) text += (i ? ", s" : "s") + std::to_string(i) + ": [0, 0, 0]";
+  text += "}\n";
+  for (int i = 1; i <= 200; ++i) text += "    p" + std::to_string(i) + ": *big\n";
+  return text;
+}
+
+/// Nine levels of ten aliases each: a billion nodes for whoever walks the tree.
+std::string billion_laughs() {
+  std::string text = "l0: &l0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int level = 1; level < 9; ++level) {
+    const std::string prev = "*l" + std::to_string(level - 1);
+    text += "l" + std::to_string(level) + ": &l" + std::to_string(level) + " [";
+    for (int k = 0; k < 10; ++k) text += (k ? ", " : "") + prev;
+    text += "]\n";
+  }
+  return text + kSkeleton;
+}
+
+// Whatever the document, load_config_text ends in a ConfigErrors or a configuration, quickly and in
+// bounded memory.
+INSTANTIATE_TEST_SUITE_P(
+    HostileDocument, BadConfigText,
+    ::testing::Values(
+        BadText{"two_documents", "server: { name: a }\n---\nserver: { name: b }\n" + kSkeleton, 2, "",
+                "a second YAML document"},
+        BadText{"deep_nesting", "server: " + nested_lists(100) + "\n" + kSkeleton, 1, "",
+                "nested deeper than 64"},
+        BadText{"recursive_alias", "skeleton: &s\n  segments:\n    - *s\n", 3, "", "contains itself"},
+        BadText{"aliased_poses", aliased_poses(), 15, "", "more than 100000 nodes"},
+        BadText{"billion_laughs", billion_laughs(), 5, "", "more than 100000 nodes"},
+        BadText{"nul_byte", "server: { name: a\0b }\n"s + kSkeleton, 1, "",
+                "column 18: control character 0x00"},
+        BadText{"latin1_text", "server: { name: caf\xe9 }\n" + kSkeleton, 1, "",
+                "column 20: byte 0xe9 is not UTF-8"},
+        BadText{"utf16_bom",
+                "\xff\xfe"
+                "s\0e\0r\0",
+                1, "", "column 1: byte 0xff is not UTF-8"},
+        BadText{"too_big", "# " + std::string(kOneMebibyte, 'x') + "\n" + kSkeleton, 0, "", "too big"},
+        BadText{"empty", "", 1, "", "empty configuration"},
+        BadText{"only_a_comment", "# nothing\n", 1, "", "empty configuration"},
+        BadText{"null_document", "---\n~\n...\n", 1, "", "empty configuration"},
+        BadText{"scalar_document", "hello\n", 1, "", "expected a mapping, not a single value"},
+        BadText{"undefined_alias", "server: *nowhere\n" + kSkeleton, 1, "", "YAML syntax"}),
+    [](const ::testing::TestParamInfo<BadText>& p) { return std::string(p.param.name); });
+
+TEST(ConfigRanges, BoundsAreAccepted) {
+  const auto low =
+      load_config_text(R"(server: { skeleton_rate_hz: 1, status_period_s: 0.05, stale_after_s: 0.01 }
+dds: { domain: 0, discovery_server: { port: 1 } }
+topics: { imu: { depth: 1, heartbeat_ms: 1, max_blocking_ms: 0, max_instances: 1 } }
+ingest: { gyro_max: 1e-3, accel_max: 1e-3, dt_max_s: 1e-3 }
+calibration: { hold_s: 1e-3, still_deg: 1e-3, bend_deg: 1e-3, timeout_s: 0.01 }
+)" + kSkeleton,
+                       "low.yaml");
+  EXPECT_EQ(low.skeleton_rate_hz, 1.0);
+  EXPECT_EQ(low.status_period_s, 0.05);
+  EXPECT_EQ(low.stale_after_s, 0.01);
+  EXPECT_EQ(low.topics.imu.max_blocking_ms, 0);
+  EXPECT_EQ(low.transport.server_port, 1);
+  const auto high =
+      load_config_text(R"(server: { skeleton_rate_hz: 1000, status_period_s: 3600, stale_after_s: 3600 }
+dds: { domain: 232, discovery_server: { port: 65535 } }
+topics: { imu: { depth: 10000, heartbeat_ms: 60000, max_blocking_ms: 60000, max_instances: 100000 } }
+ingest: { gyro_max: 1000, accel_max: 10000, dt_max_s: 60 }
+calibration: { hold_s: 60, still_deg: 90, bend_deg: 180, timeout_s: 3600 }
+skeleton:
+  segments:
+    - { name: a, sensor: s, length: 100, offset: [-100, 100, 0] }
+)",
+                       "high.yaml");
+  EXPECT_EQ(high.domain, 232);
+  EXPECT_EQ(high.topics.imu.depth, 10000);
+  EXPECT_EQ(high.topics.imu.max_instances, 100000);
+  EXPECT_EQ(high.ingest.accel_max, 10000.0);
+  EXPECT_EQ(high.calibration.timeout_s, 3600.0);
+  EXPECT_EQ(high.skeleton.segments[0].length, 100.0);
+}
+
+// Tags, anchors and aliases that stay in bounds, quoted numbers and YAML's other spellings are plain
+// YAML: they load.
+TEST(ConfigRanges, OrdinaryYamlFeaturesLoad) {
+  const auto c = load_config_text(
+      R"(server: !!map { name: !!str mocapd, skeleton_rate_hz: "30", status_period_s: +2.5e-1 }
+filter: &f { type: madgwick, beta: 0.1 }
+skeleton:
+  segments:
+    - { name: a, sensor: s1, filter: *f }
+    - { name: b, sensor: s2, parent: a, filter: *f }
+)",
+      "features.yaml");
+  EXPECT_EQ(c.skeleton_rate_hz, 30.0);
+  EXPECT_EQ(c.status_period_s, 0.25);
+  EXPECT_TRUE(std::holds_alternative<filters::MadgwickParams>(c.skeleton.segments[1].filter));
+}
+
+/// A fresh directory per test, removed afterwards.
+class ConfigFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ =
+        std::filesystem::temp_directory_path() /
+        ("mocap_config_file_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+         "_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::filesystem::path dir_;
+};
+
+TEST_F(ConfigFile, DirectoryIsAnError) {
+  const auto errors = errors_of(dir_);
+  EXPECT_TRUE(has_error(errors, dir_.string(), 0, "", "is a directory")) << errors.size();
+}
+
+TEST_F(ConfigFile, FileAboveOneMebibyteIsAnError) {
+  const auto path = dir_ / "big.yaml";
+  std::ofstream(path) << kSkeleton << "# " << std::string(kOneMebibyte, 'x') << "\n";
+  EXPECT_TRUE(has_error(errors_of(path), path.string(), 0, "", "too big"));
 }
 
 }  // namespace

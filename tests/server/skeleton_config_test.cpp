@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "body_truth.hpp"
+#include "config_errors.hpp"
 #include "matrix_matchers.hpp"
 #include "mocap/server/config.hpp"
 #include "quat_matchers.hpp"
@@ -188,25 +189,8 @@ class BadSkeletonConfig : public ::testing::TestWithParam<BadCase> {};
 TEST_P(BadSkeletonConfig, NamesLineAndKey) {
   const BadCase& want = GetParam();
   const std::string source = std::string(want.name) + ".yaml";
-  std::vector<ConfigError> errors;
-  try {
-    load_config_text(want.text, source);
-  } catch (const ConfigErrors& e) {
-    errors = e.errors();
-  }
-  ASSERT_FALSE(errors.empty()) << want.name << " loaded without error";
-  std::string all;
-  bool found = false;
-  for (const auto& e : errors) {
-    all += e.text() + "\n";
-    if (e.line == want.line && e.key == want.key && e.message.find(want.message_part) != std::string::npos) {
-      found = true;
-      EXPECT_EQ(e.text(), source + ":" + std::to_string(want.line) + ": " + want.key + ": " + e.message);
-    }
-  }
-  EXPECT_TRUE(found) << "expected line " << want.line << " key " << want.key << " with '" << want.message_part
-                     << "', got:\n"
-                     << all;
+  const auto errors = test::errors_of([&] { load_config_text(want.text, source); });
+  EXPECT_TRUE(test::has_error(errors, source, want.line, want.key, want.message_part));
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, BadSkeletonConfig, ::testing::ValuesIn(kBadCases),
