@@ -4,7 +4,6 @@
 #include "mocap/server/calibration_file.hpp"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -18,6 +17,7 @@
 
 #include "config_errors.hpp"
 #include "quat_matchers.hpp"
+#include "scratch_directory.hpp"
 
 namespace mocap::server {
 namespace {
@@ -26,18 +26,9 @@ namespace fs = std::filesystem;
 using test::has_error;
 using namespace std::string_literals;
 
-/// A fresh directory per test, removed afterwards.
-class CalibrationFile : public ::testing::Test {
+/// A fresh directory per test, with helpers to write into it and list it.
+class CalibrationFile : public test::ScratchDirectoryTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("mocap_calibration_file_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   [[nodiscard]] fs::path write(const std::string& name, const std::string& text) const {
     const fs::path path = dir_ / name;
     std::ofstream(path) << text;
@@ -58,8 +49,6 @@ class CalibrationFile : public ::testing::Test {
     std::sort(names.begin(), names.end());
     return names;
   }
-
-  fs::path dir_;
 };
 
 Calibration sample_calibration() {

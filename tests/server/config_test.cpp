@@ -2,7 +2,6 @@
 #include "mocap/server/config.hpp"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -10,6 +9,7 @@
 #include <vector>
 
 #include "config_errors.hpp"
+#include "scratch_directory.hpp"
 
 namespace mocap::server {
 namespace {
@@ -366,20 +366,7 @@ skeleton:
   EXPECT_TRUE(std::holds_alternative<filters::MadgwickParams>(c.skeleton.segments[1].filter));
 }
 
-/// A fresh directory per test, removed afterwards.
-class ConfigFile : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ =
-        std::filesystem::temp_directory_path() /
-        ("mocap_config_file_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-         "_" + std::to_string(::getpid()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::filesystem::path dir_;
-};
+using ConfigFile = test::ScratchDirectoryTest;
 
 TEST_F(ConfigFile, DirectoryIsAnError) {
   const auto errors = errors_of(dir_);

@@ -5,7 +5,6 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -14,6 +13,7 @@
 #include <vector>
 
 #include "config_errors.hpp"
+#include "scratch_directory.hpp"
 
 namespace mocap::server {
 namespace {
@@ -264,20 +264,7 @@ TEST(YamlReaderLimits, AliasesCountAsWhatTheyStandFor) {
                         "contains itself"));
 }
 
-/// A fresh directory per test, removed afterwards.
-class YamlFile : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ =
-        std::filesystem::temp_directory_path() /
-        ("mocap_yaml_reader_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-         "_" + std::to_string(::getpid()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::filesystem::path dir_;
-};
+using YamlFile = test::ScratchDirectoryTest;
 
 TEST_F(YamlFile, MissingFile) {
   EXPECT_FALSE(YamlReader::from_file_if_exists(dir_ / "none.yaml").has_value());
