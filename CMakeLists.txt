@@ -5,6 +5,7 @@ option(MOCAP_BUILD_SERVER "Build the DDS wire types, mocapd and the DDS clients 
 option(MOCAP_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(MOCAP_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(MOCAP_WERROR "Treat warnings as errors" OFF)
+option(MOCAP_FUZZ "Build the libFuzzer targets of tests/fuzz; clang only, see scripts/fuzz.sh" OFF)
 
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -17,6 +18,16 @@ if(CCACHE_PROGRAM)
 endif()
 
 include(cmake/MocapWarnings.cmake)
+if(MOCAP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MOCAP_FUZZ needs clang's libFuzzer: configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage for libFuzzer and the sanitizers in every project target (each links mocap::warnings), so
+  # that a fuzz target sees into the code under test and a bug there stops it at once.
+  target_compile_options(mocap_warnings INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(mocap_warnings INTERFACE -fsanitize=address,undefined)
+endif()
 
 add_subdirectory(filters)
 if(MOCAP_BUILD_SERVER)
@@ -27,4 +38,7 @@ add_subdirectory(clients)
 if(MOCAP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(MOCAP_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

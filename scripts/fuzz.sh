@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# Builds the libFuzzer targets of tests/fuzz with clang in build-fuzz/ and runs each for SECONDS (default
+# 30) from its committed seeds (tests/fuzz/README.md). Fails at the first crash, sanitizer report, leak,
+# slow input (10 s) or memory blow-up (2 GiB); the input that did it is in build-fuzz/fuzz-artifacts/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+seconds="${1:-30}"
+build=build-fuzz
+if ! command -v clang++ >/dev/null 2>&1; then
+  echo "fuzz.sh: needs clang and its libFuzzer runtime (apt-get install clang libclang-rt-14-dev)" >&2
+  exit 1
+fi
+
+cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMOCAP_FUZZ=ON -DMOCAP_BUILD_TESTS=OFF -DMOCAP_BUILD_BENCHMARKS=OFF
+cmake --build "$build" --target mocap_fuzzers
+
+while read -r name executable seeds dict; do
+  [ -n "$name" ] || continue
+  # New inputs go to build-fuzz/fuzz-corpus/NAME (kept between runs); the committed seeds stay as they are.
+  corpus="$build/fuzz-corpus/$name"
+  artifacts="$build/fuzz-artifacts/$name/"
+  mkdir -p "$corpus" "$artifacts"
+  options=(-max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384 -print_final_stats=1
+    -artifact_prefix="$artifacts")
+  [ "$dict" = "-" ] || options+=(-dict="$dict")
+  echo "fuzz.sh: $name for ${seconds} s"
+  if ! "$executable" "${options[@]}" "$corpus" "$seeds"; then
+    echo "fuzz.sh: $name failed; the input is in $artifacts (add it to $seeds and as a unit test)" >&2
+    exit 1
+  fi
+done <"$build/tests/fuzz/fuzzers.txt"
+echo "fuzz.sh: every fuzzer ran ${seconds} s without a failure"

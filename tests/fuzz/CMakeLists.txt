@@ -1,0 +1,27 @@
+# libFuzzer targets (MOCAP_FUZZ=ON, clang; scripts/fuzz.sh builds and runs them). Adding one is one line:
+#   mocap_add_fuzzer(NAME SOURCES NAME_fuzz.cpp LIBS mocap::... [DICT dict/NAME.dict])
+# builds NAME_fuzz from SOURCES, seeds it with corpus/NAME/ and lists it in fuzzers.txt for fuzz.sh.
+add_custom_target(mocap_fuzzers)
+
+function(mocap_add_fuzzer name)
+  cmake_parse_arguments(ARG "" "DICT" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name}_fuzz ${ARG_SOURCES})
+  target_link_libraries(${name}_fuzz PRIVATE ${ARG_LIBS} mocap::warnings)
+  target_link_options(${name}_fuzz PRIVATE -fsanitize=fuzzer)
+  add_dependencies(mocap_fuzzers ${name}_fuzz)
+  if(ARG_DICT)
+    set(dict ${CMAKE_CURRENT_SOURCE_DIR}/${ARG_DICT})
+  else()
+    set(dict -)
+  endif()
+  set_property(GLOBAL APPEND PROPERTY MOCAP_FUZZERS
+               "${name} $<TARGET_FILE:${name}_fuzz> ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name} ${dict}")
+endfunction()
+
+mocap_add_fuzzer(config SOURCES config_fuzz.cpp LIBS mocap::server_core DICT dict/yaml.dict)
+mocap_add_fuzzer(calibration_file SOURCES calibration_file_fuzz.cpp LIBS mocap::server_core DICT dict/yaml.dict)
+
+# For scripts/fuzz.sh, one fuzzer a line: name, executable, seed corpus, dictionary (- for none).
+get_property(fuzzers GLOBAL PROPERTY MOCAP_FUZZERS)
+list(JOIN fuzzers "\n" lines)
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fuzzers.txt CONTENT "${lines}\n")

@@ -1,0 +1,3 @@
+pose: npose
+heading_deg: 0
+mountings: {}

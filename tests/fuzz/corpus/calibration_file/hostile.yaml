@@ -1,0 +1,3 @@
+pose: &p npose
+heading_deg: .nan
+mountings: &m { a: *m }

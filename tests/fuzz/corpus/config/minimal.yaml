@@ -1,0 +1,3 @@
+skeleton:
+  segments:
+    - { name: a, sensor: s }

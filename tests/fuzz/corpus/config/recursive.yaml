@@ -1,0 +1,3 @@
+skeleton: &s
+  segments:
+    - *s
