@@ -50,26 +50,6 @@ std::string kind_of(const YAML::Node& node) {
   return "missing";
 }
 
-/// `text` made safe for a one-line message: control characters escaped, at most 60 bytes of it.
-std::string printable(std::string_view text) {
-  constexpr std::size_t kMax = 60;
-  std::size_t cut = std::min(text.size(), kMax);
-  // Never cut a UTF-8 sequence in half.
-  while (cut < text.size() && cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
-  std::string out;
-  for (const char c : text.substr(0, cut)) {
-    const auto u = static_cast<unsigned char>(c);
-    if (u < 0x20 || u == 0x7f) {
-      char escaped[5];
-      std::snprintf(escaped, sizeof escaped, "\\x%02x", u);
-      out += escaped;
-    } else {
-      out += c;
-    }
-  }
-  return cut < text.size() ? out + "..." : out;
-}
-
 /// Thrown by DocumentLimits to stop the parser at the first limit crossed.
 struct LimitExceeded : std::runtime_error {
   LimitExceeded(const YAML::Mark& mark, const std::string& message)
@@ -148,43 +128,82 @@ class DocumentLimits final : public YAML::EventHandler {
   std::map<YAML::anchor_t, std::optional<std::size_t>> anchors_;  ///< nodes each anchor stands for
 };
 
+/// The length of the UTF-8 sequence at text[i]; 0 when there is none (a stray, overlong or cut sequence,
+/// a surrogate, beyond U+10FFFF).
+std::size_t utf8_length(std::string_view text, std::size_t i) {
+  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+  const unsigned char b = byte(i);
+  if (b < 0x80) return 1;
+  // Lead byte: length and smallest code point of the sequence (shorter forms are overlong).
+  std::size_t length = 0;
+  char32_t cp = 0;
+  char32_t min = 0;
+  if (b >= 0xC2 && b <= 0xDF) {
+    length = 2, cp = b & 0x1Fu, min = 0x80;
+  } else if (b >= 0xE0 && b <= 0xEF) {
+    length = 3, cp = b & 0x0Fu, min = 0x800;
+  } else if (b >= 0xF0 && b <= 0xF4) {
+    length = 4, cp = b & 0x07u, min = 0x10000;
+  }
+  if (length == 0 || i + length > text.size()) return 0;
+  for (std::size_t k = 1; k < length; ++k) {
+    if ((byte(i + k) & 0xC0) != 0x80) return 0;
+    cp = (cp << 6) | (byte(i + k) & 0x3Fu);
+  }
+  return cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF) ? 0 : length;
+}
+
+bool is_utf8(std::string_view text) {
+  for (std::size_t i = 0; i < text.size();) {
+    const std::size_t length = utf8_length(text, i);
+    if (length == 0) return false;
+    i += length;
+  }
+  return true;
+}
+
+/// `text` made safe for a one-line message: control characters and bytes that are not UTF-8 escaped,
+/// cut after 60 bytes (never inside a character).
+std::string printable(std::string_view text) {
+  constexpr std::size_t kMax = 60;
+  std::string out;
+  std::size_t i = 0;
+  while (i < text.size() && i < kMax) {
+    const auto b = static_cast<unsigned char>(text[i]);
+    const std::size_t length = utf8_length(text, i);
+    if (length == 0 || b < 0x20 || b == 0x7f) {
+      char escaped[5];
+      std::snprintf(escaped, sizeof escaped, "\\x%02x", b);
+      out += escaped;
+      ++i;
+    } else {
+      out += text.substr(i, length);
+      i += length;
+    }
+  }
+  return i < text.size() ? out + "..." : out;
+}
+
+/// Why a text value or key of the document is not UTF-8 (it was before parsing).
+constexpr const char* kNotUtf8 =
+    "is not UTF-8 text (yaml-cpp reads the escapes \\N and \\_ as single bytes: "
+    "write the character itself)";
+
 /// The first byte YAML text must not hold: a control character other than tab and line breaks, or one
 /// that is not part of UTF-8 (YAML is Unicode; mocapd reads UTF-8 only). Its offset and what is wrong.
 std::optional<std::pair<std::size_t, std::string>> find_bad_byte(std::string_view text) {
-  const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(text[i]); };
   const auto hex = [](unsigned char b) {
     char out[5];
     std::snprintf(out, sizeof out, "0x%02x", b);
     return std::string(out);
   };
   for (std::size_t i = 0; i < text.size();) {
-    const unsigned char b = byte(i);
-    if (b < 0x80) {
-      if ((b < 0x20 && b != '\t' && b != '\n' && b != '\r') || b == 0x7f) {
-        return std::pair{i, "control character " + hex(b) + ": YAML text holds none but tab and line breaks"};
-      }
-      ++i;
-      continue;
+    const auto b = static_cast<unsigned char>(text[i]);
+    if ((b < 0x20 && b != '\t' && b != '\n' && b != '\r') || b == 0x7f) {
+      return std::pair{i, "control character " + hex(b) + ": YAML text holds none but tab and line breaks"};
     }
-    // Lead byte: length and smallest code point of the sequence (shorter forms are overlong).
-    std::size_t length = 0;
-    char32_t cp = 0;
-    char32_t min = 0;
-    if (b >= 0xC2 && b <= 0xDF) {
-      length = 2, cp = b & 0x1Fu, min = 0x80;
-    } else if (b >= 0xE0 && b <= 0xEF) {
-      length = 3, cp = b & 0x0Fu, min = 0x800;
-    } else if (b >= 0xF0 && b <= 0xF4) {
-      length = 4, cp = b & 0x07u, min = 0x10000;
-    }
-    bool ok = length > 0 && i + length <= text.size();
-    for (std::size_t k = 1; ok && k < length; ++k) {
-      ok = (byte(i + k) & 0xC0) == 0x80;
-      cp = (cp << 6) | (byte(i + k) & 0x3Fu);
-    }
-    if (!ok || cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) {
-      return std::pair{i, "byte " + hex(b) + " is not UTF-8 (mocapd reads UTF-8 YAML only)"};
-    }
+    const std::size_t length = utf8_length(text, i);
+    if (length == 0) return std::pair{i, "byte " + hex(b) + " is not UTF-8 (mocapd reads UTF-8 YAML only)"};
     i += length;
   }
   return std::nullopt;
@@ -457,6 +476,10 @@ std::optional<YamlMap> YamlReader::map(const YAML::Node& node, const std::string
       continue;
     }
     const std::string& key = kv.first.Scalar();
+    if (!is_utf8(key)) {
+      error(kv.first, path, "a key " + quote_for_error(key) + " " + kNotUtf8);
+      continue;
+    }
     if (!seen.insert(key).second) {
       error(kv.first, join(path, printable(key)), "duplicate key");
       continue;
@@ -498,7 +521,9 @@ bool YamlReader::expect_scalar(const YAML::Node& node, const std::string& path, 
 
 std::optional<std::string> YamlReader::text(const YAML::Node& node, const std::string& path) {
   if (!expect_scalar(node, path, "text")) return std::nullopt;
-  return node.Scalar();
+  if (is_utf8(node.Scalar())) return node.Scalar();
+  error(node, path, quote_for_error(node.Scalar()) + " " + kNotUtf8);
+  return std::nullopt;
 }
 
 std::optional<bool> YamlReader::boolean(const YAML::Node& node, const std::string& path) {

@@ -279,6 +279,22 @@ TEST_F(CalibrationFile, OtherShapesAreErrorsAtTheirLine) {
   EXPECT_EQ(errors.size(), 4u);
 }
 
+// Found by calibration_file_fuzz (tests/fuzz/corpus/calibration_file/regression_nel_escape.yaml): yaml-cpp
+// 0.7 decodes the escape \N (U+0085) to the single byte 0x85, not UTF-8. The file loaded, but the file
+// save_calibration then wrote did not, so the calibration was lost at the next start.
+TEST_F(CalibrationFile, EscapesThatYamlCppDecodesToStrayBytesAreErrors) {
+  const fs::path path = write("nel.yaml",
+                              "pose: \"\\u2028\"\n"
+                              "heading_deg: 360\n"
+                              "mountings: { segments\\ud8os: [1, 0, 0, 0], \"\\u4085x\": [1, 0, 0, 0], "
+                              "\"\\N00\": [-1, 0, 0, 0] }\n");
+  const auto errors = errors_of(path);
+  EXPECT_TRUE(has_error(errors, path.string(), 3, "mountings", "a key '\\x8500' is not UTF-8 text"));
+  EXPECT_EQ(errors.size(), 1u);
+  const fs::path nbsp = write("nbsp.yaml", "pose: \"a\\_b\"\nheading_deg: 0\nmountings: {}\n");
+  EXPECT_TRUE(has_error(errors_of(nbsp), nbsp.string(), 1, "pose", "'a\\xa0b' is not UTF-8 text"));
+}
+
 // --- save_calibration: atomic, durable, never through a symlink, no leftovers ----------------------
 
 // For root, permission bits stop no write, so the read-only directory is /proc/self: no one can create

@@ -197,6 +197,9 @@ INSTANTIATE_TEST_SUITE_P(
                 "expected a mapping, not a list"},
         BadText{"mapping_as_segments", "skeleton:\n  segments: { a: 1 }\n", 2, "skeleton.segments",
                 "expected a list, not a mapping"},
+        // yaml-cpp 0.7 decodes \N to the byte 0x85: a sensor id that no calibration file could hold.
+        BadText{"stray_byte_from_escape", "skeleton:\n  segments:\n    - { name: a, sensor: \"imu\\N\" }\n",
+                3, "skeleton.segments[0].sensor", "'imu\\x85' is not UTF-8 text"},
         BadText{"duplicate_key", "server:\n  name: a\n  name: b\n" + kSkeleton, 3, "server.name",
                 "duplicate key"}),
     [](const ::testing::TestParamInfo<BadText>& p) { return std::string(p.param.name); });

@@ -223,8 +223,10 @@ TEST(YamlReaderErrors, AtMostAHundredAreKept) {
 TEST(YamlReaderErrors, QuotedTextIsOneShortLine) {
   EXPECT_EQ(quote_for_error("a\nb\x01"), "'a\\x0ab\\x01'");
   EXPECT_EQ(quote_for_error(std::string(100, 'x')), "'" + std::string(60, 'x') + "...'");
-  // 59 bytes and a two-byte character: cut before the character, not inside it.
-  EXPECT_EQ(quote_for_error(std::string(59, 'x') + "\xc3\xa9" + "y"), "'" + std::string(59, 'x') + "...'");
+  // 59 bytes and a two-byte character: the character is not cut in half.
+  EXPECT_EQ(quote_for_error(std::string(59, 'x') + "\xc3\xa9" + "y"),
+            "'" + std::string(59, 'x') + "\xc3\xa9...'");
+  EXPECT_EQ(quote_for_error("a\x85\xff"), "'a\\x85\\xff'");  // bytes that are not UTF-8
   // Keys from the file are escaped in paths too.
   YamlReader reader("\"a\\nb\": x\n", "k.yaml");
   const auto m = reader.map(reader.root(), "top");
