@@ -139,42 +139,80 @@ TEST_F(CalibrationFile, MissingFileIsNoCalibration) {
   EXPECT_EQ(load_calibration(dir_ / "never_written.yaml"), std::nullopt);
 }
 
-TEST_F(CalibrationFile, NotAUnitQuaternionIsReportedAtItsLine) {
-  const fs::path path = write("bad_quat.yaml",
-                              "pose: npose\n"
-                              "heading_deg: 12.5\n"
-                              "mountings:\n"
-                              "  imu-01: [1, 0, 0, 0]\n"
-                              "  imu-02: [1, 1, 0, 0]\n"
-                              "  imu-03: [1, 0, 0]\n"
-                              "  imu-04: [1, zero, 0, 0]\n");
+struct BadFile {
+  const char* name;
+  std::string text;
+  struct Error {
+    int line;
+    const char* key;
+    const char* message_part;
+  };
+  std::vector<Error> errors;  ///< all of them
+};
+
+void PrintTo(const BadFile& c, std::ostream* out) { *out << c.name; }
+
+class BadCalibrationFile : public CalibrationFile, public ::testing::WithParamInterface<BadFile> {};
+
+TEST_P(BadCalibrationFile, EveryErrorAtItsLineAndKey) {
+  const BadFile& want = GetParam();
+  const fs::path path = write(std::string(want.name) + ".yaml", want.text);
   const auto errors = errors_of(path);
-  EXPECT_TRUE(has_error(errors, path.string(), 5, "mountings.imu-02", ""));
-  EXPECT_TRUE(has_error(errors, path.string(), 6, "mountings.imu-03", ""));
-  EXPECT_TRUE(has_error(errors, path.string(), 7, "mountings.imu-04", ""));
-  EXPECT_EQ(errors.size(), 3u);
+  for (const auto& e : want.errors)
+    EXPECT_TRUE(has_error(errors, path.string(), e.line, e.key, e.message_part));
+  EXPECT_EQ(errors.size(), want.errors.size());
 }
 
-TEST_F(CalibrationFile, UnknownKeyIsReportedAtItsLine) {
-  const fs::path path = write("unknown_key.yaml",
-                              "pose: npose\n"
-                              "heading_deg: 0\n"
-                              "colour: red\n"
-                              "mountings:\n"
-                              "  imu-01: [1, 0, 0, 0]\n");
-  const auto errors = errors_of(path);
-  EXPECT_TRUE(has_error(errors, path.string(), 3, "colour", ""));
-  EXPECT_EQ(errors.size(), 1u);
-}
-
-TEST_F(CalibrationFile, BadHeadingIsReportedAtItsLine) {
-  const fs::path path = write("bad_heading.yaml",
-                              "pose: npose\n"
-                              "mountings:\n"
-                              "  imu-01: [1, 0, 0, 0]\n"
-                              "heading_deg: north\n");
-  EXPECT_TRUE(has_error(errors_of(path), path.string(), 4, "heading_deg", ""));
-}
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadCalibrationFile,
+    ::testing::Values(
+        BadFile{"not_unit_quaternions",
+                "pose: npose\nheading_deg: 12.5\nmountings:\n  imu-01: [1, 0, 0, 0]\n  imu-02: [1, 1, 0, 0]\n"
+                "  imu-03: [1, 0, 0]\n  imu-04: [1, zero, 0, 0]\n",
+                {{5, "mountings.imu-02", "unit quaternion"},
+                 {6, "mountings.imu-03", "four numbers"},
+                 {7, "mountings.imu-04", "'zero' is not a number"}}},
+        BadFile{"unknown_key",
+                "pose: npose\nheading_deg: 0\ncolour: red\nmountings:\n  imu-01: [1, 0, 0, 0]\n",
+                {{3, "colour", "unknown key"}}},
+        BadFile{"bad_heading",
+                "pose: npose\nmountings:\n  imu-01: [1, 0, 0, 0]\nheading_deg: north\n",
+                {{4, "heading_deg", "'north' is not a number"}}},
+        // Non-text keys escaped load_calibration as a yaml-cpp exception; duplicates were not noticed.
+        BadFile{
+            "keys_not_text",
+            "[pose]: npose\nheading_deg: 0\nmountings:\n  { imu: 1 }: [1, 0, 0, 0]\n  imu-02: [1, 0, 0, 0]\n",
+            {{1, "", "a key must be text, not a list"},
+             {4, "mountings", "a key must be text, not a mapping"},
+             {1, "pose", "missing"}}},
+        BadFile{"duplicate_keys",
+                "pose: npose\nheading_deg: 0\nmountings:\n  imu-01: [1, 0, 0, 0]\n  imu-01: [0, 1, 0, 0]\n"
+                "pose: tpose\n",
+                {{5, "mountings.imu-01", "duplicate key"}, {6, "pose", "duplicate key"}}},
+        BadFile{
+            "binary_junk", "\x89PNG\r\n\x1a\n\0\0\0\rIHDR"s, {{1, "", "column 1: byte 0x89 is not UTF-8"}}},
+        BadFile{"nul_byte",
+                "pose: np\0se\nheading_deg: 0\nmountings: {}\n"s,
+                {{1, "", "column 9: control character 0x00"}}},
+        BadFile{"empty", "", {{1, "", "empty calibration file"}}},
+        BadFile{
+            "other_shapes",
+            "pose: [npose]\nheading_deg: 1e6\nmountings:\n  imu-01: { w: 1 }\n  imu-02: [1, 0, 0, .nan]\n",
+            {{1, "pose", "expected text, not a list"},
+             {2, "heading_deg", "must be >= -360 and <= 360"},
+             {4, "mountings.imu-01", "four numbers"},
+             {5, "mountings.imu-02", "must be a finite number"}}},
+        // Found by calibration_file_fuzz (tests/fuzz/corpus/calibration_file/regression_nel_escape.yaml):
+        // yaml-cpp 0.7 decodes the escape \N (U+0085) to the single byte 0x85, not UTF-8. The file loaded,
+        // but the file save_calibration then wrote did not, so the calibration was lost at the next start.
+        BadFile{"nel_escape",
+                "pose: \"\\u2028\"\nheading_deg: 360\nmountings: { segments\\ud8os: [1, 0, 0, 0], "
+                "\"\\u4085x\": [1, 0, 0, 0], \"\\N00\": [-1, 0, 0, 0] }\n",
+                {{3, "mountings", "a key '\\x8500' is not UTF-8 text"}}},
+        BadFile{"nbsp_escape",
+                "pose: \"a\\_b\"\nheading_deg: 0\nmountings: {}\n",
+                {{1, "pose", "'a\\xa0b' is not UTF-8 text"}}}),
+    [](const ::testing::TestParamInfo<BadFile>& p) { return std::string(p.param.name); });
 
 TEST_F(CalibrationFile, YamlSyntaxErrorIsReportedAtItsLine) {
   const fs::path path = write("syntax.yaml",
@@ -219,80 +257,6 @@ TEST_F(CalibrationFile, FileAboveOneMebibyteIsAnError) {
 TEST_F(CalibrationFile, PathThroughAFileIsNoCalibration) {
   std::ofstream(dir_ / "file") << "x";
   EXPECT_EQ(load_calibration(dir_ / "file" / "actor.calibration.yaml"), std::nullopt);
-}
-
-TEST_F(CalibrationFile, KeysThatAreNotTextAreReportedAtTheirLine) {
-  const fs::path path = write("keys.yaml",
-                              "[pose]: npose\n"
-                              "heading_deg: 0\n"
-                              "mountings:\n"
-                              "  { imu: 1 }: [1, 0, 0, 0]\n"
-                              "  imu-02: [1, 0, 0, 0]\n");
-  const auto errors = errors_of(path);
-  EXPECT_TRUE(has_error(errors, path.string(), 1, "", "a key must be text, not a list"));
-  EXPECT_TRUE(has_error(errors, path.string(), 4, "mountings", "a key must be text, not a mapping"));
-  EXPECT_TRUE(has_error(errors, path.string(), 1, "pose", "missing"));
-  EXPECT_EQ(errors.size(), 3u);
-}
-
-TEST_F(CalibrationFile, DuplicateKeysAreReportedAtTheirLine) {
-  const fs::path path = write("duplicates.yaml",
-                              "pose: npose\n"
-                              "heading_deg: 0\n"
-                              "mountings:\n"
-                              "  imu-01: [1, 0, 0, 0]\n"
-                              "  imu-01: [0, 1, 0, 0]\n"
-                              "pose: tpose\n");
-  const auto errors = errors_of(path);
-  EXPECT_TRUE(has_error(errors, path.string(), 5, "mountings.imu-01", "duplicate key"));
-  EXPECT_TRUE(has_error(errors, path.string(), 6, "pose", "duplicate key"));
-  EXPECT_EQ(errors.size(), 2u);
-}
-
-TEST_F(CalibrationFile, BinaryJunkIsAnError) {
-  const fs::path path = write("junk.yaml", "\x89PNG\r\n\x1a\n\0\0\0\rIHDR"s);
-  EXPECT_TRUE(has_error(errors_of(path), path.string(), 1, "", "column 1: byte 0x89 is not UTF-8"));
-}
-
-TEST_F(CalibrationFile, NulByteIsAnError) {
-  const fs::path path = write("nul.yaml", "pose: np\0se\nheading_deg: 0\nmountings: {}\n"s);
-  EXPECT_TRUE(has_error(errors_of(path), path.string(), 1, "", "column 9: control character 0x00"));
-}
-
-TEST_F(CalibrationFile, EmptyFileIsAnError) {
-  const fs::path path = write("empty.yaml", "");
-  EXPECT_TRUE(has_error(errors_of(path), path.string(), 1, "", "empty calibration file"));
-}
-
-TEST_F(CalibrationFile, OtherShapesAreErrorsAtTheirLine) {
-  const fs::path path = write("shapes.yaml",
-                              "pose: [npose]\n"
-                              "heading_deg: 1e6\n"
-                              "mountings:\n"
-                              "  imu-01: { w: 1 }\n"
-                              "  imu-02: [1, 0, 0, .nan]\n");
-  const auto errors = errors_of(path);
-  EXPECT_TRUE(has_error(errors, path.string(), 1, "pose", "expected text, not a list"));
-  EXPECT_TRUE(has_error(errors, path.string(), 2, "heading_deg", "must be >= -360 and <= 360"));
-  EXPECT_TRUE(has_error(errors, path.string(), 4, "mountings.imu-01", "four numbers"));
-  EXPECT_TRUE(has_error(errors, path.string(), 5, "mountings.imu-02", "finite"));
-  EXPECT_EQ(errors.size(), 4u);
-}
-
-// Found by calibration_file_fuzz (tests/fuzz/corpus/calibration_file/regression_nel_escape.yaml): yaml-cpp
-// 0.7 decodes the escape \N (U+0085) to the single byte 0x85, not UTF-8. The file loaded, but the file
-// save_calibration then wrote did not, so the calibration was lost at the next start.
-TEST_F(CalibrationFile, EscapesThatYamlCppDecodesToStrayBytesAreErrors) {
-  const fs::path path = write("nel.yaml",
-                              "pose: \"\\u2028\"\n"
-                              "heading_deg: 360\n"
-                              "mountings: { segments\\ud8os: [1, 0, 0, 0], \"\\u4085x\": [1, 0, 0, 0], "
-                              "\"\\N00\": [-1, 0, 0, 0] }\n");
-  const auto errors = errors_of(path);
-  EXPECT_TRUE(has_error(errors, path.string(), 3, "mountings", "a key '\\x8500' is not UTF-8 text"));
-  EXPECT_EQ(errors.size(), 1u);
-  const fs::path nbsp = write("nbsp.yaml", "pose: \"a\\_b\"\nheading_deg: 0\nmountings: {}\n");
-  EXPECT_TRUE(has_error(errors_of(nbsp), nbsp.string(), 1, "pose", "'a\\xa0b' is not UTF-8 text"));
 }
 
 // --- save_calibration: atomic, durable, never through a symlink, no leftovers ----------------------
