@@ -261,46 +261,43 @@ TEST_F(CalibrationFile, PathThroughAFileIsNoCalibration) {
 
 // --- save_calibration: atomic, durable, never through a symlink, no leftovers ----------------------
 
+/// What save_calibration throws for `path`; it must name the path (nothing thrown: ADD_FAILURE).
+std::string save_error(const fs::path& path) {
+  try {
+    save_calibration(path, sample_calibration());
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+    return e.what();
+  }
+  ADD_FAILURE() << "saved to " << path;
+  return "";
+}
+
+std::string contents(const fs::path& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
 // For root, permission bits stop no write, so the read-only directory is /proc/self: no one can create
 // a file there.
 TEST_F(CalibrationFile, SaveIntoAReadOnlyDirectoryNamesThePathAndTheReason) {
-  const fs::path path = "/proc/self/mocap_calibration_file_test.yaml";
-  try {
-    save_calibration(path, sample_calibration());
-    ADD_FAILURE() << "saved into /proc/self";
-  } catch (const std::runtime_error& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find(path.string()), std::string::npos) << what;
-    EXPECT_NE(what.find(std::generic_category().message(ENOENT)), std::string::npos) << what;
-  }
+  const std::string what = save_error("/proc/self/mocap_calibration_file_test.yaml");
+  EXPECT_NE(what.find(std::generic_category().message(ENOENT)), std::string::npos) << what;
 }
 
 TEST_F(CalibrationFile, SaveThroughARegularFileNamesThePath) {
   const fs::path file = write("file", "untouched");
-  const fs::path path = file / "actor.calibration.yaml";
-  try {
-    save_calibration(path, sample_calibration());
-    ADD_FAILURE() << "saved below a regular file";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
-  }
+  save_error(file / "actor.calibration.yaml");
   EXPECT_EQ(listing(), std::vector<std::string>{"file"});
-  std::ifstream in(file);
-  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "untouched");
+  EXPECT_EQ(contents(file), "untouched");
 }
 
 // The rename fails after the temporary file is written: it must not stay behind.
 TEST_F(CalibrationFile, FailedSaveLeavesNoTemporaryFile) {
   const fs::path path = dir_ / "actor.calibration.yaml";
   fs::create_directory(path);
-  try {
-    save_calibration(path, sample_calibration());
-    ADD_FAILURE() << "saved over a directory";
-  } catch (const std::runtime_error& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find(path.string()), std::string::npos) << what;
-    EXPECT_NE(what.find(std::generic_category().message(EISDIR)), std::string::npos) << what;
-  }
+  const std::string what = save_error(path);
+  EXPECT_NE(what.find(std::generic_category().message(EISDIR)), std::string::npos) << what;
   EXPECT_EQ(listing(), std::vector<std::string>{"actor.calibration.yaml"});
   EXPECT_TRUE(fs::is_directory(path));
 }
@@ -313,8 +310,7 @@ TEST_F(CalibrationFile, SymlinkAtTheDestinationIsReplacedNotWrittenThrough) {
   const Calibration saved = sample_calibration();
   save_calibration(path, saved);
   EXPECT_FALSE(fs::is_symlink(path));
-  std::ifstream in(target);
-  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "precious");
+  EXPECT_EQ(contents(target), "precious");
   const auto loaded = load_calibration(path);
   ASSERT_TRUE(loaded.has_value());
   expect_equal(*loaded, saved);
@@ -327,8 +323,7 @@ TEST_F(CalibrationFile, SymlinkAtAPredictableTemporaryNameIsNotWrittenThrough) {
   const fs::path path = dir_ / "actor.calibration.yaml";
   fs::create_symlink(target, path.string() + ".tmp");
   save_calibration(path, sample_calibration());
-  std::ifstream in(target);
-  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "precious");
+  EXPECT_EQ(contents(target), "precious");
   EXPECT_EQ(listing(), (std::vector<std::string>{"actor.calibration.yaml", "actor.calibration.yaml.tmp",
                                                  "precious.txt"}));
 }
