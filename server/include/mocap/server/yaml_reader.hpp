@@ -74,7 +74,6 @@ class YamlMap {
     YAML::Node value;
   };
 
-  [[nodiscard]] const std::string& path() const { return path_; }
   /// The dotted path of `key` in this mapping.
   [[nodiscard]] std::string path(std::string_view key) const;
   [[nodiscard]] const YAML::Node& node() const { return node_; }
