@@ -3,6 +3,7 @@
 
 #include <utf8.h>
 
+#include <algorithm>
 #include <cstdio>
 
 namespace mocap::server {
@@ -35,28 +36,31 @@ std::optional<std::string> name_problem(std::string_view name, std::size_t max_l
 }
 
 std::string escaped(std::string_view text, std::size_t max_bytes) {
-  const bool cut = text.size() > max_bytes;
-  if (cut) text = text.substr(0, max_bytes);
   std::string out;
-  out.reserve(text.size());
-  for (auto it = text.begin(); it != text.end();) {
-    // [it, invalid) is valid UTF-8: copy it code point by code point; then escape the one bad byte.
-    const auto invalid = utf8::find_invalid(it, text.end());
-    while (it != invalid) {
+  out.reserve(std::min(text.size(), max_bytes));
+  const auto end = text.end();
+  const auto limit = text.begin() + static_cast<std::ptrdiff_t>(std::min(text.size(), max_bytes));
+  // A character that starts before the limit ends at most 3 bytes after it: no need to look further.
+  const auto scan_end = text.begin() + static_cast<std::ptrdiff_t>(std::min(text.size(), max_bytes + 3));
+  auto it = text.begin();
+  // Characters that start before the limit are shown whole: the text is never cut inside one.
+  while (it < limit) {
+    // [it, invalid) is valid UTF-8: take it code point by code point; a byte that is not is escaped.
+    const auto invalid = utf8::find_invalid(it, scan_end);
+    while (it != invalid && it < limit) {
       const auto start = it;
       const std::uint32_t code_point = utf8::unchecked::next(it);
       if (code_point == '\\') {
-        out += '\\';
-        out += static_cast<char>(code_point);
+        out += "\\\\";
       } else if (is_control(code_point)) {
         for (auto byte = start; byte != it; ++byte) append_hex(out, static_cast<unsigned char>(*byte));
       } else {
         out.append(start, it);
       }
     }
-    if (it != text.end()) append_hex(out, static_cast<unsigned char>(*it++));
+    if (it == invalid && it < limit) append_hex(out, static_cast<unsigned char>(*it++));
   }
-  return cut ? out + "..." : out;
+  return it < end ? out + "..." : out;
 }
 
 }  // namespace mocap::server

@@ -4,33 +4,31 @@
 #include "mocap/server/calibration_file.hpp"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <stdexcept>
 #include <string>
+#include <system_error>
 #include <vector>
 
+#include "config_errors.hpp"
 #include "quat_matchers.hpp"
+#include "scratch_directory.hpp"
 
 namespace mocap::server {
 namespace {
 
 namespace fs = std::filesystem;
+using test::has_error;
+using namespace std::string_literals;
 
-/// A fresh directory per test, removed afterwards.
-class CalibrationFile : public ::testing::Test {
+/// A fresh directory per test, with helpers to write into it and list it.
+class CalibrationFile : public test::ScratchDirectoryTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("mocap_calibration_file_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   [[nodiscard]] fs::path write(const std::string& name, const std::string& text) const {
     const fs::path path = dir_ / name;
     std::ofstream(path) << text;
@@ -39,35 +37,18 @@ class CalibrationFile : public ::testing::Test {
 
   /// The errors load_calibration throws for `path` (none: ADD_FAILURE).
   static std::vector<ConfigError> errors_of(const fs::path& path) {
-    try {
-      load_calibration(path);
-    } catch (const ConfigErrors& e) {
-      EXPECT_FALSE(e.errors().empty());
-      return e.errors();
-    }
-    ADD_FAILURE() << path << " loaded without error";
-    return {};
+    auto errors = test::errors_of([&] { load_calibration(path); });
+    if (errors.empty()) ADD_FAILURE() << path << " loaded without error";
+    return errors;
   }
 
-  /// One of `errors` is at `line` with `key`, and its text is "FILE:LINE: KEY: message".
-  static void expect_error(const std::vector<ConfigError>& errors, const fs::path& path, int line,
-                           const std::string& key) {
-    std::string all;
-    for (const auto& e : errors) {
-      all += e.text() + "\n";
-      if (e.line == line && e.key == key) {
-        EXPECT_EQ(e.file, path.string());
-        const std::string prefix =
-            path.string() + ":" + std::to_string(line) + ": " + (key.empty() ? "" : key + ": ");
-        EXPECT_EQ(e.text().rfind(prefix, 0), 0u) << e.text();
-        EXPECT_FALSE(e.message.empty());
-        return;
-      }
-    }
-    ADD_FAILURE() << "no error at line " << line << " key '" << key << "'; got:\n" << all;
+  /// The names in the test's directory.
+  [[nodiscard]] std::vector<std::string> listing() const {
+    std::vector<std::string> names;
+    for (const auto& entry : fs::directory_iterator(dir_)) names.push_back(entry.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
   }
-
-  fs::path dir_;
 };
 
 Calibration sample_calibration() {
@@ -151,51 +132,87 @@ TEST_F(CalibrationFile, SaveReplacesTheFileAndLeavesNoTemporary) {
   const auto loaded = load_calibration(path);
   ASSERT_TRUE(loaded.has_value());
   expect_equal(*loaded, second);  // replaced, not merged
-  std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(dir_)) names.push_back(entry.path().filename().string());
-  EXPECT_EQ(names, std::vector<std::string>{"actor.calibration.yaml"});
+  EXPECT_EQ(listing(), std::vector<std::string>{"actor.calibration.yaml"});
 }
 
 TEST_F(CalibrationFile, MissingFileIsNoCalibration) {
   EXPECT_EQ(load_calibration(dir_ / "never_written.yaml"), std::nullopt);
 }
 
-TEST_F(CalibrationFile, NotAUnitQuaternionIsReportedAtItsLine) {
-  const fs::path path = write("bad_quat.yaml",
-                              "pose: npose\n"
-                              "heading_deg: 12.5\n"
-                              "mountings:\n"
-                              "  imu-01: [1, 0, 0, 0]\n"
-                              "  imu-02: [1, 1, 0, 0]\n"
-                              "  imu-03: [1, 0, 0]\n"
-                              "  imu-04: [1, zero, 0, 0]\n");
+struct BadFile {
+  const char* name;
+  std::string text;
+  struct Error {
+    int line;
+    const char* key;
+    const char* message_part;
+  };
+  std::vector<Error> errors;  ///< all of them
+};
+
+void PrintTo(const BadFile& c, std::ostream* out) { *out << c.name; }
+
+class BadCalibrationFile : public CalibrationFile, public ::testing::WithParamInterface<BadFile> {};
+
+TEST_P(BadCalibrationFile, EveryErrorAtItsLineAndKey) {
+  const BadFile& want = GetParam();
+  const fs::path path = write(std::string(want.name) + ".yaml", want.text);
   const auto errors = errors_of(path);
-  expect_error(errors, path, 5, "mountings.imu-02");
-  expect_error(errors, path, 6, "mountings.imu-03");
-  expect_error(errors, path, 7, "mountings.imu-04");
-  EXPECT_EQ(errors.size(), 3u);
+  for (const auto& e : want.errors)
+    EXPECT_TRUE(has_error(errors, path.string(), e.line, e.key, e.message_part));
+  EXPECT_EQ(errors.size(), want.errors.size());
 }
 
-TEST_F(CalibrationFile, UnknownKeyIsReportedAtItsLine) {
-  const fs::path path = write("unknown_key.yaml",
-                              "pose: npose\n"
-                              "heading_deg: 0\n"
-                              "colour: red\n"
-                              "mountings:\n"
-                              "  imu-01: [1, 0, 0, 0]\n");
-  const auto errors = errors_of(path);
-  expect_error(errors, path, 3, "colour");
-  EXPECT_EQ(errors.size(), 1u);
-}
-
-TEST_F(CalibrationFile, BadHeadingIsReportedAtItsLine) {
-  const fs::path path = write("bad_heading.yaml",
-                              "pose: npose\n"
-                              "mountings:\n"
-                              "  imu-01: [1, 0, 0, 0]\n"
-                              "heading_deg: north\n");
-  expect_error(errors_of(path), path, 4, "heading_deg");
-}
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadCalibrationFile,
+    ::testing::Values(
+        BadFile{"not_unit_quaternions",
+                "pose: npose\nheading_deg: 12.5\nmountings:\n  imu-01: [1, 0, 0, 0]\n  imu-02: [1, 1, 0, 0]\n"
+                "  imu-03: [1, 0, 0]\n  imu-04: [1, zero, 0, 0]\n",
+                {{5, "mountings.imu-02", "unit quaternion"},
+                 {6, "mountings.imu-03", "four numbers"},
+                 {7, "mountings.imu-04", "'zero' is not a number"}}},
+        BadFile{"unknown_key",
+                "pose: npose\nheading_deg: 0\ncolour: red\nmountings:\n  imu-01: [1, 0, 0, 0]\n",
+                {{3, "colour", "unknown key"}}},
+        BadFile{"bad_heading",
+                "pose: npose\nmountings:\n  imu-01: [1, 0, 0, 0]\nheading_deg: north\n",
+                {{4, "heading_deg", "'north' is not a number"}}},
+        // Non-text keys escaped load_calibration as a yaml-cpp exception; duplicates were not noticed.
+        BadFile{
+            "keys_not_text",
+            "[pose]: npose\nheading_deg: 0\nmountings:\n  { imu: 1 }: [1, 0, 0, 0]\n  imu-02: [1, 0, 0, 0]\n",
+            {{1, "", "a key must be text, not a list"},
+             {4, "mountings", "a key must be text, not a mapping"},
+             {1, "pose", "missing"}}},
+        BadFile{"duplicate_keys",
+                "pose: npose\nheading_deg: 0\nmountings:\n  imu-01: [1, 0, 0, 0]\n  imu-01: [0, 1, 0, 0]\n"
+                "pose: tpose\n",
+                {{5, "mountings.imu-01", "duplicate key"}, {6, "pose", "duplicate key"}}},
+        BadFile{
+            "binary_junk", "\x89PNG\r\n\x1a\n\0\0\0\rIHDR"s, {{1, "", "column 1: byte 0x89 is not UTF-8"}}},
+        BadFile{"nul_byte",
+                "pose: np\0se\nheading_deg: 0\nmountings: {}\n"s,
+                {{1, "", "column 9: control character 0x00"}}},
+        BadFile{"empty", "", {{1, "", "empty calibration file"}}},
+        BadFile{
+            "other_shapes",
+            "pose: [npose]\nheading_deg: 1e6\nmountings:\n  imu-01: { w: 1 }\n  imu-02: [1, 0, 0, .nan]\n",
+            {{1, "pose", "expected text, not a list"},
+             {2, "heading_deg", "must be >= -360 and <= 360"},
+             {4, "mountings.imu-01", "four numbers"},
+             {5, "mountings.imu-02", "must be a finite number"}}},
+        // Found by calibration_file_fuzz (tests/fuzz/corpus/calibration_file/regression_nel_escape.yaml):
+        // yaml-cpp 0.7 decodes the escape \N (U+0085) to the single byte 0x85, not UTF-8. The file loaded,
+        // but the file save_calibration then wrote did not, so the calibration was lost at the next start.
+        BadFile{"nel_escape",
+                "pose: \"\\u2028\"\nheading_deg: 360\nmountings: { segments\\ud8os: [1, 0, 0, 0], "
+                "\"\\u4085x\": [1, 0, 0, 0], \"\\N00\": [-1, 0, 0, 0] }\n",
+                {{3, "mountings", "a key '\\x8500' is not UTF-8 text"}}},
+        BadFile{"nbsp_escape",
+                "pose: \"a\\_b\"\nheading_deg: 0\nmountings: {}\n",
+                {{1, "pose", "'a\\xa0b' is not UTF-8 text"}}}),
+    [](const ::testing::TestParamInfo<BadFile>& p) { return std::string(p.param.name); });
 
 TEST_F(CalibrationFile, YamlSyntaxErrorIsReportedAtItsLine) {
   const fs::path path = write("syntax.yaml",
@@ -211,6 +228,104 @@ TEST_F(CalibrationFile, YamlSyntaxErrorIsReportedAtItsLine) {
   EXPECT_EQ(errors[0].text().rfind(path.string() + ":" + std::to_string(errors[0].line) + ": ", 0), 0u)
       << errors[0].text();
   EXPECT_NE(errors[0].message.find("YAML"), std::string::npos) << errors[0].message;
+}
+
+// --- A corrupt or unreadable file is ConfigErrors naming it, never another exception (issue 12) -----
+
+// A directory used to escape as "basic_filebuf::underflow", and mocapd did not start.
+TEST_F(CalibrationFile, DirectoryIsAnError) {
+  const fs::path path = dir_ / "actor.calibration.yaml";
+  fs::create_directory(path);
+  EXPECT_TRUE(has_error(errors_of(path), path.string(), 0, "", "is a directory"));
+}
+
+// Read fails after open succeeds: /proc/self/mem at offset 0 is unmapped memory (EIO), for root too,
+// whom permission bits do not stop.
+TEST_F(CalibrationFile, UnreadableFileIsAnError) {
+  const fs::path path = "/proc/self/mem";
+  EXPECT_TRUE(has_error(errors_of(path), path.string(), 0, "",
+                        "cannot read file: " + std::generic_category().message(EIO)));
+}
+
+TEST_F(CalibrationFile, FileAboveOneMebibyteIsAnError) {
+  const fs::path path = write("big.yaml", "pose: npose\nheading_deg: 0\nmountings: {}\n#" +
+                                              std::string(std::size_t{1} << 20, 'x') + "\n");
+  EXPECT_TRUE(has_error(errors_of(path), path.string(), 0, "", "too big"));
+}
+
+// A path through a regular file names no file, like a missing one: nothing to load.
+TEST_F(CalibrationFile, PathThroughAFileIsNoCalibration) {
+  std::ofstream(dir_ / "file") << "x";
+  EXPECT_EQ(load_calibration(dir_ / "file" / "actor.calibration.yaml"), std::nullopt);
+}
+
+// --- save_calibration: atomic, durable, never through a symlink, no leftovers ----------------------
+
+/// What save_calibration throws for `path`; it must name the path (nothing thrown: ADD_FAILURE).
+std::string save_error(const fs::path& path) {
+  try {
+    save_calibration(path, sample_calibration());
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+    return e.what();
+  }
+  ADD_FAILURE() << "saved to " << path;
+  return "";
+}
+
+std::string contents(const fs::path& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// For root, permission bits stop no write, so the read-only directory is /proc/self: no one can create
+// a file there.
+TEST_F(CalibrationFile, SaveIntoAReadOnlyDirectoryNamesThePathAndTheReason) {
+  const std::string what = save_error("/proc/self/mocap_calibration_file_test.yaml");
+  EXPECT_NE(what.find(std::generic_category().message(ENOENT)), std::string::npos) << what;
+}
+
+TEST_F(CalibrationFile, SaveThroughARegularFileNamesThePath) {
+  const fs::path file = write("file", "untouched");
+  save_error(file / "actor.calibration.yaml");
+  EXPECT_EQ(listing(), std::vector<std::string>{"file"});
+  EXPECT_EQ(contents(file), "untouched");
+}
+
+// The rename fails after the temporary file is written: it must not stay behind.
+TEST_F(CalibrationFile, FailedSaveLeavesNoTemporaryFile) {
+  const fs::path path = dir_ / "actor.calibration.yaml";
+  fs::create_directory(path);
+  const std::string what = save_error(path);
+  EXPECT_NE(what.find(std::generic_category().message(EISDIR)), std::string::npos) << what;
+  EXPECT_EQ(listing(), std::vector<std::string>{"actor.calibration.yaml"});
+  EXPECT_TRUE(fs::is_directory(path));
+}
+
+// A symlink at the destination is replaced by the file; what it pointed to is never opened.
+TEST_F(CalibrationFile, SymlinkAtTheDestinationIsReplacedNotWrittenThrough) {
+  const fs::path target = write("precious.txt", "precious");
+  const fs::path path = dir_ / "actor.calibration.yaml";
+  fs::create_symlink(target, path);
+  const Calibration saved = sample_calibration();
+  save_calibration(path, saved);
+  EXPECT_FALSE(fs::is_symlink(path));
+  EXPECT_EQ(contents(target), "precious");
+  const auto loaded = load_calibration(path);
+  ASSERT_TRUE(loaded.has_value());
+  expect_equal(*loaded, saved);
+}
+
+// The temporary file used to be PATH.tmp, opened without O_EXCL: a symlink planted there was written
+// through.
+TEST_F(CalibrationFile, SymlinkAtAPredictableTemporaryNameIsNotWrittenThrough) {
+  const fs::path target = write("precious.txt", "precious");
+  const fs::path path = dir_ / "actor.calibration.yaml";
+  fs::create_symlink(target, path.string() + ".tmp");
+  save_calibration(path, sample_calibration());
+  EXPECT_EQ(contents(target), "precious");
+  EXPECT_EQ(listing(), (std::vector<std::string>{"actor.calibration.yaml", "actor.calibration.yaml.tmp",
+                                                 "precious.txt"}));
 }
 
 }  // namespace

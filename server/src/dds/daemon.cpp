@@ -121,7 +121,7 @@ void Daemon::load_calibration_file() {
   } catch (const ConfigErrors& e) {
     // A broken calibration file must not keep the server down: it runs uncalibrated and says why.
     for (const auto& error : e.errors()) spdlog::error("{}", error.text());
-    calibration_message_ = "not calibrated: " + calibration_path_.string() + " is unusable (see the log)";
+    calibration_message_ = "not calibrated: " + e.errors().front().text();
   }
 }
 

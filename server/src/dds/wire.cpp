@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: MIT
 #include "mocap/server/dds/wire.hpp"
 
+#include "mocap/server/names.hpp"
+
 namespace mocap::server {
+
+static_assert(kNameLength == mocap::NAME_LENGTH, "names.hpp and Common.idl must bound names alike");
 
 mocap::Vector3 to_wire(const Eigen::Vector3d& v) {
   mocap::Vector3 out;

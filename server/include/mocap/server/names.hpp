@@ -11,6 +11,9 @@
 
 namespace mocap::server {
 
+/// The wire bound of a name (NAME_LENGTH in idl/mocap/Common.idl; wire.cpp checks that they agree).
+inline constexpr std::size_t kNameLength = 64;
+
 /// Why `name` is not usable as a name, or nullopt. `max_length` is the wire bound (NAME_LENGTH): a name of
 /// that many bytes may have been cut by the receiver, so only shorter ones pass.
 [[nodiscard]] std::optional<std::string> name_problem(std::string_view name, std::size_t max_length);
