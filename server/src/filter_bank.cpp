@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "mocap/filters/quaternion.hpp"
+#include "mocap/filters/stamp.hpp"
 
 namespace mocap::server {
 
@@ -28,7 +29,7 @@ FilterBank::FilterBank(const ServerConfig& config)
   segments_.reserve(config.skeleton.segments.size());
   for (const auto& seg : config.skeleton.segments) {
     by_sensor_.emplace(seg.sensor, segments_.size());
-    segments_.push_back({&seg, IngestCheck(config.ingest), filters::make_filter(seg.filter), {}, {}, 0, 0});
+    segments_.push_back({&seg, IngestCheck(config.ingest), filters::make_filter(seg.filter), {}, {}, 0, 0, {}});
   }
   const filters::Quat identity(1.0, 0.0, 0.0, 0.0);
   latest_SegToF_.assign(size(), identity);
@@ -52,10 +53,12 @@ PushResult FilterBank::push(std::string_view sensor_id, std::uint32_t seq, filte
   if (restarts_filter(result.verdict)) {
     slot.filter->reset();
     slot.history.clear();
+    slot.clock.reset();
   }
   slot.filter->update(sample);
   slot.last_stamp_ns = sample.stamp_ns;
   slot.last_receive_ns = now_ns;
+  slot.clock.add(sample.stamp_ns, now_ns);
   if (slot.filter->initialised()) {
     const filters::Quat q_StoE = slot.filter->orientation();
     slot.history.push(sample.stamp_ns, q_StoE);
@@ -97,28 +100,47 @@ SegmentEstimate FilterBank::estimate(std::size_t index, std::int64_t now_ns) con
   return e;
 }
 
+std::int64_t FilterBank::clock_shift(std::size_t index, std::optional<std::int64_t> reference) const {
+  const auto own = segments_[index].clock.offset_ns();
+  if (!own || !reference) return 0;
+  const std::int64_t shift = filters::stamp_difference(*own, *reference);
+  return shift > -kSameClockNs && shift < kSameClockNs ? 0 : shift;
+}
+
 std::span<const SegmentEstimate> FilterBank::frame(std::int64_t now_ns) {
-  // The instant every streaming sensor has reached: nothing is extrapolated.
+  // The reference clock: the root's while it streams, otherwise the first streaming sensor's.
+  std::optional<std::int64_t> reference;
+  if (!segments_.empty() && health(model_.root(), now_ns) == Health::kOk) {
+    reference = segments_[model_.root()].clock.offset_ns();
+  }
+  for (std::size_t i = 0; i < size() && !reference; ++i) {
+    if (health(i, now_ns) == Health::kOk) reference = segments_[i].clock.offset_ns();
+  }
+  // The instant every streaming sensor has reached, on the reference's clock: nothing is extrapolated.
   std::int64_t stamp = std::numeric_limits<std::int64_t>::max();
-  std::int64_t newest = 0;
+  std::int64_t newest = std::numeric_limits<std::int64_t>::min();
   for (std::size_t i = 0; i < size(); ++i) {
     if (segments_[i].history.empty()) continue;
-    newest = std::max(newest, segments_[i].history.latest_stamp());
-    if (health(i, now_ns) == Health::kOk) stamp = std::min(stamp, segments_[i].history.latest_stamp());
+    const std::int64_t latest =
+        filters::stamp_difference(segments_[i].history.latest_stamp(), -clock_shift(i, reference));
+    newest = std::max(newest, latest);
+    if (health(i, now_ns) == Health::kOk) stamp = std::min(stamp, latest);
   }
-  if (stamp == std::numeric_limits<std::int64_t>::max()) stamp = newest;
+  if (stamp == std::numeric_limits<std::int64_t>::max())
+    stamp = newest == std::numeric_limits<std::int64_t>::min() ? 0 : newest;
   frame_stamp_ns_ = stamp;
   for (std::size_t i = 0; i < size(); ++i) {
     const Slot& slot = segments_[i];
     const bool ok = health(i, now_ns) == Health::kOk;
-    frame_sensors_[i] = {slot.history.empty() ? filters::Quat(1.0, 0.0, 0.0, 0.0) : slot.history.at(stamp),
-                         ok};
+    const std::int64_t own_stamp = filters::stamp_difference(stamp, clock_shift(i, reference));
+    frame_sensors_[i] = {
+        slot.history.empty() ? filters::Quat(1.0, 0.0, 0.0, 0.0) : slot.history.at(own_stamp), ok};
     frame_SegToF_[i] = to_skeleton(i, frame_sensors_[i].q_StoE);
+    frame_[i].stamp_ns = ok ? own_stamp : slot.last_stamp_ns;
   }
   floor_shift_ = model_.forward_kinematics(frame_SegToF_, frame_bones_);
   for (std::size_t i = 0; i < size(); ++i) {
     SegmentEstimate& e = frame_[i];
-    e.stamp_ns = frame_sensors_[i].ready ? stamp : segments_[i].last_stamp_ns;
     e.q_SegToF = frame_SegToF_[i];
     e.q_joint = model_.joint(i, frame_SegToF_);
     e.bone = frame_bones_[i];

@@ -139,6 +139,40 @@ TEST(FilterBankFrame, AlignsSegmentsSampledAtDifferentInstants) {
   EXPECT_FALSE(bank.frame_sensors()[1].ready);
 }
 
+// A sensor that reboots starts its clock again from 0 while the others keep theirs: once it is followed
+// again (after its re-synchronising run) the frame still brings it to the others' instant, on the root's
+// clock, instead of dragging every segment back to its small stamps.
+TEST(FilterBankFrame, ASensorWithAnotherClockIsBroughtToTheRootsInstant) {
+  const ServerConfig config = two_segments();
+  FilterBank bank(config);
+  const Eigen::Vector3d gyr(0.0, 0.0, kRate);
+  constexpr std::int64_t kDelay = 1'000'000;                // 1 ms from sample to mocapd
+  constexpr std::int64_t kReboot = kStart + 3'000'000'000;  // host time of B's reboot
+  std::uint32_t seq_a = 0;
+  std::uint32_t seq_b = 0;
+  for (std::int64_t host = kStart; host < kStart + 5'000'000'000; host += kA) {
+    bank.push("A", seq_a++, exact_sample(host, truth_at(host), gyr), host + kDelay);
+    // B samples 4 ms after A; after its reboot its stamps count from 0 again.
+    const std::int64_t b_host = host + 4'000'000;
+    const std::int64_t b_stamp = b_host < kReboot ? b_host : b_host - kReboot;
+    if (b_host == kReboot - 6'000'000) seq_b = 0;
+    auto b = exact_sample(b_stamp, truth_at(b_host), gyr);
+    bank.push("B", seq_b++, b, b_host + kDelay);
+  }
+  const std::int64_t now = kStart + 5'000'000'000 + kDelay;
+  EXPECT_EQ(bank.ingest(1).counters().clock_resets, 1u);
+  const auto frame = bank.frame(now);
+  // On the root's (A's) clock, the older of the two latest host instants: A's last sample.
+  const std::int64_t last_a = kStart + 5'000'000'000 - kA;
+  EXPECT_NEAR(static_cast<double>(bank.frame_stamp_ns() - last_a), 0.0, 1e3);
+  const Quat truth = truth_at(bank.frame_stamp_ns());
+  EXPECT_QUAT_NEAR(frame[0].q_SegToF, truth, 0.5 * kDegToRad);
+  EXPECT_QUAT_NEAR(frame[1].q_SegToF, truth, 0.5 * kDegToRad) << "B brought to A's instant";
+  // Each segment's stamp in the frame is on its own clock.
+  EXPECT_EQ(frame[0].stamp_ns, bank.frame_stamp_ns());
+  EXPECT_NEAR(static_cast<double>(frame[1].stamp_ns - (bank.frame_stamp_ns() - kReboot)), 0.0, 1e5);
+}
+
 /// Orientation from ZYX Euler angles, written out: rot_z(yaw) ⊗ rot_y(pitch) ⊗ rot_x(roll).
 Quat zyx(double roll, double pitch, double yaw) {
   return test::hamilton(test::hamilton(test::rot_z(yaw), test::rot_y(pitch)), test::rot_x(roll));

@@ -15,6 +15,7 @@
 
 #include "mocap/filters/euler.hpp"
 #include "mocap/filters/orientation_filter.hpp"
+#include "mocap/server/clock_offset.hpp"
 #include "mocap/server/config.hpp"
 #include "mocap/server/ingest.hpp"
 #include "mocap/server/orientation_history.hpp"
@@ -62,9 +63,16 @@ class FilterBank {
   /// orientations of its ancestors and the floor shift of the last frame.
   [[nodiscard]] SegmentEstimate estimate(std::size_t index, std::int64_t now_ns) const;
   /// Every segment at one instant: the oldest of the latest stamps of the segments that are streaming
-  /// (a stale or initialising one keeps its last estimate). Sensor stamps must share one clock.
+  /// (a stale or initialising one keeps its last estimate). Sensors whose clocks differ from the
+  /// reference sensor's (the root's, when it streams) by more than kSameClockNs, as measured by their
+  /// ClockOffset, are brought to the reference's clock first; closer ones are taken to share it.
   std::span<const SegmentEstimate> frame(std::int64_t now_ns);
-  /// The instant of the last frame() and every sensor's orientation at it, for the pose calibration.
+  /// Clocks whose offsets to the reference differ by less than this are one clock (their difference is
+  /// delivery jitter); a sensor that rebooted or has a clock of its own differs by far more.
+  static constexpr std::int64_t kSameClockNs = 20'000'000;
+
+  /// The instant of the last frame() (the reference sensor's clock) and every sensor's orientation at
+  /// it, for the pose calibration.
   [[nodiscard]] std::int64_t frame_stamp_ns() const { return frame_stamp_ns_; }
   [[nodiscard]] std::span<const SensorReading> frame_sensors() const { return frame_sensors_; }
 
@@ -95,7 +103,12 @@ class FilterBank {
     std::optional<filters::Quat> mounting;  ///< sensor → segment
     std::int64_t last_stamp_ns = 0;
     std::int64_t last_receive_ns = 0;
+    ClockOffset clock;
   };
+
+  /// How far segment `index`'s clock is behind the reference's: add it to its stamps to get the
+  /// reference's; 0 for a clock taken to be the reference's.
+  [[nodiscard]] std::int64_t clock_shift(std::size_t index, std::optional<std::int64_t> reference) const;
 
   [[nodiscard]] Health health(std::size_t index, std::int64_t now_ns) const;
   /// Segment → skeleton frame of a sensor orientation of segment `index`.
