@@ -29,7 +29,8 @@ FilterBank::FilterBank(const ServerConfig& config)
   segments_.reserve(config.skeleton.segments.size());
   for (const auto& seg : config.skeleton.segments) {
     by_sensor_.emplace(seg.sensor, segments_.size());
-    segments_.push_back({&seg, IngestCheck(config.ingest), filters::make_filter(seg.filter), {}, {}, 0, 0, {}});
+    segments_.push_back(
+        {&seg, IngestCheck(config.ingest), filters::make_filter(seg.filter), {}, {}, 0, 0, {}});
   }
   const filters::Quat identity(1.0, 0.0, 0.0, 0.0);
   latest_SegToF_.assign(size(), identity);
