@@ -5,9 +5,9 @@
 #include <array>
 #include <cmath>
 
+#include "mocap/filters/attitude_bias_covariance.hpp"
 #include "mocap/filters/decoupled_correction.hpp"
 #include "mocap/filters/ekf_models.hpp"
-#include "mocap/filters/kalman_update.hpp"
 #include "mocap/filters/quaternion.hpp"
 #include "mocap/filters/sample_step.hpp"
 #include "mocap/filters/vector_observations.hpp"
@@ -16,8 +16,6 @@ namespace mocap::filters {
 
 namespace {
 using P = RobustTwoStageEkfParams;
-using Mat7 = Eigen::Matrix<double, 7, 7>;
-using Vec7 = Eigen::Matrix<double, 7, 1>;
 
 constexpr auto kFields = [] {
   constexpr std::array<ParamField<P>, 18> extra{{
@@ -135,13 +133,8 @@ void RobustTwoStageEkf::predict(const Eigen::Vector3d& gyr_S, double dt) {
   const Eigen::Vector3d w = gyr_S - state_.gyr_bias_S;
   const Eigen::Matrix4d a = params_.exact_transition ? transition_exact(w, dt) : transition(w, dt);
   const Eigen::Matrix<double, 4, 3> g = (0.5 * dt) * xi_matrix(q);  // ∂(A q)/∂ω = −∂(A q)/∂b
-  Mat7 f = Mat7::Identity();
-  f.topLeftCorner<4, 4>() = a;
-  f.topRightCorner<4, 3>() = -g;
-  state_.P = f * state_.P * f.transpose();
-  state_.P.topLeftCorner<4, 4>() += (params_.gyro_noise * params_.gyro_noise) * g * g.transpose();  // eq. 15
-  state_.P.bottomRightCorner<3, 3>().diagonal().array() +=
-      params_.gyro_bias_noise * params_.gyro_bias_noise * dt;
+  predict_attitude_bias_covariance(state_.P, a, g, params_.gyro_noise * params_.gyro_noise,  // eq. 15
+                                   params_.gyro_bias_noise * params_.gyro_bias_noise * dt);
   q = (a * q).normalized();
   state_.q_StoI = (a * state_.q_StoI).normalized();
 }
@@ -158,11 +151,8 @@ void RobustTwoStageEkf::detect_rest(const ImuSample& sample, double dt) {
 
 void RobustTwoStageEkf::correct_rest(const Eigen::Vector3d& gyr_S) {
   // At rest the gyro measures its bias: a direct measurement of the bias states.
-  Eigen::Matrix<double, 3, 7> h = Eigen::Matrix<double, 3, 7>::Zero();
-  h.rightCols<3>().setIdentity();
-  const double r = params_.rest_bias_noise * params_.rest_bias_noise;
-  const Vec7 dx = kalman_update<7, 3>(state_.P, h, Eigen::Vector3d::Constant(r),
-                                      Eigen::Vector3d(gyr_S - state_.gyr_bias_S));
+  const Vec7 dx = update_from_bias(state_.P, params_.rest_bias_noise * params_.rest_bias_noise,
+                                   Eigen::Vector3d(gyr_S - state_.gyr_bias_S));
   state_.gyr_bias_S += dx.tail<3>();
 }
 
@@ -196,10 +186,8 @@ void RobustTwoStageEkf::correct_accel(const Eigen::Vector3d& acc_S, double dt) {
   }
   const double r1 = params_.accel_variance(norm);  // eq. 16
   Quat& q = state_.q_StoE;
-  Eigen::Matrix<double, 3, 7> h = Eigen::Matrix<double, 3, 7>::Zero();
-  h.leftCols<4>() = h_vector_jacobian(q, up_E_);
   const Eigen::Vector3d residual = a / norm - h_vector(q, up_E_);
-  const Vec7 dx = kalman_update<7, 3>(state_.P, h, Eigen::Vector3d::Constant(r1), residual);
+  const Vec7 dx = update_from_attitude<3>(state_.P, h_vector_jacobian(q, up_E_), r1, residual);
   q = apply_decoupled_correction(q, dx.head<4>(), params_.decoupling, CorrectionPart::kTilt);
   const Eigen::Vector3d up_S = rotation_matrix(q).transpose() * up_E_;
   state_.gyr_bias_S += dx.tail<3>() - up_S * up_S.dot(dx.tail<3>());
@@ -245,10 +233,8 @@ void RobustTwoStageEkf::correct_mag(const Eigen::Vector3d& mag_S) {
   Vec7 dx;
   if (!params_.scalar_heading) {
     const Eigen::Vector3d m_E = mag_reference(q, m_S, params_.earth_frame);
-    Eigen::Matrix<double, 3, 7> h = Eigen::Matrix<double, 3, 7>::Zero();
-    h.leftCols<4>() = h_vector_jacobian(q, m_E);
-    dx = kalman_update<7, 3>(state_.P, h, Eigen::Vector3d::Constant(r2),
-                             Eigen::Vector3d(m_S - h_vector(q, m_E)));
+    dx = update_from_attitude<3>(state_.P, h_vector_jacobian(q, m_E), r2,
+                                 Eigen::Vector3d(m_S - h_vector(q, m_E)));
     diag_.r2_trace = 3.0 * r2;
   } else {
     // A scalar heading observation leaves the tilt covariance alone (see scalar_heading).
@@ -259,12 +245,10 @@ void RobustTwoStageEkf::correct_mag(const Eigen::Vector3d& mag_S) {
     const double heading_error = std::atan2(north.cross(b_E).dot(up_E_), north.dot(b_E));
     // ∂(heading)/∂q: the unit rotation about the earth's up moves q along u = ½ [0, up] ⊗ q, |u|² = ¼.
     const Eigen::Vector4d u = 0.5 * quat_mul<double>(Eigen::Vector4d(0.0, up_E_(0), up_E_(1), up_E_(2)), q);
-    Eigen::Matrix<double, 1, 7> h = Eigen::Matrix<double, 1, 7>::Zero();
-    h.leftCols<4>() = 4.0 * u.transpose();
     // σ_m per component of the unit field becomes σ_m / |horizontal part| in heading.
     const double r_heading = r2 / (horizontal * horizontal);
-    dx = kalman_update<7, 1>(state_.P, h, Eigen::Matrix<double, 1, 1>(r_heading),
-                             Eigen::Matrix<double, 1, 1>(-heading_error));
+    dx = update_from_attitude<1>(state_.P, Eigen::Matrix<double, 1, 4>(4.0 * u.transpose()), r_heading,
+                                 Eigen::Matrix<double, 1, 1>(-heading_error));
     diag_.r2_trace = r_heading;
   }
   q = apply_decoupled_correction(q, dx.head<4>(), params_.decoupling, CorrectionPart::kHeading);

@@ -21,4 +21,7 @@ mocap_add_test(mocap_two_stage_ekf_reference_test filters
   SOURCES two_stage_ekf_reference_test.cpp ${PROJECT_SOURCE_DIR}/tests/reference/two_stage_ekf_reference.cpp
   LIBS mocap::filters mocap::test_support)
 target_include_directories(mocap_two_stage_ekf_reference_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/reference)
+mocap_add_test(mocap_attitude_bias_covariance_test filters
+  SOURCES attitude_bias_covariance_test.cpp LIBS mocap::filters mocap::test_support)
+target_include_directories(mocap_attitude_bias_covariance_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/reference)
 mocap_add_test(mocap_simulated_motion_test filters SOURCES simulated_motion_test.cpp LIBS mocap::test_support)
