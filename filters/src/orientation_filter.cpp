@@ -5,6 +5,16 @@ namespace mocap::filters {
 
 namespace {
 
+/// The common diagnostics of a filter: RobustTwoStageEkf has them all, the others only whether they
+/// have started.
+FilterDiagnostics common_diagnostics(const RobustTwoStageEkf& f) { return f.diagnostics(); }
+template <class Filter>
+FilterDiagnostics common_diagnostics(const Filter& f) {
+  FilterDiagnostics d;
+  d.initialising = !f.state().initialised;
+  return d;
+}
+
 template <class Filter>
 class FilterAdapter final : public OrientationFilter {
  public:
@@ -14,6 +24,7 @@ class FilterAdapter final : public OrientationFilter {
   [[nodiscard]] Quat orientation() const override { return filter_.state().q_StoE; }
   [[nodiscard]] bool initialised() const override { return filter_.state().initialised; }
   void reset() override { filter_.reset(); }
+  [[nodiscard]] FilterDiagnostics diagnostics() const override { return common_diagnostics(filter_); }
 
  private:
   Filter filter_;

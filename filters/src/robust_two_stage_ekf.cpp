@@ -18,19 +18,24 @@ namespace {
 using P = RobustTwoStageEkfParams;
 
 constexpr auto kFields = [] {
-  constexpr std::array<ParamField<P>, 18> extra{{
+  constexpr std::array<ParamField<P>, 20> extra{{
       {"decoupling", "literal (eqs. 21/26) or geometric (earth-frame rotations)", &P::decoupling},
       {"exact_transition", "closed-form exp(dt/2 Omega) instead of first order", &P::exact_transition},
       {"gyro_bias_noise", "bias random walk (rad/s/sqrt(s)); 0 freezes the bias", &P::gyro_bias_noise},
       {"initial_bias_sigma", "bias sigma after initialisation (rad/s)", &P::initial_bias_sigma},
+      {"init_time", "start-up phase: raw accelerometer, bias held (s); 0 = none", &P::init_time},
       {"accel_filter_tau", "accelerometer low-pass in the inertial frame (s); 0 = raw", &P::accel_filter_tau},
       {"accel_gate", "skip stage 1 while |norm(a)-g| exceeds it (m/s^2); 0 = no gate", &P::accel_gate},
       {"accel_recovery_time", "a gate closed this long opens anyway (s)", &P::accel_recovery_time},
       {"rest_detection", "learn the gyro bias at rest", &P::rest_detection},
-      {"rest_gyro_threshold", "rate below which the sensor is still (rad/s)", &P::rest_gyro_threshold},
-      {"rest_accel_threshold", "accel deviation below which it is still (m/s^2)", &P::rest_accel_threshold},
+      {"rest_filter_tau", "time constant of the means rest compares with (s)", &P::rest_filter_tau},
+      {"rest_gyro_threshold", "gyro deviation from its mean, and mean, below which still (rad/s)",
+       &P::rest_gyro_threshold},
+      {"rest_accel_threshold", "accel deviation from its mean below which still (m/s^2)",
+       &P::rest_accel_threshold},
       {"rest_time", "stillness needed for rest (s)", &P::rest_time},
-      {"rest_bias_noise", "sigma of the zero-rate measurement at rest (rad/s)", &P::rest_bias_noise},
+      {"rest_bias_noise", "sigma of the mean gyro as a bias measurement at rest (rad/s)",
+       &P::rest_bias_noise},
       {"scalar_heading", "stage 2 measures heading only, not the paper's 3-vector", &P::scalar_heading},
       {"use_mag", "false: 6D, no magnetometer", &P::use_mag},
       {"mag_rejection", "skip stage 2 while the field is disturbed", &P::mag_rejection},
@@ -45,10 +50,13 @@ constexpr auto kFields = [] {
   return fields;
 }();
 
-/// Dip angle (rad, positive below the horizon) of a field direction seen at orientation q.
-double dip_angle(const Quat& q_StoE, const Eigen::Vector3d& mag_unit_S, const Eigen::Vector3d& up_E) {
-  return -std::asin(std::clamp(rotate(q_StoE, mag_unit_S).dot(up_E), -1.0, 1.0));
+/// Length of the horizontal part of a unit vector in earth coordinates.
+double horizontal_fraction(const Eigen::Vector3d& v_E, const Eigen::Vector3d& up_E) {
+  return (v_E - v_E.dot(up_E) * up_E).norm();
 }
+
+/// A field within 3° of the vertical says nothing about heading.
+constexpr double kMinHorizontalFraction = 0.05;
 
 bool close_to(const MagFieldReference& ref, double norm, double dip, const P& p) {
   return std::abs(norm - ref.norm) <= p.mag_norm_tolerance * ref.norm &&
@@ -66,6 +74,7 @@ RobustTwoStageEkfParams RobustTwoStageEkfParams::paper() {
   p.exact_transition = false;
   p.gyro_bias_noise = 0.0;
   p.initial_bias_sigma = 0.0;
+  p.init_time = 0.0;
   p.accel_filter_tau = 0.0;
   p.accel_gate = 0.0;
   p.rest_detection = false;
@@ -81,51 +90,77 @@ std::vector<ParamError> RobustTwoStageEkfParams::validate() const {
   require_non_negative(*this, fields(), errors);
   validate_into(errors);
   if (rest_detection && rest_bias_noise == 0.0) errors.push_back({"rest_bias_noise", "must be > 0"});
+  if (rest_detection && rest_filter_tau == 0.0) errors.push_back({"rest_filter_tau", "must be > 0"});
   if (mag_rejection && mag_recovery_time == 0.0) errors.push_back({"mag_recovery_time", "must be > 0"});
   return errors;
 }
 
 RobustTwoStageEkf::RobustTwoStageEkf(const RobustTwoStageEkfParams& params)
-    : params_(params), up_E_(up_axis(params.earth_frame)) {}
+    : params_(params),
+      up_E_(up_axis(params.earth_frame)),
+      north_E_(north_axis(params.earth_frame)),
+      acc_lp_(params.accel_filter_tau),
+      rest_detector_({params.rest_filter_tau, params.rest_gyro_threshold, params.rest_accel_threshold,
+                      params.rest_time}) {}
 
 void RobustTwoStageEkf::update(const ImuSample& sample) {
   diag_ = {};
   const SampleStep step = SampleStep::decide(state_.initialised, state_.last_stamp_ns, sample);
   diag_.skipped = step.kind == SampleStep::Kind::kSkip;
-  if (diag_.skipped) return;
   if (step.kind == SampleStep::Kind::kInitialise) {
     initialise(sample);
     state_.last_stamp_ns = sample.stamp_ns;
+  }
+  if (step.kind != SampleStep::Kind::kPropagate) {
+    fill_diagnostics();
     return;
   }
   state_.last_stamp_ns = sample.stamp_ns;
   diag_.dt = step.dt;
   predict(sample.gyr_S, step.dt);
-  if (params_.rest_detection) {
-    detect_rest(sample, step.dt);
-    if (diag_.at_rest) correct_rest(sample.gyr_S);
+  const bool accel = has_accel(sample);
+  if (params_.rest_detection && accel) {
+    diag_.at_rest = rest_detector_.update(state_.rest, sample.gyr_S, sample.acc_S, step.dt);
+    if (diag_.at_rest) correct_rest();
   }
-  if (has_accel(sample)) correct_accel(sample.acc_S, step.dt);
+  if (!state_.started) {
+    state_.started = diag_.at_rest ||
+                     1e-9 * static_cast<double>(sample.stamp_ns - state_.init_stamp_ns) >= params_.init_time;
+  }
+  if (accel) correct_accel(sample.acc_S, step.dt);
   if (params_.use_mag && sample.has_mag()) {
-    if (accept_mag(sample.mag_S, step.dt)) {
-      correct_mag(sample.mag_S);
+    const double norm = sample.mag_S.norm();
+    const Eigen::Vector3d b_E = rotate(state_.q_StoE, Eigen::Vector3d(sample.mag_S / norm));
+    // A sparse magnetometer (20 Hz beside a 100 Hz gyro) is timed by its own samples.
+    const double dt_mag = state_.last_mag_stamp_ns > 0
+                              ? 1e-9 * static_cast<double>(sample.stamp_ns - state_.last_mag_stamp_ns)
+                              : step.dt;
+    state_.last_mag_stamp_ns = sample.stamp_ns;
+    if (accept_mag(b_E, norm, dt_mag)) {
+      correct_mag(sample.mag_S / norm, b_E);
     } else {
       diag_.mag_rejected = true;
     }
   }
+  fill_diagnostics();
 }
 
 void RobustTwoStageEkf::initialise(const ImuSample& sample) {
-  const Eigen::Vector3d mag_S = params_.use_mag ? sample.mag_S : Eigen::Vector3d::Constant(NAN);
+  const bool mag = params_.use_mag && sample.has_mag();
   state_ = {};
-  state_.q_StoE = orientation_from_vectors(sample.acc_S, mag_S, params_.earth_frame);
+  state_.q_StoE = orientation_from_vectors(sample.acc_S, mag ? sample.mag_S : Eigen::Vector3d::Constant(NAN),
+                                           params_.earth_frame);
+  state_.heading_initialised =
+      mag && horizontal_fraction(rotate(state_.q_StoE, Eigen::Vector3d(sample.mag_S.normalized())), up_E_) >=
+                 kMinHorizontalFraction;
   state_.P.setZero();
   state_.P.topLeftCorner<4, 4>().diagonal().setConstant(params_.initial_covariance);
   state_.P.bottomRightCorner<3, 3>().diagonal().setConstant(params_.initial_bias_sigma *
                                                             params_.initial_bias_sigma);
   state_.q_StoI = state_.q_StoE;
-  state_.acc_rest_mean_S = sample.acc_S;
   state_.initialised = true;
+  state_.init_stamp_ns = sample.stamp_ns;
+  state_.started = params_.init_time <= 0.0;
 }
 
 void RobustTwoStageEkf::predict(const Eigen::Vector3d& gyr_S, double dt) {
@@ -139,40 +174,31 @@ void RobustTwoStageEkf::predict(const Eigen::Vector3d& gyr_S, double dt) {
   state_.q_StoI = (a * state_.q_StoI).normalized();
 }
 
-void RobustTwoStageEkf::detect_rest(const ImuSample& sample, double dt) {
-  Eigen::Vector3d& mean = state_.acc_rest_mean_S;
-  // The mean settles within about a quarter of rest_time, so a rest is seen about rest_time after it begins.
-  mean += std::min(1.0, 4.0 * dt / params_.rest_time) * (sample.acc_S - mean);
-  const bool still = (sample.gyr_S - state_.gyr_bias_S).norm() < params_.rest_gyro_threshold &&
-                     (sample.acc_S - mean).norm() < params_.rest_accel_threshold;
-  state_.rest_duration = still ? state_.rest_duration + dt : 0.0;
-  diag_.at_rest = state_.rest_duration >= params_.rest_time;
-}
-
-void RobustTwoStageEkf::correct_rest(const Eigen::Vector3d& gyr_S) {
-  // At rest the gyro measures its bias: a direct measurement of the bias states.
+void RobustTwoStageEkf::correct_rest() {
+  // At rest the mean gyro measures its bias: a direct measurement of the bias states.
   const Vec7 dx = update_from_bias(state_.P, params_.rest_bias_noise * params_.rest_bias_noise,
-                                   Eigen::Vector3d(gyr_S - state_.gyr_bias_S));
+                                   Eigen::Vector3d(state_.rest.gyr_mean_S - state_.gyr_bias_S));
   state_.gyr_bias_S += dx.tail<3>();
 }
 
 Eigen::Vector3d RobustTwoStageEkf::filtered_accel(const Eigen::Vector3d& acc_S, double dt) {
   if (params_.accel_filter_tau <= 0.0) return acc_S;
-  if (!acc_lp_ || std::abs(dt - acc_lp_dt_) > 1e-3 * dt) {
-    acc_lp_.emplace(params_.accel_filter_tau, dt);
-    acc_lp_dt_ = dt;
-  }
-  const Eigen::Vector3d acc_I = rotate(state_.q_StoI, acc_S);
+  const SecondOrderLowPass& lp = acc_lp_.at(dt);
+  const Eigen::Matrix3d c_StoI = rotation_matrix(state_.q_StoI);
   if (!state_.acc_lp_primed) {
-    state_.acc_I_lp = acc_lp_->steady(acc_I);
+    // The low-pass starts from the gravity the estimate already has (after the start-up phase, a
+    // better one than any single sample), so that it continues the estimate instead of jumping.
+    state_.acc_I_lp = lp.steady(params_.gravity * (c_StoI * h_vector(state_.q_StoE, up_E_)));
     state_.acc_lp_primed = true;
   }
-  const Eigen::Vector3d acc_I_filtered = acc_lp_->step(acc_I, state_.acc_I_lp);
-  return rotation_matrix(state_.q_StoI).transpose() * acc_I_filtered;
+  return c_StoI.transpose() * lp.step(c_StoI * acc_S, state_.acc_I_lp);
 }
 
 void RobustTwoStageEkf::correct_accel(const Eigen::Vector3d& acc_S, double dt) {
-  const Eigen::Vector3d a = filtered_accel(acc_S, dt);
+  // Starting up, the raw accelerometer: its tilt is current, while the low-pass would hold the first
+  // sample's for seconds.
+  const bool starting = initialising();
+  const Eigen::Vector3d a = starting ? acc_S : filtered_accel(acc_S, dt);
   const double norm = a.norm();
   if (!(norm > 0.0)) return;
   if (params_.accel_gate > 0.0 && std::abs(norm - params_.gravity) > params_.accel_gate) {
@@ -187,23 +213,25 @@ void RobustTwoStageEkf::correct_accel(const Eigen::Vector3d& acc_S, double dt) {
   const double r1 = params_.accel_variance(norm);  // eq. 16
   Quat& q = state_.q_StoE;
   const Eigen::Vector3d residual = a / norm - h_vector(q, up_E_);
-  const Vec7 dx = update_from_attitude<3>(state_.P, h_vector_jacobian(q, up_E_), r1, residual);
+  const BiasUpdate bias = starting ? BiasUpdate::kHeld : BiasUpdate::kEstimated;
+  const Vec7 dx = update_from_attitude<3>(state_.P, h_vector_jacobian(q, up_E_), r1, residual, bias);
   q = apply_decoupled_correction(q, dx.head<4>(), params_.decoupling, CorrectionPart::kTilt);
-  const Eigen::Vector3d up_S = rotation_matrix(q).transpose() * up_E_;
-  state_.gyr_bias_S += dx.tail<3>() - up_S * up_S.dot(dx.tail<3>());
+  if (!starting) {
+    const Eigen::Vector3d up_S = h_vector(q, up_E_);
+    state_.gyr_bias_S += dx.tail<3>() - up_S * up_S.dot(dx.tail<3>());
+  }
   diag_.accel_used = true;
   diag_.r1_trace = 3.0 * r1;
+  diag_.accel_innovation = residual.norm();
 }
 
-bool RobustTwoStageEkf::accept_mag(const Eigen::Vector3d& mag_S, double dt) {
+bool RobustTwoStageEkf::accept_mag(const Eigen::Vector3d& b_E, double norm, double dt) {
   if (!params_.mag_rejection) return true;
-  const double norm = mag_S.norm();
-  const double dip = dip_angle(state_.q_StoE, mag_S / norm, up_E_);
+  const double dip = -std::asin(std::clamp(b_E.dot(up_E_), -1.0, 1.0));
   auto& ref = state_.mag_reference;
-  if (!ref) {
-    ref = MagFieldReference{norm, dip};
-    return true;
-  }
+  if (!ref) ref = MagFieldReference{norm, dip};
+  diag_.mag_norm_ratio = norm / ref->norm;
+  diag_.mag_dip_error = dip - ref->dip;
   const double alpha = std::min(1.0, dt / params_.mag_recovery_time);
   if (close_to(*ref, norm, dip, params_)) {
     track(*ref, norm, dip, alpha);
@@ -226,35 +254,63 @@ bool RobustTwoStageEkf::accept_mag(const Eigen::Vector3d& mag_S, double dt) {
   return false;
 }
 
-void RobustTwoStageEkf::correct_mag(const Eigen::Vector3d& mag_S) {
-  const Eigen::Vector3d m_S = mag_S.normalized();
+void RobustTwoStageEkf::set_heading_from(const Eigen::Vector3d& b_E) {
+  const double heading_error = std::atan2(north_E_.cross(b_E).dot(up_E_), north_E_.dot(b_E));
+  state_.q_StoE = quat_mul<double>(quat_from_rotation_vector(-heading_error * up_E_), state_.q_StoE);
+  // What the filter knew of the heading before was nothing, and any correlation it had built with the
+  // bias is with that nothing: start the attitude's covariance afresh.
+  state_.P.topLeftCorner<4, 4>() = params_.initial_covariance * Eigen::Matrix4d::Identity();
+  state_.P.topRightCorner<4, 3>().setZero();
+  state_.P.bottomLeftCorner<3, 4>().setZero();
+  state_.heading_initialised = true;
+  diag_.heading_innovation = -heading_error;
+}
+
+void RobustTwoStageEkf::correct_mag(const Eigen::Vector3d& m_S, const Eigen::Vector3d& b_E) {
+  const double horizontal = horizontal_fraction(b_E, up_E_);
+  if (horizontal < kMinHorizontalFraction) return;
+  diag_.mag_used = true;
+  if (!state_.heading_initialised) {
+    // The first field sample sets the heading, whenever it comes: a linearised update from an arbitrary
+    // heading would take many seconds and, through the covariance, turn the error into a bias.
+    set_heading_from(b_E);
+    return;
+  }
   Quat& q = state_.q_StoE;
   const double r2 = params_.mag_noise * params_.mag_noise;
+  const BiasUpdate bias = initialising() ? BiasUpdate::kHeld : BiasUpdate::kEstimated;
   Vec7 dx;
   if (!params_.scalar_heading) {
     const Eigen::Vector3d m_E = mag_reference(q, m_S, params_.earth_frame);
-    dx = update_from_attitude<3>(state_.P, h_vector_jacobian(q, m_E), r2,
-                                 Eigen::Vector3d(m_S - h_vector(q, m_E)));
+    const Eigen::Vector3d residual = m_S - h_vector(q, m_E);
+    dx = update_from_attitude<3>(state_.P, h_vector_jacobian(q, m_E), r2, residual, bias);
     diag_.r2_trace = 3.0 * r2;
+    diag_.heading_innovation = residual.norm();
   } else {
     // A scalar heading observation leaves the tilt covariance alone (see scalar_heading).
-    const Eigen::Vector3d b_E = rotate(q, m_S);
-    const Eigen::Vector3d north = north_axis(params_.earth_frame);
-    const double horizontal = (b_E - b_E.dot(up_E_) * up_E_).norm();
-    if (horizontal < 0.05) return;  // a field within 3° of vertical says nothing about heading
-    const double heading_error = std::atan2(north.cross(b_E).dot(up_E_), north.dot(b_E));
+    const double heading_error = std::atan2(north_E_.cross(b_E).dot(up_E_), north_E_.dot(b_E));
     // ∂(heading)/∂q: the unit rotation about the earth's up moves q along u = ½ [0, up] ⊗ q, |u|² = ¼.
     const Eigen::Vector4d u = 0.5 * quat_mul<double>(Eigen::Vector4d(0.0, up_E_(0), up_E_(1), up_E_(2)), q);
     // σ_m per component of the unit field becomes σ_m / |horizontal part| in heading.
     const double r_heading = r2 / (horizontal * horizontal);
     dx = update_from_attitude<1>(state_.P, Eigen::Matrix<double, 1, 4>(4.0 * u.transpose()), r_heading,
-                                 Eigen::Matrix<double, 1, 1>(-heading_error));
+                                 Eigen::Matrix<double, 1, 1>(-heading_error), bias);
     diag_.r2_trace = r_heading;
+    diag_.heading_innovation = -heading_error;
   }
   q = apply_decoupled_correction(q, dx.head<4>(), params_.decoupling, CorrectionPart::kHeading);
-  const Eigen::Vector3d up_S = rotation_matrix(q).transpose() * up_E_;
-  state_.gyr_bias_S += up_S * up_S.dot(dx.tail<3>());
-  diag_.mag_used = true;
+  if (bias == BiasUpdate::kEstimated) {
+    const Eigen::Vector3d up_S = h_vector(q, up_E_);
+    state_.gyr_bias_S += up_S * up_S.dot(dx.tail<3>());
+  }
+}
+
+void RobustTwoStageEkf::fill_diagnostics() {
+  diag_.initialising = initialising();
+  diag_.heading_initialised = state_.heading_initialised;
+  diag_.bias_estimated = params_.gyro_bias_noise > 0.0 || params_.initial_bias_sigma > 0.0;
+  diag_.gyr_bias_S = state_.gyr_bias_S;
+  diag_.gyr_bias_sigma = state_.P.bottomRightCorner<3, 3>().diagonal().cwiseMax(0.0).cwiseSqrt();
 }
 
 }  // namespace mocap::filters

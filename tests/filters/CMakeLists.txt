@@ -10,6 +10,8 @@ mocap_add_test(mocap_ekf_models_jacobian_test filters
 mocap_add_test(mocap_two_stage_ekf_test filters SOURCES two_stage_ekf_test.cpp LIBS mocap::filters mocap::test_support)
 mocap_add_test(mocap_robust_two_stage_ekf_test filters
   SOURCES robust_two_stage_ekf_test.cpp LIBS mocap::filters mocap::test_support)
+mocap_add_test(mocap_robust_two_stage_ekf_startup_test filters
+  SOURCES robust_two_stage_ekf_startup_test.cpp LIBS mocap::filters mocap::test_support)
 mocap_add_test(mocap_ekf_noise_params_test filters SOURCES ekf_noise_params_test.cpp LIBS mocap::filters)
 mocap_add_test(mocap_single_ekf_test filters SOURCES single_ekf_test.cpp LIBS mocap::filters mocap::test_support)
 mocap_add_test(mocap_madgwick_test filters SOURCES madgwick_test.cpp LIBS mocap::filters mocap::test_support)

@@ -19,6 +19,10 @@ namespace {
 template <class P>
 struct ConcreteFilter;
 template <>
+struct ConcreteFilter<RobustTwoStageEkfParams> {
+  using type = RobustTwoStageEkf;
+};
+template <>
 struct ConcreteFilter<TwoStageEkfParams> {
   using type = TwoStageEkf;
 };
@@ -153,6 +157,28 @@ TEST(Validate, FlagsZeroMeasurementNoise) {
   EXPECT_EQ(errors.front().field, "mag_noise");
 }
 
+/// The view's fields are the robust filter's own; the other filters report only whether they started.
+void expect_same_diagnostics(const FilterDiagnostics& view, const RobustTwoStageEkf& f) {
+  const RobustTwoStageEkfDiagnostics& d = f.diagnostics();
+  EXPECT_EQ(view.initialising, d.initialising);
+  EXPECT_EQ(view.at_rest, d.at_rest);
+  EXPECT_EQ(view.accel_gated, d.accel_gated);
+  EXPECT_EQ(view.mag_rejected, d.mag_rejected);
+  EXPECT_EQ(view.heading_initialised, d.heading_initialised);
+  EXPECT_TRUE(view.bias_estimated);
+  EXPECT_EQ(view.gyr_bias_S, f.state().gyr_bias_S);
+  EXPECT_EQ(view.gyr_bias_sigma, d.gyr_bias_sigma);
+  EXPECT_EQ(view.accel_innovation, d.accel_innovation);
+  EXPECT_EQ(view.heading_innovation, d.heading_innovation);
+  EXPECT_EQ(view.mag_norm_ratio, d.mag_norm_ratio);
+  EXPECT_EQ(view.mag_dip_error, d.mag_dip_error);
+}
+template <class Filter>
+void expect_same_diagnostics(const FilterDiagnostics& view, const Filter& f) {
+  EXPECT_EQ(view.initialising, !f.state().initialised);
+  EXPECT_FALSE(view.bias_estimated);
+}
+
 TEST(MakeFilter, OutputEqualsTheConcreteClass) {
   const test::SimulatedTrace trace = test::noisy_wobble_trace(5.0);
   for (std::string_view name : kFilterNames) {
@@ -180,6 +206,7 @@ TEST(MakeFilter, OutputEqualsTheConcreteClass) {
               chosen->update(s);
               const Quat a = chosen->orientation(), b = concrete.state().q_StoE;
               for (int c = 0; c < 4; ++c) ASSERT_EQ(a(c), b(c)) << name << " at stamp " << s.stamp_ns;
+              expect_same_diagnostics(chosen->diagnostics(), concrete);
             }
             EXPECT_TRUE(chosen->initialised());
             chosen->reset();

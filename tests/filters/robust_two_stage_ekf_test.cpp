@@ -145,17 +145,19 @@ TEST(RobustTwoStageEkfBias, InMotionTheEstimateAgreesWithItsCovarianceOnRawAccel
   RobustTwoStageEkfParams raw;
   raw.accel_filter_tau = 0.0;
   const auto [sigmas, norm] = motion_only_bias_error(raw);
-  EXPECT_LT(sigmas, 3.0);  // measured 0.8
-  EXPECT_LT(norm, 0.002);  // measured 8e-4
+  EXPECT_LT(sigmas, 3.0);  // measured 0.3
+  EXPECT_LT(norm, 0.002);  // measured 4e-4
 }
 
-// SUSPECTED FILTER PROBLEM (filters/, not fixed here): with the default accel_filter_tau = 2 the bias
-// estimate in motion moves away from the truth while its σ shrinks. Measured after 20 s: error
-// (-0.0098, -0.0054, -0.0149) rad/s against σ (0.0009, 0.0008, 0.0011), i.e. 6-13 σ, norm 0.0186 (the
-// true bias is 0.027); with tau = 0 it is 0.0008 within 1 σ (the test above). Stage 1 treats the
-// low-passed accelerometer as a white measurement of the current tilt, but the low-pass lags gravity's
-// drift in the frame I (propagated with the biased gyro) by seconds, so the bias feedback sees old,
-// correlated residuals. Rest detection hides it where the sensor rests.
+// KNOWN FILTER PROBLEM (smaller since the start-up phase, still open): with the default accel_filter_tau
+// = 2 the bias estimate in motion is further from the truth than its σ says. Measured after 20 s: error
+// (0.0014, 0.0029, 0.0008) rad/s against σ (0.0010, 0.0009, 0.0012), i.e. up to 3.1 σ, norm 0.0033 (the
+// true bias is 0.027; before the start-up phase held the bias in the first seconds: 6-13 σ, norm
+// 0.0186); with tau = 0 it is 0.0004 within 1 σ (the test above). Stage 1 treats the low-passed
+// accelerometer as a white measurement of the current tilt, but the low-pass lags gravity's drift in the
+// frame I (propagated with the biased gyro) by seconds, so the bias feedback sees old, correlated
+// residuals. Rest detection hides it where the sensor rests. On BROAD, replacing this feedback by the
+// truth's constant bias makes inclination worse (0.760° against 0.738°), so it is not what limits it.
 TEST(RobustTwoStageEkfBias, DISABLED_InMotionTheEstimateAgreesWithItsCovarianceWithTheDefaultLowPass) {
   const auto [sigmas, norm] = motion_only_bias_error({});
   EXPECT_LT(sigmas, 3.0);
@@ -175,7 +177,7 @@ TEST(RobustTwoStageEkfBias, EstimatedBiasKeepsTheHeadingWhileTheMagnetometerIsAb
   const double ignored = heading_error_after_mag_loss(without_bias_estimation());
   std::cout << "heading error after 30 s without magnetometer: bias estimated " << estimated / kDeg
             << " deg, bias ignored " << ignored / kDeg << " deg, ratio " << ignored / estimated << "\n";
-  EXPECT_GT(ignored, 4.0 * estimated);  // measured 8.9
+  EXPECT_GT(ignored, 4.0 * estimated);  // measured 409 (8.9 before the rest detector low-passed the gyro)
 }
 
 TEST(RobustTwoStageEkfRest, StaticSensorIsAtRestFromRestTimeOn) {
@@ -206,10 +208,10 @@ TEST(RobustTwoStageEkfRest, AtRestOnlyAfterRestTimeOfStillness) {
   }
   const double delay = time_of(first_rest) - 20.0;
   std::cout << "at rest " << delay << " s after the motion stopped\n";
-  // Beyond rest_time the accelerometer's recent mean (a first-order lag of rest_time) must first come
-  // within rest_accel_threshold of the new pose: measured 5.86 s in all.
+  // Beyond rest_time the gyro's and the accelerometer's means (time constant rest_filter_tau) must first
+  // settle on the new pose: measured 3.42 s in all.
   EXPECT_GE(delay, RobustTwoStageEkfParams{}.rest_time);
-  EXPECT_LE(delay, 7.0);
+  EXPECT_LE(delay, 5.0);
   for (std::size_t i = 0; i < r.diag.size(); ++i) {
     if (!still(i)) {
       ASSERT_FALSE(r.diag[i].at_rest) << "moving at t = " << time_of(i);
@@ -274,13 +276,15 @@ TEST(RobustTwoStageEkfMag, RejectsADisturbanceAndKeepsTheHeading) {
             << heading_max(rejecting, 20.0, 30.0) / kDeg << " deg, trusting "
             << heading_max(trusted, 20.0, 30.0) / kDeg << " deg; after it, rejecting "
             << heading_max(rejecting, 30.0, 50.0) / kDeg << " deg\n";
-  EXPECT_LT(heading_max(rejecting, 20.0, 30.0), 2.0 * kDeg);  // measured 0.87
-  EXPECT_GT(heading_max(trusted, 20.0, 30.0), 10.0 * kDeg);   // measured 15.9
-  EXPECT_LT(heading_max(rejecting, 30.0, 50.0), 2.0 * kDeg);  // measured 0.83
+  EXPECT_LT(heading_max(rejecting, 20.0, 30.0), 2.0 * kDeg);  // measured 0.10
+  EXPECT_GT(heading_max(trusted, 20.0, 30.0), 10.0 * kDeg);   // measured 16.7
+  EXPECT_LT(heading_max(rejecting, 30.0, 50.0), 2.0 * kDeg);  // measured 0.16
   for (std::size_t i = 1; i < rejecting.diag.size(); ++i) {
     const bool disturbed = i >= at(20.0) && i < at(30.0);
     ASSERT_EQ(rejecting.diag[i].mag_rejected, disturbed) << "t = " << time_of(i);
     ASSERT_EQ(rejecting.diag[i].mag_used, !disturbed) << "t = " << time_of(i);
+    // The diagnostics show why: the field is half again as strong as the one learned.
+    ASSERT_NEAR(rejecting.diag[i].mag_norm_ratio, disturbed ? 1.5 : 1.0, 0.1) << "t = " << time_of(i);
   }
 }
 
@@ -309,8 +313,8 @@ TEST(RobustTwoStageEkfMag, AcceptsANewSteadyFieldAfterTheRecoveryTimeWithoutAHea
   const double after = test::error_stats(r.q, trace.truth, accepted, r.q.size(), test::heading_error).max;
   std::cout << "heading error before acceptance " << before / kDeg << " deg, max after " << after / kDeg
             << " deg, largest change per sample around it " << largest_step / kDeg << " deg\n";
-  EXPECT_LT(largest_step, 0.05 * kDeg);  // measured 0.011
-  EXPECT_LT(after, 2.0 * kDeg);          // measured 1.09, as before (1.08)
+  EXPECT_LT(largest_step, 0.05 * kDeg);  // measured 0.010
+  EXPECT_LT(after, 2.0 * kDeg);          // measured 0.15
 }
 
 TEST(RobustTwoStageEkfAccelGate, SkipsStageOneUnderStrongAccelerationUntilTheRecoveryTime) {
@@ -342,7 +346,7 @@ TEST(RobustTwoStageEkfAccelGate, SkipsStageOneUnderStrongAccelerationUntilTheRec
   };
   std::cout << "tilt error when the gate reopens: gated " << tilt_at(gated, reopen - 0.05) / kDeg
             << " deg, without gate " << tilt_at(open, reopen - 0.05) / kDeg << " deg\n";
-  EXPECT_LT(tilt_at(gated, reopen - 0.05), 0.1 * tilt_at(open, reopen - 0.05));  // measured 0.11 vs 9.5
+  EXPECT_LT(tilt_at(gated, reopen - 0.05), 0.1 * tilt_at(open, reopen - 0.05));  // measured 0.08 vs 9.7
 }
 
 /// A state from the middle of a noisy run, so that P has bias cross-covariances.
@@ -405,7 +409,7 @@ TEST_P(RobustTwoStageEkfFrames, FirstSampleInitialisesToTheTrueOrientation) {
 
 TEST_P(RobustTwoStageEkfFrames, StaticSensorConvergesFromAnOffsetStart) {
   // Slower than TwoStageEkf (0.003° after 20 s): the tuned mag_noise is six times the paper's. Measured
-  // after 60 s: 0.015° (ENU), 0.055° (NED).
+  // after 60 s: 0.033° (ENU), 0.034° (NED).
   test::expect_static_convergence<RobustTwoStageEkf>(RobustTwoStageEkfParams{}, GetParam(), true, 60.0,
                                                      0.1 * kDeg);
 }
@@ -446,10 +450,10 @@ TEST(RobustTwoStageEkf6D, HeadingDriftIsBoundedByTheBiasError) {
   std::cout << "6D heading drift over 20 s of motion: bias estimated " << drift(estimated) / kDeg
             << " deg (integral of the bias error " << bias_error_integral / kDeg << " deg), bias ignored "
             << drift(ignored) / kDeg << " deg\n";
-  // Measured: 8.5° against an integral of 11.3°; bias ignored 12.9°. Only this much better because the
-  // 6D bias estimate leaves the first rest still 0.011 rad/s off (see the DISABLED_ bias test above).
+  // Measured: 0.18° against an integral of 0.31°; bias ignored 12.9° (before the rest detector low-passed
+  // the gyro, the first rest left the bias 0.011 rad/s off and the drift was 8.5°).
   EXPECT_LE(drift(estimated), bias_error_integral + 0.5 * kDeg);
-  EXPECT_LT(drift(estimated), 0.8 * drift(ignored));
+  EXPECT_LT(drift(estimated), 0.1 * drift(ignored));
 }
 
 TEST(RobustTwoStageEkf, StaysUnitNormOverALongNoisyRun) {
@@ -470,8 +474,11 @@ void expect_same_state(const RobustTwoStageEkfState& a, const RobustTwoStageEkfS
   EXPECT_EQ(a.q_StoI, b.q_StoI);
   EXPECT_EQ(a.acc_I_lp.s1, b.acc_I_lp.s1);
   EXPECT_EQ(a.acc_I_lp.s2, b.acc_I_lp.s2);
-  EXPECT_EQ(a.acc_rest_mean_S, b.acc_rest_mean_S);
-  EXPECT_EQ(a.rest_duration, b.rest_duration);
+  EXPECT_EQ(a.rest.gyr_mean_S, b.rest.gyr_mean_S);
+  EXPECT_EQ(a.rest.acc_mean_S, b.rest.acc_mean_S);
+  EXPECT_EQ(a.rest.still_duration, b.rest.still_duration);
+  EXPECT_EQ(a.started, b.started);
+  EXPECT_EQ(a.heading_initialised, b.heading_initialised);
   ASSERT_EQ(a.mag_reference.has_value(), b.mag_reference.has_value());
   EXPECT_EQ(a.mag_reference->norm, b.mag_reference->norm);
   EXPECT_EQ(a.mag_reference->dip, b.mag_reference->dip);
@@ -485,7 +492,7 @@ TEST(RobustTwoStageEkf, RestoredSnapshotContinuesIdentically) {
   RobustTwoStageEkf unbroken;
   test::run_filter(unbroken, {trace.samples.begin(), trace.samples.begin() + split});
   const RobustTwoStageEkfState snapshot = unbroken.state();
-  ASSERT_GT(snapshot.rest_duration, 0.0);
+  ASSERT_GT(snapshot.rest.still_duration, 0.0);
   const std::vector<Quat> expected =
       test::run_filter(unbroken, {trace.samples.begin() + split, trace.samples.end()});
 

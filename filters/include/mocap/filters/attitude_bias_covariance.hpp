@@ -41,13 +41,30 @@ inline void predict_attitude_bias_covariance(Mat7& P, const Eigen::Matrix4d& A,
   P.bottomRightCorner<3, 3>().diagonal().array() += bias_variance;
 }
 
+/// Whether a measurement of the quaternion may correct the bias through their covariance.
+enum class BiasUpdate {
+  kEstimated,  ///< the Kalman update of all 7 states
+  /// The bias is a "consider" state (Schmidt): its estimate and variance stay, while the quaternion's
+  /// update still accounts for it. For a gain with zero bias rows the Joseph form reduces to exactly
+  /// this, so no Joseph product is needed.
+  kHeld,
+};
+
 /// One scalar measurement with P Hᵀ = `pht` and H P Hᵀ + r = `s`: dx ← dx + K·innovation and
 /// P ← (I − K H) P = P − u uᵀ with K = pht / s and u = pht / √s, so that P stays symmetric to the last
-/// bit and no M×M inverse is formed.
-inline void fuse_scalar(Mat7& P, Vec7& dx, const Vec7& pht, double s, double innovation) {
-  dx += (innovation / s) * pht;
+/// bit and no M×M inverse is formed. With BiasUpdate::kHeld, K's bias rows are zero: dx's bias part and
+/// P's bias block stay as they are.
+inline void fuse_scalar(Mat7& P, Vec7& dx, const Vec7& pht, double s, double innovation, BiasUpdate bias) {
   const Vec7 u = pht / std::sqrt(s);
-  P.noalias() -= u * u.transpose();
+  if (bias == BiasUpdate::kEstimated) {
+    dx += (innovation / s) * pht;
+    P.noalias() -= u * u.transpose();
+  } else {
+    dx.head<4>() += (innovation / s) * pht.head<4>();
+    P.topLeftCorner<4, 4>().noalias() -= u.head<4>() * u.head<4>().transpose();
+    P.topRightCorner<4, 3>().noalias() -= u.head<4>() * u.tail<3>().transpose();
+    P.bottomLeftCorner<3, 4>() = P.topRightCorner<4, 3>().transpose();
+  }
 }
 
 /// Update by a measurement of the quaternion alone, H = [H_q 0] (stages 1 and 2), with R = r I; returns
@@ -55,12 +72,13 @@ inline void fuse_scalar(Mat7& P, Vec7& dx, const Vec7& pht, double s, double inn
 /// as all at once (eqs. 19, 23), as PX4's EKF2 fuses each axis.
 template <int M>
 Vec7 update_from_attitude(Mat7& P, const Eigen::Matrix<double, M, 4>& H_q, double r,
-                          const Eigen::Matrix<double, M, 1>& residual) {
+                          const Eigen::Matrix<double, M, 1>& residual,
+                          BiasUpdate bias = BiasUpdate::kEstimated) {
   Vec7 dx = Vec7::Zero();
   for (int i = 0; i < M; ++i) {
     const Eigen::Vector4d h = H_q.row(i).transpose();
     const Vec7 pht = P.leftCols<4>() * h;
-    fuse_scalar(P, dx, pht, h.dot(pht.head<4>()) + r, residual(i) - h.dot(dx.head<4>()));
+    fuse_scalar(P, dx, pht, h.dot(pht.head<4>()) + r, residual(i) - h.dot(dx.head<4>()), bias);
   }
   return dx;
 }
@@ -71,7 +89,7 @@ inline Vec7 update_from_bias(Mat7& P, double r, const Eigen::Vector3d& residual)
   Vec7 dx = Vec7::Zero();
   for (int i = 0; i < 3; ++i) {
     const Vec7 pht = P.col(4 + i);
-    fuse_scalar(P, dx, pht, pht(4 + i) + r, residual(i) - dx(4 + i));
+    fuse_scalar(P, dx, pht, pht(4 + i) + r, residual(i) - dx(4 + i), BiasUpdate::kEstimated);
   }
   return dx;
 }

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <optional>
 
 namespace mocap::filters {
 
@@ -41,6 +42,51 @@ class SecondOrderLowPass {
   double b0_ = 0.0;  // b1 = 2·b0, b2 = b0 for a Butterworth low-pass
   double a1_ = 0.0;
   double a2_ = 0.0;
+};
+
+/// Memory of a low-pass that starts from the mean of its first tau seconds of input rather than from its
+/// first sample (VQF's initialisation), so that one noisy first sample does not linger for seconds.
+struct MeanStartLowPassState {
+  LowPassState memory;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double count = 0.0;
+  bool running = false;  ///< the mean is taken; the low-pass runs from it
+};
+
+/// One step of `lp` (time constant `tau`) with a mean start: the running mean of the input until tau
+/// seconds have been averaged, then the low-pass continuing from that mean.
+inline Eigen::Vector3d step_from_mean(const SecondOrderLowPass& lp, double tau, MeanStartLowPassState& m,
+                                      const Eigen::Vector3d& x, double dt) {
+  if (m.running) return lp.step(x, m.memory);
+  m.sum += x;
+  m.count += 1.0;
+  const Eigen::Vector3d mean = m.sum / m.count;
+  if (m.count * dt >= tau) {
+    m.memory = lp.steady(mean);
+    m.running = true;
+  }
+  return mean;
+}
+
+/// A SecondOrderLowPass for the sample time it runs at, designed at the first sample and again only when
+/// dt leaves ±10 % of the design's: a jittery stamp must not redesign it on nearly every sample, and a
+/// 10 % error in dt changes the time constant by about as much, far below what matters to its users.
+class LowPassAtRate {
+ public:
+  explicit LowPassAtRate(double tau) : tau_(tau) {}
+
+  [[nodiscard]] const SecondOrderLowPass& at(double dt) {
+    if (!design_ || std::abs(dt - design_dt_) > 0.1 * design_dt_) {
+      design_.emplace(tau_, dt);
+      design_dt_ = dt;
+    }
+    return *design_;
+  }
+
+ private:
+  double tau_;
+  std::optional<SecondOrderLowPass> design_;
+  double design_dt_ = 0.0;
 };
 
 }  // namespace mocap::filters

@@ -11,6 +11,7 @@
 #include <variant>
 #include <vector>
 
+#include "mocap/filters/filter_diagnostics.hpp"
 #include "mocap/filters/imu_sample.hpp"
 #include "mocap/filters/madgwick.hpp"
 #include "mocap/filters/robust_two_stage_ekf.hpp"
@@ -53,6 +54,9 @@ class OrientationFilter {
   [[nodiscard]] virtual bool initialised() const = 0;
   /// Forgets everything: the next usable sample initialises again.
   virtual void reset() = 0;
+  /// What the last update did and what the filter believes (filter_diagnostics.hpp); the fields a filter
+  /// has no notion of keep their defaults.
+  [[nodiscard]] virtual FilterDiagnostics diagnostics() const = 0;
 };
 
 /// A filter of the kind and tuning in `params`. Validate first: this does not check values.

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 // The two-stage EKF with what real sensors need and the paper leaves out (filters/README.md, "Beyond the
-// paper"): gyro bias in the state (a 7-state EKF), rest detection, an accelerometer low-pass in an almost
-// inertial frame, an acceleration gate with recovery, and magnetic disturbance rejection. The two stages
-// stay: stage 1 corrects tilt from the accelerometer, stage 2 heading from the magnetometer. Each addition
-// has a switch, so that RobustTwoStageEkfParams::paper() is TwoStageEkf again.
+// paper"): gyro bias in the state (a 7-state EKF), a start-up phase, rest detection, an accelerometer
+// low-pass in an almost inertial frame, an acceleration gate with recovery, and magnetic disturbance
+// rejection. The two stages stay: stage 1 corrects tilt from the accelerometer, stage 2 heading from the
+// magnetometer. Each addition has a switch, so that RobustTwoStageEkfParams::paper() is TwoStageEkf again.
 #pragma once
 
 #include <Eigen/Core>
@@ -13,9 +13,11 @@
 #include <vector>
 
 #include "mocap/filters/ekf_noise_params.hpp"
+#include "mocap/filters/filter_diagnostics.hpp"
 #include "mocap/filters/imu_sample.hpp"
 #include "mocap/filters/low_pass.hpp"
 #include "mocap/filters/param_field.hpp"
+#include "mocap/filters/rest_detector.hpp"
 
 namespace mocap::filters {
 
@@ -33,16 +35,23 @@ struct RobustTwoStageEkfParams : EkfNoiseParams {
   bool exact_transition = true;   ///< closed-form exp(dt/2·Ω) instead of eq. 13's first order
   double gyro_bias_noise = 6e-5;  ///< σ_b, bias random walk (rad/s/√s); 0 with initial_bias_sigma 0: off
   double initial_bias_sigma = 0.01;  ///< σ of the bias after initialisation (rad/s)
+  /// Longest start-up phase, s after the first sample (VQF's and Fusion's initialisation phase); it ends
+  /// earlier at the first rest, which measures the bias. Starting up, stage 1 measures the raw
+  /// accelerometer, whose tilt is current, and neither stage moves the bias, so that what the first
+  /// seconds get wrong is not learned as a bias. 0: no start-up phase.
+  double init_time = 3.0;
   /// Stage 1 measures the accelerometer low-passed with this time constant (s) in a gyro-propagated,
   /// almost inertial frame, where gravity stands still and linear acceleration averages out; 0 = raw.
   double accel_filter_tau = 2.0;
-  double accel_gate = 0.0;             ///< m/s²: skip stage 1 while |‖a‖ − g| exceeds it; 0 = no gate
-  double accel_recovery_time = 2.0;    ///< s: a gate closed this long opens anyway, so tilt is never starved
-  bool rest_detection = true;          ///< learn the bias from the gyro while the sensor is at rest
-  double rest_gyro_threshold = 0.035;  ///< rad/s: bias-corrected rate below this counts as still
-  double rest_accel_threshold = 0.5;   ///< m/s²: accelerometer within this of its recent mean is still
-  double rest_time = 1.5;              ///< s of stillness before "at rest"
-  double rest_bias_noise = 0.01;       ///< σ of the zero-rate pseudo-measurement at rest (rad/s)
+  double accel_gate = 0.0;           ///< m/s²: skip stage 1 while |‖a‖ − g| exceeds it; 0 = no gate
+  double accel_recovery_time = 2.0;  ///< s: a gate closed this long opens anyway, so tilt is never starved
+  bool rest_detection = true;    ///< learn the bias from the gyro while the sensor is at rest (VQF's test)
+  double rest_filter_tau = 0.5;  ///< s: time constant of the gyro and accelerometer means rest compares with
+  /// rad/s: still while the gyro stays this close to its mean, and the mean (the bias) is below it
+  double rest_gyro_threshold = 0.035;
+  double rest_accel_threshold = 0.5;  ///< m/s²: still while the accelerometer stays this close to its mean
+  double rest_time = 1.5;             ///< s of stillness before "at rest"
+  double rest_bias_noise = 0.01;      ///< σ of the mean gyro as a measurement of the bias at rest (rad/s)
   /// Stage 2 as a scalar heading measurement. The paper's 3-vector residual has no tilt part (m_E is built
   /// from the measurement) yet its update shrinks P's tilt variance, pinning tilt against stage 1.
   bool scalar_heading = true;
@@ -70,27 +79,29 @@ struct RobustTwoStageEkfState {
   Eigen::Matrix<double, 7, 7> P = Eigen::Matrix<double, 7, 7>::Identity();  ///< covariance of [q; b]
   std::int64_t last_stamp_ns = 0;
   bool initialised = false;
-  Quat q_StoI{1.0, 0.0, 0.0, 0.0};  ///< gyro-only integration: the almost inertial frame I
-  LowPassState acc_I_lp;            ///< memory of the accelerometer low-pass in I
-  bool acc_lp_primed = false;       ///< acc_I_lp was set to the first filtered sample
-  Eigen::Vector3d acc_rest_mean_S = Eigen::Vector3d::Zero();  ///< recent accelerometer mean, for rest
-  double rest_duration = 0.0;                                 ///< s the sensor has been still
-  double accel_gated_duration = 0.0;                          ///< s stage 1 has been gated
-  std::optional<MagFieldReference> mag_reference;             ///< learned while undisturbed
-  MagFieldReference mag_candidate;  ///< a disturbed field, tracked while it holds steady
+  std::int64_t init_stamp_ns = 0;    ///< of the sample that initialised the filter
+  bool started = false;              ///< the start-up phase is over (init_time passed, or a rest came)
+  bool heading_initialised = false;  ///< a magnetometer sample has set the heading
+  Quat q_StoI{1.0, 0.0, 0.0, 0.0};   ///< gyro-only integration: the almost inertial frame I
+  LowPassState acc_I_lp;             ///< memory of the accelerometer low-pass in I
+  bool acc_lp_primed = false;        ///< acc_I_lp holds the estimate's gravity from the low-pass's start
+  RestDetectorState rest;
+  double accel_gated_duration = 0.0;               ///< s stage 1 has been gated
+  std::optional<MagFieldReference> mag_reference;  ///< learned while undisturbed
+  MagFieldReference mag_candidate;                 ///< a disturbed field, tracked while it holds steady
   double mag_candidate_duration = 0.0;
+  std::int64_t last_mag_stamp_ns = 0;  ///< of the last magnetometer sample, for sparse magnetometers
 };
 
-struct RobustTwoStageEkfDiagnostics {
-  double dt = 0.0;
-  double r1_trace = 0.0;
-  double r2_trace = 0.0;
-  bool accel_used = false;
-  bool accel_gated = false;
-  bool mag_used = false;
-  bool mag_rejected = false;
-  bool at_rest = false;
-  bool skipped = false;
+/// What one update did (FilterDiagnostics: what the filter believes, for a user diagnosing a segment; the
+/// server publishes them, the filter never logs).
+struct RobustTwoStageEkfDiagnostics : FilterDiagnostics {
+  double dt = 0.0;          ///< s since the previous sample
+  double r1_trace = 0.0;    ///< trace of stage 1's R₁ (eq. 16), 0 when stage 1 did not run
+  double r2_trace = 0.0;    ///< stage 2's R₂ trace (scalar mode: heading variance), 0 when it did not run
+  bool accel_used = false;  ///< stage 1 corrected the tilt
+  bool mag_used = false;    ///< stage 2 corrected (or, at the first field sample, set) the heading
+  bool skipped = false;     ///< the sample was not used (no accelerometer yet, or stamp not increasing)
 };
 
 class RobustTwoStageEkf {
@@ -102,6 +113,8 @@ class RobustTwoStageEkf {
   [[nodiscard]] const RobustTwoStageEkfState& state() const { return state_; }
   void set_state(const RobustTwoStageEkfState& state) { state_ = state; }
   void reset() { state_ = {}; }
+  /// Not initialised yet, or still in the start-up phase (init_time).
+  [[nodiscard]] bool initialising() const { return !state_.started; }
   [[nodiscard]] const RobustTwoStageEkfDiagnostics& diagnostics() const { return diag_; }
   [[nodiscard]] const RobustTwoStageEkfParams& params() const { return params_; }
 
@@ -109,16 +122,19 @@ class RobustTwoStageEkf {
   void initialise(const ImuSample& sample);
   void predict(const Eigen::Vector3d& gyr_S, double dt);
   Eigen::Vector3d filtered_accel(const Eigen::Vector3d& acc_S, double dt);
-  void detect_rest(const ImuSample& sample, double dt);
-  void correct_rest(const Eigen::Vector3d& gyr_S);
+  void correct_rest();
   void correct_accel(const Eigen::Vector3d& acc_S, double dt);
-  bool accept_mag(const Eigen::Vector3d& mag_S, double dt);
-  void correct_mag(const Eigen::Vector3d& mag_S);
+  bool accept_mag(const Eigen::Vector3d& b_E, double norm, double dt);
+  /// Stage 2 from the unit field m_S, seen in the earth frame as b_E.
+  void correct_mag(const Eigen::Vector3d& m_S, const Eigen::Vector3d& b_E);
+  void set_heading_from(const Eigen::Vector3d& b_E);
+  void fill_diagnostics();
 
   RobustTwoStageEkfParams params_;
   Eigen::Vector3d up_E_;
-  std::optional<SecondOrderLowPass> acc_lp_;  ///< coefficients for acc_lp_dt_
-  double acc_lp_dt_ = 0.0;
+  Eigen::Vector3d north_E_;
+  LowPassAtRate acc_lp_;
+  RestDetector rest_detector_;
   RobustTwoStageEkfState state_;
   RobustTwoStageEkfDiagnostics diag_;
 };
