@@ -1,7 +1,6 @@
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_library(mocap_filters STATIC
-  src/decoupled_correction.cpp
   src/ekf_noise_params.cpp
   src/euler.cpp
   src/madgwick.cpp

@@ -130,14 +130,15 @@ void RobustTwoStageEkf::update(const ImuSample& sample) {
   if (accel) correct_accel(sample.acc_S, step.dt);
   if (params_.use_mag && sample.has_mag()) {
     const double norm = sample.mag_S.norm();
-    const Eigen::Vector3d b_E = rotate(state_.q_StoE, Eigen::Vector3d(sample.mag_S / norm));
+    const Eigen::Vector3d m_S = (1.0 / norm) * sample.mag_S;
+    const Eigen::Vector3d b_E = rotate(state_.q_StoE, m_S);
     // A sparse magnetometer (20 Hz beside a 100 Hz gyro) is timed by its own samples.
     const double dt_mag = state_.last_mag_stamp_ns > 0
                               ? 1e-9 * static_cast<double>(sample.stamp_ns - state_.last_mag_stamp_ns)
                               : step.dt;
     state_.last_mag_stamp_ns = sample.stamp_ns;
     if (accept_mag(b_E, norm, dt_mag)) {
-      correct_mag(sample.mag_S / norm, b_E);
+      correct_mag(m_S, b_E);
     } else {
       diag_.mag_rejected = true;
     }
@@ -170,8 +171,13 @@ void RobustTwoStageEkf::predict(const Eigen::Vector3d& gyr_S, double dt) {
   const Eigen::Matrix<double, 4, 3> g = (0.5 * dt) * xi_matrix(q);  // ∂(A q)/∂ω = −∂(A q)/∂b
   predict_attitude_bias_covariance(state_.P, a, g, params_.gyro_noise * params_.gyro_noise,  // eq. 15
                                    params_.gyro_bias_noise * params_.gyro_bias_noise * dt);
-  q = (a * q).normalized();
-  state_.q_StoI = (a * state_.q_StoI).normalized();
+  if (params_.exact_transition) {
+    q = renormalised(a * q);
+    state_.q_StoI = renormalised(a * state_.q_StoI);
+  } else {
+    q = normalised(a * q);  // eq. 3: eq. 13's first order lengthens q
+    state_.q_StoI = normalised(a * state_.q_StoI);
+  }
 }
 
 void RobustTwoStageEkf::correct_rest() {
@@ -212,7 +218,7 @@ void RobustTwoStageEkf::correct_accel(const Eigen::Vector3d& acc_S, double dt) {
   }
   const double r1 = params_.accel_variance(norm);  // eq. 16
   Quat& q = state_.q_StoE;
-  const Eigen::Vector3d residual = a / norm - h_vector(q, up_E_);
+  const Eigen::Vector3d residual = (1.0 / norm) * a - h_vector(q, up_E_);
   const BiasUpdate bias = starting ? BiasUpdate::kHeld : BiasUpdate::kEstimated;
   const Vec7 dx = update_from_attitude<3>(state_.P, h_vector_jacobian(q, up_E_), r1, residual, bias);
   q = apply_decoupled_correction(q, dx.head<4>(), params_.decoupling, CorrectionPart::kTilt);

@@ -10,6 +10,7 @@
 
 #include "matrix_matchers.hpp"
 #include "mocap/filters/ekf_models.hpp"
+#include "mocap/filters/quaternion.hpp"
 #include "numeric_jacobian.hpp"
 #include "quat_matchers.hpp"
 #include "simulated_motion.hpp"
@@ -128,6 +129,24 @@ TEST(Transition, IsFirstOrderExponential) {
     ASSERT_MATRIX_NEAR(transition<double>(ws[i], dt) * qs[i],
                        qs[i] + 0.5 * dt * test::hamilton(qs[i], Quat(0.0, ws[i](0), ws[i](1), ws[i](2))),
                        1e-15);
+  }
+}
+
+// The series branch (θ/2 < 0.1 rad) and the sin/cos branch both equal q ⊗ exp(ω dt), from rates far
+// below to far above the switch.
+TEST(Transition, ExactIsTheRotationByTheRateTimesDt) {
+  const auto qs = test::random_unit_quats(50, 28);
+  const auto axes = test::random_vectors(50, 1.0, 29);
+  for (double rate : {0.0, 1e-6, 0.1, 5.0, 19.99, 20.01, 40.0, 300.0}) {
+    for (std::size_t i = 0; i < qs.size(); ++i) {
+      const double dt = 0.01;
+      const Eigen::Vector3d w = rate * axes[i];
+      const Quat expected = test::hamilton(qs[i], quat_from_rotation_vector(w * dt));
+      const Quat actual = transition_exact(w, dt) * qs[i];
+      ASSERT_MATRIX_NEAR(actual, expected, 1e-15) << "rate " << rate;
+      ASSERT_NEAR(actual.norm(), 1.0, 1e-15);
+      ASSERT_MATRIX_NEAR(renormalised(actual), actual.normalized(), 3e-16);  // an ulp of 1
+    }
   }
 }
 

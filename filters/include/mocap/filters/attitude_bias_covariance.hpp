@@ -51,19 +51,19 @@ enum class BiasUpdate {
 };
 
 /// One scalar measurement with P Hᵀ = `pht` and H P Hᵀ + r = `s`: dx ← dx + K·innovation and
-/// P ← (I − K H) P = P − u uᵀ with K = pht / s and u = pht / √s, so that P stays symmetric to the last
-/// bit and no M×M inverse is formed. With BiasUpdate::kHeld, K's bias rows are zero: dx's bias part and
-/// P's bias block stay as they are.
+/// P ← (I − K H) P = P − (pht phtᵀ)/s with K = pht / s, each element formed as (pht_i pht_j)/s so that P
+/// stays symmetric to the last bit; no M×M inverse is formed. With BiasUpdate::kHeld, K's bias rows are
+/// zero: dx's bias part and P's bias block stay as they are.
 inline void fuse_scalar(Mat7& P, Vec7& dx, const Vec7& pht, double s, double innovation, BiasUpdate bias) {
-  const Vec7 u = pht / std::sqrt(s);
+  // One division: a vector divided by a scalar divides every element, and divisions are slow.
+  const double inv_s = 1.0 / s;
   if (bias == BiasUpdate::kEstimated) {
-    dx += (innovation / s) * pht;
-    P.noalias() -= u * u.transpose();
+    for (int j = 0; j < 7; ++j) P.col(j) -= (pht * pht(j)) * inv_s;
+    dx += (innovation * inv_s) * pht;
   } else {
-    dx.head<4>() += (innovation / s) * pht.head<4>();
-    P.topLeftCorner<4, 4>().noalias() -= u.head<4>() * u.head<4>().transpose();
-    P.topRightCorner<4, 3>().noalias() -= u.head<4>() * u.tail<3>().transpose();
+    for (int j = 0; j < 7; ++j) P.col(j).head<4>() -= (pht.head<4>() * pht(j)) * inv_s;
     P.bottomLeftCorner<3, 4>() = P.topRightCorner<4, 3>().transpose();
+    dx.head<4>() += (innovation * inv_s) * pht.head<4>();
   }
 }
 

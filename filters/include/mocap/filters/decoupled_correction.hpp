@@ -5,6 +5,7 @@
 
 #include "mocap/filters/conventions.hpp"
 #include "mocap/filters/param_field.hpp"
+#include "mocap/filters/quaternion.hpp"
 
 namespace mocap::filters {
 
@@ -17,8 +18,30 @@ enum class CorrectionPart {
 /// q ⊕ Δq restricted to one part, under either reading of eqs. 21 and 26 (filters/README.md):
 /// literal zeroes quaternion components of the additive Δq; geometric turns Δq into the earth-frame
 /// rotation vector of q + Δq ≈ (1 + Δq ⊗ q*) ⊗ q and keeps its horizontal (tilt) or vertical (heading)
-/// part. Returns the normalised result (eq. 3).
-Quat apply_decoupled_correction(const Quat& q, const Eigen::Vector4d& dq, Decoupling decoupling,
-                                CorrectionPart part);
+/// part. Returns the normalised result (eq. 3). Inline: it runs twice per sample in every two-stage filter.
+inline Quat apply_decoupled_correction(const Quat& q, const Eigen::Vector4d& dq, Decoupling decoupling,
+                                       CorrectionPart part) {
+  const bool tilt = part == CorrectionPart::kTilt;
+  if (decoupling == Decoupling::kLiteral) {
+    Eigen::Vector4d masked = dq;
+    if (tilt) {
+      masked(3) = 0.0;  // eq. 21
+    } else {
+      masked(1) = 0.0;  // eq. 26
+      masked(2) = 0.0;
+    }
+    return normalised(Quat(q + masked));
+  }
+  // The scalar part of Δq ⊗ q* only rescales q, which normalisation undoes anyway.
+  Eigen::Vector4d delta = quat_mul<double>(dq, quat_conj<double>(q));
+  delta(0) = 1.0;
+  if (tilt) {
+    delta(3) = 0.0;
+  } else {
+    delta(1) = 0.0;
+    delta(2) = 0.0;
+  }
+  return normalised(quat_mul<double>(delta, q));
+}
 
 }  // namespace mocap::filters

@@ -15,7 +15,7 @@ namespace mocap::filters {
 /// right off the unit sphere, where the EKF's additive update leaves q. With v_E = up this is h₁
 /// (eq. 14), with v_E = m_E it is h₂ (eq. 22).
 template <class T>
-Vec3<T> h_vector(const Vec4<T>& q, const Vec3<T>& v) {
+inline Vec3<T> h_vector(const Vec4<T>& q, const Vec3<T>& v) {
   const T w = q(0), x = q(1), y = q(2), z = q(3);
   return Vec3<T>(
       (w * w + x * x - y * y - z * z) * v(0) + 2.0 * (x * y + w * z) * v(1) + 2.0 * (x * z - w * y) * v(2),
@@ -37,7 +37,7 @@ inline Eigen::Matrix<double, 3, 4> h_vector_jacobian(const Quat& q, const Eigen:
 
 /// Ω(ω) with q ⊗ [0, ω] = Ω(ω) q, for a body rate ω in the sensor frame (eq. 13).
 template <class T>
-Eigen::Matrix<T, 4, 4> omega_matrix(const Vec3<T>& w) {
+inline Eigen::Matrix<T, 4, 4> omega_matrix(const Vec3<T>& w) {
   Eigen::Matrix<T, 4, 4> m;
   m << T(0), -w(0), -w(1), -w(2),  //
       w(0), T(0), w(2), -w(1),     //
@@ -48,7 +48,7 @@ Eigen::Matrix<T, 4, 4> omega_matrix(const Vec3<T>& w) {
 
 /// Ξ(q) with q ⊗ [0, ω] = Ξ(q) ω: how gyro noise enters the quaternion (Q of eq. 15).
 template <class T>
-Eigen::Matrix<T, 4, 3> xi_matrix(const Vec4<T>& q) {
+inline Eigen::Matrix<T, 4, 3> xi_matrix(const Vec4<T>& q) {
   Eigen::Matrix<T, 4, 3> m;
   m << -q(1), -q(2), -q(3),  //
       q(0), -q(3), q(2),     //
@@ -60,7 +60,7 @@ Eigen::Matrix<T, 4, 3> xi_matrix(const Vec4<T>& q) {
 /// First-order transition A = I + (dt/2) Ω(ω) of eq. 13: q⁻ = A q. Its Jacobian with respect to ω,
 /// (dt/2) Ξ(q), is what carries the gyro noise into Q.
 template <class T>
-Eigen::Matrix<T, 4, 4> transition(const Vec3<T>& w, double dt) {
+inline Eigen::Matrix<T, 4, 4> transition(const Vec3<T>& w, double dt) {
   return Eigen::Matrix<T, 4, 4>::Identity() + (0.5 * dt) * omega_matrix(w);
 }
 
@@ -75,13 +75,27 @@ inline void predict_quaternion(Quat& q, Eigen::Matrix4d& P, const Eigen::Vector3
 }
 
 /// Exact transition exp((dt/2) Ω(ω)) = cos(θ/2) I + sin(θ/2)/‖ω‖ Ω(ω), θ = ‖ω‖ dt: the rotation by
-/// ω·dt without eq. 13's first-order error, which grows with the rate (≈ θ³/48 per step).
+/// ω·dt without eq. 13's first-order error, which grows with the rate (≈ θ³/48 per step). The result is
+/// orthogonal: it keeps ‖q‖ up to rounding.
 inline Eigen::Matrix4d transition_exact(const Eigen::Vector3d& w, double dt) {
-  const double rate = w.norm();
-  const double half = 0.5 * rate * dt;
-  // sin(θ/2)/‖ω‖ → dt/2 as ‖ω‖ → 0; the series is exact to double precision below 1e-4 rad.
-  const double k = half < 1e-4 ? 0.5 * dt * (1.0 - half * half / 6.0) : std::sin(half) / rate;
-  return std::cos(half) * Eigen::Matrix4d::Identity() + k * omega_matrix(w);
+  const double x2 = 0.25 * dt * dt * w.squaredNorm();  // (θ/2)²
+  double c = 0.0;                                      // cos(θ/2)
+  double k = 0.0;                                      // sin(θ/2)/‖ω‖
+  if (x2 < 1e-2) {
+    // Below θ/2 = 0.1 rad (5.7° per sample, nearly every sample of human motion) the Taylor series to the
+    // x¹⁰ term are exact to double precision, and cost no square root, sine or cosine.
+    c = 1.0 + x2 * (-1.0 / 2 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320 - x2 / 3628800))));
+    k = 0.5 * dt * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 / 362880))));
+  } else {
+    const double rate = std::sqrt(w.squaredNorm());
+    c = std::cos(0.5 * rate * dt);
+    k = std::sin(0.5 * rate * dt) / rate;
+  }
+  return c * Eigen::Matrix4d::Identity() + k * omega_matrix(w);
 }
+
+/// q / ‖q‖ for a q whose norm is 1 up to rounding (after an orthogonal transition): one Newton step of
+/// 1/√x at 1, exact to double precision there, with no square root or division.
+inline Quat renormalised(const Quat& q) { return (1.5 - 0.5 * q.squaredNorm()) * q; }
 
 }  // namespace mocap::filters

@@ -17,7 +17,7 @@ using Mat3 = Eigen::Matrix<T, 3, 3>;
 
 /// Hamilton product p ⊗ q of [w, x, y, z] quaternions.
 template <class T>
-Vec4<T> quat_mul(const Vec4<T>& p, const Vec4<T>& q) {
+inline Vec4<T> quat_mul(const Vec4<T>& p, const Vec4<T>& q) {
   return Vec4<T>(p(0) * q(0) - p(1) * q(1) - p(2) * q(2) - p(3) * q(3),
                  p(0) * q(1) + p(1) * q(0) + p(2) * q(3) - p(3) * q(2),
                  p(0) * q(2) - p(1) * q(3) + p(2) * q(0) + p(3) * q(1),
@@ -25,13 +25,13 @@ Vec4<T> quat_mul(const Vec4<T>& p, const Vec4<T>& q) {
 }
 
 template <class T>
-Vec4<T> quat_conj(const Vec4<T>& q) {
+inline Vec4<T> quat_conj(const Vec4<T>& q) {
   return Vec4<T>(q(0), -q(1), -q(2), -q(3));
 }
 
 /// Rotation matrix of a unit quaternion: v_E = C(q) v_S (the paper's eq. 4, S_b^n).
 template <class T>
-Mat3<T> rotation_matrix(const Vec4<T>& q) {
+inline Mat3<T> rotation_matrix(const Vec4<T>& q) {
   const T w = q(0), x = q(1), y = q(2), z = q(3);
   Mat3<T> c;
   c << 1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y),  //
@@ -42,8 +42,14 @@ Mat3<T> rotation_matrix(const Vec4<T>& q) {
 
 /// v_E = q ⊗ [0, v_S] ⊗ q*, for a unit quaternion.
 template <class T>
-Vec3<T> rotate(const Vec4<T>& q, const Vec3<T>& v) {
+inline Vec3<T> rotate(const Vec4<T>& q, const Vec3<T>& v) {
   return rotation_matrix(q) * v;
+}
+
+/// v / ‖v‖ with one division: Eigen's normalized() divides every element, and divisions are slow.
+template <class Derived>
+inline typename Derived::PlainObject normalised(const Eigen::MatrixBase<Derived>& v) {
+  return (1.0 / v.norm()) * v;
 }
 
 /// Quaternion of a rotation by |rotvec| radians about rotvec's direction (the exponential map).
