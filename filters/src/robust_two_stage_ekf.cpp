@@ -18,9 +18,11 @@ namespace {
 using P = RobustTwoStageEkfParams;
 
 constexpr auto kFields = [] {
-  constexpr std::array<ParamField<P>, 20> extra{{
+  constexpr std::array<ParamField<P>, 22> extra{{
       {"decoupling", "literal (eqs. 21/26) or geometric (earth-frame rotations)", &P::decoupling},
       {"exact_transition", "closed-form exp(dt/2 Omega) instead of first order", &P::exact_transition},
+      {"gyro_scale_noise", "relative gyro error: Q grows with the rate (1)", &P::gyro_scale_noise},
+      {"gyro_delay", "the gyro lags the interval its reading ends (s): extrapolated over", &P::gyro_delay},
       {"gyro_bias_noise", "bias random walk (rad/s/sqrt(s)); 0 freezes the bias", &P::gyro_bias_noise},
       {"initial_bias_sigma", "bias sigma after initialisation (rad/s)", &P::initial_bias_sigma},
       {"init_time", "start-up phase: raw accelerometer, bias held (s); 0 = none", &P::init_time},
@@ -72,6 +74,7 @@ void track(MagFieldReference& ref, double norm, double dip, double alpha) {
 RobustTwoStageEkfParams RobustTwoStageEkfParams::paper() {
   RobustTwoStageEkfParams p;
   p.exact_transition = false;
+  p.gyro_scale_noise = 0.0;
   p.gyro_bias_noise = 0.0;
   p.initial_bias_sigma = 0.0;
   p.init_time = 0.0;
@@ -117,7 +120,11 @@ void RobustTwoStageEkf::update(const ImuSample& sample) {
   }
   state_.last_stamp_ns = sample.stamp_ns;
   diag_.dt = step.dt;
-  predict(sample.gyr_S, step.dt);
+  // The rate over the interval, extrapolated over the gyro's lag from the last two readings.
+  const Eigen::Vector3d gyr_S =
+      sample.gyr_S + (params_.gyro_delay / step.dt) * (sample.gyr_S - state_.last_gyr_S);
+  state_.last_gyr_S = sample.gyr_S;
+  predict(gyr_S, step.dt);
   const bool accel = has_accel(sample);
   if (params_.rest_detection && accel) {
     diag_.at_rest = rest_detector_.update(state_.rest, sample.gyr_S, sample.acc_S, step.dt);
@@ -161,6 +168,7 @@ void RobustTwoStageEkf::initialise(const ImuSample& sample) {
   state_.q_StoI = state_.q_StoE;
   state_.initialised = true;
   state_.init_stamp_ns = sample.stamp_ns;
+  state_.last_gyr_S = sample.gyr_S;
   state_.started = params_.init_time <= 0.0;
 }
 
@@ -169,7 +177,10 @@ void RobustTwoStageEkf::predict(const Eigen::Vector3d& gyr_S, double dt) {
   const Eigen::Vector3d w = gyr_S - state_.gyr_bias_S;
   const Eigen::Matrix4d a = params_.exact_transition ? transition_exact(w, dt) : transition(w, dt);
   const Eigen::Matrix<double, 4, 3> g = (0.5 * dt) * xi_matrix(q);  // ∂(A q)/∂ω = −∂(A q)/∂b
-  predict_attitude_bias_covariance(state_.P, a, g, params_.gyro_noise * params_.gyro_noise,  // eq. 15
+  const double gyro_variance =  // eq. 15, with the rate-proportional error added
+      params_.gyro_noise * params_.gyro_noise +
+      params_.gyro_scale_noise * params_.gyro_scale_noise * w.squaredNorm();
+  predict_attitude_bias_covariance(state_.P, a, g, gyro_variance,
                                    params_.gyro_bias_noise * params_.gyro_bias_noise * dt);
   if (params_.exact_transition) {
     q = renormalised(a * q);

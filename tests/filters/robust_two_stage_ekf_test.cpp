@@ -469,6 +469,7 @@ TEST(RobustTwoStageEkf, StaysUnitNormOverALongNoisyRun) {
 void expect_same_state(const RobustTwoStageEkfState& a, const RobustTwoStageEkfState& b) {
   EXPECT_EQ(a.q_StoE, b.q_StoE);
   EXPECT_EQ(a.gyr_bias_S, b.gyr_bias_S);
+  EXPECT_EQ(a.last_gyr_S, b.last_gyr_S);
   EXPECT_EQ(a.P, b.P);
   EXPECT_EQ(a.last_stamp_ns, b.last_stamp_ns);
   EXPECT_EQ(a.q_StoI, b.q_StoI);
@@ -513,6 +514,52 @@ TEST(RobustTwoStageEkf, FirstStepIsOneSampleLong) {
   EXPECT_EQ(ekf.state().last_stamp_ns, 1'000'000'000);
   ekf.update(test::static_sample(test::check_truth(), EarthFrame::kEnu, 1'010'000'000));
   EXPECT_NEAR(ekf.diagnostics().dt, 0.01, 1e-12);
+}
+
+// gyro_scale_noise: the gyro variance of the predict is σ_ω² + σ_s²‖ω‖², the same as a white noise of
+// that size at this rate.
+TEST(RobustTwoStageEkfGyro, ScaleNoiseAddsVarianceProportionalToTheRate) {
+  RobustTwoStageEkfParams scaled;
+  scaled.gyro_scale_noise = 0.01;
+  const RobustTwoStageEkfState state = state_in_use(scaled);
+  ImuSample s;
+  s.stamp_ns = state.last_stamp_ns + 10'000'000;
+  s.gyr_S = Eigen::Vector3d(2.0, -1.0, 3.0);
+  s.acc_S.setZero();  // predict only
+  RobustTwoStageEkfParams white = scaled;
+  white.gyro_scale_noise = 0.0;
+  const Eigen::Vector3d w = s.gyr_S - state.gyr_bias_S;
+  white.gyro_noise = std::sqrt(scaled.gyro_noise * scaled.gyro_noise + 1e-4 * w.squaredNorm());
+  RobustTwoStageEkf a(scaled), b(white);
+  a.set_state(state);
+  b.set_state(state);
+  a.update(s);
+  b.update(s);
+  EXPECT_LE((a.state().P - b.state().P).cwiseAbs().maxCoeff(), 1e-15 * b.state().P.cwiseAbs().maxCoeff());
+  EXPECT_GT((a.state().P - state.P).norm(), 0.0);
+}
+
+// gyro_delay: a gyro whose readings lag by one sample, as a sensor's internal filter may, costs the
+// estimate its lag times the rate; extrapolating over the lag takes most of it back.
+TEST(RobustTwoStageEkfGyro, DelayCompensatesAGyroThatLags) {
+  test::MotionSpec spec = noisy_motion(40.0);
+  spec.trajectory =
+      test::wobble(test::check_truth(), Eigen::Vector3d(0.8, 0.5, 1.5), Eigen::Vector3d(0.5, 0.37, 0.29));
+  test::SimulatedTrace trace = test::simulate(spec);
+  for (std::size_t i = trace.samples.size() - 1; i > 0; --i)
+    trace.samples[i].gyr_S = trace.samples[i - 1].gyr_S;
+  const auto rms = [&](double delay) {
+    RobustTwoStageEkfParams p;
+    p.gyro_delay = delay;
+    RobustTwoStageEkf ekf(p);
+    return test::error_stats(test::run_filter(ekf, trace.samples), trace.truth, at(5.0), trace.truth.size(),
+                             test::rotation_angle)
+        .rms;
+  };
+  const double ignored = rms(0.0), compensated = rms(1.0 / kRateHz);
+  std::cout << "gyro lagging one sample: RMS error " << ignored / kDeg << " deg, with gyro_delay one sample "
+            << compensated / kDeg << " deg\n";
+  EXPECT_LT(compensated, 0.5 * ignored);
 }
 
 TwoStageEkfParams two_stage_params(const RobustTwoStageEkfParams& robust) {

@@ -32,7 +32,13 @@ struct RobustTwoStageEkfParams : EkfNoiseParams {
   }
 
   Decoupling decoupling = Decoupling::kGeometric;  ///< literal eqs. 21/26 or earth-frame rotations
-  bool exact_transition = true;   ///< closed-form exp(dt/2·Ω) instead of eq. 13's first order
+  bool exact_transition = true;  ///< closed-form exp(dt/2·Ω) instead of eq. 13's first order
+  /// σ_s, relative gyro error (scale factor, axis misalignment): Q grows with the rate, σ_ω² + σ_s²‖ω‖²
+  double gyro_scale_noise = 0.003;
+  /// s the gyro's readings lag the sample interval they end (a sensor's internal filter, or its clock
+  /// against the stamps): the predict extrapolates the rate over it from the last two readings. 0: each
+  /// reading is the mean rate over the interval before its stamp (eq. 13).
+  double gyro_delay = 0.0;
   double gyro_bias_noise = 6e-5;  ///< σ_b, bias random walk (rad/s/√s); 0 with initial_bias_sigma 0: off
   double initial_bias_sigma = 0.01;  ///< σ of the bias after initialisation (rad/s)
   /// Longest start-up phase, s after the first sample (VQF's and Fusion's initialisation phase); it ends
@@ -76,6 +82,8 @@ struct MagFieldReference {
 struct RobustTwoStageEkfState {
   Quat q_StoE{1.0, 0.0, 0.0, 0.0};                       ///< [w x y z]; v_E = q ⊗ v_S ⊗ q*
   Eigen::Vector3d gyr_bias_S = Eigen::Vector3d::Zero();  ///< estimated gyro bias (rad/s)
+  Eigen::Vector3d last_gyr_S =
+      Eigen::Vector3d::Zero();  ///< the previous gyro reading (rad/s), for gyro_delay
   Eigen::Matrix<double, 7, 7> P = Eigen::Matrix<double, 7, 7>::Identity();  ///< covariance of [q; b]
   std::int64_t last_stamp_ns = 0;
   bool initialised = false;
