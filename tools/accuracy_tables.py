@@ -48,7 +48,9 @@ DEAD_ZONE = 0.01
 # Table 3: robust_two_stage_ekf with each addition switched off alone, then all off (= RobustTwoStageEkfParams::paper()).
 ABLATIONS = [
     ("default", {}),
+    ("init_time=0 (no start-up phase)", {"init_time": "0"}),
     ("exact_transition=false", {"exact_transition": "false"}),
+    ("gyro_scale_noise=0 (no rate-proportional gyro error)", {"gyro_scale_noise": "0"}),
     ("bias estimation off (gyro_bias_noise=0, initial_bias_sigma=0)",
      {"gyro_bias_noise": "0", "initial_bias_sigma": "0"}),
     ("rest_detection=false", {"rest_detection": "false"}),
@@ -57,10 +59,15 @@ ABLATIONS = [
     ("scalar_heading=false (paper's 3-vector stage 2)", {"scalar_heading": "false"}),
     ("decoupling=literal", {"decoupling": "literal"}),
     ("use_mag=false (6D: only inclination meaningful)", {"use_mag": "false"}),
-    ("all off (= paper())", {"exact_transition": "false", "gyro_bias_noise": "0", "initial_bias_sigma": "0",
-                             "accel_filter_tau": "0", "accel_gate": "0", "rest_detection": "false",
-                             "mag_rejection": "false", "scalar_heading": "false"}),
+    ("all off (= paper())", {"exact_transition": "false", "gyro_scale_noise": "0", "gyro_bias_noise": "0",
+                             "initial_bias_sigma": "0", "init_time": "0", "accel_filter_tau": "0",
+                             "accel_gate": "0", "rest_detection": "false", "mag_rejection": "false",
+                             "scalar_heading": "false"}),
 ]
+
+# The lag of BROAD's gyro behind its optical reference, as far as a sweep of gyro_delay over these trials finds it
+# (docs/accuracy.md §6): a property of the recording, not of the filter, so never a default.
+GYRO_DELAY = "0.0025"
 
 KEYS = ("total_rmse_deg", "heading_rmse_deg", "inclination_rmse_deg")
 
@@ -179,6 +186,7 @@ def main():
     log("runs")
     robust = r.run("robust_two_stage_ekf")
     robust_lit = r.run("robust_two_stage_ekf", {"decoupling": "literal"})
+    robust_delay = r.run("robust_two_stage_ekf", {"gyro_delay": GYRO_DELAY})
     ts_def = r.run("two_stage_ekf")
     ts_def_lit = r.run("two_stage_ekf", {"decoupling": "literal"})
     se_def = r.run("single_ekf")
@@ -197,6 +205,8 @@ def main():
 
     row("robust_two_stage_ekf, defaults (geometric)", "library defaults", robust["mean"])
     row("robust_two_stage_ekf, decoupling=literal", "defaults + decoupling=literal", robust_lit["mean"])
+    row("robust_two_stage_ekf + BROAD's gyro lag (not a default, see §6)", f"defaults + `gyro_delay={GYRO_DELAY}`",
+        robust_delay["mean"])
     row("two_stage_ekf, best sweep set, geometric", f"`{set_str(ts_geo)}`", ts_geo_mean)
     row("two_stage_ekf, best sweep set, literal", f"`{set_str(ts_lit)}`", ts_lit_mean)
     row("two_stage_ekf, library defaults, geometric", "library defaults", ts_def["mean"])

@@ -23,11 +23,13 @@ namespace {
 namespace fs = std::filesystem;
 
 // The default filter's mean RMSEs (deg) over the 12 trials as the docs claim them (docs/accuracy.md,
-// "robust_two_stage_ekf, defaults"; first in commit 9195424), from `mocap-eval ../shared/data/broad/*.csv`.
+// "robust_two_stage_ekf, defaults"; these since issue 14), from `mocap-eval ../shared/data/broad/*.csv`.
 // The margins allow for compilers and libm; a real regression costs more.
-constexpr double kClaimedMeanTotalDeg = 1.863;
-constexpr double kClaimedMeanInclinationDeg = 0.737;
+constexpr double kClaimedMeanTotalDeg = 1.845;
+constexpr double kClaimedMeanHeadingDeg = 1.608;
+constexpr double kClaimedMeanInclinationDeg = 0.733;
 constexpr double kTotalMarginDeg = 0.02;
+constexpr double kHeadingMarginDeg = 0.02;
 constexpr double kInclinationMarginDeg = 0.01;
 
 // The development trials of ../shared/data/broad/README.md ("Trials in this folder").
@@ -92,6 +94,9 @@ Results evaluate_all(const fs::path& dir, const filters::FilterParams& robust,
 TEST(BroadRegression, DefaultFilterKeepsItsClaimedAccuracyAndBeatsThePaperFilter) {
   const fs::path dir = broad_dir();
   if (!fs::is_directory(dir)) {
+    // CI has the trials: there a missing directory is a failure, not a reason to skip.
+    const char* ci = std::getenv("CI");
+    ASSERT_FALSE(ci != nullptr && std::string_view(ci) == "true") << "CI=true but no BROAD trials at " << dir;
     GTEST_SKIP() << "no BROAD trials at " << dir
                  << ": get BROAD from https://github.com/dlaidig/broad, convert the trials listed in "
                     "../shared/data/broad/README.md to its CSV layout, and set MOCAP_BROAD_DIR to their "
@@ -117,6 +122,7 @@ TEST(BroadRegression, DefaultFilterKeepsItsClaimedAccuracyAndBeatsThePaperFilter
             << "; two_stage_ekf total " << paper_mean.total_deg << ", inclination "
             << paper_mean.inclination_deg << "\n";
   EXPECT_LE(mean.total_deg, kClaimedMeanTotalDeg + kTotalMarginDeg);
+  EXPECT_LE(mean.heading_deg, kClaimedMeanHeadingDeg + kHeadingMarginDeg);
   EXPECT_LE(mean.inclination_deg, kClaimedMeanInclinationDeg + kInclinationMarginDeg);
   EXPECT_GT(paper_mean.total_deg, mean.total_deg);
   EXPECT_GT(paper_mean.inclination_deg, mean.inclination_deg);

@@ -156,8 +156,7 @@ TEST(RobustTwoStageEkfBias, InMotionTheEstimateAgreesWithItsCovarianceOnRawAccel
 // 0.0186); with tau = 0 it is 0.0004 within 1 σ (the test above). Stage 1 treats the low-passed
 // accelerometer as a white measurement of the current tilt, but the low-pass lags gravity's drift in the
 // frame I (propagated with the biased gyro) by seconds, so the bias feedback sees old, correlated
-// residuals. Rest detection hides it where the sensor rests. On BROAD, replacing this feedback by the
-// truth's constant bias makes inclination worse (0.760° against 0.738°), so it is not what limits it.
+// residuals. Rest detection hides it where the sensor rests.
 TEST(RobustTwoStageEkfBias, DISABLED_InMotionTheEstimateAgreesWithItsCovarianceWithTheDefaultLowPass) {
   const auto [sigmas, norm] = motion_only_bias_error({});
   EXPECT_LT(sigmas, 3.0);

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 
 #include "mocap/filters/conventions.hpp"
 #include "mocap/filters/param_field.hpp"
@@ -41,7 +42,9 @@ inline Quat apply_decoupled_correction(const Quat& q, const Eigen::Vector4d& dq,
     delta(1) = 0.0;
     delta(2) = 0.0;
   }
-  return normalised(quat_mul<double>(delta, q));
+  // ‖δ ⊗ q‖ = ‖δ‖ ‖q‖: the norm is known before the product, so its square root and division run
+  // alongside it instead of after it.
+  return (1.0 / std::sqrt(delta.squaredNorm() * q.squaredNorm())) * quat_mul<double>(delta, q);
 }
 
 }  // namespace mocap::filters
