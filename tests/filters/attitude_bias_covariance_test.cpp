@@ -81,10 +81,25 @@ TEST(AttitudeBiasCovariance, PredictEqualsTheDenseProduct) {
   std::cout << "predict: largest relative difference " << worst << "\n";
 }
 
+/// Runs `structured` and `dense` on copies of P; expects the same P and correction to kTolerance and the
+/// structured P symmetric to the last bit. Returns the larger relative difference.
+template <class Structured, class Dense>
+double expect_same_update(const Mat7& P, const Structured& structured, const Dense& dense, const char* what,
+                          int i) {
+  Mat7 expected = P, actual = P;
+  const Vec7 dx_expected = dense(expected);
+  const Vec7 dx_actual = structured(actual);
+  const double difference =
+      std::max(relative_difference(actual, expected, P), relative_difference(dx_actual, dx_expected));
+  EXPECT_LE(difference, kTolerance) << what << ", case " << i;
+  EXPECT_EQ(actual, actual.transpose()) << what << ", case " << i;
+  return difference;
+}
+
 TEST(AttitudeBiasCovariance, AttitudeUpdatesEqualTheDenseUpdate) {
   RandomStates random(73);
   const auto qs = test::random_unit_quats(kCases, 74);
-  double worst = 0.0;
+  double worst = 0.0, worst_held = 0.0;
   for (int i = 0; i < kCases; ++i) {
     const Mat7 P = random.covariance();
     const double r = std::pow(random.uniform(1e-3, 0.5), 2);
@@ -94,26 +109,28 @@ TEST(AttitudeBiasCovariance, AttitudeUpdatesEqualTheDenseUpdate) {
         2.0 * quat_mul<double>(Quat(0.0, 0.0, 0.0, 1.0), qs[i]).transpose();
     const Eigen::Vector3d residual3 = random.vector(0.05);
     const Eigen::Matrix<double, 1, 1> residual1(random.uniform(-0.5, 0.5));
-
-    Mat7 expected = P, actual = P;
-    const Vec7 dx_expected = reference::update_attitude_dense<3>(expected, h3, r, residual3);
-    const Vec7 dx_actual = update_from_attitude<3>(actual, h3, r, residual3);
     worst = std::max(
-        {worst, relative_difference(actual, expected, P), relative_difference(dx_actual, dx_expected)});
-    ASSERT_LE(relative_difference(actual, expected, P), kTolerance) << "3 rows, case " << i;
-    ASSERT_LE(relative_difference(dx_actual, dx_expected), kTolerance) << "3 rows, case " << i;
-    ASSERT_EQ(actual, actual.transpose()) << "3 rows, case " << i;
-
-    expected = P, actual = P;
-    const Vec7 dx1_expected = reference::update_attitude_dense<1>(expected, h1, r, residual1);
-    const Vec7 dx1_actual = update_from_attitude<1>(actual, h1, r, residual1);
-    worst = std::max(
-        {worst, relative_difference(actual, expected, P), relative_difference(dx1_actual, dx1_expected)});
-    ASSERT_LE(relative_difference(actual, expected, P), kTolerance) << "1 row, case " << i;
-    ASSERT_LE(relative_difference(dx1_actual, dx1_expected), kTolerance) << "1 row, case " << i;
-    ASSERT_EQ(actual, actual.transpose()) << "1 row, case " << i;
+        {worst,
+         expect_same_update(
+             P, [&](Mat7& p) { return update_from_attitude<3>(p, h3, r, residual3); },
+             [&](Mat7& p) { return reference::update_attitude_dense<3>(p, h3, r, residual3); }, "3 rows", i),
+         expect_same_update(
+             P, [&](Mat7& p) { return update_from_attitude<1>(p, h1, r, residual1); },
+             [&](Mat7& p) { return reference::update_attitude_dense<1>(p, h1, r, residual1); }, "1 row", i)});
+    // The held bias (start-up phase) against the Joseph form with the gain's bias rows zeroed.
+    worst_held = std::max(
+        {worst_held,
+         expect_same_update(
+             P, [&](Mat7& p) { return update_from_attitude<3>(p, h3, r, residual3, BiasUpdate::kHeld); },
+             [&](Mat7& p) { return reference::update_attitude_held_joseph<3>(p, h3, r, residual3); },
+             "3 rows, bias held", i),
+         expect_same_update(
+             P, [&](Mat7& p) { return update_from_attitude<1>(p, h1, r, residual1, BiasUpdate::kHeld); },
+             [&](Mat7& p) { return reference::update_attitude_held_joseph<1>(p, h1, r, residual1); },
+             "1 row, bias held", i)});
   }
-  std::cout << "attitude updates: largest relative difference " << worst << "\n";
+  std::cout << "attitude updates: largest relative difference " << worst << "; bias held, against Joseph "
+            << worst_held << "\n";
 }
 
 TEST(AttitudeBiasCovariance, BiasUpdateEqualsTheDenseUpdate) {
@@ -123,14 +140,10 @@ TEST(AttitudeBiasCovariance, BiasUpdateEqualsTheDenseUpdate) {
     const Mat7 P = random.covariance();
     const double r = std::pow(random.uniform(1e-3, 0.05), 2);
     const Eigen::Vector3d residual = random.vector(0.01);
-    Mat7 expected = P, actual = P;
-    const Vec7 dx_expected = reference::update_bias_dense(expected, r, residual);
-    const Vec7 dx_actual = update_from_bias(actual, r, residual);
-    worst = std::max(
-        {worst, relative_difference(actual, expected, P), relative_difference(dx_actual, dx_expected)});
-    ASSERT_LE(relative_difference(actual, expected, P), kTolerance) << "case " << i;
-    ASSERT_LE(relative_difference(dx_actual, dx_expected), kTolerance) << "case " << i;
-    ASSERT_EQ(actual, actual.transpose()) << "case " << i;
+    worst = std::max(worst,
+                     expect_same_update(
+                         P, [&](Mat7& p) { return update_from_bias(p, r, residual); },
+                         [&](Mat7& p) { return reference::update_bias_dense(p, r, residual); }, "bias", i));
   }
   std::cout << "bias update: largest relative difference " << worst << "\n";
 }

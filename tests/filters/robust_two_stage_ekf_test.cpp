@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -463,6 +464,25 @@ TEST(RobustTwoStageEkf, StaysUnitNormOverALongNoisyRun) {
   for (const RobustTwoStageEkfParams& p : {RobustTwoStageEkfParams{}, literal, six_d}) {
     test::expect_unit_norm_over_noisy_run<RobustTwoStageEkf>(p);
   }
+}
+
+// Through a start-up, rests, motion and magnetometer loss, P stays symmetric to the last bit and
+// positive definite.
+TEST(RobustTwoStageEkf, CovarianceStaysSymmetricPositiveDefinite) {
+  test::SimulatedTrace trace = bias_trace(90.0, true);
+  edit_stretch(trace, 60.0, 70.0, [](ImuSample& s, const Quat&) { s.mag_S.setConstant(kNaN); });
+  RobustTwoStageEkf ekf;
+  double smallest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < trace.samples.size(); ++i) {
+    ekf.update(trace.samples[i]);
+    const Eigen::Matrix<double, 7, 7>& p = ekf.state().P;
+    ASSERT_EQ(p, p.transpose()) << "t = " << time_of(i);
+    const double least =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 7, 7>>(p).eigenvalues().minCoeff();
+    ASSERT_GT(least, 0.0) << "t = " << time_of(i);
+    smallest = std::min(smallest, least);
+  }
+  std::cout << "smallest eigenvalue of P over 90 s: " << smallest << "\n";
 }
 
 void expect_same_state(const RobustTwoStageEkfState& a, const RobustTwoStageEkfState& b) {

@@ -33,6 +33,26 @@ Vec7 update_attitude_dense(Mat7& P, const Eigen::Matrix<double, M, 4>& H_q, doub
   return filters::kalman_update<7, M>(P, h, Eigen::Matrix<double, M, 1>::Constant(r), residual);
 }
 
+/// A measurement of the quaternion alone with the bias held (a Schmidt "consider" state), row after row
+/// in the Joseph form P ← (I − K H) P (I − K H)ᵀ + K R Kᵀ, valid for any gain, with K = P hᵀ / s and its
+/// bias rows zeroed.
+template <int M>
+Vec7 update_attitude_held_joseph(Mat7& P, const Eigen::Matrix<double, M, 4>& H_q, double r,
+                                 const Eigen::Matrix<double, M, 1>& residual) {
+  Vec7 dx = Vec7::Zero();
+  for (int i = 0; i < M; ++i) {
+    Eigen::Matrix<double, 1, 7> h = Eigen::Matrix<double, 1, 7>::Zero();
+    h.leftCols<4>() = H_q.row(i);
+    const double s = (h * P * h.transpose())(0, 0) + r;
+    Vec7 k = P * h.transpose() / s;
+    k.tail<3>().setZero();
+    dx += k * (residual(i) - (h * dx)(0, 0));
+    const Mat7 a = Mat7::Identity() - k * h;
+    P = a * P * a.transpose() + r * k * k.transpose();
+  }
+  return dx;
+}
+
 /// A direct measurement of the bias through the dense update with H = [0 I].
 inline Vec7 update_bias_dense(Mat7& P, double r, const Eigen::Vector3d& residual) {
   Eigen::Matrix<double, 3, 7> h = Eigen::Matrix<double, 3, 7>::Zero();
