@@ -140,8 +140,8 @@ void RobustTwoStageEkf::update(const ImuSample& sample) {
     const Eigen::Vector3d m_S = (1.0 / norm) * sample.mag_S;
     const Eigen::Vector3d b_E = rotate(state_.q_StoE, m_S);
     // A sparse magnetometer (20 Hz beside a 100 Hz gyro) is timed by its own samples.
-    const double dt_mag = state_.last_mag_stamp_ns > 0
-                              ? 1e-9 * static_cast<double>(sample.stamp_ns - state_.last_mag_stamp_ns)
+    const double dt_mag = state_.last_mag_stamp_ns
+                              ? 1e-9 * static_cast<double>(sample.stamp_ns - *state_.last_mag_stamp_ns)
                               : step.dt;
     state_.last_mag_stamp_ns = sample.stamp_ns;
     if (accept_mag(b_E, norm, dt_mag)) {
@@ -169,6 +169,7 @@ void RobustTwoStageEkf::initialise(const ImuSample& sample) {
   state_.initialised = true;
   state_.init_stamp_ns = sample.stamp_ns;
   state_.last_gyr_S = sample.gyr_S;
+  if (mag) state_.last_mag_stamp_ns = sample.stamp_ns;
   state_.started = params_.init_time <= 0.0;
 }
 

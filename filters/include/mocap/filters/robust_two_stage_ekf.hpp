@@ -98,7 +98,7 @@ struct RobustTwoStageEkfState {
   std::optional<MagFieldReference> mag_reference;  ///< learned while undisturbed
   MagFieldReference mag_candidate;                 ///< a disturbed field, tracked while it holds steady
   double mag_candidate_duration = 0.0;
-  std::int64_t last_mag_stamp_ns = 0;  ///< of the last magnetometer sample, for sparse magnetometers
+  std::optional<std::int64_t> last_mag_stamp_ns;  ///< of the last magnetometer sample, for sparse ones
 };
 
 /// What one update did (FilterDiagnostics: what the filter believes, for a user diagnosing a segment; the
