@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -145,17 +146,18 @@ TEST(RobustTwoStageEkfBias, InMotionTheEstimateAgreesWithItsCovarianceOnRawAccel
   RobustTwoStageEkfParams raw;
   raw.accel_filter_tau = 0.0;
   const auto [sigmas, norm] = motion_only_bias_error(raw);
-  EXPECT_LT(sigmas, 3.0);  // measured 0.8
-  EXPECT_LT(norm, 0.002);  // measured 8e-4
+  EXPECT_LT(sigmas, 3.0);  // measured 0.3
+  EXPECT_LT(norm, 0.002);  // measured 4e-4
 }
 
-// SUSPECTED FILTER PROBLEM (filters/, not fixed here): with the default accel_filter_tau = 2 the bias
-// estimate in motion moves away from the truth while its σ shrinks. Measured after 20 s: error
-// (-0.0098, -0.0054, -0.0149) rad/s against σ (0.0009, 0.0008, 0.0011), i.e. 6-13 σ, norm 0.0186 (the
-// true bias is 0.027); with tau = 0 it is 0.0008 within 1 σ (the test above). Stage 1 treats the
-// low-passed accelerometer as a white measurement of the current tilt, but the low-pass lags gravity's
-// drift in the frame I (propagated with the biased gyro) by seconds, so the bias feedback sees old,
-// correlated residuals. Rest detection hides it where the sensor rests.
+// KNOWN FILTER PROBLEM (smaller since the start-up phase, still open): with the default accel_filter_tau
+// = 2 the bias estimate in motion is further from the truth than its σ says. Measured after 20 s: error
+// (0.0014, 0.0029, 0.0008) rad/s against σ (0.0010, 0.0009, 0.0012), i.e. up to 3.1 σ, norm 0.0033 (the
+// true bias is 0.027; before the start-up phase held the bias in the first seconds: 6-13 σ, norm
+// 0.0186); with tau = 0 it is 0.0004 within 1 σ (the test above). Stage 1 treats the low-passed
+// accelerometer as a white measurement of the current tilt, but the low-pass lags gravity's drift in the
+// frame I (propagated with the biased gyro) by seconds, so the bias feedback sees old, correlated
+// residuals. Rest detection hides it where the sensor rests.
 TEST(RobustTwoStageEkfBias, DISABLED_InMotionTheEstimateAgreesWithItsCovarianceWithTheDefaultLowPass) {
   const auto [sigmas, norm] = motion_only_bias_error({});
   EXPECT_LT(sigmas, 3.0);
@@ -175,7 +177,7 @@ TEST(RobustTwoStageEkfBias, EstimatedBiasKeepsTheHeadingWhileTheMagnetometerIsAb
   const double ignored = heading_error_after_mag_loss(without_bias_estimation());
   std::cout << "heading error after 30 s without magnetometer: bias estimated " << estimated / kDeg
             << " deg, bias ignored " << ignored / kDeg << " deg, ratio " << ignored / estimated << "\n";
-  EXPECT_GT(ignored, 4.0 * estimated);  // measured 8.9
+  EXPECT_GT(ignored, 4.0 * estimated);  // measured 409 (8.9 before the rest detector low-passed the gyro)
 }
 
 TEST(RobustTwoStageEkfRest, StaticSensorIsAtRestFromRestTimeOn) {
@@ -206,10 +208,10 @@ TEST(RobustTwoStageEkfRest, AtRestOnlyAfterRestTimeOfStillness) {
   }
   const double delay = time_of(first_rest) - 20.0;
   std::cout << "at rest " << delay << " s after the motion stopped\n";
-  // Beyond rest_time the accelerometer's recent mean (a first-order lag of rest_time) must first come
-  // within rest_accel_threshold of the new pose: measured 5.86 s in all.
+  // Beyond rest_time the gyro's and the accelerometer's means (time constant rest_filter_tau) must first
+  // settle on the new pose: measured 3.42 s in all.
   EXPECT_GE(delay, RobustTwoStageEkfParams{}.rest_time);
-  EXPECT_LE(delay, 7.0);
+  EXPECT_LE(delay, 5.0);
   for (std::size_t i = 0; i < r.diag.size(); ++i) {
     if (!still(i)) {
       ASSERT_FALSE(r.diag[i].at_rest) << "moving at t = " << time_of(i);
@@ -274,13 +276,15 @@ TEST(RobustTwoStageEkfMag, RejectsADisturbanceAndKeepsTheHeading) {
             << heading_max(rejecting, 20.0, 30.0) / kDeg << " deg, trusting "
             << heading_max(trusted, 20.0, 30.0) / kDeg << " deg; after it, rejecting "
             << heading_max(rejecting, 30.0, 50.0) / kDeg << " deg\n";
-  EXPECT_LT(heading_max(rejecting, 20.0, 30.0), 2.0 * kDeg);  // measured 0.87
-  EXPECT_GT(heading_max(trusted, 20.0, 30.0), 10.0 * kDeg);   // measured 15.9
-  EXPECT_LT(heading_max(rejecting, 30.0, 50.0), 2.0 * kDeg);  // measured 0.83
+  EXPECT_LT(heading_max(rejecting, 20.0, 30.0), 2.0 * kDeg);  // measured 0.10
+  EXPECT_GT(heading_max(trusted, 20.0, 30.0), 10.0 * kDeg);   // measured 16.7
+  EXPECT_LT(heading_max(rejecting, 30.0, 50.0), 2.0 * kDeg);  // measured 0.16
   for (std::size_t i = 1; i < rejecting.diag.size(); ++i) {
     const bool disturbed = i >= at(20.0) && i < at(30.0);
     ASSERT_EQ(rejecting.diag[i].mag_rejected, disturbed) << "t = " << time_of(i);
     ASSERT_EQ(rejecting.diag[i].mag_used, !disturbed) << "t = " << time_of(i);
+    // The diagnostics show why: the field is half again as strong as the one learned.
+    ASSERT_NEAR(rejecting.diag[i].mag_norm_ratio, disturbed ? 1.5 : 1.0, 0.1) << "t = " << time_of(i);
   }
 }
 
@@ -309,8 +313,8 @@ TEST(RobustTwoStageEkfMag, AcceptsANewSteadyFieldAfterTheRecoveryTimeWithoutAHea
   const double after = test::error_stats(r.q, trace.truth, accepted, r.q.size(), test::heading_error).max;
   std::cout << "heading error before acceptance " << before / kDeg << " deg, max after " << after / kDeg
             << " deg, largest change per sample around it " << largest_step / kDeg << " deg\n";
-  EXPECT_LT(largest_step, 0.05 * kDeg);  // measured 0.011
-  EXPECT_LT(after, 2.0 * kDeg);          // measured 1.09, as before (1.08)
+  EXPECT_LT(largest_step, 0.05 * kDeg);  // measured 0.010
+  EXPECT_LT(after, 2.0 * kDeg);          // measured 0.15
 }
 
 TEST(RobustTwoStageEkfAccelGate, SkipsStageOneUnderStrongAccelerationUntilTheRecoveryTime) {
@@ -342,7 +346,7 @@ TEST(RobustTwoStageEkfAccelGate, SkipsStageOneUnderStrongAccelerationUntilTheRec
   };
   std::cout << "tilt error when the gate reopens: gated " << tilt_at(gated, reopen - 0.05) / kDeg
             << " deg, without gate " << tilt_at(open, reopen - 0.05) / kDeg << " deg\n";
-  EXPECT_LT(tilt_at(gated, reopen - 0.05), 0.1 * tilt_at(open, reopen - 0.05));  // measured 0.11 vs 9.5
+  EXPECT_LT(tilt_at(gated, reopen - 0.05), 0.1 * tilt_at(open, reopen - 0.05));  // measured 0.08 vs 9.7
 }
 
 /// A state from the middle of a noisy run, so that P has bias cross-covariances.
@@ -405,7 +409,7 @@ TEST_P(RobustTwoStageEkfFrames, FirstSampleInitialisesToTheTrueOrientation) {
 
 TEST_P(RobustTwoStageEkfFrames, StaticSensorConvergesFromAnOffsetStart) {
   // Slower than TwoStageEkf (0.003° after 20 s): the tuned mag_noise is six times the paper's. Measured
-  // after 60 s: 0.015° (ENU), 0.055° (NED).
+  // after 60 s: 0.033° (ENU), 0.034° (NED).
   test::expect_static_convergence<RobustTwoStageEkf>(RobustTwoStageEkfParams{}, GetParam(), true, 60.0,
                                                      0.1 * kDeg);
 }
@@ -446,10 +450,10 @@ TEST(RobustTwoStageEkf6D, HeadingDriftIsBoundedByTheBiasError) {
   std::cout << "6D heading drift over 20 s of motion: bias estimated " << drift(estimated) / kDeg
             << " deg (integral of the bias error " << bias_error_integral / kDeg << " deg), bias ignored "
             << drift(ignored) / kDeg << " deg\n";
-  // Measured: 8.5° against an integral of 11.3°; bias ignored 12.9°. Only this much better because the
-  // 6D bias estimate leaves the first rest still 0.011 rad/s off (see the DISABLED_ bias test above).
+  // Measured: 0.18° against an integral of 0.31°; bias ignored 12.9° (before the rest detector low-passed
+  // the gyro, the first rest left the bias 0.011 rad/s off and the drift was 8.5°).
   EXPECT_LE(drift(estimated), bias_error_integral + 0.5 * kDeg);
-  EXPECT_LT(drift(estimated), 0.8 * drift(ignored));
+  EXPECT_LT(drift(estimated), 0.1 * drift(ignored));
 }
 
 TEST(RobustTwoStageEkf, StaysUnitNormOverALongNoisyRun) {
@@ -462,16 +466,39 @@ TEST(RobustTwoStageEkf, StaysUnitNormOverALongNoisyRun) {
   }
 }
 
+// Through a start-up, rests, motion and magnetometer loss, P stays symmetric to the last bit and
+// positive definite.
+TEST(RobustTwoStageEkf, CovarianceStaysSymmetricPositiveDefinite) {
+  test::SimulatedTrace trace = bias_trace(90.0, true);
+  edit_stretch(trace, 60.0, 70.0, [](ImuSample& s, const Quat&) { s.mag_S.setConstant(kNaN); });
+  RobustTwoStageEkf ekf;
+  double smallest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < trace.samples.size(); ++i) {
+    ekf.update(trace.samples[i]);
+    const Eigen::Matrix<double, 7, 7>& p = ekf.state().P;
+    ASSERT_EQ(p, p.transpose()) << "t = " << time_of(i);
+    const double least =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 7, 7>>(p).eigenvalues().minCoeff();
+    ASSERT_GT(least, 0.0) << "t = " << time_of(i);
+    smallest = std::min(smallest, least);
+  }
+  std::cout << "smallest eigenvalue of P over 90 s: " << smallest << "\n";
+}
+
 void expect_same_state(const RobustTwoStageEkfState& a, const RobustTwoStageEkfState& b) {
   EXPECT_EQ(a.q_StoE, b.q_StoE);
   EXPECT_EQ(a.gyr_bias_S, b.gyr_bias_S);
+  EXPECT_EQ(a.last_gyr_S, b.last_gyr_S);
   EXPECT_EQ(a.P, b.P);
   EXPECT_EQ(a.last_stamp_ns, b.last_stamp_ns);
   EXPECT_EQ(a.q_StoI, b.q_StoI);
   EXPECT_EQ(a.acc_I_lp.s1, b.acc_I_lp.s1);
   EXPECT_EQ(a.acc_I_lp.s2, b.acc_I_lp.s2);
-  EXPECT_EQ(a.acc_rest_mean_S, b.acc_rest_mean_S);
-  EXPECT_EQ(a.rest_duration, b.rest_duration);
+  EXPECT_EQ(a.rest.gyr_mean_S, b.rest.gyr_mean_S);
+  EXPECT_EQ(a.rest.acc_mean_S, b.rest.acc_mean_S);
+  EXPECT_EQ(a.rest.still_duration, b.rest.still_duration);
+  EXPECT_EQ(a.started, b.started);
+  EXPECT_EQ(a.heading_initialised, b.heading_initialised);
   ASSERT_EQ(a.mag_reference.has_value(), b.mag_reference.has_value());
   EXPECT_EQ(a.mag_reference->norm, b.mag_reference->norm);
   EXPECT_EQ(a.mag_reference->dip, b.mag_reference->dip);
@@ -485,7 +512,7 @@ TEST(RobustTwoStageEkf, RestoredSnapshotContinuesIdentically) {
   RobustTwoStageEkf unbroken;
   test::run_filter(unbroken, {trace.samples.begin(), trace.samples.begin() + split});
   const RobustTwoStageEkfState snapshot = unbroken.state();
-  ASSERT_GT(snapshot.rest_duration, 0.0);
+  ASSERT_GT(snapshot.rest.still_duration, 0.0);
   const std::vector<Quat> expected =
       test::run_filter(unbroken, {trace.samples.begin() + split, trace.samples.end()});
 
@@ -506,6 +533,52 @@ TEST(RobustTwoStageEkf, FirstStepIsOneSampleLong) {
   EXPECT_EQ(ekf.state().last_stamp_ns, 1'000'000'000);
   ekf.update(test::static_sample(test::check_truth(), EarthFrame::kEnu, 1'010'000'000));
   EXPECT_NEAR(ekf.diagnostics().dt, 0.01, 1e-12);
+}
+
+// gyro_scale_noise: the gyro variance of the predict is σ_ω² + σ_s²‖ω‖², the same as a white noise of
+// that size at this rate.
+TEST(RobustTwoStageEkfGyro, ScaleNoiseAddsVarianceProportionalToTheRate) {
+  RobustTwoStageEkfParams scaled;
+  scaled.gyro_scale_noise = 0.01;
+  const RobustTwoStageEkfState state = state_in_use(scaled);
+  ImuSample s;
+  s.stamp_ns = state.last_stamp_ns + 10'000'000;
+  s.gyr_S = Eigen::Vector3d(2.0, -1.0, 3.0);
+  s.acc_S.setZero();  // predict only
+  RobustTwoStageEkfParams white = scaled;
+  white.gyro_scale_noise = 0.0;
+  const Eigen::Vector3d w = s.gyr_S - state.gyr_bias_S;
+  white.gyro_noise = std::sqrt(scaled.gyro_noise * scaled.gyro_noise + 1e-4 * w.squaredNorm());
+  RobustTwoStageEkf a(scaled), b(white);
+  a.set_state(state);
+  b.set_state(state);
+  a.update(s);
+  b.update(s);
+  EXPECT_LE((a.state().P - b.state().P).cwiseAbs().maxCoeff(), 1e-15 * b.state().P.cwiseAbs().maxCoeff());
+  EXPECT_GT((a.state().P - state.P).norm(), 0.0);
+}
+
+// gyro_delay: a gyro whose readings lag by one sample, as a sensor's internal filter may, costs the
+// estimate its lag times the rate; extrapolating over the lag takes most of it back.
+TEST(RobustTwoStageEkfGyro, DelayCompensatesAGyroThatLags) {
+  test::MotionSpec spec = noisy_motion(40.0);
+  spec.trajectory =
+      test::wobble(test::check_truth(), Eigen::Vector3d(0.8, 0.5, 1.5), Eigen::Vector3d(0.5, 0.37, 0.29));
+  test::SimulatedTrace trace = test::simulate(spec);
+  for (std::size_t i = trace.samples.size() - 1; i > 0; --i)
+    trace.samples[i].gyr_S = trace.samples[i - 1].gyr_S;
+  const auto rms = [&](double delay) {
+    RobustTwoStageEkfParams p;
+    p.gyro_delay = delay;
+    RobustTwoStageEkf ekf(p);
+    return test::error_stats(test::run_filter(ekf, trace.samples), trace.truth, at(5.0), trace.truth.size(),
+                             test::rotation_angle)
+        .rms;
+  };
+  const double ignored = rms(0.0), compensated = rms(1.0 / kRateHz);
+  std::cout << "gyro lagging one sample: RMS error " << ignored / kDeg << " deg, with gyro_delay one sample "
+            << compensated / kDeg << " deg\n";
+  EXPECT_LT(compensated, 0.5 * ignored);
 }
 
 TwoStageEkfParams two_stage_params(const RobustTwoStageEkfParams& robust) {
