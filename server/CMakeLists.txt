@@ -31,6 +31,11 @@ target_link_libraries(mocap_server_dds PUBLIC mocap::server_core mocap::dds spdl
                       PRIVATE mocap::warnings)
 set(MOCAP_SERVER_PRIVATE_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/src CACHE INTERNAL "mocapd's private headers, for white-box tests")
 
-mocap_add_program(mocapd src/main.cpp)
+# libsystemd for sd_notify (READY, WATCHDOG, STOPPING under systemd's Type=notify; a no-op elsewhere).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+
+mocap_add_program(mocapd src/main.cpp src/service_notify.cpp)
 target_include_directories(mocapd PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(mocapd PRIVATE mocap::server_dds mocap::program spdlog::spdlog mocap::warnings)
+target_link_libraries(mocapd PRIVATE mocap::server_dds mocap::program spdlog::spdlog PkgConfig::LIBSYSTEMD
+                      mocap::warnings)

@@ -14,6 +14,7 @@
 #include "mocap/program/exit_codes.hpp"
 #include "mocap/program/stop_signals.hpp"
 #include "mocap/server/config.hpp"
+#include "service_notify.hpp"
 
 namespace program = mocap::program;
 
@@ -68,18 +69,24 @@ int main(int argc, char** argv) {
     spdlog::critical("cannot start: {}", e.what());
     return program::kExitRuntime;
   }
-  spdlog::info("running: {} segments on domain {} ({})", config.skeleton.segments.size(), config.domain,
-               mocap::dds::to_string(config.transport.kind));
+  const std::string running =
+      fmt::format("running: {} segments on domain {} ({})", config.skeleton.segments.size(), config.domain,
+                  mocap::dds::to_string(config.transport.kind));
+  spdlog::info("{}", running);
+  mocap::server::ServiceNotify service;
+  service.ready(running);
   std::uint64_t hangups_seen = 0;
   pollfd wake{program::stop_fd(), POLLIN, 0};
   while (!program::stop_requested()) {
-    poll(&wake, 1, -1);  // EINTR or a byte: a signal arrived
+    poll(&wake, 1, service.wait_ms());  // EINTR or a byte: a signal arrived; 0: a keep-alive is due
+    service.keep_alive();
     program::drain_stop_fd();
     if (const auto hangups = program::hangups(); hangups != hangups_seen) {
       hangups_seen = hangups;
       spdlog::info("SIGHUP: configuration reload is not supported yet; still running");
     }
   }
+  service.stopping();
   daemon->stop();
   daemon.reset();
   spdlog::info("stopped");
