@@ -3,15 +3,44 @@
 # Installs the Debian 12 packages mocap needs, only those that are missing. Idempotent, no prompts.
 set -euo pipefail
 
+usage() {
+  cat <<'EOF'
+usage: scripts/install-deps.sh [--build-only]
+
+Installs the Debian 12 packages that are missing (apt-get, --no-install-recommends; sudo when not root).
+  --build-only  only what building mocapd, the clients and mocap-web's page needs (the container's build
+                stage): no tests, benchmarks, browser, Docker engine or network tools
+Exit codes: 0 everything present or installed, 1 bad command line, 3 apt-get failed.
+EOF
+}
+
+build_only=false
+case "${1-}" in
+  "") ;;
+  --build-only) build_only=true ;;
+  -h | --help) usage; exit 0 ;;
+  *) usage >&2; exit 1 ;;
+esac
+
+# What a Release build of every program needs (docker/Dockerfile's build stage installs only these).
 packages=(
-  cmake g++ make ninja-build ccache pkg-config git python3 clang-format
+  cmake g++ make ninja-build pkg-config ca-certificates
   libeigen3-dev
-  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless cpp
-  libyaml-cpp-dev libspdlog-dev libcli11-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
-  libboost-dev chromium
+  libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless cpp
+  libyaml-cpp-dev libspdlog-dev libcli11-dev nlohmann-json3-dev libsystemd-dev
+  libboost-dev
 )
-# mocap-web gets three.js and its test playwright-core with npm at build time. Use the machine's Node.js
+if ! $build_only; then
+  packages+=(
+    ccache git python3 clang-format
+    libgtest-dev libgmock-dev libbenchmark-dev
+    fastdds-tools chromium
+    # tests/deploy: the container (a Docker engine, a debootstrap base image), the systemd unit, the
+    # network namespaces with packet loss
+    docker.io debootstrap systemd iproute2 iptables
+  )
+fi
+# mocap-web gets three.js (and its test playwright-core) with npm at build time. Use the machine's Node.js
 # if it has one (some images bring a newer one than Debian's); otherwise Debian's.
 if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
   packages+=(nodejs npm)
@@ -33,5 +62,5 @@ echo "install-deps: installing ${missing[*]}"
 sudo_cmd=()
 [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
 export DEBIAN_FRONTEND=noninteractive
-"${sudo_cmd[@]}" apt-get update -qq
-"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" </dev/null
+"${sudo_cmd[@]}" apt-get update -qq || exit 3
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" </dev/null || exit 3
