@@ -26,6 +26,15 @@ if(MOCAP_BUILD_SERVER)
   add_subdirectory(server)
 endif()
 add_subdirectory(clients)
+
+# What an installed tree (the container image, a package) needs beside the programs: the example
+# configurations, the systemd unit and mocap-web's page (run mocap-web with --root PREFIX/share/mocap/web).
+install(FILES config/full_body.yaml config/upper_body.yaml config/single_sensor.yaml config/broad_replay.yaml
+        DESTINATION share/mocap/config)
+install(FILES config/systemd/mocapd.service DESTINATION lib/systemd/system)
+if(TARGET mocap_web_page)
+  install(DIRECTORY ${MOCAP_WEB_PAGE_DIR}/ DESTINATION share/mocap/web)
+endif()
 if(MOCAP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

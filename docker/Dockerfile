@@ -1,29 +1,61 @@
 # SPDX-License-Identifier: MIT
-# mocapd on Debian 12 (bookworm): Fast DDS 2.9 with its matching fastddsgen 2.3, as on the dev machines.
-# Build from the repository root:  docker build -f docker/Dockerfile -t mocapd .
-# Not built in CI: the project's machines have no Docker engine, so this file is unverified.
+# mocapd and its clients on Debian 12 (bookworm): Fast DDS 2.9 with its matching fastddsgen 2.3, as on the
+# dev machines. Build from the repository root with scripts/build-image.sh (it also makes the debian:bookworm
+# base by debootstrap where no registry is reachable), or by hand:
+#   docker build --network host -f docker/Dockerfile -t mocapd .
+# Behind a TLS-intercepting proxy, npm (three.js for mocap-web's page) needs the proxy's CA: put it in
+# docker/extra-ca/ as *.crt (build-image.sh --extra-ca FILE does). It reaches the build stage only.
+# Run, test figures and the volume: docs/deployment.md.
+
 FROM debian:bookworm AS build
+COPY docker/extra-ca/ /usr/local/share/ca-certificates/mocap-extra/
 COPY scripts/install-deps.sh /src/scripts/install-deps.sh
-RUN /src/scripts/install-deps.sh
-COPY . /src
-WORKDIR /src
-RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DMOCAP_BUILD_TESTS=OFF -DMOCAP_BUILD_BENCHMARKS=OFF \
+RUN /src/scripts/install-deps.sh --build-only && apt-get clean && rm -rf /var/lib/apt/lists/*
+# Node.js reads its own CA list, not the system's: give it the system bundle, which now holds the extra CA.
+ENV NODE_EXTRA_CA_CERTS=/etc/ssl/certs/ca-certificates.crt
+# Only what the build reads (no tests, docs or scripts): editing those keeps the compiled layer cached.
+COPY CMakeLists.txt /src/
+COPY cmake/ /src/cmake/
+COPY filters/ /src/filters/
+COPY idl/ /src/idl/
+COPY server/ /src/server/
+COPY clients/ /src/clients/
+COPY config/ /src/config/
+# The tree has no .git here: build-image.sh passes the host's `git describe` for --version.
+ARG MOCAP_GIT_DESCRIBE=unknown
+RUN cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr/local \
+      -DMOCAP_BUILD_TESTS=OFF -DMOCAP_BUILD_BENCHMARKS=OFF "-DMOCAP_GIT_DESCRIBE=${MOCAP_GIT_DESCRIBE}" \
  && cmake --build /build \
- && mkdir -p /opt/mocap/bin \
- && cp /build/server/mocapd /build/clients/replay/mocap-replay /build/clients/record/mocap-record \
-       /build/clients/echo/mocap-echo /build/clients/eval/mocap-eval /build/clients/command/mocap-command \
-       /build/clients/sim/mocap-sim /opt/mocap/bin/
+ && DESTDIR=/stage cmake --install /build --strip
 
 FROM debian:bookworm
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-      libfastrtps2.9 libyaml-cpp0.7 libspdlog1.10 \
- && rm -rf /var/lib/apt/lists/*
-COPY --from=build /opt/mocap/bin/ /usr/local/bin/
-COPY config/ /etc/mocap/
-# Containers that do not share /dev/shm need transport: udp in the YAML (shared memory is same-host only).
-# Calibrations go to $XDG_STATE_HOME/mocapd: mount a volume there to keep them. mocap-web (its page and
-# three.js live in the build tree) is not in this image.
+      libfastrtps2.9 libyaml-cpp0.7 libspdlog1.10 libsystemd0 \
+ && apt-get clean && rm -rf /var/lib/apt/lists/* \
+ && useradd --system --uid 10017 --user-group --home-dir /var/lib/mocapd --shell /usr/sbin/nologin mocap \
+ && install -d -o mocap -g mocap -m 0750 /var/lib/mocapd
+COPY --from=build /stage/usr/local/ /usr/local/
+# Every library the programs link is in this stage: fail the build here rather than at run time.
+RUN if ldd /usr/local/bin/* | grep 'not found'; then exit 1; fi
+# The container's default: the 17-segment actor over UDP (loopback whitelist and peer), which `--network
+# host` shares with the host's clients; shared memory does not cross the container's boundary. Mount your
+# own file over /etc/mocap/mocapd.yaml for other hosts (docs/deployment.md, multi-host layout); the other
+# examples are in /usr/local/share/mocap/config.
+RUN mkdir /etc/mocap \
+ && sed 's/^  transport: shm .*/  transport: udp/' /usr/local/share/mocap/config/full_body.yaml \
+      > /etc/mocap/mocapd.yaml \
+ && grep -q '^  transport: udp$' /etc/mocap/mocapd.yaml
+
+USER mocap
+# Calibrations: $XDG_STATE_HOME/mocapd/<server.name>.calibration.yaml. A volume keeps them across containers.
 ENV XDG_STATE_HOME=/var/lib
+VOLUME /var/lib/mocapd
+WORKDIR /var/lib/mocapd
+# A real DDS round trip: exit 0 once the daemon's ServerStatus arrives, over the daemon's own configuration.
+HEALTHCHECK --interval=5s --timeout=5s --start-period=10s --retries=3 \
+  CMD ["mocap-command", "--config", "/etc/mocap/mocapd.yaml", "--timeout", "3", "status"]
+# docker stop sends SIGTERM: mocapd drains, publishes its last status and exits 0.
+STOPSIGNAL SIGTERM
 ENTRYPOINT ["mocapd"]
-CMD ["--config", "/etc/mocap/full_body.yaml"]
+CMD ["--config", "/etc/mocap/mocapd.yaml"]
