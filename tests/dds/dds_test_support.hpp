@@ -7,8 +7,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <string>
 #include <thread>
@@ -17,6 +19,7 @@
 
 #include "child_process.hpp"
 #include "mocap/clients/trial_csv.hpp"
+#include "mocap/server/config.hpp"
 #include "required_data.hpp"
 
 namespace mocap::test {
@@ -47,13 +50,26 @@ class ScratchDir {
 
 inline const std::string kReplayConfig = std::string(MOCAP_CONFIG_DIR) + "/broad_replay.yaml";
 
-/// config/broad_replay.yaml with its `transport: shm` line replaced, written to `out`.
-inline std::string replay_config_with(const std::string& transport_lines, const std::filesystem::path& out) {
-  std::ifstream in(kReplayConfig);
+/// `source` (a configuration of config/) with its `  transport: shm` line (and the comment after it)
+/// replaced by `transport_lines`, written to `out`.
+inline std::string config_with(const std::filesystem::path& source, const std::string& transport_lines,
+                               const std::filesystem::path& out) {
+  std::ifstream in(source);
   std::ofstream o(out);
   std::string line;
-  while (std::getline(in, line)) o << (line == "  transport: shm" ? transport_lines : line) << '\n';
+  bool replaced = false;
+  while (std::getline(in, line)) {
+    const bool transport = line == "  transport: shm" || line.starts_with("  transport: shm ");
+    replaced = replaced || transport;
+    o << (transport ? transport_lines : line) << '\n';
+  }
+  EXPECT_TRUE(replaced) << source << " has no '  transport: shm' line";
   return out.string();
+}
+
+/// config/broad_replay.yaml with its `transport: shm` line replaced, written to `out`.
+inline std::string replay_config_with(const std::string& transport_lines, const std::filesystem::path& out) {
+  return config_with(kReplayConfig, transport_lines, out);
 }
 
 /// mocapd (config/broad_replay.yaml unless told otherwise) plus the clients around it, on one test domain.
@@ -132,17 +148,33 @@ class Chain {
   std::vector<std::unique_ptr<ChildProcess>> records_;
 };
 
+/// mocap-eval --out on `trial` with the filter of config/broad_replay.yaml (its defaults): the offline
+/// estimate, the reference for what mocapd must publish.
+inline std::filesystem::path evaluate_offline(const std::filesystem::path& trial,
+                                              const std::filesystem::path& dir) {
+  const auto config = server::load_config(kReplayConfig);
+  const std::string filter(filters::filter_name(config.filter));
+  const auto out_dir = dir / ("eval-" + trial.stem().string());
+  ChildProcess eval({MOCAP_EVAL_EXE, "--filter", filter, "--out", out_dir.string(), trial.string()},
+                    dir / "eval.log");
+  EXPECT_EQ(eval.wait(std::chrono::seconds(60)), 0) << eval.output();
+  return out_dir / trial.filename();
+}
+
 /// Both files hold the same number of rows, with equal t (to 1 ns) and rotations within `tol` per
-/// quaternion component.
-inline void expect_same_orientations(const std::filesystem::path& actual,
-                                     const std::filesystem::path& expected, double tol) {
+/// quaternion component; returns the largest difference seen (infinity when the rows do not pair up).
+inline double expect_same_orientations(const std::filesystem::path& actual,
+                                       const std::filesystem::path& expected, double tol) {
   const auto a = clients::read_orientation_csv(actual);
   const auto e = clients::read_orientation_csv(expected);
-  ASSERT_EQ(a.size(), e.size()) << actual << " vs " << expected;
+  constexpr double kUnpaired = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(a.size(), e.size()) << actual << " vs " << expected;
+  if (a.size() != e.size()) return kUnpaired;
   double worst = 0.0;
   std::size_t worst_row = 0;
   for (std::size_t i = 0; i < a.size(); ++i) {
-    ASSERT_NEAR(a[i].t, e[i].t, 1e-9) << "row " << i;
+    EXPECT_NEAR(a[i].t, e[i].t, 1e-9) << "row " << i;
+    if (std::abs(a[i].t - e[i].t) > 1e-9) return kUnpaired;
     // q and −q are one rotation (mocapd publishes w ≥ 0; a filter may not).
     const double d = std::min((a[i].q_StoE - e[i].q_StoE).cwiseAbs().maxCoeff(),
                               (a[i].q_StoE + e[i].q_StoE).cwiseAbs().maxCoeff());
@@ -152,6 +184,7 @@ inline void expect_same_orientations(const std::filesystem::path& actual,
     }
   }
   EXPECT_LE(worst, tol) << "worst row " << worst_row;
+  return worst;
 }
 
 }  // namespace mocap::test

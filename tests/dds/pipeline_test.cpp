@@ -53,18 +53,6 @@ std::filesystem::path head_of(const std::filesystem::path& trial, std::size_t ro
   return out;
 }
 
-/// mocap-eval --out on `trial` with the filter of config/broad_replay.yaml (its defaults): the offline
-/// estimate, the reference for what mocapd must publish.
-std::filesystem::path evaluate_offline(const std::filesystem::path& trial, const std::filesystem::path& dir) {
-  const auto config = server::load_config(std::string(MOCAP_CONFIG_DIR) + "/broad_replay.yaml");
-  const std::string filter(filters::filter_name(config.filter));
-  const auto out_dir = dir / ("eval-" + trial.stem().string());
-  ChildProcess eval({MOCAP_EVAL_EXE, "--filter", filter, "--out", out_dir.string(), trial.string()},
-                    dir / "eval.log");
-  EXPECT_EQ(eval.wait(std::chrono::seconds(60)), 0) << eval.output();
-  return out_dir / trial.filename();
-}
-
 class Pipeline : public ::testing::Test {
  protected:
   void SetUp() override {
