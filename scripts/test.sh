@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # Installs what is missing, builds everything with warnings as errors, checks the source rules and runs
-# every test. This is the README's test command and what CI runs.
+# every test (the container proof last, on its own). This is the README's test command and what CI runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -9,4 +9,6 @@ cd "$(dirname "$0")/.."
 cmake -S . -B build -G Ninja -DMOCAP_WERROR=ON
 cmake --build build
 ./scripts/check-sources.sh
-ctest --test-dir build --output-on-failure -j2
+ctest --test-dir build --output-on-failure -j2 -LE container
+# The container proof builds an image (minutes, both cores): alone, after the others.
+ctest --test-dir build --output-on-failure -L container

@@ -1,0 +1,26 @@
+# Deployment proofs. Label "deploy": the systemd unit and notify protocol (service_test), and three hosts as
+# network namespaces (multihost_test: root, iproute2, iptables; skipped elsewhere, failed under CI=true).
+# Label "container": the image built and run on a Docker engine of the test's own (minutes; scripts/test.sh
+# runs it after the others).
+mocap_add_test(mocap_deploy_tests deploy
+  SOURCES service_test.cpp multihost_test.cpp
+  LIBS mocap::clients_common mocap::server_core)
+target_include_directories(mocap_deploy_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/dds
+                           ${PROJECT_SOURCE_DIR}/tests/server/support)
+find_program(MOCAP_FAST_DISCOVERY_SERVER fast-discovery-server REQUIRED)
+target_compile_definitions(mocap_deploy_tests PRIVATE
+  MOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MOCAP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+  MOCAPD_EXE="$<TARGET_FILE:mocapd>"
+  MOCAP_REPLAY_EXE="$<TARGET_FILE:mocap-replay>"
+  MOCAP_RECORD_EXE="$<TARGET_FILE:mocap-record>"
+  MOCAP_ECHO_EXE="$<TARGET_FILE:mocap-echo>"
+  MOCAP_SIM_EXE="$<TARGET_FILE:mocap-sim>"
+  MOCAP_COMMAND_EXE="$<TARGET_FILE:mocap-command>"
+  MOCAP_EVAL_EXE="$<TARGET_FILE:mocap-eval>"
+  FAST_DISCOVERY_SERVER_EXE="${MOCAP_FAST_DISCOVERY_SERVER}")
+add_dependencies(mocap_deploy_tests mocapd mocap-replay mocap-record mocap-echo mocap-sim mocap-command mocap-eval)
+
+add_test(NAME deploy.container COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/container_test.sh ${CMAKE_BINARY_DIR})
+# Exit 77: no Docker engine can be started here (never under CI=true, where that fails the test).
+set_tests_properties(deploy.container PROPERTIES LABELS container TIMEOUT 3000 SKIP_RETURN_CODE 77)
