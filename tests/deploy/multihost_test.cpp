@@ -18,8 +18,9 @@ namespace mocap::test {
 namespace {
 
 const int kDomain = 70;  // alone in the lab's namespaces: no other test can see it
-/// The reference chain on the machine's own loopback and shared memory (domains 75..79).
-const int kOneHostDomain = 75 + static_cast<int>(getpid() % 5);
+/// The reference chain of test `index` (0, 1) on the machine's own shared memory: domains 50..54 and
+/// 55..59, so that the two tests (and two build trees) running at once rarely meet.
+int one_host_domain(int index) { return 50 + 5 * index + static_cast<int>(getpid() % 5); }
 
 std::string file_text(const std::filesystem::path& path) {
   std::ifstream in(path);
@@ -116,7 +117,7 @@ class MultiHost : public ::testing::Test {
   /// The BROAD trial from the sensor host through mocapd to a recorder on the viewer host, reliable
   /// (config/broad_replay.yaml): byte for byte what the same chain records on one host over shared memory,
   /// so the network changed nothing; and equal to the offline filter (mocap-eval).
-  void expect_broad_trial_bit_identical(const std::function<std::string(Host)>& lines) {
+  void expect_broad_trial_bit_identical(const std::function<std::string(Host)>& lines, int index) {
     const auto trial = broad_dir() / "02_undisturbed_slow_rotation_B.csv";
     const std::size_t rows = clients::read_trial_csv(trial).rows.size();
     const std::string domain = std::to_string(kDomain);
@@ -142,12 +143,14 @@ class MultiHost : public ::testing::Test {
     daemon.signal(SIGTERM);
     EXPECT_EQ(daemon.wait(std::chrono::seconds(15)), 0) << daemon.output();
 
-    Chain one_host(dir_, kOneHostDomain);
+    const auto shm_before = fastdds_shm_files();
+    Chain one_host(dir_, one_host_domain(index));
     one_host.start_daemon();
     auto& one_host_record = one_host.start_record("imu", rows);
     ASSERT_EQ(one_host.replay({{"broad", trial}}), 0);
     ASSERT_EQ(one_host_record.wait(std::chrono::seconds(60)), 0) << one_host_record.output();
     one_host.stop_daemon();
+    expect_no_shm_leftovers(shm_before, one_host_domain(index));
     EXPECT_EQ(file_text(recorded), file_text(one_host.recorded("imu")))
         << "the network changed the estimates";
 
@@ -200,12 +203,12 @@ class MultiHost : public ::testing::Test {
   ChildProcess* status_ = nullptr;
 };
 
-TEST_F(MultiHost, BroadTrialOverUdpIsBitIdentical) { expect_broad_trial_bit_identical(udp_lines); }
+TEST_F(MultiHost, BroadTrialOverUdpIsBitIdentical) { expect_broad_trial_bit_identical(udp_lines, 0); }
 
 TEST_F(MultiHost, BroadTrialThroughDiscoveryServerIsBitIdentical) {
   start(Host::kDaemon, "daemon-discovery-server",
         {FAST_DISCOVERY_SERVER_EXE, "-i", "0", "-l", NetworkLab::address(Host::kDaemon), "-p", "11811"});
-  expect_broad_trial_bit_identical(discovery_server_lines);
+  expect_broad_trial_bit_identical(discovery_server_lines, 1);
 }
 
 // 5 % of the sensor host's packets to the daemon dropped: best-effort samples are lost, mocapd counts each
