@@ -21,10 +21,13 @@ COPY idl/ /src/idl/
 COPY server/ /src/server/
 COPY clients/ /src/clients/
 COPY config/ /src/config/
-# The tree has no .git here: build-image.sh passes the host's `git describe` for --version.
-ARG MOCAP_GIT_DESCRIBE=unknown
 RUN cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr/local \
-      -DMOCAP_BUILD_TESTS=OFF -DMOCAP_BUILD_BENCHMARKS=OFF "-DMOCAP_GIT_DESCRIBE=${MOCAP_GIT_DESCRIBE}" \
+      -DMOCAP_BUILD_TESTS=OFF -DMOCAP_BUILD_BENCHMARKS=OFF -DMOCAP_GIT_DESCRIBE=unknown \
+ && cmake --build /build
+# The tree has no .git here: build-image.sh passes the host's `git describe` for --version. Set only now, so
+# that a new commit which changes no source costs a relink, not a rebuild, when the layers above are cached.
+ARG MOCAP_GIT_DESCRIBE=unknown
+RUN cmake -B /build "-DMOCAP_GIT_DESCRIBE=${MOCAP_GIT_DESCRIBE}" \
  && cmake --build /build \
  && DESTDIR=/stage cmake --install /build --strip
 

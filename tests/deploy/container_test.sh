@@ -70,12 +70,14 @@ cleanup() {
     kill "$pid" 2>/dev/null
     for _ in $(seq 100); do kill -0 "$pid" 2>/dev/null || break; sleep 0.2; done
     kill -9 "$pid" 2>/dev/null
+    rm -f "$cache/engine.pid"
   fi
   # dockerd leaves its network namespace's nsfs mounted below the exec root, even after a clean stop.
   awk -v tmp="$tmp/" 'index($2, tmp) == 1 {print $2}' /proc/self/mounts | sort -r | xargs -r -n1 umount -l
   rm -rf "$tmp"
 }
 trap cleanup EXIT
+trap 'exit 1' INT TERM HUP  # run cleanup on a signal too (ctest's timeout)
 
 # An engine of our own: its own data, exec root and socket; no bridge, no iptables rules, no NAT (every
 # container here uses the host's network).
@@ -84,9 +86,16 @@ if [ -d "$cache/engine" ] && [ "$(du -sm "$cache/engine" | cut -f1)" -gt 12000 ]
   echo "container test: the cached engine data passed 12 GB; starting from nothing"
   rm -rf "$cache/engine"
 fi
+# An engine of an earlier run that was killed before its cleanup (SIGKILL) still holds the data: end it.
+if [ -f "$cache/engine.pid" ] && grep -qzF -- "$cache/engine" "/proc/$(cat "$cache/engine.pid")/cmdline" 2>/dev/null; then
+  echo "container test: stopping the engine a killed run left (pid $(cat "$cache/engine.pid"))"
+  kill "$(cat "$cache/engine.pid")"
+  for _ in $(seq 100); do kill -0 "$(cat "$cache/engine.pid")" 2>/dev/null || break; sleep 0.2; done
+fi
 dockerd --data-root "$cache/engine" --exec-root "$tmp/exec" -H "$DOCKER_HOST" --pidfile "$tmp/dockerd.pid" \
   --bridge=none --iptables=false --ip-masq=false >"$tmp/dockerd.log" 2>&1 &
 dockerd_pid=$!
+echo $dockerd_pid >"$cache/engine.pid"
 deadline=$((SECONDS + 60))
 until docker version >/dev/null 2>&1; do
   kill -0 $dockerd_pid 2>/dev/null || unavailable "dockerd did not start: $(tail -3 "$tmp/dockerd.log")"
