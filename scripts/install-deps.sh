@@ -27,7 +27,7 @@ packages=(
   cmake g++ make ninja-build pkg-config ca-certificates
   libeigen3-dev
   libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless cpp
-  libyaml-cpp-dev libspdlog-dev libcli11-dev nlohmann-json3-dev libsystemd-dev
+  libyaml-cpp-dev libspdlog-dev libcli11-dev nlohmann-json3-dev libsystemd-dev libutfcpp-dev
   libboost-dev
 )
 if ! $build_only; then
