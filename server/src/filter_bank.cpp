@@ -86,6 +86,7 @@ void FilterBank::fill(SegmentEstimate& e, std::size_t index, std::int64_t now_ns
   e.euler = filters::to_euler(e.q_SegToF);
   e.joint_euler = filters::to_euler(e.q_joint);
   e.calibrated = slot.mounting.has_value();
+  e.filter = slot.filter->diagnostics();
   e.health = health(index, now_ns);
   e.accepted = slot.check.counters().accepted;
   e.rejected = slot.check.counters().rejected();

@@ -90,5 +90,29 @@ TEST(FilterBank, JointIsRelativeToParentAndHealthFollowsTime) {
   EXPECT_EQ(bank.estimate(0, 1'600'000'000).health, Health::kStale);
 }
 
+// What each filter makes of its samples reaches the estimate (and from there SegmentState and
+// SensorStatus): a sensor lying still comes to rest and ends its start-up phase, a moving one does not.
+TEST(FilterBank, EstimatesCarryTheFilterDiagnostics) {
+  const auto config = two_segments();
+  FilterBank bank(config);
+  EXPECT_TRUE(bank.estimate(0, 0).filter.initialising);
+  for (int i = 0; i < 800; ++i) {  // 4 s at 200 Hz
+    filters::ImuSample still = moving_sample(i);
+    still.gyr_S.setZero();
+    still.acc_S = {0.0, 0.0, 9.81};
+    bank.push("s1", static_cast<std::uint32_t>(i), still, 0);
+    bank.push("s2", static_cast<std::uint32_t>(i), moving_sample(i), 0);
+  }
+  const auto still = bank.estimate(0, 0);
+  const auto moving = bank.estimate(1, 0);
+  EXPECT_TRUE(still.filter.at_rest);
+  EXPECT_FALSE(still.filter.initialising);
+  EXPECT_TRUE(still.filter.heading_initialised);
+  EXPECT_FALSE(moving.filter.at_rest);
+  EXPECT_TRUE(bank.diagnostics(0).at_rest);
+  EXPECT_FALSE(bank.diagnostics(1).at_rest);
+  EXPECT_GT(moving.filter.gyr_bias_sigma.minCoeff(), 0.0);
+}
+
 }  // namespace
 }  // namespace mocap::server

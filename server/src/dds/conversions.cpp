@@ -34,12 +34,16 @@ void fill_wire(mocap::SegmentState& out, const SegmentEstimate& e) {
   out.end(to_wire(e.bone.end));
   out.calibrated(e.calibrated);
   out.health(to_wire(e.health));
+  out.at_rest(e.filter.at_rest);
+  out.mag_rejected(e.filter.mag_rejected);
+  out.accel_gated(e.filter.accel_gated);
   out.accepted(e.accepted);
   out.rejected(e.rejected);
 }
 
 mocap::SensorStatus to_wire(const SegmentConfig& segment, const std::string& actor, const IngestCheck& ingest,
-                            double rate_hz, bool stale, bool calibrated) {
+                            const filters::FilterDiagnostics& filter, double rate_hz, bool stale,
+                            bool calibrated) {
   const IngestCounters& c = ingest.counters();
   mocap::SensorStatus out;
   out.sensor_id(segment.sensor);
@@ -56,6 +60,14 @@ mocap::SensorStatus to_wire(const SegmentConfig& segment, const std::string& act
   out.rate_hz(rate_hz);
   out.stale(stale);
   out.calibrated(calibrated);
+  out.initialising(filter.initialising);
+  out.at_rest(filter.at_rest);
+  out.mag_rejected(filter.mag_rejected);
+  out.accel_gated(filter.accel_gated);
+  out.gyro_bias(to_wire(filter.gyr_bias_S));
+  out.gyro_bias_sigma(filter.gyr_bias_sigma.maxCoeff());
+  out.accel_innovation(filter.accel_innovation);
+  out.mag_innovation(filter.heading_innovation);
   out.last_error(ingest.last_error());
   return out;
 }

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// The noise model shared by the quaternion EKFs (TwoStageEkf, SingleEkf), so that both read the same
-// YAML keys and the comparison between them is like for like.
+// The noise model shared by the quaternion EKFs (TwoStageEkf, SingleEkf, RobustTwoStageEkf), so that all
+// three read the same YAML keys and the comparison between them is like for like.
 #pragma once
 
 #include <array>

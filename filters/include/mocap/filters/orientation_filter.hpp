@@ -33,7 +33,7 @@ inline constexpr std::string_view kFilterNames[] = {"robust_two_stage_ekf", "two
 std::optional<FilterParams> default_params(std::string_view name);
 /// The name of the filter these Params belong to.
 std::string_view filter_name(const FilterParams& params);
-/// "two_stage_ekf, single_ekf, madgwick", for error messages.
+/// "robust_two_stage_ekf, two_stage_ekf, single_ekf, madgwick", for error messages.
 std::string filter_names_list();
 
 /// Sets one field by name from text; the error says what was wrong.

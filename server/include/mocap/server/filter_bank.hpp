@@ -38,6 +38,7 @@ struct SegmentEstimate {
   filters::EulerZyx joint_euler;               ///< of q_joint
   BonePlacement bone;                          ///< skeleton frame, m
   bool calibrated = false;                     ///< q_SegToF includes this sensor's mounting
+  filters::FilterDiagnostics filter;           ///< what the sensor's filter made of its latest sample
   Health health = Health::kInitialising;
   std::uint64_t accepted = 0;
   std::uint64_t rejected = 0;
@@ -86,6 +87,9 @@ class FilterBank {
   [[nodiscard]] bool all_calibrated() const;
 
   [[nodiscard]] const IngestCheck& ingest(std::size_t index) const { return segments_[index].check; }
+  [[nodiscard]] filters::FilterDiagnostics diagnostics(std::size_t index) const {
+    return segments_[index].filter->diagnostics();
+  }
   [[nodiscard]] const SegmentConfig& segment(std::size_t index) const { return *segments_[index].config; }
   [[nodiscard]] bool stale(std::size_t index, std::int64_t now_ns) const {
     return health(index, now_ns) == Health::kStale;
