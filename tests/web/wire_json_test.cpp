@@ -148,5 +148,87 @@ TEST(WireJson, MalformedCommandsAreRefusedWithAReason) {
   }
 }
 
+// Issue 12: a field of the wrong JSON type threw nlohmann's type_error out of the I/O thread.
+TEST(WireJson, FieldsOfTheWrongTypeAreRefusedNotThrown) {
+  const std::pair<const char*, const char*> cases[] = {
+      {R"({"type":1})", "type"},
+      {R"({"type":null})", "type"},
+      {R"({"type":["command"]})", "type"},
+      {R"({"type":{"a":1}})", "type"},
+      {R"({"type":"command","command":5})", "command"},
+      {R"({"type":"command","command":null})", "command"},
+      {R"({"type":"command","command":true})", "command"},
+      {R"({"type":"command"})", "command"},
+      {R"({"type":"command","command":"calibrate","argument":{"x":1}})", "pose name"},
+      {R"({"type":"command","command":"calibrate","argument":["npose"]})", "pose name"},
+  };
+  for (const auto& [text, reason] : cases) {
+    std::string error;
+    std::optional<CommandRequest> request;
+    EXPECT_NO_THROW(request = parse_command(text, error)) << text;
+    EXPECT_FALSE(request) << text;
+    EXPECT_NE(error.find(reason), std::string::npos) << text << " -> " << error;
+  }
+}
+
+// Issue 12: raw bytes in a name threw type_error.316 when the status was encoded. Every name and text a
+// hostile writer controls, at its wire bound: the JSON encodes, parses back, and shows the bytes escaped.
+TEST(WireJson, HostileNamesAreEscapedInEveryField) {
+  const std::string bad = "\xff\xfe\x01\x1b[31m\n\x7f\xc2\x85</script><script>alert(1)</script>";
+  const std::string long_name(63, 'n');
+  mocap::ServerStatus status;
+  status.server(bad);
+  status.last_unknown_sensor(bad);
+  status.last_command_result(bad + bad);
+  status.take(long_name);
+  mocap::ActorStatus actor;
+  actor.actor(bad);
+  actor.calibration_message(bad + bad + bad);
+  status.actors().push_back(actor);
+  mocap::SensorStatus sensor;
+  sensor.sensor_id(bad);
+  sensor.actor(bad);
+  sensor.segment(bad);
+  sensor.last_error(bad);
+  status.sensors().push_back(sensor);
+  mocap::SkeletonFrame frame;
+  frame.actor(bad);
+  auto s = segment("x", mocap::SEGMENT_OK);
+  s.actor(bad);
+  s.segment(bad);
+  s.sensor_id(long_name);
+  frame.segments().push_back(s);
+
+  std::string status_text;
+  std::string frame_text;
+  ASSERT_NO_THROW(status_text = message_text(status_json(status)));
+  ASSERT_NO_THROW(frame_text = message_text(frame_json(frame, 1)));
+  const auto st = nlohmann::json::parse(status_text);
+  const auto fr = nlohmann::json::parse(frame_text);
+  const std::string shown = R"(\xff\xfe\x01\x1b[31m\x0a\x7f\xc2\x85</script><script>alert(1)</script>)";
+  EXPECT_EQ(st["server"], shown.substr(0, 64 * 4)) << status_text;
+  for (const auto& value : {st["server"], st["last_unknown_sensor"], st["actors"][0]["actor"],
+                            st["sensors"][0]["sensor_id"], st["sensors"][0]["actor"], st["sensors"][0]["segment"],
+                            st["sensors"][0]["last_error"], fr["actor"], fr["segments"][0]["actor"],
+                            fr["segments"][0]["segment"]}) {
+    EXPECT_EQ(value.get<std::string>().rfind(shown.substr(0, 40), 0), 0u) << value;
+  }
+  EXPECT_EQ(st["take"], long_name);
+  EXPECT_EQ(fr["segments"][0]["sensor_id"], long_name);
+  EXPECT_EQ(status_text.find('\x1b'), std::string::npos);
+  EXPECT_EQ(status_text.find('\xff'), std::string::npos);
+}
+
+TEST(WireJson, MessageTextNeverThrows) {
+  // A string that did not go through escaped(): its bad bytes are replaced, the rest kept.
+  const nlohmann::json raw = {{"type", "x"}, {"text", std::string("a\xff\xfe" "b")}};
+  std::string text;
+  ASSERT_NO_THROW(text = message_text(raw));
+  EXPECT_EQ(nlohmann::json::parse(text)["text"], "a\ufffd\ufffdb") << text;
+  const auto error = nlohmann::json::parse(command_error(std::string("no \xff\x01 way")));
+  EXPECT_EQ(error["type"], "command_error");
+  EXPECT_EQ(error["message"], "no \\xff\\x01 way");
+}
+
 }  // namespace
 }  // namespace mocap::web

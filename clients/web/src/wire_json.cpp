@@ -14,6 +14,9 @@ using nlohmann::json;
 
 /// Rounded so that a frame stays small (~8 kB): 10 µm, 1e-5 rad and 1e-5 in a quaternion are far below
 /// what the page can show.
+/// Reasons for a refusal are ours, but may quote what arrived: bounded like a wire Text.
+constexpr std::size_t kMaxReason = 256;
+
 double rounded(double v) { return std::isfinite(v) ? std::round(v * 1e5) / 1e5 : v; }
 
 json vec(const mocap::Vector3& v) { return json::array({rounded(v.x()), rounded(v.y()), rounded(v.z())}); }
@@ -129,29 +132,43 @@ json status_json(const mocap::ServerStatus& status) {
           {"sensors", std::move(sensors)}};
 }
 
+std::string message_text(const json& message) {
+  return message.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+std::string command_error(std::string_view reason) {
+  return message_text({{"type", "command_error"}, {"message", mocap::server::escaped(reason, kMaxReason)}});
+}
+
 std::optional<CommandRequest> parse_command(const std::string& text, std::string& error) {
   const json message = json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (!message.is_object()) {
-    error = "not a JSON object";
+    error = message.is_discarded() ? "not JSON" : "not a JSON object";
     return std::nullopt;
   }
-  if (message.value("type", std::string{}) != "command") {
-    error = "unknown message type";
+  const auto type = message.find("type");
+  if (type == message.end() || !type->is_string() || type->get_ref<const std::string&>() != "command") {
+    error = "unknown message type (a message is {\"type\":\"command\",...})";
     return std::nullopt;
   }
-  const auto command = message.value("command", std::string{});
+  const auto command = message.find("command");
+  if (command == message.end() || !command->is_string()) {
+    error = "the command must be a string: calibrate or reset_heading";
+    return std::nullopt;
+  }
+  const auto& name = command->get_ref<const std::string&>();
   CommandRequest request;
-  if (command == "calibrate") {
+  if (name == "calibrate") {
     request.kind = mocap::COMMAND_CALIBRATE_POSE;
-  } else if (command == "reset_heading") {
+  } else if (name == "reset_heading") {
     request.kind = mocap::COMMAND_RESET_HEADING;
   } else {
-    error = "unknown command '" + command + "' (calibrate or reset_heading)";
+    error = "unknown command '" + mocap::server::escaped(name, 32) + "' (calibrate or reset_heading)";
     return std::nullopt;
   }
   const auto argument = message.find("argument");
   if (argument != message.end() && !argument->is_null()) {
-    if (!argument->is_string() || !valid_pose_name(argument->get<std::string>())) {
+    if (!argument->is_string() || !valid_pose_name(argument->get_ref<const std::string&>())) {
       error = "argument must be a pose name (a-z, 0-9, _ or -, at most 32 characters)";
       return std::nullopt;
     }

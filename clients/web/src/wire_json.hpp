@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "Command.h"
 #include "SegmentState.h"
@@ -24,12 +25,19 @@ namespace mocap::web {
 /// [...]}.
 [[nodiscard]] nlohmann::json status_json(const mocap::ServerStatus& status);
 
+/// The text of a message: JSON that never fails to encode (a string that is not UTF-8, which escaped()
+/// wire strings never are, would have its bad bytes replaced rather than throw out of the I/O thread).
+[[nodiscard]] std::string message_text(const nlohmann::json& message);
+/// {"type":"command_error","message":reason}: the reply to a browser message that was refused.
+[[nodiscard]] std::string command_error(std::string_view reason);
+
 /// A command the page asked for: {"type":"command","command":"calibrate"|"reset_heading","argument":"npose"}.
 struct CommandRequest {
   mocap::CommandKind kind = mocap::COMMAND_CALIBRATE_POSE;
   std::string argument;  ///< calibrate: a pose name ("npose", "tpose"; empty: the daemon's configured pose)
 };
-/// The request in `text`, or nullopt with `error` saying what is wrong with it.
+/// The request in `text`, or nullopt with `error` saying what is wrong with it. Never throws: `text` is
+/// whatever a browser sent.
 [[nodiscard]] std::optional<CommandRequest> parse_command(const std::string& text, std::string& error);
 
 }  // namespace mocap::web
