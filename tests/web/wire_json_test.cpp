@@ -207,10 +207,10 @@ TEST(WireJson, HostileNamesAreEscapedInEveryField) {
   const auto fr = nlohmann::json::parse(frame_text);
   const std::string shown = R"(\xff\xfe\x01\x1b[31m\x0a\x7f\xc2\x85</script><script>alert(1)</script>)";
   EXPECT_EQ(st["server"], shown.substr(0, 64 * 4)) << status_text;
-  for (const auto& value : {st["server"], st["last_unknown_sensor"], st["actors"][0]["actor"],
-                            st["sensors"][0]["sensor_id"], st["sensors"][0]["actor"], st["sensors"][0]["segment"],
-                            st["sensors"][0]["last_error"], fr["actor"], fr["segments"][0]["actor"],
-                            fr["segments"][0]["segment"]}) {
+  for (const auto& value :
+       {st["server"], st["last_unknown_sensor"], st["actors"][0]["actor"], st["sensors"][0]["sensor_id"],
+        st["sensors"][0]["actor"], st["sensors"][0]["segment"], st["sensors"][0]["last_error"], fr["actor"],
+        fr["segments"][0]["actor"], fr["segments"][0]["segment"]}) {
     EXPECT_EQ(value.get<std::string>().rfind(shown.substr(0, 40), 0), 0u) << value;
   }
   EXPECT_EQ(st["take"], long_name);
@@ -221,7 +221,9 @@ TEST(WireJson, HostileNamesAreEscapedInEveryField) {
 
 TEST(WireJson, MessageTextNeverThrows) {
   // A string that did not go through escaped(): its bad bytes are replaced, the rest kept.
-  const nlohmann::json raw = {{"type", "x"}, {"text", std::string("a\xff\xfe" "b")}};
+  const nlohmann::json raw = {{"type", "x"},
+                              {"text", std::string("a\xff\xfe"
+                                                   "b")}};
   std::string text;
   ASSERT_NO_THROW(text = message_text(raw));
   EXPECT_EQ(nlohmann::json::parse(text)["text"], "a\ufffd\ufffdb") << text;
