@@ -10,6 +10,12 @@ if(NOT MOCAP_NPM)
   message(FATAL_ERROR "mocap-web needs npm for three.js: run scripts/install-deps.sh")
 endif()
 
+# Who may connect (Host, Origin, token): plain string checks, unit-tested without Beast.
+add_library(mocap_web_access STATIC src/access.cpp)
+target_include_directories(mocap_web_access PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(mocap_web_access PRIVATE mocap::server_core mocap::warnings)
+target_compile_features(mocap_web_access PUBLIC cxx_std_20)
+
 # The only target that includes Beast.
 add_library(mocap_web_server STATIC src/web_server.cpp)
 target_link_libraries(mocap_web_server PUBLIC Boost::headers Threads::Threads PRIVATE mocap::warnings)

@@ -29,3 +29,5 @@ set_tests_properties(WebViewer.Browser PROPERTIES LABELS dds TIMEOUT 150 ENVIRON
 
 # The JSON contract with the page, without DDS traffic or a browser.
 mocap_add_test(mocap_web_json_tests clients SOURCES wire_json_test.cpp LIBS mocap_web_json)
+# Who may connect (Host, Origin, token, token file) and the rate limit, without sockets.
+mocap_add_test(mocap_web_access_tests clients SOURCES access_test.cpp LIBS mocap_web_access mocap::server_core)
