@@ -18,7 +18,8 @@ target_compile_features(mocap_web_access PUBLIC cxx_std_20)
 
 # The only target that includes Beast.
 add_library(mocap_web_server STATIC src/web_server.cpp)
-target_link_libraries(mocap_web_server PUBLIC Boost::headers Threads::Threads PRIVATE mocap::warnings)
+target_link_libraries(mocap_web_server PUBLIC mocap_web_access Boost::headers Threads::Threads
+                      PRIVATE mocap::server_core spdlog::spdlog mocap::warnings)
 target_compile_features(mocap_web_server PUBLIC cxx_std_20)
 
 add_library(mocap_web_json STATIC src/wire_json.cpp)
@@ -42,7 +43,8 @@ function(mocap_npm_ci stamp_var source_dir dest_dir what)
   set(${stamp_var} ${dest_dir}/npm-ci.stamp PARENT_SCOPE)
 endfunction()
 
-# The page, assembled in the build tree: our files plus three.js's module build and OrbitControls.
+# The page, assembled in the build tree: our files plus three.js's module build and OrbitControls (its import
+# of 'three' made relative: the page has no import map, see relative_import.cmake).
 set(MOCAP_WEB_PAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/www CACHE INTERNAL "mocap-web's page")
 set(npm_dir ${CMAKE_CURRENT_BINARY_DIR}/npm)
 mocap_npm_ci(three_stamp ${CMAKE_CURRENT_SOURCE_DIR} ${npm_dir} "three.js for mocap-web")
@@ -65,8 +67,10 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E make_directory ${vendor}/addons/controls
   COMMAND ${CMAKE_COMMAND} -E copy ${three}/build/three.module.js ${three}/build/three.core.js ${three}/LICENSE
           ${vendor}
-  COMMAND ${CMAKE_COMMAND} -E copy ${three}/examples/jsm/controls/OrbitControls.js ${vendor}/addons/controls
-  DEPENDS ${three_stamp}
+  COMMAND ${CMAKE_COMMAND} -DIN=${three}/examples/jsm/controls/OrbitControls.js
+          -DOUT=${vendor}/addons/controls/OrbitControls.js -DSPECIFIER=three -DPATH=../../three.module.js
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/relative_import.cmake
+  DEPENDS ${three_stamp} ${CMAKE_CURRENT_SOURCE_DIR}/relative_import.cmake
   COMMENT "mocap-web page: three.js module build"
   VERBATIM)
 add_custom_target(mocap_web_page ALL

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // mocap-web: a live 3D view of mocapd's skeleton in the browser. Subscribes to mocap/skeleton and
 // mocap/status, serves the page (web_server.hpp) and streams both to it over a WebSocket, at most
-// --max-rate frames per second; the page's calibrate and reset-heading buttons publish mocap/command.
+// --max-rate frames per second; the page's calibrate and reset-heading buttons publish mocap/command. Who
+// may connect: access.hpp (Host allow-list, Origin, token); what a browser may send: web_server.hpp.
 #include <arpa/inet.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -10,6 +11,7 @@
 #include <cstdio>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -21,6 +23,8 @@
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
+#include "mocap/server/dds/wire.hpp"
+#include "mocap/server/names.hpp"
 #include "web_server.hpp"
 #include "wire_json.hpp"
 
@@ -50,9 +54,13 @@ class Bridge {
     const std::scoped_lock lock(mutex_);
     (type == "frame" ? frame_ : type == "status" ? status_ : link_) = std::move(text);
   }
-  void set_server(const std::string& server) {
+  /// The daemon commands go to: the latest status's server, unless that name is not a valid one (no mocapd
+  /// has it: its configuration is checked), which is then named in the refusal instead.
+  void set_server(std::string_view server) {
     const std::scoped_lock lock(mutex_);
-    server_ = server;
+    server_problem_ = mocap::server::name_problem(server, mocap::server::kNameLength);
+    server_ = server_problem_ ? std::string{} : std::string(server);
+    shown_server_ = mocap::server::escaped(server, mocap::server::kNameLength);
   }
   [[nodiscard]] std::vector<std::string> welcome() const {
     const std::scoped_lock lock(mutex_);
@@ -67,39 +75,37 @@ class Bridge {
   std::string on_message(const std::string& text) {
     std::string error;
     const auto request = mocap::web::parse_command(text, error);
-    if (!request) return json{{"type", "command_error"}, {"message", error}}.dump();
+    if (!request) return mocap::web::command_error(error);
     mocap::Command command;
+    std::string shown_server;
     {
       const std::scoped_lock lock(mutex_);
-      if (server_.empty()) {
-        return json{{"type", "command_error"},
-                    {"message", "no mocapd status received yet: no daemon to address"}}
-            .dump();
+      if (server_problem_) {
+        return mocap::web::command_error("the daemon's name '" + shown_server_ + "' is not a valid name (" +
+                                         *server_problem_ + "): no command sent");
       }
+      if (server_.empty())
+        return mocap::web::command_error("no mocapd status received yet: no daemon to address");
       command.server(server_);
       command.id(next_id_++);
+      shown_server = shown_server_;
     }
     fdds::PublicationMatchedStatus matched;
     command_writer_.get_publication_matched_status(matched);
     if (matched.current_count == 0) {
-      return json{
-          {"type", "command_error"},
-          {"message", "no reader of mocap/command: mocapd has not matched mocap-web's command writer"}}
-          .dump();
+      return mocap::web::command_error(
+          "no reader of mocap/command: mocapd has not matched mocap-web's command writer");
     }
     command.kind(request->kind);
     command.argument(request->argument);
-    if (!command_writer_.write(&command)) {
-      return json{{"type", "command_error"}, {"message", "writing mocap/command failed"}}.dump();
-    }
+    if (!command_writer_.write(&command)) return mocap::web::command_error("writing mocap/command failed");
     spdlog::info("command {} {}{} sent to {}", command.id(), mocap::web::command_name(request->kind),
-                 request->argument.empty() ? "" : " " + request->argument, command.server());
-    return json{{"type", "command_sent"},
-                {"id", command.id()},
-                {"command", mocap::web::command_name(request->kind)},
-                {"argument", request->argument},
-                {"server", command.server()}}
-        .dump();
+                 request->argument.empty() ? "" : " " + request->argument, shown_server);
+    return mocap::web::message_text({{"type", "command_sent"},
+                                     {"id", command.id()},
+                                     {"command", mocap::web::command_name(request->kind)},
+                                     {"argument", request->argument},
+                                     {"server", shown_server}});
   }
 
  private:
@@ -107,7 +113,9 @@ class Bridge {
   mutable std::mutex mutex_;
   std::string hello_;
   std::string frame_, status_, link_;
-  std::string server_;
+  std::string server_;        // as on the wire, to address the daemon
+  std::string shown_server_;  // escaped, to show
+  std::optional<std::string> server_problem_;
   std::uint32_t next_id_;
 };
 
@@ -126,8 +134,8 @@ int main(int argc, char** argv) {
       "calibrate and reset-heading buttons publish mocap/command. Prints the page's URL at start."};
   program::add_conventions(
       app, "mocap-web",
-      "Runs until SIGINT/SIGTERM/SIGHUP (exit 0); 3 also when it cannot listen (e.g. the "
-      "port is in use).");
+      "Runs until SIGINT/SIGTERM/SIGHUP (exit 0); 2 also for a bad --token file, 3 when it cannot listen "
+      "(e.g. the port is in use).");
   mocap::clients::DdsOptions dds_options;
   dds_options.add_to(app);
   int port = 8080;
@@ -135,15 +143,34 @@ int main(int argc, char** argv) {
   double max_rate_hz = 30.0;
   std::string root = MOCAP_WEB_ROOT;
   std::string server_filter;
+  std::vector<std::string> allowed_hosts;
+  bool allow_no_origin = false;
+  std::string token_file;
+  std::size_t max_clients = 8;
   app.add_option("--port", port, "TCP port; 0: any free one (the printed URL says which)")
       ->capture_default_str()
       ->check(CLI::Range(0, 65535));
   app.add_option("--bind", bind,
-                 "address to listen on; 0.0.0.0 or :: opens the viewer, and its commands, to the network")
+                 "address to listen on; one that is not loopback (e.g. 0.0.0.0) needs --token")
       ->capture_default_str()
       ->check(CLI::Validator(
           [](const std::string& text) { return is_ip_address(text) ? std::string{} : "not an IP address"; },
           "IP"));
+  app.add_option("--allow-host", allowed_hosts,
+                 "one more name the page may be reached by, as the browser's address bar has it: NAME "
+                 "(with mocap-web's port) or NAME:PORT (a tunnel or proxy in front); repeatable. Always "
+                 "allowed: the --bind address and localhost")
+      ->check(CLI::Validator(
+          [](const std::string& text) { return mocap::web::host_rule_problem(text).value_or(""); }, "HOST"));
+  app.add_flag("--allow-no-origin", allow_no_origin,
+               "accept WebSockets without an Origin header (scripts; every browser sends one)");
+  app.add_option("--token", token_file,
+                 "file holding the access token the page must offer to open its WebSocket (open the page "
+                 "as http://HOST:PORT/#token=TOKEN); read once at start, one line of 32-256 characters "
+                 "A-Z a-z 0-9 . _ ~ -, not readable by others. Required with a --bind that is not loopback");
+  app.add_option("--max-clients", max_clients, "browsers connected at once; one more gets HTTP 503")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   app.add_option("--max-rate", max_rate_hz, "skeleton frames per second to the browsers, at most")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 1000.0));
@@ -153,10 +180,22 @@ int main(int argc, char** argv) {
   app.add_option("--server", server_filter,
                  "show and command only the mocapd of this name (its server.name; default: any)");
   if (const auto rc = program::parse_command_line(app, argc, argv)) return *rc;
+  if (!mocap::web::is_loopback_address(bind) && token_file.empty()) {
+    std::fprintf(stderr,
+                 "mocap-web: --bind %s is not a loopback address: whoever reaches it could command mocapd; "
+                 "give --token FILE\n",
+                 bind.c_str());
+    return program::kExitUsage;
+  }
 
   spdlog::set_default_logger(spdlog::stderr_color_mt("mocap-web"));
   program::install_stop_signals();
   return mocap::clients::run_client("mocap-web", [&] {
+    mocap::web::AccessRules access{
+        .hosts = mocap::web::default_hosts(bind),
+        .allow_no_origin = allow_no_origin,
+        .token = token_file.empty() ? "" : mocap::web::read_token_file(token_file)};
+    access.hosts.insert(access.hosts.end(), allowed_hosts.begin(), allowed_hosts.end());
     const auto config = dds_options.load();
     mocap::dds::Participant participant(config.domain, config.transport, "mocap-web");
     auto* skeleton_reader = participant.make_reader<mocap::SkeletonFramePubSubType>(
@@ -170,23 +209,42 @@ int main(int argc, char** argv) {
                      {"program", "mocap-web"},
                      {"domain", config.domain},
                      {"max_rate_hz", max_rate_hz},
-                     {"server_filter", server_filter}};
-    Bridge bridge(*command_writer, hello.dump());
+                     {"server_filter", mocap::server::escaped(server_filter)},
+                     {"max_clients", max_clients},
+                     {"messages_per_s", mocap::web::kMessagesPerSecond},
+                     {"message_burst", mocap::web::kMessageBurst}};
+    Bridge bridge(*command_writer, mocap::web::message_text(hello));
     std::unique_ptr<mocap::web::WebServer> web;
     try {
       web = std::make_unique<mocap::web::WebServer>(
-          mocap::web::WebServerOptions{.bind = bind, .port = static_cast<std::uint16_t>(port), .root = root},
-          [&bridge](const std::string& text) { return bridge.on_message(text); },
-          [&bridge] { return bridge.welcome(); });
+          mocap::web::WebServerOptions{.bind = bind,
+                                       .port = static_cast<std::uint16_t>(port),
+                                       .root = root,
+                                       .access = access,
+                                       .max_clients = max_clients},
+          mocap::web::WebServerHandlers{
+              .on_message = [&bridge](const std::string& text) { return bridge.on_message(text); },
+              .on_welcome = [&bridge] { return bridge.welcome(); },
+              .refusal = [](std::string_view reason) { return mocap::web::command_error(reason); },
+              .on_failure = [] { program::request_stop(); }});
     } catch (const mocap::web::ListenError& e) {
       std::fprintf(stderr, "mocap-web: %s\n", e.what());
       return program::kExitRuntime;
     }
     const std::string host = bind.find(':') != std::string::npos ? "[" + bind + "]" : bind;
-    spdlog::info("domain {}, {} files from {}, at most {} frames/s to each browser", config.domain,
-                 web->file_count(), root, max_rate_hz);
-    if (bind != "127.0.0.1" && bind != "::1") {
-      spdlog::warn("listening on {}: whoever reaches it can see the skeleton and send commands", bind);
+    spdlog::info("domain {}, {} files from {}, at most {} frames/s to each browser, at most {} browsers",
+                 config.domain, web->file_count(), root, max_rate_hz, max_clients);
+    std::string hosts;
+    for (const auto& h : web->access().hosts()) hosts += (hosts.empty() ? "" : " ") + h;
+    spdlog::info("requests accepted with Host: {}", hosts);
+    if (!mocap::web::is_loopback_address(bind)) {
+      spdlog::warn(
+          "listening on {}: whoever reaches it and has the token can see the skeleton and send commands",
+          bind);
+    }
+    if (web->access().token_required()) {
+      spdlog::info("the WebSocket needs the token of {}: open the page as http://{}:{}/#token=TOKEN",
+                   token_file, host, web->port());
     }
     std::printf("mocap-web: http://%s:%u/\n", host.c_str(), static_cast<unsigned>(web->port()));
     std::fflush(stdout);
@@ -222,15 +280,15 @@ int main(int argc, char** argv) {
           });
       mocap::dds::take_available<mocap::ServerStatus>(
           *status_reader, [&](const mocap::ServerStatus& status, const auto& /*info*/) {
-            if (!server_filter.empty() && status.server() != server_filter) return;
-            bridge.set_server(status.server().to_string());
-            auto text = mocap::web::status_json(status).dump();
+            if (!server_filter.empty() && mocap::server::view(status.server()) != server_filter) return;
+            bridge.set_server(mocap::server::view(status.server()));
+            auto text = mocap::web::message_text(mocap::web::status_json(status));
             bridge.remember("status", text);
             web->broadcast(std::move(text));
           });
       now = Clock::now();
       if (frame_pending && now >= next_frame_at) {
-        auto text = mocap::web::frame_json(latest, frames_in).dump();
+        auto text = mocap::web::message_text(mocap::web::frame_json(latest, frames_in));
         bridge.remember("frame", text);
         web->broadcast(std::move(text));
         frame_pending = false;
@@ -242,21 +300,34 @@ int main(int argc, char** argv) {
         next_link_at = now + std::chrono::seconds(1);
         fdds::PublicationMatchedStatus commands;
         command_writer->get_publication_matched_status(commands);
-        auto text = json{{"type", "link"},
-                         {"skeleton_writers", matched_writers(*skeleton_reader)},
-                         {"status_writers", matched_writers(*status_reader)},
-                         {"command_readers", commands.current_count},
-                         {"frames_in", frames_in},
-                         {"frames_out", frames_out},
-                         {"browsers", web->client_count()},
-                         {"dropped", web->dropped_count()}}
-                        .dump();
+        const auto counters = web->counters();
+        auto text = mocap::web::message_text({{"type", "link"},
+                                              {"skeleton_writers", matched_writers(*skeleton_reader)},
+                                              {"status_writers", matched_writers(*status_reader)},
+                                              {"command_readers", commands.current_count},
+                                              {"frames_in", frames_in},
+                                              {"frames_out", frames_out},
+                                              {"browsers", counters.browsers},
+                                              {"dropped", counters.dropped},
+                                              {"refused", counters.refused},
+                                              {"bad_messages", counters.bad_messages},
+                                              {"rate_limited", counters.rate_limited},
+                                              {"handler_errors", counters.handler_errors}});
         bridge.remember("link", text);
         web->broadcast(std::move(text));
       }
     }
-    spdlog::info("stopping: {} frames received, {} sent to browsers", frames_in, frames_out);
     web->stop();
+    if (const auto failure = web->failure()) {
+      spdlog::critical("stopping: the web server failed ({})", mocap::server::escaped(*failure));
+      return program::kExitRuntime;
+    }
+    const auto counters = web->counters();
+    spdlog::info(
+        "stopping: {} frames received, {} sent to browsers; refused {} requests and {} messages ({} over "
+        "the rate), {} handler errors",
+        frames_in, frames_out, counters.refused, counters.bad_messages, counters.rate_limited,
+        counters.handler_errors);
     return program::kExitOk;
   });
 }

@@ -1,8 +1,13 @@
 // SPDX-License-Identifier: MIT
-// Boost.Beast lives here and nowhere else. One I/O thread runs every socket, so the session set and the
-// per-browser queues need no locks; broadcast() posts onto that thread.
+// Boost.Beast lives here and nowhere else. One I/O thread runs every socket, so the session set, the
+// connection counts and the per-browser queues need no locks; broadcast() posts onto that thread. Every
+// peer is hostile until its request passed AccessPolicy; every failure it causes ends its own connection
+// at most, never the thread.
 #include "web_server.hpp"
 
+#include <spdlog/spdlog.h>
+
+#include <array>
 #include <atomic>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/steady_timer.hpp>
@@ -13,11 +18,14 @@
 #include <deque>
 #include <fstream>
 #include <map>
-#include <optional>
+#include <mutex>
 #include <set>
 #include <sstream>
 #include <thread>
 #include <utility>
+
+#include "mocap/server/names.hpp"
+#include "token_bucket.hpp"
 
 namespace mocap::web {
 
@@ -28,12 +36,24 @@ namespace http = beast::http;
 namespace websocket = beast::websocket;
 namespace net = boost::asio;
 using tcp = net::ip::tcp;
+using mocap::server::escaped;
 
 constexpr std::size_t kMaxQueuedMessages = 64;  // per browser; beyond this new messages are dropped
+constexpr std::size_t kMaxRequestHeader = 8 * 1024;
 constexpr std::size_t kMaxRequestBody = 8 * 1024;
-constexpr std::size_t kMaxMessage = 64 * 1024;
-constexpr auto kHttpIdleTimeout = std::chrono::seconds(30);
+// A request (its header and body) must arrive within this, and an idle keep-alive connection ends after it:
+// a client that trickles bytes holds a connection for no longer.
+constexpr auto kRequestTimeout = std::chrono::seconds(15);
+// A WebSocket that sends nothing for this long gets a ping at half of it; without an answer it is closed.
+constexpr auto kWebSocketIdleTimeout = std::chrono::seconds(30);
+constexpr auto kLinger = std::chrono::seconds(2);              // reading what a closed connection still sends
+constexpr auto kAcceptRetry = std::chrono::milliseconds(100);  // after accept fails (e.g. out of descriptors)
 constexpr const char* kServerName = "mocap-web";
+// The page runs only its own scripts and talks only to its own origin; no other site may frame it (a
+// framed page could be clicked on unseen).
+constexpr const char* kContentSecurityPolicy =
+    "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' data:; connect-src 'self'; "
+    "frame-ancestors 'none'; base-uri 'none'; form-action 'none'";
 
 struct ServedFile {
   std::filesystem::path path;
@@ -86,33 +106,96 @@ std::string_view target_path(beast::string_view full) {
   return target == "/" ? std::string_view("/index.html") : target;
 }
 
+std::string peer_of(const tcp::socket& socket) {
+  beast::error_code ec;
+  const auto endpoint = socket.remote_endpoint(ec);
+  if (ec) return "a peer";
+  std::ostringstream out;
+  out << endpoint;
+  return out.str();
+}
+
 class WsSession;
 
 /// What the sessions share; touched only on the I/O thread (the counters are read elsewhere).
 struct Shared {
+  Shared(FileMap files_, WebServerHandlers handlers_, std::size_t max_clients_)
+      : files(std::move(files_)), handlers(std::move(handlers_)), max_clients(max_clients_) {}
+
   FileMap files;
-  WebServer::MessageHandler on_message;
-  WebServer::WelcomeHandler on_welcome;
-  std::set<std::shared_ptr<WsSession>> sessions;
-  std::atomic<std::size_t> client_count{0};
+  WebServerHandlers handlers;
+  std::optional<AccessPolicy> access;  // set once the port is known
+  std::size_t max_clients;
+  std::set<std::shared_ptr<WsSession>> sessions;  // open WebSockets
+  std::size_t websocket_slots = 0;                // open and opening WebSockets: what max_clients bounds
+  std::size_t http_connections = 0;
+  TokenBucket log_budget{1.0, 20};  // lines about refusals: a flood of them must not flood the log
+  std::uint64_t unlogged = 0;
+
+  std::atomic<std::size_t> browsers{0};
   std::atomic<std::uint64_t> dropped{0};
+  std::atomic<std::uint64_t> refused{0};
+  std::atomic<std::uint64_t> bad_messages{0};
+  std::atomic<std::uint64_t> rate_limited{0};
+  std::atomic<std::uint64_t> handler_errors{0};
+
+  /// Logs `what` (already escaped) unless the log budget is spent; says how many lines it left out.
+  void log(spdlog::level::level_enum level, const std::string& what) {
+    if (!log_budget.take()) {
+      ++unlogged;
+      return;
+    }
+    if (unlogged > 0) {
+      spdlog::log(level, "{} ({} similar lines left out)", what, unlogged);
+      unlogged = 0;
+    } else {
+      spdlog::log(level, "{}", what);
+    }
+  }
+
+  /// The reply to a refused browser message, or nothing if even that fails.
+  std::string refusal(std::string_view reason) {
+    try {
+      return handlers.refusal(reason);
+    } catch (const std::exception& e) {
+      ++handler_errors;
+      log(spdlog::level::err, "cannot make the reply to a refused message: " + escaped(e.what()));
+      return {};
+    }
+  }
 };
 
 /// One browser's WebSocket: a read loop for its commands and a queue of messages to write, one at a time.
+/// Holds one of the max_clients slots from its creation to forget().
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
-  WsSession(tcp::socket&& socket, Shared& shared) : ws_(std::move(socket)), shared_(shared) {}
+  WsSession(tcp::socket&& socket, Shared& shared, std::string peer, bool select_subprotocol)
+      : ws_(std::move(socket)),
+        shared_(shared),
+        peer_(std::move(peer)),
+        select_subprotocol_(select_subprotocol) {
+    ++shared_.websocket_slots;
+  }
+  ~WsSession() { release_slot(); }
+  WsSession(const WsSession&) = delete;
+  WsSession& operator=(const WsSession&) = delete;
 
   void run(http::request<http::string_body> request) {
-    ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
-    ws_.set_option(websocket::stream_base::decorator(
-        [](websocket::response_type& response) { response.set(http::field::server, kServerName); }));
-    ws_.read_message_max(kMaxMessage);
+    auto timeouts = websocket::stream_base::timeout::suggested(beast::role_type::server);
+    timeouts.idle_timeout = kWebSocketIdleTimeout;
+    timeouts.keep_alive_pings = true;
+    ws_.set_option(timeouts);
+    ws_.set_option(
+        websocket::stream_base::decorator([select = select_subprotocol_](websocket::response_type& response) {
+          response.set(http::field::server, kServerName);
+          if (select) response.set(http::field::sec_websocket_protocol, std::string(kSubprotocol));
+        }));
+    ws_.read_message_max(kMaxBrowserMessage);
     ws_.async_accept(request, beast::bind_front_handler(&WsSession::on_accept, shared_from_this()));
   }
 
   void send(const std::shared_ptr<const std::string>& text) {
-    if (closing_) return;
+    if (closing_ || !open_) return;
     if (queue_.size() >= kMaxQueuedMessages) {
       ++shared_.dropped;
       return;
@@ -130,11 +213,22 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
  private:
   void on_accept(beast::error_code ec) {
-    if (ec) return;
+    if (ec) {
+      release_slot();
+      return;
+    }
+    open_ = true;
     shared_.sessions.insert(shared_from_this());
-    ++shared_.client_count;
+    ++shared_.browsers;
     ws_.text(true);
-    for (auto& message : shared_.on_welcome()) send(std::make_shared<const std::string>(std::move(message)));
+    try {
+      for (auto& message : shared_.handlers.on_welcome()) {
+        send(std::make_shared<const std::string>(std::move(message)));
+      }
+    } catch (const std::exception& e) {
+      ++shared_.handler_errors;
+      shared_.log(spdlog::level::err, "cannot welcome " + peer_ + ": " + escaped(e.what()));
+    }
     read();
   }
 
@@ -142,15 +236,50 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
   void on_read(beast::error_code ec, std::size_t /*bytes*/) {
     if (ec) {
+      // Beast has already answered what it refuses itself: text that is not UTF-8 (close 1007), a message
+      // above kMaxBrowserMessage (1009), a protocol violation (1002).
+      if (ec != websocket::error::closed && ec != net::error::operation_aborted) {
+        shared_.log(spdlog::level::info, "WebSocket of " + peer_ + " ended: " + ec.message());
+      }
       forget();
       return;
     }
-    if (ws_.got_text()) {
-      auto reply = shared_.on_message(beast::buffers_to_string(buffer_.data()));
-      if (!reply.empty()) send(std::make_shared<const std::string>(std::move(reply)));
+    if (!budget_.take()) {
+      ++shared_.bad_messages;
+      ++shared_.rate_limited;
+      // One reply per run of refused messages, so that a flood does not fill the queue with replies.
+      if (!limited_) {
+        limited_ = true;
+        reply(shared_.refusal("too many messages: at most " + std::to_string(kMessageBurst) +
+                              " at once and " + std::to_string(static_cast<int>(kMessagesPerSecond)) +
+                              " a second; this one and the next ones are dropped"));
+      }
+    } else {
+      limited_ = false;
+      if (!ws_.got_text()) {
+        ++shared_.bad_messages;
+        reply(shared_.refusal("binary messages are not accepted: JSON text only"));
+      } else {
+        reply(handle(beast::buffers_to_string(buffer_.data())));
+      }
     }
     buffer_.consume(buffer_.size());
     read();
+  }
+
+  std::string handle(const std::string& text) {
+    try {
+      return shared_.handlers.on_message(text);
+    } catch (const std::exception& e) {
+      ++shared_.handler_errors;
+      ++shared_.bad_messages;
+      shared_.log(spdlog::level::err, "a message of " + peer_ + " failed: " + escaped(e.what()));
+      return shared_.refusal("mocap-web could not handle this message: " + escaped(e.what()));
+    }
+  }
+
+  void reply(std::string text) {
+    if (!text.empty()) send(std::make_shared<const std::string>(std::move(text)));
   }
 
   void write_next() {
@@ -177,27 +306,57 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   }
 
   void forget() {
-    if (shared_.sessions.erase(shared_from_this()) > 0) --shared_.client_count;
+    if (shared_.sessions.erase(shared_from_this()) > 0) --shared_.browsers;
+    open_ = false;
+    queue_.clear();
+    release_slot();
+  }
+
+  void release_slot() {
+    if (!holds_slot_) return;
+    holds_slot_ = false;
+    --shared_.websocket_slots;
   }
 
   websocket::stream<beast::tcp_stream> ws_;
   beast::flat_buffer buffer_;
   std::deque<std::shared_ptr<const std::string>> queue_;
-  bool closing_ = false;
   Shared& shared_;
+  std::string peer_;
+  bool select_subprotocol_;
+  TokenBucket budget_{kMessagesPerSecond, kMessageBurst};
+  bool limited_ = false;
+  bool open_ = false;
+  bool closing_ = false;
+  bool holds_slot_ = true;
 };
 
 using Response = http::response<http::string_body>;
 
-Response text_response(const http::request<http::string_body>& request, http::status status,
-                       std::string text) {
-  Response response{status, request.version()};
+void set_common_headers(Response& response) {
   response.set(http::field::server, kServerName);
+  response.set(http::field::cache_control, "no-store");
+  response.set("X-Content-Type-Options", "nosniff");
+  response.set("Referrer-Policy", "no-referrer");
+  response.set("X-Frame-Options", "DENY");
+  response.set("Content-Security-Policy", kContentSecurityPolicy);
+  response.set("Cross-Origin-Resource-Policy", "same-origin");
+  response.set("Cross-Origin-Opener-Policy", "same-origin");
+}
+
+Response text_response(unsigned version, bool keep_alive, http::status status, std::string text) {
+  Response response{status, version};
+  set_common_headers(response);
   response.set(http::field::content_type, "text/plain; charset=utf-8");
-  response.keep_alive(request.keep_alive());
+  response.keep_alive(keep_alive);
   response.body() = std::move(text) + "\n";
   response.prepare_payload();
   return response;
+}
+
+Response text_response(const http::request<http::string_body>& request, http::status status,
+                       std::string text) {
+  return text_response(request.version(), request.keep_alive(), status, std::move(text));
 }
 
 /// GET/HEAD of one of the served files; every other request gets an error.
@@ -212,10 +371,8 @@ Response file_response(const http::request<http::string_body>& request, const Fi
   auto body = read_file(it->second.path);
   if (!body) return text_response(request, http::status::internal_server_error, "cannot read the file");
   Response response{http::status::ok, request.version()};
-  response.set(http::field::server, kServerName);
+  set_common_headers(response);
   response.set(http::field::content_type, it->second.type);
-  response.set(http::field::cache_control, "no-store");
-  response.set("X-Content-Type-Options", "nosniff");
   response.keep_alive(request.keep_alive());
   if (request.method() == http::verb::head) {
     response.content_length(body->size());
@@ -226,71 +383,126 @@ Response file_response(const http::request<http::string_body>& request, const Fi
   return response;
 }
 
-/// A WebSocket is only accepted from the page's own origin (or from a client that sends none, like a
-/// script): another site open in the same browser must not send commands to the daemon.
-bool same_origin(const http::request<http::string_body>& request) {
-  const auto origin = view(request[http::field::origin]);
-  if (origin.empty()) return true;
-  const auto host = view(request[http::field::host]);
-  return !host.empty() && origin == "http://" + std::string(host);
-}
-
 /// One HTTP connection: requests in turn (keep-alive), until it upgrades to a WebSocket at /ws.
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
-  HttpSession(tcp::socket&& socket, Shared& shared) : stream_(std::move(socket)), shared_(shared) {}
+  HttpSession(tcp::socket&& socket, Shared& shared)
+      : peer_(peer_of(socket)), stream_(std::move(socket)), shared_(shared) {
+    ++shared_.http_connections;
+  }
+  ~HttpSession() { --shared_.http_connections; }
+  HttpSession(const HttpSession&) = delete;
+  HttpSession& operator=(const HttpSession&) = delete;
 
   void read() {
     parser_.emplace();
+    parser_->header_limit(kMaxRequestHeader);
     parser_->body_limit(kMaxRequestBody);
-    stream_.expires_after(kHttpIdleTimeout);
+    stream_.expires_after(kRequestTimeout);
     http::async_read(stream_, buffer_, *parser_,
                      beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
   }
 
  private:
   void on_read(beast::error_code ec, std::size_t /*bytes*/) {
-    if (ec) {
-      stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
-      return;
+    if (ec == http::error::header_limit) {
+      refuse_unread(http::status::request_header_fields_too_large, "request header above 8 KiB");
+    } else if (ec == http::error::body_limit) {
+      refuse_unread(http::status::payload_too_large, "request body above 8 KiB");
+    } else if (ec && std::string_view(ec.category().name()) == "beast.http" &&
+               ec != http::error::end_of_stream && ec != http::error::partial_message) {
+      refuse_unread(http::status::bad_request, "not an HTTP/1 request: " + ec.message());
+    } else if (ec) {
+      shutdown();  // the peer went away or timed out
+    } else {
+      on_request(parser_->release());
     }
-    auto request = parser_->release();
-    if (websocket::is_upgrade(request)) {
-      if (target_path(request.target()) != "/ws") {
-        respond(text_response(request, http::status::not_found, "WebSocket only at /ws"));
-      } else if (!same_origin(request)) {
-        respond(text_response(request, http::status::forbidden, "cross-origin WebSocket refused"));
-      } else {
-        stream_.expires_never();
-        std::make_shared<WsSession>(stream_.release_socket(), shared_)->run(std::move(request));
-      }
-      return;
+  }
+
+  void on_request(http::request<http::string_body> request) {
+    if (const auto problem = shared_.access->host_problem(view(request[http::field::host]))) {
+      return refuse(request, http::status::misdirected_request, *problem,
+                    "Host '" + escaped(view(request[http::field::host]), 128) + "'");
     }
-    respond(file_response(request, shared_.files));
+    if (!websocket::is_upgrade(request)) return respond(file_response(request, shared_.files));
+    if (target_path(request.target()) != "/ws") {
+      return respond(text_response(request, http::status::not_found, "WebSocket only at /ws"));
+    }
+    const auto origin = view(request[http::field::origin]);
+    if (const auto problem = shared_.access->origin_problem(origin, view(request[http::field::host]))) {
+      return refuse(request, http::status::forbidden, *problem, "Origin '" + escaped(origin, 128) + "'");
+    }
+    const auto protocols = view(request[http::field::sec_websocket_protocol]);
+    if (const auto problem = shared_.access->token_problem(protocols)) {
+      return refuse(request, http::status::forbidden, *problem, "WebSocket");
+    }
+    if (shared_.websocket_slots >= shared_.max_clients) {
+      return refuse(request, http::status::service_unavailable,
+                    "too many browsers: mocap-web --max-clients " + std::to_string(shared_.max_clients) +
+                        " are connected",
+                    "WebSocket");
+    }
+    bool select = false;
+    for (const auto protocol : subprotocols(protocols)) select = select || protocol == kSubprotocol;
+    stream_.expires_never();
+    std::make_shared<WsSession>(stream_.release_socket(), shared_, peer_, select)->run(std::move(request));
+  }
+
+  /// Refuses a request with `status` and `reason` (the body), logs it with `what` (escaped) and closes.
+  void refuse(const http::request<http::string_body>& request, http::status status, const std::string& reason,
+              const std::string& what) {
+    ++shared_.refused;
+    shared_.log(spdlog::level::warn, "refused " + what + " from " + peer_ + ": " + reason);
+    auto response = text_response(request.version(), false, status, reason);
+    if (status == http::status::service_unavailable) response.set(http::field::retry_after, "5");
+    respond(std::move(response));
+  }
+
+  /// The same for a request that could not be read whole: answered, then closed.
+  void refuse_unread(http::status status, const std::string& reason) {
+    ++shared_.refused;
+    shared_.log(spdlog::level::warn, "refused a request from " + peer_ + ": " + reason);
+    respond(text_response(11, false, status, reason));
   }
 
   void respond(Response&& response) {
     auto held = std::make_shared<Response>(std::move(response));
     http::async_write(stream_, *held, [self = shared_from_this(), held](beast::error_code ec, std::size_t) {
       if (ec) return;
-      if (held->need_eof()) {
-        self->stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
-        return;
-      }
+      if (held->need_eof()) return self->shutdown();
       self->read();
     });
   }
 
+  /// Ends the connection: no more from us, and what the peer still sends is read and dropped until it
+  /// closes too (for at most kLinger). Closing with unread data would reset the connection, and the peer
+  /// could lose the response it was sent.
+  void shutdown() {
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+    stream_.expires_after(kLinger);
+    drain();
+  }
+
+  void drain() {
+    stream_.async_read_some(net::buffer(drained_),
+                            [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                              if (!ec) self->drain();
+                            });
+  }
+
+  std::string peer_;
   beast::tcp_stream stream_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
+  std::array<char, 512> drained_{};
   Shared& shared_;
 };
 
 class Listener : public std::enable_shared_from_this<Listener> {
  public:
   Listener(net::io_context& ioc, const tcp::endpoint& endpoint, Shared& shared)
-      : ioc_(ioc), acceptor_(ioc), shared_(shared) {
+      : ioc_(ioc), acceptor_(ioc), retry_(ioc), shared_(shared) {
     const auto where = [&] {
       std::ostringstream out;
       out << endpoint;
@@ -313,51 +525,111 @@ class Listener : public std::enable_shared_from_this<Listener> {
   void close() {
     beast::error_code ec;
     acceptor_.close(ec);
+    retry_.cancel();
   }
 
  private:
   void on_accept(beast::error_code ec, tcp::socket socket) {
     if (!acceptor_.is_open()) return;
-    if (!ec) std::make_shared<HttpSession>(std::move(socket), shared_)->read();
+    if (ec) {
+      // E.g. out of file descriptors: try again a little later rather than spin on the error.
+      shared_.log(spdlog::level::err, "cannot accept a connection: " + ec.message());
+      retry_.expires_after(kAcceptRetry);
+      retry_.async_wait([self = shared_from_this()](beast::error_code wait_ec) {
+        if (!wait_ec) self->accept();
+      });
+      return;
+    }
+    if (shared_.http_connections >= kMaxHttpConnections) {
+      ++shared_.refused;
+      shared_.log(spdlog::level::warn, "refused a connection from " + peer_of(socket) + ": already " +
+                                           std::to_string(kMaxHttpConnections) + " HTTP connections");
+      beast::error_code close_ec;
+      socket.close(close_ec);
+    } else {
+      std::make_shared<HttpSession>(std::move(socket), shared_)->read();
+    }
     accept();
   }
 
   net::io_context& ioc_;
   tcp::acceptor acceptor_;
+  net::steady_timer retry_;
   Shared& shared_;
 };
 
 }  // namespace
 
 struct WebServer::Impl {
-  // Declared first, destroyed last: the handlers still queued in it hold sessions whose sockets need it.
-  net::io_context ioc{1};
+  Impl(FileMap files, WebServerHandlers handlers, std::size_t max_clients)
+      : shared(std::move(files), std::move(handlers), max_clients) {}
+
+  // Declared before the io_context, destroyed after it: the handlers still queued in it hold sessions that
+  // count themselves out of `shared` when they go. The sessions in shared.sessions go in stop(), while the
+  // io_context their sockets need still exists.
   Shared shared;
+  net::io_context ioc{1};
   std::shared_ptr<Listener> listener;
   std::thread thread;
   bool stopped = false;
+  mutable std::mutex failure_mutex;
+  std::optional<std::string> failure;
+
+  void fail(const std::string& why) {
+    spdlog::critical("the web server's thread ended: {}", escaped(why));
+    {
+      const std::scoped_lock lock(failure_mutex);
+      failure = why;
+    }
+    try {
+      if (shared.handlers.on_failure) shared.handlers.on_failure();
+    } catch (const std::exception& e) {
+      spdlog::critical("and telling so failed: {}", escaped(e.what()));
+    }
+  }
 };
 
-WebServer::WebServer(const WebServerOptions& options, MessageHandler on_message, WelcomeHandler on_welcome)
-    : impl_(std::make_unique<Impl>()) {
+WebServer::WebServer(const WebServerOptions& options, WebServerHandlers handlers) {
   beast::error_code ec;
   const auto address = net::ip::make_address(options.bind, ec);
   if (ec) throw ListenError("'" + options.bind + "' is not an IPv4 or IPv6 address");
-  impl_->shared.files = scan(options.root);
-  impl_->shared.on_message = std::move(on_message);
-  impl_->shared.on_welcome = std::move(on_welcome);
+  impl_ = std::make_unique<Impl>(scan(options.root), std::move(handlers), options.max_clients);
   impl_->listener =
       std::make_shared<Listener>(impl_->ioc, tcp::endpoint(address, options.port), impl_->shared);
+  impl_->shared.access.emplace(options.access, impl_->listener->port());
   impl_->listener->accept();
-  impl_->thread = std::thread([impl = impl_.get()] { impl->ioc.run(); });
+  impl_->thread = std::thread([impl = impl_.get()] {
+    // Every handler catches what its peer can cause; what still arrives here is a bug or out of memory.
+    try {
+      impl->ioc.run();
+    } catch (const std::exception& e) {
+      impl->fail(e.what());
+    } catch (...) {
+      impl->fail("an exception that is not a std::exception");
+    }
+  });
 }
 
 WebServer::~WebServer() { stop(); }
 
 std::uint16_t WebServer::port() const { return impl_->listener->port(); }
 std::size_t WebServer::file_count() const { return impl_->shared.files.size(); }
-std::size_t WebServer::client_count() const { return impl_->shared.client_count.load(); }
-std::uint64_t WebServer::dropped_count() const { return impl_->shared.dropped.load(); }
+const AccessPolicy& WebServer::access() const { return *impl_->shared.access; }
+
+WebServerCounters WebServer::counters() const {
+  const auto& s = impl_->shared;
+  return {.browsers = s.browsers.load(),
+          .dropped = s.dropped.load(),
+          .refused = s.refused.load(),
+          .bad_messages = s.bad_messages.load(),
+          .rate_limited = s.rate_limited.load(),
+          .handler_errors = s.handler_errors.load()};
+}
+
+std::optional<std::string> WebServer::failure() const {
+  const std::scoped_lock lock(impl_->failure_mutex);
+  return impl_->failure;
+}
 
 void WebServer::broadcast(std::string text) {
   auto message = std::make_shared<const std::string>(std::move(text));

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The page's state, its WebSocket to mocap-web (reconnecting by itself) and the tables and buttons.
-// Everything the page knows is in window.mocapViewer, which the browser test reads.
+// Everything the page knows is in window.mocapViewer, which the browser test reads. Every name in a message
+// (actors, segments, sensors, servers, texts) comes from the network: it reaches the document as text
+// (textContent, dataset) only, and keys objects without a prototype.
 import { SkeletonScene } from './scene.js';
 import { JointPlot } from './plot.js';
 
@@ -18,18 +20,19 @@ const state = {
   link: null, // mocap-web's view of DDS: matched writers, frames in and out
   status: null, // the latest ServerStatus
   server: null,
-  calibration: null, // e.g. 'done' (none, hold_pose, await_bend, done, failed)
-  segments: {}, // segment → what the table shows
-  sensors: {}, // sensor id → { segment, stale, staleInFrame, staleInStatus, rate_hz, rejecting, calibrated }
+  calibration: null, // the first actor's: none, hold_pose, await_bend, done or failed
+  actors: [], // per actor: { actor, calibration, calibration_message }
+  segments: Object.create(null), // segment → what the table shows
+  sensors: Object.create(null), // sensor id → { segment, stale, staleInFrame, staleInStatus, rate_hz, rejecting, calibrated }
   commands: [], // { id, command, argument, result } per command sent
+  tokenOffered: false, // the page had an access token (#token=...) to offer
   errors: [],
   webgl: true,
   hasPositions: false,
   /** Copy of the latest bone positions, for comparing two moments. */
   snapshot() {
-    const out = {};
-    for (const [name, s] of Object.entries(this.segments)) out[name] = { position: [...s.position], end: [...s.end] };
-    return out;
+    return Object.fromEntries(Object.entries(this.segments)
+      .map(([name, s]) => [name, { position: [...s.position], end: [...s.end] }]));
   },
   staleSensors() {
     return Object.entries(this.sensors).filter(([, s]) => s.stale).map(([id]) => id);
@@ -50,15 +53,33 @@ const plot = new JointPlot($('plot'), $('plot-legend'));
 const plotted = new Set(['thigh_l', 'shank_l', 'shank_r']);
 
 // ---- connection ---------------------------------------------------------------------------------------
+// The access token (mocap-web --token) comes in the URL's fragment, which no request carries (neither to
+// mocap-web nor in a Referer); it is kept for this tab only, taken out of the address bar, and offered as a
+// WebSocket subprotocol, which no access log records.
+const TOKEN_KEY = 'mocap-web-token';
+function accessToken() {
+  const m = location.hash.match(/(?:^#|&)token=([A-Za-z0-9._~-]+)/);
+  if (m) {
+    sessionStorage.setItem(TOKEN_KEY, m[1]);
+    history.replaceState(null, '', location.pathname + location.search);
+  }
+  return sessionStorage.getItem(TOKEN_KEY);
+}
+const token = accessToken();
+state.tokenOffered = Boolean(token);
+const subprotocols = token ? ['mocap-web', `mocap-token.${token}`] : ['mocap-web'];
+
 let socket = null;
 let retryMs = 250;
 let lastMessageAt = 0;
 
 function connect() {
   setBadge('connection', 'connecting', 'connecting');
-  const ws = new WebSocket(`${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws`);
+  const ws = new WebSocket(`${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws`, subprotocols);
   socket = ws;
+  let opened = false;
   ws.onopen = () => {
+    opened = true;
     state.connected = true;
     state.connects += 1;
     retryMs = 250;
@@ -78,7 +99,13 @@ function connect() {
     if (socket !== ws) return;
     state.connected = false;
     socket = null;
-    setBadge('connection', 'closed', `mocap-web: disconnected, retrying in ${(retryMs / 1000).toFixed(1)} s`);
+    setBadge('connection', 'closed', `mocap-web: ${opened ? 'disconnected' : 'refused or unreachable'}, retrying in ${(retryMs / 1000).toFixed(1)} s`);
+    // A browser is not told why a WebSocket was refused; the likely reasons are what the user can fix.
+    if (!opened) {
+      showMessage(state.tokenOffered
+        ? 'mocap-web refused the connection: a wrong access token, too many browsers, or it is not running'
+        : 'mocap-web refused the connection: if it runs with --token, open this page as http://HOST:PORT/#token=TOKEN', true);
+    }
     setBadge('daemon', 'unknown', 'mocapd: ?');
     updateButtons();
     setTimeout(connect, retryMs);
@@ -127,7 +154,7 @@ function handle(m) {
 }
 
 function sensorOf(id) {
-  if (!state.sensors[id]) state.sensors[id] = { stale: false, staleInFrame: false, staleInStatus: false, rejecting: false };
+  state.sensors[id] ??= { stale: false, staleInFrame: false, staleInStatus: false, rejecting: false };
   return state.sensors[id];
 }
 
@@ -167,6 +194,7 @@ function onStatus(st) {
   state.status = st;
   state.server = st.server;
   state.calibration = st.calibration;
+  state.actors = st.actors;
   for (const s of st.sensors) {
     const sensor = sensorOf(s.sensor_id);
     Object.assign(sensor, { segment: s.segment, rate_hz: s.rate_hz, calibrated: s.calibrated, staleInStatus: s.stale,
@@ -177,18 +205,43 @@ function onStatus(st) {
   for (const c of state.commands) {
     if (c.id === st.last_command_id && c.result === null) {
       c.result = st.last_command_result;
-      showMessage(`command ${c.id} (${c.command.replace('_', ' ')}): ${c.result}`, !['accepted', 'done'].includes(c.result));
+      showMessage(`command ${c.id} (${c.command.replace('_', ' ')}): ${c.result}`, resultKind(c.result));
     }
   }
-  const label = st.calibration.replace('_', ' ');
-  setBadge('calibration', st.calibration, `calibration: ${label}`);
-  $('calibration').title = st.calibration_message;
+  drawActors(st.actors);
   if (st.calibration !== previous && st.calibration_message) showMessage(st.calibration_message, st.calibration === 'failed');
   const unknown = st.unknown_sensor_samples ? ` · ${st.unknown_sensor_samples} samples of unknown sensors (last ${st.last_unknown_sensor})` : '';
   $('status-line').textContent = `${st.server}: ${st.sensors.length} sensors` +
     ` · last command ${st.last_command_id}: ${st.last_command_result || '-'}${unknown}`;
   updateDaemonBadge();
   scheduleTable();
+}
+
+/** How a command's result reads: accepted and done are news, "not saved: …" a warning, the rest errors. */
+function resultKind(result) {
+  if (result === 'accepted' || result === 'done') return false;
+  return result.startsWith('not saved') ? 'warning' : true;
+}
+
+/** One badge per actor with its calibration (its message as the tooltip). */
+function drawActors(actors) {
+  const badges = actors.map((a) => {
+    const el = document.createElement('span');
+    el.className = 'badge';
+    el.dataset.actor = a.actor;
+    el.dataset.state = a.calibration;
+    el.textContent = `${a.actor}: ${a.calibration.replace('_', ' ')}`;
+    el.title = a.calibration_message;
+    return el;
+  });
+  if (!badges.length) {
+    const el = document.createElement('span');
+    el.className = 'badge';
+    el.dataset.state = 'none';
+    el.textContent = 'no actor';
+    badges.push(el);
+  }
+  $('actors').replaceChildren(...badges);
 }
 
 function updateDaemonBadge() {
@@ -199,7 +252,7 @@ function updateDaemonBadge() {
   else setBadge('daemon', 'offline', 'mocapd: not found on the domain');
   const f = state.lastFrame;
   $('frame-info').textContent = f
-    ? `frame ${f.number} · t ${(f.stamp_ns * 1e-9).toFixed(2)} s · ${f.segments.length} segments${recent ? '' : ' · no new frames'}`
+    ? `${f.actor} · frame ${f.frame} · t ${(f.stamp_ns * 1e-9).toFixed(2)} s · ${f.segments.length} segments${recent ? '' : ' · no new frames'}`
     : 'no frame yet';
 }
 
@@ -215,16 +268,25 @@ function scheduleTable() {
 }
 
 const fmt = (v) => (Number.isFinite(v) ? (v * DEG).toFixed(1) : '-');
+const rows = new Map(); // segment → its table row
+
+/** The filter's flags of a segment's latest sample, as the table's "filter" cell shows them. */
+function filterFlags(s) {
+  return [s.at_rest && 'rest', s.mag_rejected && 'mag', s.accel_gated && 'accel'].filter(Boolean).join(' ') || '-';
+}
 
 function drawTable() {
   const body = $('segments').tBodies[0];
   for (const [name, s] of Object.entries(state.segments)) {
-    let tr = body.querySelector(`tr[data-segment="${name}"]`);
+    let tr = rows.get(name);
     if (!tr) {
       tr = document.createElement('tr');
       tr.dataset.segment = name;
+      // A fixed row (no names in it); the names go in as text below.
       tr.innerHTML = '<td><input type="checkbox"></td><td class="name"></td><td class="sensor"></td>' +
-        '<td></td><td></td><td></td><td></td><td></td><td></td><td class="rate"></td><td class="state"></td><td class="counts"></td>';
+        '<td></td><td></td><td></td><td></td><td></td><td></td><td class="rate"></td><td class="state"></td>' +
+        '<td class="flags"></td><td class="counts"></td>';
+      rows.set(name, tr);
       const box = tr.querySelector('input');
       box.checked = plotted.has(name);
       box.addEventListener('change', () => (box.checked ? plotted.add(name) : plotted.delete(name)));
@@ -244,7 +306,8 @@ function drawTable() {
     c[9].textContent = Number.isFinite(sensor.rate_hz) ? sensor.rate_hz.toFixed(0) : '-';
     c[10].textContent = kind;
     c[10].title = sensor.last_error || '';
-    c[11].textContent = `${s.accepted} / ${s.rejected}`;
+    c[11].textContent = filterFlags(s);
+    c[12].textContent = `${s.accepted} / ${s.rejected}`;
   }
 }
 
@@ -262,10 +325,12 @@ function setBadge(id, dataState, text) {
   el.textContent = text;
 }
 
-function showMessage(text, isError = false) {
+/** `level`: false (news), 'warning' or true (an error). */
+function showMessage(text, level = false) {
   const el = $('message');
   el.textContent = text;
-  el.classList.toggle('error', isError);
+  el.classList.toggle('error', level === true);
+  el.classList.toggle('warning', level === 'warning');
 }
 
 function updateButtons() {

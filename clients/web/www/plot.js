@@ -12,7 +12,7 @@ export class JointPlot {
 
   /** Records a frame's joint angles at page time t (s). */
   push(t, frame) {
-    const angles = {};
+    const angles = Object.create(null); // segment names come from the network: "__proto__" is just a name
     for (const s of frame.segments) angles[s.segment] = s.joint_euler;
     this.samples.push({ t, angles });
     while (this.samples.length && this.samples[0].t < t - KEEP_S) this.samples.shift();

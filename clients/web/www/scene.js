@@ -2,8 +2,9 @@
 // The 3D view: one bone per segment from its origin (proximal joint) to its distal end, both from the
 // daemon's forward kinematics in the skeleton frame (z up, metres), with the segment's axes at its origin
 // and a colour for its sensor's state.
-import * as THREE from 'three';
-import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+// No import map (mocap-web's Content-Security-Policy allows no inline script): the served copies by path.
+import * as THREE from './vendor/three/three.module.js';
+import { OrbitControls } from './vendor/three/addons/controls/OrbitControls.js';
 
 const COLOURS = {
   ok: 0x5ec16a,
