@@ -12,11 +12,16 @@ set(npm_dir ${CMAKE_CURRENT_BINARY_DIR}/npm)
 mocap_npm_ci(playwright_stamp ${CMAKE_CURRENT_SOURCE_DIR} ${npm_dir} "playwright-core for the mocap-web tests")
 add_custom_target(mocap_web_test_npm ALL DEPENDS ${playwright_stamp})
 
+# A stray publisher of mocap/v2/status with invalid UTF-8 in every name (hostile_status_test.mjs).
+add_executable(mocap_web_hostile_status hostile_status.cpp)
+target_link_libraries(mocap_web_hostile_status PRIVATE mocap::clients_dds mocap::dds mocap::warnings)
+
 set(out ${CMAKE_CURRENT_BINARY_DIR}/out)
 set(test_env
   MOCAPD=$<TARGET_FILE:mocapd>
   MOCAP_SIM=$<TARGET_FILE:mocap-sim>
   MOCAP_WEB=$<TARGET_FILE:mocap-web>
+  MOCAP_WEB_HOSTILE_STATUS=$<TARGET_FILE:mocap_web_hostile_status>
   MOCAP_WEB_PAGE_INDEX=${MOCAP_WEB_PAGE_DIR}/index.html
   MOCAP_CONFIG=${PROJECT_SOURCE_DIR}/config/full_body.yaml
   MOCAP_WEB_NODE_MODULES=${npm_dir}/node_modules
@@ -24,7 +29,10 @@ set(test_env
   MOCAP_WEB_TEST_OUT=${out})
 add_test(NAME WebServer.Http COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/http_test.mjs)
 add_test(NAME WebViewer.Browser COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.mjs)
+add_test(NAME WebServer.HostileStatus COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/hostile_status_test.mjs)
 set_tests_properties(WebServer.Http PROPERTIES LABELS dds TIMEOUT 60 ENVIRONMENT "${test_env}")
+set_tests_properties(WebServer.HostileStatus PROPERTIES LABELS dds TIMEOUT 60
+                     ENVIRONMENT "${test_env}")
 set_tests_properties(WebViewer.Browser PROPERTIES LABELS dds TIMEOUT 150 ENVIRONMENT "${test_env}")
 
 # The JSON contract with the page, without DDS traffic or a browser.

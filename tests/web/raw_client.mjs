@@ -2,7 +2,7 @@
 // HTTP and WebSocket clients in a few lines (Node 20 has no WebSocket client built in), raw enough to send
 // what a browser never would: any Host, Origin or request target exactly as written, binary and invalid
 // UTF-8 frames, frames above the limit, floods. They keep what comes back: status, headers, messages and
-// the close code.
+// the close code; a message the server split into fragments is joined.
 import crypto from 'node:crypto';
 import net from 'node:net';
 import { until } from './support.mjs';
@@ -108,6 +108,7 @@ export class RawWebSocket {
     Object.assign(this, { socket, status: reply.status, head: reply.head, headers: reply.headers, body: reply.body });
     this.pending = Buffer.alloc(0);
     this.messages = []; // text messages, parsed (unparsable ones as { type: '<not JSON>', text })
+    this.fragments = null; // the frames of a message that is not complete yet (Beast splits above 4 KiB)
     this.received = 0; // text messages received so far
     this.closeCode = null; // of the close frame the server sent
     this.ended = false; // the TCP connection is gone
@@ -136,9 +137,21 @@ export class RawWebSocket {
         offset = 10;
       }
       if (this.pending.length < offset + length) return;
-      const opcode = this.pending[0] & 0x0f;
-      const payload = this.pending.subarray(offset, offset + length);
+      const fin = (this.pending[0] & 0x80) !== 0;
+      let opcode = this.pending[0] & 0x0f;
+      let payload = this.pending.subarray(offset, offset + length);
       this.pending = this.pending.subarray(offset + length);
+      if (opcode === 1 && !fin) {
+        this.fragments = [payload];
+        continue;
+      }
+      if (opcode === 0 && this.fragments) {
+        this.fragments.push(payload);
+        if (!fin) continue;
+        payload = Buffer.concat(this.fragments);
+        this.fragments = null;
+        opcode = 1;
+      }
       if (opcode === 1) {
         this.received += 1;
         const text = payload.toString();

@@ -59,7 +59,7 @@ class Bridge {
   void set_server(std::string_view server) {
     const std::scoped_lock lock(mutex_);
     server_problem_ = mocap::server::name_problem(server, mocap::server::kNameLength);
-    server_ = server_problem_ ? std::string{} : std::string(server);
+    server_ = server;
     shown_server_ = mocap::server::escaped(server, mocap::server::kNameLength);
   }
   [[nodiscard]] std::vector<std::string> welcome() const {
@@ -81,7 +81,8 @@ class Bridge {
     {
       const std::scoped_lock lock(mutex_);
       if (server_problem_) {
-        return mocap::web::command_error("the daemon's name '" + shown_server_ + "' is not a valid name (" +
+        // command_error() escapes the reason: the name goes in as it came.
+        return mocap::web::command_error("the daemon's name '" + server_ + "' is not a valid name (" +
                                          *server_problem_ + "): no command sent");
       }
       if (server_.empty())
@@ -113,7 +114,7 @@ class Bridge {
   mutable std::mutex mutex_;
   std::string hello_;
   std::string frame_, status_, link_;
-  std::string server_;        // as on the wire, to address the daemon
+  std::string server_;        // as on the wire, to address the daemon (if server_problem_ is nullopt)
   std::string shown_server_;  // escaped, to show
   std::optional<std::string> server_problem_;
   std::uint32_t next_id_;
