@@ -1,5 +1,6 @@
-# Label "dds": mocap-web over HTTP/WebSocket (http_test.mjs) and in Debian's Chromium driven by
-# playwright-core (viewer_test.mjs), with real mocapd and mocap-sim processes. playwright-core comes from
+# Label "dds": mocap-web over HTTP/WebSocket (http_test.mjs; who may connect: access_test.mjs; a hostile
+# status: hostile_status_test.mjs) and in Debian's Chromium driven by playwright-core (viewer_test.mjs),
+# with real mocapd and mocap-sim processes. playwright-core comes from
 # the npm registry at build time (npm ci of the committed lock into the build tree); it never downloads a
 # browser. Output: build-dir/tests/web/out/viewer (logs, mocap-web.png) and out/http.
 find_program(MOCAP_NODE node)
@@ -29,9 +30,10 @@ set(test_env
   MOCAP_WEB_TEST_OUT=${out})
 add_test(NAME WebServer.Http COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/http_test.mjs)
 add_test(NAME WebViewer.Browser COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.mjs)
+add_test(NAME WebServer.Access COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/access_test.mjs)
 add_test(NAME WebServer.HostileStatus COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/hostile_status_test.mjs)
 set_tests_properties(WebServer.Http PROPERTIES LABELS dds TIMEOUT 60 ENVIRONMENT "${test_env}")
-set_tests_properties(WebServer.HostileStatus PROPERTIES LABELS dds TIMEOUT 60
+set_tests_properties(WebServer.Access WebServer.HostileStatus PROPERTIES LABELS dds TIMEOUT 60
                      ENVIRONMENT "${test_env}")
 set_tests_properties(WebViewer.Browser PROPERTIES LABELS dds TIMEOUT 150 ENVIRONMENT "${test_env}")
 
