@@ -135,8 +135,8 @@ int main(int argc, char** argv) {
       "calibrate and reset-heading buttons publish mocap/command. Prints the page's URL at start."};
   program::add_conventions(
       app, "mocap-web",
-      "Runs until SIGINT/SIGTERM/SIGHUP (exit 0); 2 also for a bad --token file, 3 when it cannot listen "
-      "(e.g. the port is in use).");
+      "Runs until SIGINT/SIGTERM/SIGHUP (exit 0); 1 also for a --bind that is not loopback without --token, "
+      "2 for a bad --token file, 3 when it cannot listen (e.g. the port is in use) or its web server fails.");
   mocap::clients::DdsOptions dds_options;
   dds_options.add_to(app);
   int port = 8080;
