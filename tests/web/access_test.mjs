@@ -4,11 +4,13 @@
 // commands reach a real mocapd and it acts on them), the connection cap (--max-clients: one more gets 503,
 // a slot that frees is taken again), the Host allow-list (--allow-host: named hosts are served, a
 // DNS-rebinding page's Host is not, and the Origin must be the allowed Host's own) and --allow-no-origin.
+// The page in Debian's Chromium: opened with #token=TOKEN it connects, takes the token out of the address
+// bar and its Reset heading reaches mocapd; opened without, it is refused and says how to open it.
 // (http_test.mjs: the default Host and Origin rules, the token files refused at start.)
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { check, env, main, Proc, shmFilesOf, unused, until } from './support.mjs';
+import { check, env, launchChromium, main, Proc, shmFilesOf, unused, until } from './support.mjs';
 import { get, RawWebSocket } from './raw_client.mjs';
 
 const web = env('MOCAP_WEB');
@@ -81,6 +83,30 @@ await main(async () => {
   check(true, 'once a browser leaves, a new one takes its slot');
   later.close();
   operator.close();
+
+  // The page in a browser, with and without the token.
+  const context = await launchChromium(path.join(tmp, 'chromium-profile'), { viewport: { width: 1000, height: 600 } });
+  const pageErrors = [];
+  const withToken = context.pages()[0] ?? (await context.newPage());
+  withToken.on('pageerror', (e) => pageErrors.push(String(e)));
+  await withToken.goto(`http://127.0.0.1:${port}/#token=${token}`);
+  await until(() => withToken.evaluate(() => mocapViewer.connected && mocapViewer.status !== null), 15000,
+    'the page opened with #token= to connect');
+  const kept = await withToken.evaluate(() => ({ hash: location.hash, offered: mocapViewer.tokenOffered }));
+  check(kept.offered && kept.hash === '', `the page with the token connects, and the token left the address bar ("${kept.hash}")`);
+  await withToken.click('#reset-heading');
+  const reset = await until(() => withToken.evaluate(() => mocapViewer.commands.find((c) => c.result !== null)), 10000,
+    'mocapd\'s result for the page\'s Reset heading');
+  check(reset.command === 'reset_heading' && reset.result === 'done', `its Reset heading reaches mocapd: ${reset.result}`);
+  const without = await context.newPage(); // a new tab: no token in its sessionStorage
+  without.on('pageerror', (e) => pageErrors.push(String(e)));
+  await without.goto(`http://127.0.0.1:${port}/`);
+  const told = await until(() => without.evaluate(() => (mocapViewer.connects === 0 &&
+    /#token=TOKEN/.test(document.getElementById('message').textContent) ? document.getElementById('message').textContent : null)),
+  10000, 'the page without the token to say why it cannot connect');
+  check(true, `the page without the token is refused and says: ${told}`);
+  check(pageErrors.length === 0, `no errors in the pages (${pageErrors.join('; ')})`);
+  await context.close();
   check((await a.stop()) === 0, 'web-token exits 0 on SIGTERM');
 
   // ---- --allow-host and --allow-no-origin ------------------------------------------------------------

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
 // What the mocap-web tests share: child processes with their output kept (and written to the test's
-// output directory), polling, checks that name what failed, and Fast DDS /dev/shm leftovers of a domain.
+// output directory), polling, checks that name what failed, Fast DDS /dev/shm leftovers of a domain, and
+// Debian's Chromium headless.
 import { spawn } from 'node:child_process';
 import fs from 'node:fs';
+import { createRequire } from 'node:module';
 import path from 'node:path';
 
 export function env(name) {
@@ -143,4 +145,21 @@ export async function main(body) {
     await stopAll();
     process.exit(1);
   }
+}
+
+/**
+ * Debian's Chromium ($CHROMIUM), headless, driven by playwright-core from the build tree's npm ci
+ * ($MOCAP_WEB_NODE_MODULES), with a fresh profile in `profileDir`; WebGL without a GPU (SwiftShader). It
+ * never downloads a browser. Resolves to the browser context (close() it).
+ */
+export function launchChromium(profileDir, { viewport = { width: 1400, height: 800 } } = {}) {
+  const require = createRequire(path.join(env('MOCAP_WEB_NODE_MODULES'), 'node_modules.js'));
+  const { chromium } = require('playwright-core');
+  return chromium.launchPersistentContext(profileDir, {
+    executablePath: env('CHROMIUM'),
+    headless: true,
+    viewport,
+    args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
+      '--disable-sync', '--no-first-run', '--disable-quic', '--enable-unsafe-swiftshader'],
+  });
 }

@@ -8,17 +8,12 @@
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { createRequire } from 'node:module';
-import { check, env, main, Proc, shmFilesOf, sleep, unused, until } from './support.mjs';
-
-const require = createRequire(path.join(env('MOCAP_WEB_NODE_MODULES'), 'node_modules.js'));
-const { chromium } = require('playwright-core');
+import { check, env, launchChromium, main, Proc, shmFilesOf, sleep, unused, until } from './support.mjs';
 
 const mocapd = env('MOCAPD');
 const sim = env('MOCAP_SIM');
 const web = env('MOCAP_WEB');
 const config = env('MOCAP_CONFIG');
-const chromiumExe = env('CHROMIUM');
 const outDir = path.join(env('MOCAP_WEB_TEST_OUT'), 'viewer'); // logs (and screenshot) of this run only
 // Fast DDS allows domains 0..232 only; 32..35 are this test's (36..39 the HTTP test's).
 const domain = Number(process.env.MOCAP_WEB_TEST_DOMAIN ?? 32 + (process.pid % 4));
@@ -45,13 +40,7 @@ await main(async () => {
   const port = url.match(/:(\d+)\//)[1];
   console.log(`viewer at ${url}, DDS domain ${domain}`);
 
-  const context = await chromium.launchPersistentContext(path.join(tmp, 'chromium-profile'), {
-    executablePath: chromiumExe,
-    headless: true,
-    viewport: { width: 1400, height: 800 },
-    args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
-      '--disable-sync', '--no-first-run', '--disable-quic', '--enable-unsafe-swiftshader'],
-  });
+  const context = await launchChromium(path.join(tmp, 'chromium-profile'));
   const page = context.pages()[0] ?? (await context.newPage());
   const pageErrors = [];
   page.on('pageerror', (e) => pageErrors.push(String(e)));
