@@ -389,8 +389,8 @@ void Daemon::publish_status(double period_s) {
     const double rate =
         period_s > 0.0 ? static_cast<double>(accepted_now - accepted_at_last_status_[i]) / period_s : 0.0;
     accepted_at_last_status_[i] = accepted_now;
-    status.sensors().push_back(to_wire(bank_.segment(i), config_.skeleton.name, bank_.ingest(i), bank_.diagnostics(i), rate,
-                                       bank_.stale(i, now), bank_.calibrated(i)));
+    status.sensors().push_back(to_wire(bank_.segment(i), config_.skeleton.name, bank_.ingest(i),
+                                       bank_.diagnostics(i), rate, bank_.stale(i, now), bank_.calibrated(i)));
   }
   if (!status_writer_->write(&status)) ++publish_failures_;
 }
