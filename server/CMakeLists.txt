@@ -9,6 +9,7 @@ add_library(mocap_server_core STATIC
   src/calibration_file.cpp
   src/config.cpp
   src/config_print.cpp
+  src/config_reload.cpp
   src/filter_bank.cpp
   src/ingest.cpp
   src/names.cpp

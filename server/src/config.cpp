@@ -39,6 +39,9 @@ namespace {
 /// The filter of a configuration without filter.type: the project's default, as in mocap-eval.
 constexpr std::string_view kDefaultFilter = filters::kFilterNames[0];
 
+constexpr Choice<std::string_view> kLogLevels[] = {
+    {"trace", "trace"}, {"debug", "debug"},       {"info", "info"}, {"warn", "warn"},
+    {"error", "error"}, {"critical", "critical"}, {"off", "off"}};
 constexpr Choice<dds::TransportKind> kTransports[] = {
     {"discovery_server", dds::TransportKind::kDiscoveryServer},
     {"shm", dds::TransportKind::kShm},
@@ -78,7 +81,8 @@ class Loader {
     const auto top = reader_.map(
         root, "", {"server", "dds", "topics", "ingest", "earth_frame", "filter", "skeleton", "calibration"});
     if (!top) return config;
-    if (const auto m = top->map("server", {"name", "skeleton_rate_hz", "status_period_s", "stale_after_s"})) {
+    if (const auto m = top->map(
+            "server", {"name", "log_level", "skeleton_rate_hz", "status_period_s", "stale_after_s"})) {
       load_server(*m, config);
     }
     if (const auto m = top->map("dds", {"domain", "transport", "udp", "discovery_server"}))
@@ -103,6 +107,8 @@ class Loader {
  private:
   static void load_server(const YamlMap& m, ServerConfig& c) {
     m.read_name("name", c.name);
+    std::string_view level = c.log_level;
+    if (m.read("log_level", level, kLogLevels)) c.log_level = level;
     // A faster loop only spins a core: 1000 Hz is above any display and any IMU rate mocapd is fed.
     m.read("skeleton_rate_hz", c.skeleton_rate_hz, Range::closed(1, 1000));
     m.read("status_period_s", c.status_period_s, Range::closed(0.05, 3600));

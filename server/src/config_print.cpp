@@ -45,6 +45,7 @@ std::vector<std::string> describe_config(const ServerConfig& c) {
   std::vector<std::string> out;
   add(out, "source", c.source);
   add(out, "server.name", c.name);
+  add(out, "server.log_level", c.log_level);
   add(out, "server.skeleton_rate_hz", filters::format_value(c.skeleton_rate_hz));
   add(out, "server.status_period_s", filters::format_value(c.status_period_s));
   add(out, "server.stale_after_s", filters::format_value(c.stale_after_s));

@@ -30,7 +30,7 @@ FilterBank::FilterBank(const ServerConfig& config)
   for (const auto& seg : config.skeleton.segments) {
     by_sensor_.emplace(seg.sensor, segments_.size());
     segments_.push_back(
-        {&seg, IngestCheck(config.ingest), filters::make_filter(seg.filter), {}, {}, 0, 0, {}});
+        {&seg, IngestCheck(config.ingest), seg.filter, filters::make_filter(seg.filter), {}, {}, 0, 0, {}});
   }
   const filters::Quat identity(1.0, 0.0, 0.0, 0.0);
   latest_SegToF_.assign(size(), identity);
@@ -40,6 +40,24 @@ FilterBank::FilterBank(const ServerConfig& config)
   frame_.assign(size(), SegmentEstimate{});
   // Until the first frame, per-sample bones use the unrotated skeleton's floor shift.
   floor_shift_ = model_.forward_kinematics(frame_SegToF_, frame_bones_);
+}
+
+std::vector<std::string> FilterBank::reconfigure(const ServerConfig& config) {
+  std::vector<std::string> restarted;
+  stale_after_ns_ = static_cast<std::int64_t>(std::llround(config.stale_after_s * 1e9));
+  for (std::size_t i = 0; i < size(); ++i) {
+    Slot& slot = segments_[i];
+    slot.check.set_config(config.ingest);
+    const filters::FilterParams& params = config.skeleton.segments[i].filter;
+    if (filters::filter_name(params) == filters::filter_name(slot.params) &&
+        filters::list_params(params) == filters::list_params(slot.params)) {
+      continue;
+    }
+    slot.params = params;
+    slot.filter = filters::make_filter(params);
+    restarted.push_back(slot.config->name);
+  }
+  return restarted;
 }
 
 PushResult FilterBank::push(std::string_view sensor_id, std::uint32_t seq, filters::ImuSample sample,

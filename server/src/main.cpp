@@ -14,23 +14,55 @@
 #include "mocap/program/exit_codes.hpp"
 #include "mocap/program/stop_signals.hpp"
 #include "mocap/server/config.hpp"
+#include "mocap/server/config_reload.hpp"
 #include "service_notify.hpp"
 
 namespace program = mocap::program;
+
+namespace {
+
+/// SIGHUP: the file again; what may change while running goes to the daemon, the rest is logged as
+/// needing a restart. A file with errors changes nothing.
+template <class Load>
+void reload(mocap::server::ServerConfig& running, const Load& load, mocap::server::Daemon& daemon) {
+  mocap::server::ServerConfig loaded;
+  try {
+    loaded = load();
+  } catch (const mocap::server::ConfigErrors& e) {
+    for (const auto& error : e.errors()) spdlog::error("reload: {}", error.text());
+    spdlog::error("reload: {} error(s); the running configuration stays", e.errors().size());
+    return;
+  } catch (const std::exception& e) {
+    spdlog::error("reload: {}; the running configuration stays", e.what());
+    return;
+  }
+  const auto plan = mocap::server::plan_reload(running, loaded);
+  for (const auto& line : plan.applied) spdlog::info("reload: applied {}", line);
+  for (const auto& line : plan.need_restart) spdlog::warn("reload: needs a restart: {}", line);
+  if (plan.applied.empty() && plan.need_restart.empty()) spdlog::info("reload: nothing changed");
+  if (plan.applied.empty()) return;
+  spdlog::set_level(spdlog::level::from_str(plan.config.log_level));
+  daemon.reload(plan.config);
+  running = plan.config;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"mocapd: inertial motion-capture server over DDS"};
   program::add_conventions(
       app, "mocapd",
-      "SIGINT/SIGTERM/SIGQUIT: drain what was received, publish it and exit 0. SIGHUP is "
-      "logged; mocapd keeps running.");
+      "SIGINT/SIGTERM/SIGQUIT: drain what was received, publish it and exit 0. SIGHUP: read the "
+      "configuration again and apply what can change while running (log level, ingest limits, "
+      "stale_after_s, filter parameters); the log names every change and what needs a restart.");
   std::string config_path;
   bool check_only = false;
-  std::string log_level = "info";
+  std::optional<std::string> log_level;
   std::optional<int> domain;
   app.add_option("-c,--config", config_path, "YAML configuration (keys: config/README.md)")->required();
   app.add_flag("--check-config", check_only, "validate the configuration, print it and exit (0 = valid)");
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")
+  app.add_option("--log-level", log_level,
+                 "trace, debug, info, warn, error, critical or off (overrides server.log_level)")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
   app.add_option("--domain", domain, "override dds.domain (0..232)")->check(CLI::Range(0, 232));
   std::string calibration_file;
@@ -40,19 +72,23 @@ int main(int argc, char** argv) {
 
   auto logger = spdlog::stderr_color_mt("mocapd");
   spdlog::set_default_logger(logger);
-  spdlog::set_level(spdlog::level::from_str(log_level));
-
+  // The file with the command line's overrides: at the start and at every SIGHUP.
+  const auto load = [&] {
+    mocap::server::ServerConfig c = mocap::server::load_config(config_path);
+    if (domain) c.domain = *domain;
+    if (!calibration_file.empty()) c.calibration.file = std::filesystem::absolute(calibration_file).string();
+    if (log_level) c.log_level = *log_level;
+    return c;
+  };
   mocap::server::ServerConfig config;
   try {
-    config = mocap::server::load_config(config_path);
+    config = load();
   } catch (const mocap::server::ConfigErrors& e) {
     for (const auto& error : e.errors()) std::fprintf(stderr, "%s\n", error.text().c_str());
     std::fprintf(stderr, "%zu error(s) in %s\n", e.errors().size(), config_path.c_str());
     return program::kExitConfig;
   }
-  if (domain) config.domain = *domain;
-  if (!calibration_file.empty())
-    config.calibration.file = std::filesystem::absolute(calibration_file).string();
+  spdlog::set_level(spdlog::level::from_str(config.log_level));
   for (const auto& line : mocap::server::describe_config(config)) spdlog::info("config: {}", line);
   if (check_only) {
     std::fprintf(stdout, "%s: configuration ok (%zu segments)\n", config_path.c_str(),
@@ -83,7 +119,7 @@ int main(int argc, char** argv) {
     program::drain_stop_fd();
     if (const auto hangups = program::hangups(); hangups != hangups_seen) {
       hangups_seen = hangups;
-      spdlog::info("SIGHUP: configuration reload is not supported yet; still running");
+      reload(config, load, *daemon);
     }
   }
   service.stopping();

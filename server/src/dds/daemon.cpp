@@ -170,6 +170,35 @@ void Daemon::ingest_loop() {
   if (failed_.load() && on_fatal_) on_fatal_();
 }
 
+void Daemon::reload(const ServerConfig& config) {
+  {
+    const std::lock_guard lock(reload_mutex_);
+    pending_reload_ = config;
+  }
+  reload_ready_.set_trigger_value(true);
+}
+
+void Daemon::apply_reload() {
+  std::optional<ServerConfig> loaded;
+  {
+    const std::lock_guard lock(reload_mutex_);
+    loaded.swap(pending_reload_);
+    reload_ready_.set_trigger_value(false);
+  }
+  if (!loaded) return;
+  // Only what plan_reload() may change; bank_ keeps pointing at config_'s segments.
+  config_.log_level = loaded->log_level;
+  config_.ingest = loaded->ingest;
+  config_.stale_after_s = loaded->stale_after_s;
+  config_.filter = loaded->filter;
+  for (std::size_t i = 0; i < config_.skeleton.segments.size(); ++i) {
+    config_.skeleton.segments[i].filter = loaded->skeleton.segments[i].filter;
+  }
+  for (const std::string& segment : bank_.reconfigure(config_)) {
+    spdlog::info("reload: segment {}: new filter parameters, its filter starts again", escaped(segment));
+  }
+}
+
 void Daemon::run() {
   fdds::WaitSet waitset;
   auto& data_condition = imu_reader_->get_statuscondition();
@@ -179,6 +208,7 @@ void Daemon::run() {
   command_condition.set_enabled_statuses(fdds::StatusMask::data_available());
   waitset.attach_condition(command_condition);
   waitset.attach_condition(drain_and_exit_);
+  waitset.attach_condition(reload_ready_);
 
   const auto skeleton_period = std::chrono::nanoseconds(std::llround(1e9 / config_.skeleton_rate_hz));
   const auto status_period = std::chrono::nanoseconds(std::llround(config_.status_period_s * 1e9));
@@ -193,6 +223,7 @@ void Daemon::run() {
     waitset.wait(active, eprosima::fastrtps::Duration_t(
                              0, static_cast<uint32_t>(std::max<std::int64_t>(
                                     0, std::min<std::int64_t>(wait.count(), 999'999'999)))));
+    apply_reload();
     if (ingest_turn() == kIngestBatch) ++overloaded_turns_;
     bool status_changed = handle_commands();
     log_news();

@@ -10,6 +10,8 @@
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <filesystem>
 #include <functional>
+#include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <utility>
@@ -40,6 +42,9 @@ class Daemon {
   /// Drains what was received, publishes it, waits for the acknowledgements and joins the thread;
   /// idempotent, also done by the destructor.
   void stop();
+  /// Hands a reloaded configuration (plan_reload()'s, so it has this daemon's segments) to the ingest
+  /// thread, which applies it between two turns: bank_.reconfigure(). Any thread.
+  void reload(const ServerConfig& config);
   /// The ingest thread ended on an error (logged): the daemon no longer works.
   [[nodiscard]] bool failed() const { return failed_.load(); }
 
@@ -62,6 +67,8 @@ class Daemon {
   std::string execute(const mocap::Command& command);
   /// Logs what the edge filter and the unknown-id table saw since the last call.
   void log_news();
+  /// Applies a configuration reload() handed over, if any.
+  void apply_reload();
   void load_calibration_file();
   /// Saves the calibration in force; the error text, or empty when it was written.
   std::string save_calibration_file();
@@ -89,6 +96,9 @@ class Daemon {
   eprosima::fastdds::dds::DataWriter* status_writer_;
   eprosima::fastdds::dds::DataReader* command_reader_;
   eprosima::fastdds::dds::GuardCondition drain_and_exit_;
+  eprosima::fastdds::dds::GuardCondition reload_ready_;
+  std::mutex reload_mutex_;
+  std::optional<ServerConfig> pending_reload_;  ///< guarded by reload_mutex_
   std::thread ingest_;
   std::atomic<bool> failed_{false};
   std::vector<std::uint64_t> accepted_at_last_status_;

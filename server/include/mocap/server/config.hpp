@@ -78,9 +78,10 @@ struct TopicsConfig {
 };
 
 struct ServerConfig {
-  std::string source;           ///< file the configuration was read from
-  std::string name = "mocapd";  ///< key of this server's ServerStatus
-  int domain = 0;               ///< DDS domain id
+  std::string source;              ///< file the configuration was read from
+  std::string name = "mocapd";     ///< key of this server's ServerStatus
+  std::string log_level = "info";  ///< spdlog's level names; mocapd's --log-level overrides it
+  int domain = 0;                  ///< DDS domain id
   dds::TransportSpec transport;
   TopicsConfig topics;
   IngestConfig ingest;

@@ -86,6 +86,12 @@ class FilterBank {
   [[nodiscard]] bool calibrated(std::size_t index) const { return segments_[index].mounting.has_value(); }
   [[nodiscard]] bool all_calibrated() const;
 
+  /// Takes what a configuration reload may change (config_reload.hpp) from `config`, which has this
+  /// bank's segments: ingest limits, stale_after_s, and each segment's filter parameters. A segment whose
+  /// parameters changed gets a new filter, which initialises from its next sample; the others keep
+  /// theirs. Returns the names of the segments restarted.
+  std::vector<std::string> reconfigure(const ServerConfig& config);
+
   [[nodiscard]] const IngestCheck& ingest(std::size_t index) const { return segments_[index].check; }
   [[nodiscard]] filters::FilterDiagnostics diagnostics(std::size_t index) const {
     return segments_[index].filter->diagnostics();
@@ -102,6 +108,7 @@ class FilterBank {
   struct Slot {
     const SegmentConfig* config;
     IngestCheck check;
+    filters::FilterParams params;  ///< of filter
     std::unique_ptr<filters::OrientationFilter> filter;
     OrientationHistory history;             ///< sensor → earth, by stamp
     std::optional<filters::Quat> mounting;  ///< sensor → segment

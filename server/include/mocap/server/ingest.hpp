@@ -64,6 +64,12 @@ class IngestCheck {
   /// timeline becomes the sensor's (a clock reset; the filter restarts).
   Verdict check(std::uint32_t seq, filters::ImuSample& sample, std::int64_t receive_ns);
 
+  /// New limits (a configuration reload); the sensor's timeline and counters stay.
+  void set_config(const IngestConfig& config) {
+    config_ = config;
+    dt_max_ns_ = static_cast<std::int64_t>(std::llround(config.dt_max_s * 1e9));
+  }
+
   [[nodiscard]] const IngestCounters& counters() const { return counters_; }
   /// What the last rejected sample had wrong, for ServerStatus; empty until one is rejected.
   [[nodiscard]] const std::string& last_error() const { return last_error_; }

@@ -2,8 +2,8 @@
 // One signal convention for every mocap program. SIGINT, SIGTERM and SIGQUIT ask for a stop: the program
 // drains what it holds (delivers, writes, acknowledges) and exits 0. A second such signal during the drain
 // exits at once with 128 + its number. SIGHUP stops a client the same way (its terminal went away); mocapd
-// logs it and keeps running. The handler only touches an atomic and a self-pipe, so loops can wait on
-// stop_fd() with poll() as well as check stop_requested().
+// reloads its configuration and keeps running. The handler only touches an atomic and a self-pipe, so loops
+// can wait on stop_fd() with poll() as well as check stop_requested().
 #pragma once
 
 #include <cstdint>
@@ -12,7 +12,7 @@ namespace mocap::program {
 
 enum class HangupAction {
   kStop,    ///< clients: SIGHUP is one more stop signal
-  kRecord,  ///< mocapd: SIGHUP is counted (hangups()) and wakes stop_fd(), nothing else
+  kRecord,  ///< mocapd: SIGHUP is counted (hangups()) and wakes stop_fd(); mocapd reloads its configuration
 };
 
 /// Installs the handlers; call once, early in main.
