@@ -3,6 +3,7 @@ add_library(mocap_clients_common STATIC
   src/body_motion.cpp
   src/broad_metrics.cpp
   src/imu_simulator.cpp
+  src/csv_table.cpp
   src/trial_csv.cpp)
 add_library(mocap::clients_common ALIAS mocap_clients_common)
 target_include_directories(mocap_clients_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
-// mocap-replay: publishes recorded trials (the BROAD CSV layout) as ImuSample, one sensor id per file,
-// merged in time order, at the recorded pace, a multiple of it, or as fast as reliable delivery allows.
+// mocap-replay: publishes recorded trials (CSV read by column name: the BROAD layout and other common ones,
+// docs/recording.md) as ImuSample, one sensor id per file, merged in time order, at the recorded pace (from
+// the earliest sample), a multiple of it, or as fast as reliable delivery allows.
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -127,6 +128,9 @@ PassResult replay_pass(std::vector<Source>& sources, int domain, const mocap::se
     total += s.trial.rows.size();
   }
   Progress progress(label, total);
+  // Paced from the earliest sample: files may carry clock times (e.g. ns since boot), not 0-based ones.
+  double t_first = 0.0;
+  if (const Source* first = next_source(sources)) t_first = first->trial.rows.front().t;
   const auto start = Clock::now();
   std::uint64_t done = 0;
   std::vector<std::uint32_t> seq(sources.size(), 0);
@@ -138,8 +142,9 @@ PassResult replay_pass(std::vector<Source>& sources, int domain, const mocap::se
     const auto index = static_cast<std::size_t>(s - sources.data());
     const auto& row = s->trial.rows[s->next++];
     if (options.speed > 0.0) {
-      std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(
-                                                std::chrono::duration<double>(row.t / options.speed)));
+      std::this_thread::sleep_until(start +
+                                    std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>((row.t - t_first) / options.speed)));
     }
     auto wire = mocap::server::to_wire(s->sensor_id, seq[index]++, row.sample);
     if (probe) probe->sending(s->sensor_id, wire.stamp_ns());
@@ -190,7 +195,7 @@ void print_latency_row(const char* what, const LatencyStats& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"mocap-replay: publish recorded IMU trials (BROAD CSV layout) on mocap/imu"};
+  CLI::App app{"mocap-replay: publish recorded IMU trials (CSV, columns by name) on mocap/imu"};
   program::add_conventions(
       app, "mocap-replay",
       "Exits 0 once every sample was sent and acknowledged (or after SIGINT/SIGTERM/SIGHUP, which stop "
@@ -205,7 +210,16 @@ int main(int argc, char** argv) {
   app.add_option("-s,--sensor", sensors, "sensor_id for each file, in order (repeat: one per file)")
       ->required()
       ->allow_extra_args(false);
-  app.add_option("files", files, "trial CSV files")->required();
+  app.add_option(
+         "files", files,
+         "trial CSV files, one IMU each: a header naming the columns (t/time/timestamp, gyr_x/gyro_x/gx, "
+         "acc_x/accel_x/ax, mag_x/mx, ...; others ignored)")
+      ->required();
+  std::string units_text;
+  app.add_option(
+      "--units", units_text,
+      "units of columns whose header states none, comma-separated: s|ms|us|ns, rad/s|deg/s, m/s2|g, "
+      "uT|au (the magnetometer is read as it is) (default: s,rad/s,m/s2, the BROAD units)");
   mocap::clients::add_speed_option(app, options.speed);
   app.add_option("--wait-readers", options.wait_readers, "wait for this many matched readers before sending")
       ->capture_default_str()
@@ -223,6 +237,13 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 232))
       ->needs(latency);
   if (const auto rc = program::parse_command_line(app, argc, argv)) return *rc;
+  mocap::clients::TrialUnits units;
+  try {
+    if (!units_text.empty()) units = mocap::clients::parse_trial_units(units_text);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "mocap-replay: --units: %s\n", e.what());
+    return program::kExitUsage;
+  }
   if (sensors.size() != files.size()) {
     std::fprintf(stderr, "mocap-replay: %zu --sensor ids for %zu files: give one id per file\n",
                  sensors.size(), files.size());
@@ -243,7 +264,7 @@ int main(int argc, char** argv) {
     std::vector<Source> sources;
     for (std::size_t i = 0; i < files.size(); ++i) {
       try {
-        sources.push_back({sensors[i], files[i], mocap::clients::read_trial_csv(files[i]), 0});
+        sources.push_back({sensors[i], files[i], mocap::clients::read_trial_csv(files[i], units), 0});
       } catch (const mocap::clients::CsvError& e) {
         std::fprintf(stderr, "mocap-replay: %s\n", e.what());
         return program::kExitConfig;

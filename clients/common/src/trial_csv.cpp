@@ -6,91 +6,251 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <numbers>
 #include <optional>
-#include <string_view>
+#include <sstream>
+
+#include "csv_table.hpp"
 
 namespace mocap::clients {
 
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr std::array<std::string_view, 10> kImuColumns{"t",     "gyr_x", "gyr_y", "gyr_z", "acc_x",
-                                                       "acc_y", "acc_z", "mag_x", "mag_y", "mag_z"};
-constexpr std::array<std::string_view, 5> kTruthColumns{"opt_qw", "opt_qx", "opt_qy", "opt_qz", "movement"};
-constexpr std::array<std::string_view, 5> kOrientationColumns{"t", "qw", "qx", "qy", "qz"};
+constexpr double kStandardGravity = 9.80665;  // m/s² per g
+/// int64 nanoseconds reach ±9.22e9 s.
+constexpr double kMaxAbsSeconds = 9.2e9;
 
-[[noreturn]] void fail(const std::filesystem::path& path, std::size_t line, const std::string& message) {
-  throw CsvError(path.string() + ":" + std::to_string(line) + ": " + message);
-}
+/// What a column holds.
+enum Quantity : std::size_t {
+  kTime,
+  kGyroX,
+  kGyroY,
+  kGyroZ,
+  kAccelX,
+  kAccelY,
+  kAccelZ,
+  kMagX,
+  kMagY,
+  kMagZ,
+  kTruthW,
+  kTruthX,
+  kTruthY,
+  kTruthZ,
+  kMovement,
+  kQuantities
+};
 
-std::vector<std::string_view> split(std::string_view line) {
-  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-  std::vector<std::string_view> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    out.push_back(
-        line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
-    if (comma == std::string_view::npos) return out;
-    start = comma + 1;
-  }
-}
+constexpr std::array<std::string_view, kQuantities> kCanonical{
+    "t",     "gyr_x", "gyr_y",  "gyr_z",  "acc_x",  "acc_y",  "acc_z",   "mag_x",
+    "mag_y", "mag_z", "opt_qw", "opt_qx", "opt_qy", "opt_qz", "movement"};
 
-std::optional<double> parse_number(std::string_view field) {
-  while (!field.empty() && field.front() == ' ') field.remove_prefix(1);
-  while (!field.empty() && field.back() == ' ') field.remove_suffix(1);
-  if (field == "nan" || field == "NaN" || field == "NAN") return kNaN;
-  double v = 0.0;
-  const auto [ptr, ec] = std::from_chars(field.data(), field.data() + field.size(), v);
-  if (ec != std::errc() || ptr != field.data() + field.size() || field.empty()) return std::nullopt;
-  return v;
-}
+/// Header names (HeaderCell::name: lower-case letters and digits) and what they hold; an axis letter is
+/// appended to the vector ones.
+struct Alias {
+  std::string_view name;
+  Quantity first;  ///< the x quantity of a vector, or the quantity itself
+  bool vector;
+};
+constexpr std::array<Alias, 22> kAliases{{
+    {"t", kTime, false},
+    {"time", kTime, false},
+    {"timestamp", kTime, false},
+    {"times", kTime, false},
+    {"seconds", kTime, false},
+    {"secondselapsed", kTime, false},
+    {"gyr", kGyroX, true},
+    {"gyro", kGyroX, true},
+    {"gyroscope", kGyroX, true},
+    {"g", kGyroX, true},
+    {"angularvelocity", kGyroX, true},
+    {"acc", kAccelX, true},
+    {"accel", kAccelX, true},
+    {"accelerometer", kAccelX, true},
+    {"acceleration", kAccelX, true},
+    {"a", kAccelX, true},
+    {"mag", kMagX, true},
+    {"magnetometer", kMagX, true},
+    {"magneticfield", kMagX, true},
+    {"m", kMagX, true},
+    {"optq", kTruthW, true},
+    {"movement", kMovement, false},
+}};
 
-/// Reads the header and every data row as numbers, checking names and field counts.
-template <class RowFn>
-void read_rows(const std::filesystem::path& path, std::span<const std::string_view> required,
-               std::span<const std::string_view> optional, bool& has_optional, RowFn&& on_row) {
-  std::ifstream in(path);
-  if (!in) throw CsvError(path.string() + ": cannot open file");
-  std::string line;
-  if (!std::getline(in, line)) fail(path, 1, "empty file: expected a header line");
-  const auto header = split(line);
-  const std::size_t with_optional = required.size() + optional.size();
-  if (header.size() != required.size() && header.size() != with_optional) {
-    fail(path, 1,
-         "header has " + std::to_string(header.size()) + " columns, expected " +
-             std::to_string(required.size()) + " or " + std::to_string(with_optional));
-  }
-  for (std::size_t i = 0; i < header.size(); ++i) {
-    const std::string_view want = i < required.size() ? required[i] : optional[i - required.size()];
-    if (header[i] != want) {
-      fail(path, 1,
-           "column " + std::to_string(i + 1) + " is '" + std::string(header[i]) + "', expected '" +
-               std::string(want) + "'");
+/// Time columns whose name says the unit: timestamp_ns, time_ms, t_us, ...
+std::optional<TimeUnit> time_suffix(std::string_view& name) {
+  static constexpr std::array<std::pair<std::string_view, TimeUnit>, 3> kSuffixes{
+      {{"ns", TimeUnit::kNs}, {"us", TimeUnit::kUs}, {"ms", TimeUnit::kMs}}};
+  for (const auto& [suffix, unit] : kSuffixes) {
+    if (name.size() > 2 && name.ends_with(suffix)) {
+      name.remove_suffix(2);
+      return unit;
     }
   }
-  has_optional = header.size() == with_optional;
-  std::vector<double> values(header.size());
-  std::size_t line_no = 1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.empty() || line == "\r") continue;
-    const auto fields = split(line);
-    if (fields.size() != header.size()) {
-      fail(path, line_no,
-           "has " + std::to_string(fields.size()) + " fields, expected " + std::to_string(header.size()));
+  return std::nullopt;
+}
+
+std::optional<Quantity> quantity_of(std::string_view name, std::optional<TimeUnit>& time_unit) {
+  std::string_view base = name;
+  time_unit = time_suffix(base);
+  for (const auto& alias : kAliases) {
+    if (alias.first == kTime && base == alias.name) return kTime;
+  }
+  time_unit.reset();
+  for (const auto& alias : kAliases) {
+    if (alias.first == kTime) continue;
+    if (!alias.vector) {
+      if (name == alias.name) return alias.first;
+      continue;
     }
-    for (std::size_t i = 0; i < fields.size(); ++i) {
-      const auto v = parse_number(fields[i]);
-      if (!v) {
-        fail(path, line_no,
-             "column '" + std::string(header[i]) + "': '" + std::string(fields[i]) + "' is not a number");
+    if (name.size() != alias.name.size() + 1 || !name.starts_with(alias.name)) continue;
+    const char axis = name.back();
+    if (alias.first == kTruthW) {
+      if (axis == 'w') return kTruthW;
+      if (axis >= 'x' && axis <= 'z') return static_cast<Quantity>(kTruthX + (axis - 'x'));
+    } else if (axis >= 'x' && axis <= 'z') {
+      return static_cast<Quantity>(alias.first + static_cast<std::size_t>(axis - 'x'));
+    }
+  }
+  return std::nullopt;
+}
+
+/// A unit's text normalised: "m/s^2", "m/s²" → "m/s2"; "°/s" → "deg/s"; "µT" → "ut".
+std::string normalised_unit(std::string_view text) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c == ' ' || c == '^' || c == '.') continue;
+    if (text.substr(i).starts_with("\xC2\xB2")) {  // ²
+      out += '2';
+      ++i;
+    } else if (text.substr(i).starts_with("\xC2\xB0")) {  // °
+      out += "deg";
+      ++i;
+    } else if (text.substr(i).starts_with("\xC2\xB5") || text.substr(i).starts_with("\xCE\xBC")) {  // µ, μ
+      out += 'u';
+      ++i;
+    } else {
+      out += static_cast<char>(std::tolower(c));
+    }
+  }
+  return out;
+}
+
+struct UnitName {
+  std::string_view text;
+  enum Kind { kTimeKind, kGyroKind, kAccelKind, kMagKind } kind;
+  int value;
+};
+constexpr std::array<UnitName, 15> kUnitNames{{
+    {"s", UnitName::kTimeKind, static_cast<int>(TimeUnit::kS)},
+    {"ms", UnitName::kTimeKind, static_cast<int>(TimeUnit::kMs)},
+    {"us", UnitName::kTimeKind, static_cast<int>(TimeUnit::kUs)},
+    {"ns", UnitName::kTimeKind, static_cast<int>(TimeUnit::kNs)},
+    {"rad/s", UnitName::kGyroKind, static_cast<int>(GyroUnit::kRadPerS)},
+    {"deg/s", UnitName::kGyroKind, static_cast<int>(GyroUnit::kDegPerS)},
+    {"dps", UnitName::kGyroKind, static_cast<int>(GyroUnit::kDegPerS)},
+    {"m/s2", UnitName::kAccelKind, static_cast<int>(AccelUnit::kMPerS2)},
+    {"ms-2", UnitName::kAccelKind, static_cast<int>(AccelUnit::kMPerS2)},
+    {"g", UnitName::kAccelKind, static_cast<int>(AccelUnit::kG)},
+    {"ut", UnitName::kMagKind, 0},
+    {"au", UnitName::kMagKind, 0},
+    {"arbitrary", UnitName::kMagKind, 0},
+    {"gauss", UnitName::kMagKind, 0},
+    {"mg", UnitName::kMagKind, 0},
+}};
+
+std::optional<UnitName> unit_named(std::string_view text) {
+  const std::string n = normalised_unit(text);
+  for (const auto& u : kUnitNames) {
+    if (u.text == n) return u;
+  }
+  return std::nullopt;
+}
+
+/// How the file's columns map onto a trial, and the factors that bring them to the trial's units.
+struct Layout {
+  std::array<std::optional<std::size_t>, kQuantities> column;
+  TimeUnit time = TimeUnit::kS;
+  GyroUnit gyro = GyroUnit::kRadPerS;
+  AccelUnit accel = AccelUnit::kMPerS2;
+};
+
+/// The unit a header states for `column` of kind `kind`, checked against what --units said.
+template <class Unit>
+void take_unit(const CsvTable& table, std::size_t column, UnitName::Kind kind, std::optional<Unit> given,
+               std::optional<Unit> from_name, Unit& out, const char* names) {
+  std::optional<Unit> stated = from_name;
+  if (const auto& text = table.header()[column].unit; !text.empty()) {
+    const auto u = unit_named(text);
+    if (!u || u->kind != kind) {
+      table.fail_column(1, column, "unit '" + shown(text) + "' is not one of " + names);
+    }
+    stated = static_cast<Unit>(u->value);
+  }
+  if (stated && given && *stated != *given) {
+    table.fail_column(1, column, "its header states another unit than --units");
+  }
+  out = stated.value_or(given.value_or(out));
+}
+
+Layout layout_of(const CsvTable& table, const TrialUnits& units) {
+  Layout layout;
+  std::optional<TimeUnit> time_from_name;
+  for (std::size_t i = 0; i < table.header().size(); ++i) {
+    std::optional<TimeUnit> unit;
+    const auto q = quantity_of(table.header()[i].name, unit);
+    if (!q) continue;                                   // a column this reader does not use
+    if (*q == kTime && layout.column[kTime]) continue;  // the first time column is the time
+    if (layout.column[*q]) {
+      table.fail_column(1, i,
+                        "holds " + std::string(kCanonical[*q]) + " like column " +
+                            shown(table.header()[*layout.column[*q]].text));
+    }
+    layout.column[*q] = i;
+    if (*q == kTime) time_from_name = unit;
+  }
+  const auto require = [&](std::initializer_list<Quantity> all, bool optional) {
+    std::size_t present = 0;
+    for (const Quantity q : all) present += layout.column[q] ? 1 : 0;
+    if (present == all.size() || (optional && present == 0)) return;
+    for (const Quantity q : all) {
+      if (!layout.column[q]) {
+        table.fail(1,
+                   "no " + std::string(kCanonical[q]) + " column (the names read are in docs/recording.md)");
       }
-      values[i] = *v;
     }
-    if (!std::isfinite(values[0])) fail(path, line_no, "column 't' must be a finite number");
-    on_row(values, line_no);
+  };
+  require({kTime}, false);
+  require({kGyroX, kGyroY, kGyroZ}, false);
+  require({kAccelX, kAccelY, kAccelZ}, false);
+  require({kMagX, kMagY, kMagZ}, true);
+  require({kTruthW, kTruthX, kTruthY, kTruthZ, kMovement}, true);
+  take_unit(table, *layout.column[kTime], UnitName::kTimeKind, units.time, time_from_name, layout.time,
+            "s, ms, us, ns");
+  for (const Quantity q : {kGyroX, kGyroY, kGyroZ}) {
+    take_unit<GyroUnit>(table, *layout.column[q], UnitName::kGyroKind, units.gyro, std::nullopt, layout.gyro,
+                        "rad/s, deg/s");
   }
+  for (const Quantity q : {kAccelX, kAccelY, kAccelZ}) {
+    take_unit<AccelUnit>(table, *layout.column[q], UnitName::kAccelKind, units.accel, std::nullopt,
+                         layout.accel, "m/s2, g");
+  }
+  return layout;
+}
+
+double seconds_per(TimeUnit u) {
+  switch (u) {
+    case TimeUnit::kMs:
+      return 1e-3;
+    case TimeUnit::kUs:
+      return 1e-6;
+    case TimeUnit::kNs:
+      return 1e-9;
+    case TimeUnit::kS:
+      break;
+  }
+  return 1.0;
 }
 
 std::string format_number(double v) {
@@ -104,45 +264,125 @@ std::string format_number(double v) {
 
 std::int64_t seconds_to_stamp_ns(double t) { return std::llround(t * 1e9); }
 
-Trial read_trial_csv(const std::filesystem::path& path) {
+TrialUnits parse_trial_units(std::string_view text) {
+  TrialUnits units;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    const std::string_view item = text.substr(start, comma - start);
+    start = comma + 1;
+    const auto u = unit_named(item);
+    if (!u) {
+      throw std::invalid_argument("'" + shown(item) +
+                                  "' is not a unit: use s|ms|us|ns, rad/s|deg/s, m/s2|g, uT|au");
+    }
+    const auto set = [&](auto& field, auto value) {
+      if (field) throw std::invalid_argument("two units for one quantity ('" + shown(item) + "')");
+      field = value;
+    };
+    switch (u->kind) {
+      case UnitName::kTimeKind:
+        set(units.time, static_cast<TimeUnit>(u->value));
+        break;
+      case UnitName::kGyroKind:
+        set(units.gyro, static_cast<GyroUnit>(u->value));
+        break;
+      case UnitName::kAccelKind:
+        set(units.accel, static_cast<AccelUnit>(u->value));
+        break;
+      case UnitName::kMagKind:
+        break;  // read as it is
+    }
+  }
+  return units;
+}
+
+Trial read_trial_csv(std::istream& in, const std::string& source, const TrialUnits& units) {
+  CsvTable table(in, source);
+  const Layout layout = layout_of(table, units);
   Trial trial;
-  trial.name = path.stem().string();
-  read_rows(path, kImuColumns, kTruthColumns, trial.has_truth,
-            [&](const std::vector<double>& v, std::size_t) {
-              TrialRow row;
-              row.t = v[0];
-              row.sample.stamp_ns = seconds_to_stamp_ns(v[0]);
-              row.sample.gyr_S = {v[1], v[2], v[3]};
-              row.sample.acc_S = {v[4], v[5], v[6]};
-              row.sample.mag_S = {v[7], v[8], v[9]};
-              if (trial.has_truth) {
-                row.truth_StoE = {v[10], v[11], v[12], v[13]};
-                row.movement = v[14] == 1.0;
-              } else {
-                row.truth_StoE.setConstant(kNaN);
-              }
-              trial.rows.push_back(row);
-            });
+  trial.name = std::filesystem::path(source).stem().string();
+  trial.has_truth = layout.column[kTruthW].has_value();
+  const double gyro_factor = layout.gyro == GyroUnit::kDegPerS ? std::numbers::pi / 180.0 : 1.0;
+  const double accel_factor = layout.accel == AccelUnit::kG ? kStandardGravity : 1.0;
+  const auto value = [&](Quantity q, bool empty_is_nan) {
+    return table.number(*layout.column[q], empty_is_nan);
+  };
+  const auto vector = [&](Quantity x, double factor, bool empty_is_nan) -> Eigen::Vector3d {
+    return Eigen::Vector3d(value(x, empty_is_nan), value(static_cast<Quantity>(x + 1), empty_is_nan),
+                           value(static_cast<Quantity>(x + 2), empty_is_nan)) *
+           factor;
+  };
+  while (table.next()) {
+    TrialRow row;
+    const double time = value(kTime, false);
+    if (!std::isfinite(time) || !(std::abs(time * seconds_per(layout.time)) < kMaxAbsSeconds)) {
+      table.fail_column(table.line(), *layout.column[kTime],
+                        "the time must be a finite number of at most 9.2e9 s");
+    }
+    if (layout.time == TimeUnit::kS) {
+      row.t = time;
+      row.sample.stamp_ns = seconds_to_stamp_ns(time);
+    } else {
+      row.sample.stamp_ns = std::llround(time * (seconds_per(layout.time) * 1e9));
+      row.t = static_cast<double>(row.sample.stamp_ns) * 1e-9;
+    }
+    // A unit factor of 1 leaves every value as it was: the BROAD path is bit for bit the one before.
+    row.sample.gyr_S = vector(kGyroX, gyro_factor, false);
+    row.sample.acc_S = vector(kAccelX, accel_factor, false);
+    row.sample.mag_S = layout.column[kMagX] ? vector(kMagX, 1.0, true) : Eigen::Vector3d::Constant(kNaN);
+    if (trial.has_truth) {
+      row.truth_StoE = {value(kTruthW, true), value(kTruthX, true), value(kTruthY, true),
+                        value(kTruthZ, true)};
+      row.movement = value(kMovement, true) == 1.0;
+    } else {
+      row.truth_StoE.setConstant(kNaN);
+    }
+    trial.rows.push_back(row);
+  }
   return trial;
+}
+
+Trial read_trial_csv(const std::filesystem::path& path, const TrialUnits& units) {
+  std::ifstream in(path);
+  if (!in) throw CsvError(path.string() + ": cannot open file");
+  return read_trial_csv(in, path.string(), units);
+}
+
+std::string orientation_csv_header() { return "t,qw,qx,qy,qz\n"; }
+
+std::string orientation_csv_row(const OrientationRow& r) {
+  return format_number(r.t) + ',' + format_number(r.q_StoE(0)) + ',' + format_number(r.q_StoE(1)) + ',' +
+         format_number(r.q_StoE(2)) + ',' + format_number(r.q_StoE(3)) + '\n';
 }
 
 void write_orientation_csv(const std::filesystem::path& path, std::span<const OrientationRow> rows) {
   std::ofstream out(path);
   if (!out) throw CsvError(path.string() + ": cannot create file");
-  out << "t,qw,qx,qy,qz\n";
-  for (const auto& r : rows) {
-    out << format_number(r.t) << ',' << format_number(r.q_StoE(0)) << ',' << format_number(r.q_StoE(1)) << ','
-        << format_number(r.q_StoE(2)) << ',' << format_number(r.q_StoE(3)) << '\n';
-  }
+  out << orientation_csv_header();
+  for (const auto& r : rows) out << orientation_csv_row(r);
   if (!out) throw CsvError(path.string() + ": write failed");
 }
 
 std::vector<OrientationRow> read_orientation_csv(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw CsvError(path.string() + ": cannot open file");
+  CsvTable table(in, path.string());
+  constexpr std::array<std::string_view, 5> kNames{"t", "qw", "qx", "qy", "qz"};
+  std::array<std::size_t, 5> column{};
+  for (std::size_t k = 0; k < kNames.size(); ++k) {
+    std::size_t i = 0;
+    while (i < table.header().size() && table.header()[i].name != kNames[k]) ++i;
+    if (i == table.header().size()) table.fail(1, "no column " + std::string(kNames[k]));
+    column[k] = i;
+  }
   std::vector<OrientationRow> rows;
-  bool unused = false;
-  read_rows(path, kOrientationColumns, {}, unused, [&](const std::vector<double>& v, std::size_t) {
-    rows.push_back({v[0], filters::Quat(v[1], v[2], v[3], v[4])});
-  });
+  while (table.next()) {
+    const double t = table.number(column[0], false);
+    if (!std::isfinite(t)) table.fail_column(table.line(), column[0], "must be a finite number");
+    rows.push_back({t, filters::Quat(table.number(column[1], false), table.number(column[2], false),
+                                     table.number(column[3], false), table.number(column[4], false))});
+  }
   return rows;
 }
 
