@@ -1,3 +1,16 @@
+# mocap-record and its library (takes, CSV, BVH, resampling), which tests/record also links.
 find_package(spdlog REQUIRED)
-mocap_add_program(mocap-record main.cpp)
-target_link_libraries(mocap-record PRIVATE mocap::clients_dds mocap::clients_common spdlog::spdlog mocap::warnings)
+add_library(mocap_record STATIC
+  src/actor_recording.cpp
+  src/bvh.cpp
+  src/pose.cpp
+  src/record_file.cpp
+  src/skeleton_csv.cpp
+  src/take_paths.cpp)
+add_library(mocap::record ALIAS mocap_record)
+target_include_directories(mocap_record PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(mocap_record PUBLIC mocap::server_dds PRIVATE spdlog::spdlog mocap::warnings)
+
+mocap_add_program(mocap-record src/main.cpp src/segment_mode.cpp src/stop_rules.cpp src/take_mode.cpp)
+target_link_libraries(mocap-record PRIVATE mocap::record mocap::clients_dds mocap::clients_common spdlog::spdlog
+                      mocap::warnings)

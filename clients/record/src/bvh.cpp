@@ -1,0 +1,163 @@
+// SPDX-License-Identifier: MIT
+#include "mocap/record/bvh.hpp"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <map>
+#include <numbers>
+
+#include "mocap/filters/euler.hpp"
+
+namespace mocap::record {
+
+namespace {
+
+constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+
+/// Fixed-point text with `decimals` digits: micrometres and micro-degrees, far below the 1 mm a check asks.
+void append_fixed(std::string& out, double v, int decimals) {
+  std::array<char, 64> buf{};
+  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v, std::chars_format::fixed, decimals);
+  out.append(buf.data(), r.ptr);
+}
+
+void append_vector(std::string& out, const Eigen::Vector3d& v) {
+  for (int i = 0; i < 3; ++i) {
+    if (i > 0) out += ' ';
+    append_fixed(out, v[i], 6);
+  }
+}
+
+bool is_bvh_token(const std::string& name) {
+  if (name.empty()) return false;
+  for (const unsigned char c : name) {
+    if (!std::isalnum(c) && c != '_' && c != '-' && c != '.') return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+BvhLayout::BvhLayout(const server::SkeletonConfig& skeleton, UpAxis up)
+    : up_(up),
+      rotation_channels_(up == UpAxis::kY ? "Yrotation Xrotation Zrotation"
+                                          : "Zrotation Yrotation Xrotation") {
+  std::map<std::string, std::size_t, std::less<>> index;
+  std::vector<std::string> roots;
+  children_.resize(skeleton.segments.size());
+  for (std::size_t i = 0; i < skeleton.segments.size(); ++i) {
+    const auto& seg = skeleton.segments[i];
+    if (!is_bvh_token(seg.name)) {
+      throw BvhError("segment '" + seg.name +
+                     "': a BVH joint name must be letters, digits, '_', '-' or '.' (no spaces)");
+    }
+    names_.push_back(seg.name);
+    offset_.push_back(seg.offset);
+    bone_.push_back(seg.direction * seg.length);
+    if (seg.parent.empty()) {
+      roots.push_back(seg.name);
+    } else {
+      children_[index.at(seg.parent)].push_back(i);
+    }
+    index.emplace(seg.name, i);
+  }
+  if (roots.size() != 1) {
+    std::string list;
+    for (const auto& r : roots) list += (list.empty() ? "" : ", ") + r;
+    throw BvhError("skeleton '" + skeleton.name + "' has " + std::to_string(roots.size()) + " roots (" +
+                   list + "): a BVH has exactly one");
+  }
+  // Depth first from the root, children in configuration order: the order of the HIERARCHY.
+  std::vector<std::size_t> stack{index.at(roots.front())};
+  while (!stack.empty()) {
+    const std::size_t i = stack.back();
+    stack.pop_back();
+    order_.push_back(i);
+    for (auto c = children_[i].rbegin(); c != children_[i].rend(); ++c) stack.push_back(*c);
+  }
+}
+
+Eigen::Vector3d BvhLayout::to_bvh(const Eigen::Vector3d& v_F) const {
+  // Y-up: X = left (F's y), Y = up (F's z), Z = forward (F's x); a rotation, so handedness is kept.
+  return up_ == UpAxis::kY ? Eigen::Vector3d(v_F.y(), v_F.z(), v_F.x()) : v_F;
+}
+
+void BvhLayout::write_joint(std::string& out, std::size_t segment, int depth) const {
+  const std::string indent(static_cast<std::size_t>(2 * depth), ' ');
+  const bool root = depth == 0;
+  out +=
+      indent + (root ? "ROOT " : "JOINT ") + names_[segment] + "\n" + indent + "{\n" + indent + "  OFFSET ";
+  // The root's origin is all in its position channels, so importers that add OFFSET and those that do not
+  // agree.
+  append_vector(out, root ? Eigen::Vector3d::Zero() : to_bvh(offset_[segment]));
+  out += "\n" + indent + "  CHANNELS " +
+         (root ? std::string("6 Xposition Yposition Zposition ") : std::string("3 ")) + rotation_channels_ +
+         "\n";
+  for (const std::size_t child : children_[segment]) write_joint(out, child, depth + 1);
+  if (children_[segment].empty()) {
+    out += indent + "  End Site\n" + indent + "  {\n" + indent + "    OFFSET ";
+    append_vector(out, to_bvh(bone_[segment]));
+    out += "\n" + indent + "  }\n";
+  }
+  out += indent + "}\n";
+}
+
+std::string BvhLayout::hierarchy() const {
+  std::string out = "HIERARCHY\n";
+  write_joint(out, order_.front(), 0);
+  return out;
+}
+
+std::string BvhLayout::frame_line(const Pose& pose) const {
+  std::string out;
+  out.reserve(32 + 36 * order_.size());
+  append_vector(out, to_bvh(pose.root_position));
+  for (const std::size_t i : order_) {
+    // Y-up or Z-up, the channels are yaw (about up), pitch (about left), roll (about forward) of the joint.
+    const auto e = filters::to_euler(pose.joints[i]);
+    for (const double angle : {e.yaw, e.pitch, e.roll}) {
+      out += ' ';
+      append_fixed(out, angle * kDegPerRad, 6);
+    }
+  }
+  out += '\n';
+  return out;
+}
+
+BvhFile::BvhFile(std::filesystem::path path, const BvhLayout& layout, double fps, RecordFile::Mode mode)
+    : layout_(layout), file_(std::move(path), mode) {
+  file_.append(layout_.hierarchy());
+  file_.append("MOTION\nFrames: ");
+  count_offset_ = file_.size();
+  file_.append(std::string(kFrameCountWidth, ' ').replace(0, 1, "0"));
+  std::array<char, 32> buf{};
+  const auto r =
+      std::to_chars(buf.data(), buf.data() + buf.size(), 1.0 / fps, std::chars_format::general, 10);
+  file_.append("\nFrame Time: " + std::string(buf.data(), r.ptr) + "\n");
+  file_.flush();
+}
+
+void BvhFile::add(const Pose& pose) {
+  file_.append(layout_.frame_line(pose));
+  ++frames_;
+}
+
+void BvhFile::write_count() {
+  std::string field = std::to_string(frames_);
+  field.resize(kFrameCountWidth, ' ');
+  file_.overwrite(count_offset_, field);
+  frames_counted_ = frames_;
+}
+
+void BvhFile::flush() {
+  file_.flush();
+  if (frames_counted_ != frames_) write_count();
+}
+
+void BvhFile::close() {
+  flush();
+  file_.close();
+}
+
+}  // namespace mocap::record

@@ -1,0 +1,36 @@
+# mocap-record: its pieces without DDS (label "clients"), and takes recorded between real processes (label
+# "dds", domains 50..69: apart from tests/dds 100..219, the sim chain 220..231, the web tests 32..39, the
+# skeleton proof 40..49 and the benchmarks 80..99). Every BVH is read by three.js's BVHLoader (node), three
+# from clients/web's committed npm lock, installed into this build folder by mocap_npm_ci.
+find_package(nlohmann_json 3 REQUIRED)
+find_program(MOCAP_NODE node)
+if(NOT MOCAP_NODE)
+  message(FATAL_ERROR "the mocap-record tests need node: run scripts/install-deps.sh")
+endif()
+set(npm_dir ${CMAKE_CURRENT_BINARY_DIR}/npm)
+mocap_npm_ci(three_stamp ${PROJECT_SOURCE_DIR}/clients/web ${npm_dir} "three.js for the BVH checks")
+add_custom_target(mocap_record_test_npm ALL DEPENDS ${three_stamp})
+
+set(three_definitions
+  MOCAP_NODE_EXE="${MOCAP_NODE}"
+  MOCAP_THREE_NODE_MODULES="${npm_dir}/node_modules"
+  MOCAP_BVH_POSITIONS_JS="${CMAKE_CURRENT_SOURCE_DIR}/bvh_positions.mjs"
+  MOCAP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+mocap_add_test(mocap_record_unit_tests clients
+  SOURCES bvh_test.cpp record_file_test.cpp resampler_test.cpp take_paths_test.cpp
+  LIBS mocap::record nlohmann_json::nlohmann_json)
+target_include_directories(mocap_record_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/server/support)
+target_compile_definitions(mocap_record_unit_tests PRIVATE ${three_definitions})
+add_dependencies(mocap_record_unit_tests mocap_record_test_npm)
+
+mocap_add_test(mocap_record_tests dds
+  SOURCES record_test.cpp
+  LIBS mocap::record mocap::clients_dds mocap::clients_common mocap::dds nlohmann_json::nlohmann_json)
+target_include_directories(mocap_record_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/server/support)
+target_compile_definitions(mocap_record_tests PRIVATE ${three_definitions}
+  MOCAPD_EXE="$<TARGET_FILE:mocapd>"
+  MOCAP_SIM_EXE="$<TARGET_FILE:mocap-sim>"
+  MOCAP_RECORD_EXE="$<TARGET_FILE:mocap-record>"
+  MOCAP_COMMAND_EXE="$<TARGET_FILE:mocap-command>")
+add_dependencies(mocap_record_tests mocapd mocap-sim mocap-record mocap-command mocap_record_test_npm)
