@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <optional>
 #include <sstream>
@@ -90,26 +91,32 @@ std::optional<TimeUnit> time_suffix(std::string_view& name) {
   return std::nullopt;
 }
 
-std::optional<Quantity> quantity_of(std::string_view name, std::optional<TimeUnit>& time_unit) {
+/// What a header name holds, and the spelling (alias) that said so.
+struct Reading {
+  Quantity quantity;
+  const Alias* alias;
+};
+
+std::optional<Reading> quantity_of(std::string_view name, std::optional<TimeUnit>& time_unit) {
   std::string_view base = name;
   time_unit = time_suffix(base);
   for (const auto& alias : kAliases) {
-    if (alias.first == kTime && base == alias.name) return kTime;
+    if (alias.first == kTime && base == alias.name) return Reading{kTime, &alias};
   }
   time_unit.reset();
   for (const auto& alias : kAliases) {
     if (alias.first == kTime) continue;
     if (!alias.vector) {
-      if (name == alias.name) return alias.first;
+      if (name == alias.name) return Reading{alias.first, &alias};
       continue;
     }
     if (name.size() != alias.name.size() + 1 || !name.starts_with(alias.name)) continue;
     const char axis = name.back();
     if (alias.first == kTruthW) {
-      if (axis == 'w') return kTruthW;
-      if (axis >= 'x' && axis <= 'z') return static_cast<Quantity>(kTruthX + (axis - 'x'));
+      if (axis == 'w') return Reading{kTruthW, &alias};
+      if (axis >= 'x' && axis <= 'z') return Reading{static_cast<Quantity>(kTruthX + (axis - 'x')), &alias};
     } else if (axis >= 'x' && axis <= 'z') {
-      return static_cast<Quantity>(alias.first + static_cast<std::size_t>(axis - 'x'));
+      return Reading{static_cast<Quantity>(alias.first + static_cast<std::size_t>(axis - 'x')), &alias};
     }
   }
   return std::nullopt;
@@ -197,18 +204,30 @@ void take_unit(const CsvTable& table, std::size_t column, UnitName::Kind kind, s
 Layout layout_of(const CsvTable& table, const TrialUnits& units) {
   Layout layout;
   std::optional<TimeUnit> time_from_name;
+  // The axes of one vector share a spelling: "gyro_x,gyr_y,gyr_z" is a typo more likely than a layout.
+  std::map<Quantity, std::size_t> vector_spelled_by;  // first quantity of a vector → its first column
   for (std::size_t i = 0; i < table.header().size(); ++i) {
     std::optional<TimeUnit> unit;
-    const auto q = quantity_of(table.header()[i].name, unit);
-    if (!q) continue;                                   // a column this reader does not use
-    if (*q == kTime && layout.column[kTime]) continue;  // the first time column is the time
-    if (layout.column[*q]) {
+    const auto reading = quantity_of(table.header()[i].name, unit);
+    if (!reading) continue;  // a column this reader does not use
+    const Quantity q = reading->quantity;
+    if (q == kTime && layout.column[kTime]) continue;  // the first time column is the time
+    if (layout.column[q]) {
       table.fail_column(1, i,
-                        "holds " + std::string(kCanonical[*q]) + " like column " +
-                            shown(table.header()[*layout.column[*q]].text));
+                        "holds " + std::string(kCanonical[q]) + " like column " +
+                            shown(table.header()[*layout.column[q]].text));
     }
-    layout.column[*q] = i;
-    if (*q == kTime) time_from_name = unit;
+    if (reading->alias->vector) {
+      const auto [first, added] = vector_spelled_by.emplace(reading->alias->first, i);
+      std::optional<TimeUnit> ignored;
+      if (!added && quantity_of(table.header()[first->second].name, ignored)->alias != reading->alias) {
+        table.fail_column(1, i,
+                          "is spelled unlike column " + shown(table.header()[first->second].text) +
+                              " of the same vector: write its three axes alike");
+      }
+    }
+    layout.column[q] = i;
+    if (q == kTime) time_from_name = unit;
   }
   const auto require = [&](std::initializer_list<Quantity> all, bool optional) {
     std::size_t present = 0;
