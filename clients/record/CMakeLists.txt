@@ -5,12 +5,13 @@ add_library(mocap_record STATIC
   src/bvh.cpp
   src/pose.cpp
   src/record_file.cpp
+  src/repair.cpp
   src/skeleton_csv.cpp
   src/take_paths.cpp)
 add_library(mocap::record ALIAS mocap_record)
 target_include_directories(mocap_record PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mocap_record PUBLIC mocap::server_dds PRIVATE spdlog::spdlog mocap::warnings)
 
-mocap_add_program(mocap-record src/main.cpp src/segment_mode.cpp src/stop_rules.cpp src/take_mode.cpp)
+mocap_add_program(mocap-record src/main.cpp src/repair_mode.cpp src/segment_mode.cpp src/stop_rules.cpp src/take_mode.cpp)
 target_link_libraries(mocap-record PRIVATE mocap::record mocap::clients_dds mocap::clients_common spdlog::spdlog
                       mocap::warnings)

@@ -4,7 +4,8 @@
 // - the CSV holds every frame, field for field;
 // - three.js's BVHLoader reads every BVH and puts every joint where mocapd did (within 1 mm), at every BVH
 //   frame whose instant is a frame's;
-// - kill -9 of the recorder leaves files that pass the same checks, short of at most the last second;
+// - kill -9 of the recorder leaves files that pass the same checks after mocap-record --repair, short of at
+//   most the last second;
 // - takes start and stop on mocap-command, a late recorder joins the running take, a take name that would
 //   leave the folder is refused;
 // - a stalled recorder counts every frame it lost, and a deeper writer history loses none.
@@ -399,6 +400,12 @@ TEST(Record, KillNineLeavesFilesThatPassTheSameChecks) {
   rig.killed = true;
   EXPECT_EQ(rec->wait(std::chrono::seconds(5)), -SIGKILL);
   const auto frames = listener.frames();
+  // What an operator does after a crash: repair both files (a no-op unless the kill tore a write).
+  ChildProcess repair({MOCAP_RECORD_EXE, "--repair", (rig.dir / "takes/cut/actor1.csv").string(),
+                       (rig.dir / "takes/cut/actor1.bvh").string()},
+                      rig.dir / "repair.log");
+  EXPECT_EQ(repair.wait(std::chrono::seconds(20)), 0) << repair.output();
+  std::printf("mocap-record --repair: %s", repair.output().c_str());
 
   const auto csv = read_skeleton_csv(rig.dir / "takes/cut/actor1.csv");
   EXPECT_TRUE(csv.ends_with_newline) << "a torn last row";

@@ -29,7 +29,10 @@ int main(int argc, char** argv) {
       "'Frames:' counts what is on disk). Stops on --count, --idle, --timeout or SIGINT/SIGTERM/SIGHUP, "
       "writing everything received. Exits 0 when stopped by --count, --idle or a signal with nothing lost, 4 "
       "when --timeout expired first, 5 when skeleton frames were lost (their numbers have gaps) or a take's "
-      "name from the network was refused, 3 when a file cannot be created or written.");
+      "name from the network was refused, 3 when a file cannot be created or written. --repair FILE... exits "
+      "0 "
+      "when every file was repaired or whole, 2 when one is not a recording it can repair, 3 on a read or "
+      "write error.");
   mocap::clients::DdsOptions dds_options;
   dds_options.add_to(app);
   std::string segment;
@@ -71,6 +74,13 @@ int main(int argc, char** argv) {
                  "give up after this many seconds in all (0 = never); exit code 4")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--ready-file", stop.ready_file, "created once the writers are matched (for scripts)");
+  std::vector<std::filesystem::path> repair;
+  auto* repair_option = app.add_option(
+      "--repair", repair,
+      "repair recordings cut short (kill -9, power loss) and exit: cut a torn last line, set a BVH's "
+      "Frames: to the frames it holds");
+  repair_option->excludes(segment_option, out_option, take_option, follow_option, dir_option, server_option,
+                          fps_option, up_option, csv_only_option, count_option, idle_option);
   segment_option->needs(out_option)
       ->excludes(take_option, follow_option, dir_option, server_option, fps_option, up_option,
                  csv_only_option);
@@ -78,11 +88,12 @@ int main(int argc, char** argv) {
   take_option->excludes(follow_option, server_option);
   follow_option->excludes(count_option, idle_option);
   if (const auto rc = program::parse_command_line(app, argc, argv)) return *rc;
+  if (!repair.empty()) return rec::repair_files(repair);
   if (segment.empty() && takes.take.empty() && !follow) {
     std::fprintf(
         stderr,
         "mocap-record: say what to record: --take NAME (a take now), --follow (the daemon's takes) or "
-        "--segment NAME --out FILE\n");
+        "--segment NAME --out FILE (or --repair FILE...)\n");
     return program::kExitUsage;
   }
   if (!takes.take.empty()) {

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "mocap/record/bvh.hpp"
 #include "mocap/server/config.hpp"
@@ -28,5 +29,9 @@ struct TakeOptions {
 
 /// Records takes of the configuration's actor from skeleton frames.
 int record_takes(const server::ServerConfig& config, const TakeOptions& options, const StopRules& stop);
+
+/// --repair: repairs each file (mocap/record/repair.hpp); 2 if one is not a recording it can repair, 3 if
+/// reading or writing one failed.
+int repair_files(const std::vector<std::filesystem::path>& files);
 
 }  // namespace mocap::record
