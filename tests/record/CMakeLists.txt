@@ -21,8 +21,9 @@ mocap_add_test(mocap_record_unit_tests clients
   SOURCES bvh_test.cpp record_file_test.cpp resampler_test.cpp repair_test.cpp take_paths_test.cpp trial_csv_import_test.cpp
   LIBS mocap::record mocap::clients_common nlohmann_json::nlohmann_json)
 target_include_directories(mocap_record_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/server/support)
-target_compile_definitions(mocap_record_unit_tests PRIVATE ${three_definitions})
-add_dependencies(mocap_record_unit_tests mocap_record_test_npm)
+target_compile_definitions(mocap_record_unit_tests PRIVATE ${three_definitions}
+  MOCAP_REPLAY_EXE="$<TARGET_FILE:mocap-replay>")
+add_dependencies(mocap_record_unit_tests mocap_record_test_npm mocap-replay)
 
 mocap_add_test(mocap_record_tests dds
   SOURCES record_test.cpp

@@ -2,12 +2,15 @@
 // Importing recordings into mocap-replay (docs/recording.md, "Importing recordings"): trial CSV read by
 // column name, in other layouts than BROAD's and other units, with errors that name file, line and column.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <fstream>
 #include <numbers>
 #include <sstream>
 #include <string>
 
+#include "child_process.hpp"
 #include "mocap/clients/trial_csv.hpp"
 
 namespace mocap::clients {
@@ -88,6 +91,32 @@ TEST(TrialCsvImport, ErrorsNameFileLineAndColumn) {
   EXPECT_NE(
       error_of(header + "inf,0,0,0,0,0,9.8\n").find("rec.csv:2: column t: the time must be a finite number"),
       std::string::npos);
+}
+
+/// mocap-replay itself: a bad --units is a usage error (1), a bad file an input error (2) naming file, line
+/// and column; both before any DDS entity exists.
+TEST(TrialCsvImport, ReplayRefusesBadUnitsAndNamesTheBadField) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("mocap-replay-import-" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const auto csv = dir / "bad.csv";
+  std::ofstream(csv) << "t,gx,gy,gz,ax,ay,az\n0,0,0,0,0,0,1\n0.01,0,0,0,0,0,one\n";
+  const auto run = [&](std::vector<std::string> args) {
+    args.insert(args.begin(),
+                {MOCAP_REPLAY_EXE, "--config", std::string(MOCAP_CONFIG_DIR) + "/single_sensor.yaml",
+                 "--sensor", "imu", csv.string()});
+    test::ChildProcess p(args, dir / "replay.log");
+    const auto rc = p.wait(std::chrono::seconds(20));
+    return std::make_pair(rc, p.output());
+  };
+  const auto [units_rc, units_out] = run({"--units", "furlongs"});
+  EXPECT_EQ(units_rc, 1) << units_out;
+  EXPECT_NE(units_out.find("--units: 'furlongs' is not a unit"), std::string::npos) << units_out;
+  const auto [file_rc, file_out] = run({"--units", "g"});
+  EXPECT_EQ(file_rc, 2) << file_out;
+  EXPECT_NE(file_out.find(csv.string() + ":3: column az: 'one' is not a number"), std::string::npos)
+      << file_out;
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
