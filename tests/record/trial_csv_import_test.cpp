@@ -82,6 +82,9 @@ TEST(TrialCsvImport, ErrorsNameFileLineAndColumn) {
             "rec.csv:3: column gyr_y: 'zero' is not a number");
   EXPECT_EQ(error_of(header + "0,0,0,0,0,9.8\n"), "rec.csv:2: has 6 fields, expected 7 (as the header)");
   EXPECT_NE(error_of("t,gyr_x,gyr_y,gyr_z\n0,0,0,0\n").find("rec.csv:1: no acc_x column"), std::string::npos);
+  EXPECT_NE(error_of("# a comment\n\nt,gyr_x,gyr_y,gyr_z\n").find("rec.csv:3: no acc_x column"),
+            std::string::npos)
+      << "the header's own line";
   EXPECT_NE(error_of("t,gyro_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n")
                 .find("column gyr_y: is spelled unlike column "
                       "gyro_x"),

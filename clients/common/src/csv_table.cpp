@@ -56,6 +56,7 @@ CsvTable::CsvTable(std::istream& in, std::string source) : in_(in), source_(std:
     if (!read_line()) fail(line_ + 1, "empty file: expected a header line");
     if (line_ == 1 && text_.starts_with("\xEF\xBB\xBF")) text_.erase(0, 3);  // a UTF-8 byte order mark
   } while (trim(text_).empty() || is_comment(text_));
+  header_line_ = line_;
   for (const char d : {',', '\t', ';'}) {
     if (text_.find(d) != std::string::npos) {
       delimiter_ = d;

@@ -30,6 +30,8 @@ class CsvTable {
   bool next();
   [[nodiscard]] const std::vector<std::string>& fields() const { return fields_; }
   [[nodiscard]] std::size_t line() const { return line_; }
+  /// The header's line (after any blank and comment lines).
+  [[nodiscard]] std::size_t header_line() const { return header_line_; }
 
   /// The number in field `column` of the current row: NaN for nan/NaN (and, if `empty_is_nan`, for an
   /// empty field), else a decimal number (with ',' as the decimal mark in a ';'-separated file).
@@ -46,6 +48,7 @@ class CsvTable {
   std::string source_;
   char delimiter_ = ',';
   std::size_t line_ = 0;
+  std::size_t header_line_ = 0;
   std::string text_;
   std::vector<HeaderCell> header_;
   std::vector<std::string> fields_;

@@ -191,12 +191,12 @@ void take_unit(const CsvTable& table, std::size_t column, UnitName::Kind kind, s
   if (const auto& text = table.header()[column].unit; !text.empty()) {
     const auto u = unit_named(text);
     if (!u || u->kind != kind) {
-      table.fail_column(1, column, "unit '" + shown(text) + "' is not one of " + names);
+      table.fail_column(table.header_line(), column, "unit '" + shown(text) + "' is not one of " + names);
     }
     stated = static_cast<Unit>(u->value);
   }
   if (stated && given && *stated != *given) {
-    table.fail_column(1, column, "its header states another unit than --units");
+    table.fail_column(table.header_line(), column, "its header states another unit than --units");
   }
   out = stated.value_or(given.value_or(out));
 }
@@ -213,7 +213,7 @@ Layout layout_of(const CsvTable& table, const TrialUnits& units) {
     const Quantity q = reading->quantity;
     if (q == kTime && layout.column[kTime]) continue;  // the first time column is the time
     if (layout.column[q]) {
-      table.fail_column(1, i,
+      table.fail_column(table.header_line(), i,
                         "holds " + std::string(kCanonical[q]) + " like column " +
                             shown(table.header()[*layout.column[q]].text));
     }
@@ -221,7 +221,7 @@ Layout layout_of(const CsvTable& table, const TrialUnits& units) {
       const auto [first, added] = vector_spelled_by.emplace(reading->alias->first, i);
       std::optional<TimeUnit> ignored;
       if (!added && quantity_of(table.header()[first->second].name, ignored)->alias != reading->alias) {
-        table.fail_column(1, i,
+        table.fail_column(table.header_line(), i,
                           "is spelled unlike column " + shown(table.header()[first->second].text) +
                               " of the same vector: write its three axes alike");
       }
@@ -235,7 +235,7 @@ Layout layout_of(const CsvTable& table, const TrialUnits& units) {
     if (present == all.size() || (optional && present == 0)) return;
     for (const Quantity q : all) {
       if (!layout.column[q]) {
-        table.fail(1,
+        table.fail(table.header_line(),
                    "no " + std::string(kCanonical[q]) + " column (the names read are in docs/recording.md)");
       }
     }
@@ -392,7 +392,7 @@ std::vector<OrientationRow> read_orientation_csv(const std::filesystem::path& pa
   for (std::size_t k = 0; k < kNames.size(); ++k) {
     std::size_t i = 0;
     while (i < table.header().size() && table.header()[i].name != kNames[k]) ++i;
-    if (i == table.header().size()) table.fail(1, "no column " + std::string(kNames[k]));
+    if (i == table.header().size()) table.fail(table.header_line(), "no column " + std::string(kNames[k]));
     column[k] = i;
   }
   std::vector<OrientationRow> rows;
