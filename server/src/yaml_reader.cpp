@@ -222,14 +222,9 @@ bool is_ipv4(std::string_view text) {
   return true;
 }
 
-/// The file's bytes, or why they cannot be had; ENOENT/ENOTDIR as `missing`.
-struct FileBytes {
-  std::string text;
-  std::string error;
-  bool missing = false;
-};
+}  // namespace
 
-FileBytes read_bytes(const std::filesystem::path& path) {
+FileBytes read_bounded_file(const std::filesystem::path& path) {
   const auto why = [](const char* what) {
     return std::string(what) + ": " + std::generic_category().message(errno);
   };
@@ -267,8 +262,6 @@ FileBytes read_bytes(const std::filesystem::path& path) {
   ::close(fd);
   return out;
 }
-
-}  // namespace
 
 std::string quote_for_error(std::string_view text) { return "'" + printable(text) + "'"; }
 
@@ -376,7 +369,7 @@ std::optional<YamlReader> YamlReader::from_file_if_exists(const std::filesystem:
 }
 
 std::optional<YamlReader> YamlReader::read_file(const std::filesystem::path& path, bool missing_is_none) {
-  const FileBytes file = read_bytes(path);
+  const FileBytes file = read_bounded_file(path);
   if (file.missing && missing_is_none) return std::nullopt;
   YamlReader reader(path.string());
   if (file.error.empty()) {

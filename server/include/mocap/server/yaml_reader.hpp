@@ -207,6 +207,18 @@ class YamlReader {
   bool errors_dropped_ = false;
 };
 
+/// A file's bytes, or why they cannot be had; ENOENT/ENOTDIR as `missing`.
+struct FileBytes {
+  std::string text;
+  std::string error;
+  bool missing = false;
+};
+
+/// Reads at most kYamlMaxBytes + 1 bytes of `path` (one more than any file mocapd takes, so that the caller
+/// can tell a file that is too big): the way every file named by a configuration is read. A directory is an
+/// error, a FIFO is opened without waiting for a writer, /dev/zero ends at the limit.
+FileBytes read_bounded_file(const std::filesystem::path& path);
+
 /// `text` for an error message: quoted, control characters escaped, at most 60 bytes of it.
 std::string quote_for_error(std::string_view text);
 
