@@ -3,6 +3,7 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(utf8cpp REQUIRED)
+find_package(OpenSSL REQUIRED)
 
 # Config, ingest checks, filter bank, skeleton and calibration: no DDS include, so it is tested without DDS.
 add_library(mocap_server_core STATIC
@@ -14,13 +15,14 @@ add_library(mocap_server_core STATIC
   src/names.cpp
   src/orientation_history.cpp
   src/pose_calibration.cpp
+  src/security_files.cpp
   src/skeleton_model.cpp
   src/unknown_sensors.cpp
   src/yaml_reader.cpp)
 add_library(mocap::server_core ALIAS mocap_server_core)
 target_include_directories(mocap_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # yaml-cpp is public: mocap/server/yaml_reader.hpp reads YAML::Node.
-target_link_libraries(mocap_server_core PUBLIC mocap::filters mocap::dds_spec yaml-cpp PRIVATE utf8cpp mocap::warnings)
+target_link_libraries(mocap_server_core PUBLIC mocap::filters mocap::dds_spec yaml-cpp PRIVATE utf8cpp OpenSSL::Crypto mocap::warnings)
 target_compile_features(mocap_server_core PUBLIC cxx_std_20)
 
 # The DDS side: participant, readers, writers, conversions, the Daemon.

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "mocap/server/config.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cstdlib>
 #include <map>
@@ -11,6 +12,7 @@
 
 #include "mocap/filters/euler.hpp"
 #include "mocap/filters/param_field.hpp"
+#include "mocap/server/security_files.hpp"
 #include "mocap/server/yaml_reader.hpp"
 
 namespace mocap::server {
@@ -75,8 +77,9 @@ class Loader {
       reader_.error_at_line(1, "", "empty configuration");
       return config;
     }
-    const auto top = reader_.map(
-        root, "", {"server", "dds", "topics", "ingest", "earth_frame", "filter", "skeleton", "calibration"});
+    const auto top = reader_.map(root, "",
+                                 {"server", "dds", "topics", "ingest", "earth_frame", "filter", "skeleton",
+                                  "calibration", "security"});
     if (!top) return config;
     if (const auto m = top->map("server", {"name", "skeleton_rate_hz", "status_period_s", "stale_after_s"})) {
       load_server(*m, config);
@@ -97,6 +100,7 @@ class Loader {
                                                 "timeout_s", "poses", "hinges"})) {
       load_calibration(*m, config);
     }
+    if (const auto m = top->map("security")) load_security(*m, config);
     return config;
   }
 
@@ -128,6 +132,38 @@ class Loader {
         }
       }
     }
+  }
+
+  /// DDS-Security: all six files or none (docs/security.md), each relative to this file's directory and
+  /// checked now, so that a wrong one is reported here and not by Fast DDS when mocapd starts.
+  void load_security(const YamlMap& m, ServerConfig& c) {
+    std::string known;
+    for (const auto& file : kSecurityFiles) known += (known.empty() ? "" : ", ") + std::string(file.key);
+    for (const auto& entry : m.entries()) {
+      const bool is_file = std::any_of(std::begin(kSecurityFiles), std::end(kSecurityFiles),
+                                       [&](const SecurityFile& file) { return entry.key == file.key; });
+      if (!is_file) reader_.error(entry.key_node, m.path(entry.key), "unknown key (known: " + known + ")");
+    }
+    const std::filesystem::path base = std::filesystem::path(c.source).parent_path();
+    dds::SecuritySpec security;
+    security.enabled = true;
+    bool complete = true;
+    for (const auto& file : kSecurityFiles) {
+      std::string path;
+      if (m.find(file.key) == nullptr) {
+        m.error(file.key, "missing: security needs all of " + known);
+      } else if (m.read(file.key, path) && path.empty()) {
+        m.error(file.key, "expected the path of a file");
+      }
+      if (path.empty()) {
+        complete = false;  // reported
+        continue;
+      }
+      security.*file.field = std::filesystem::absolute(base / path).lexically_normal().string();
+    }
+    if (!complete) return;
+    for (const auto& problem : check_security_files(security)) m.error(problem.key, problem.message);
+    c.transport.security = security;
   }
 
   static void load_qos(const YamlMap& topics, const char* topic, dds::QosSpec& q) {

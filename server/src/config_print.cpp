@@ -5,6 +5,7 @@
 #include "mocap/filters/euler.hpp"
 #include "mocap/filters/param_field.hpp"
 #include "mocap/server/config.hpp"
+#include "mocap/server/security_files.hpp"
 
 namespace mocap::server {
 
@@ -60,6 +61,12 @@ std::vector<std::string> describe_config(const ServerConfig& c) {
     add(out, "dds.discovery_server.address", c.transport.server_address);
     add(out, "dds.discovery_server.port", std::to_string(c.transport.server_port));
     add(out, "dds.discovery_server.guid_prefix", c.transport.server_guid_prefix);
+  }
+  if (c.transport.security.enabled) {
+    for (const auto& file : kSecurityFiles)
+      add(out, std::string("security.") + file.key, c.transport.security.*file.field);
+  } else {
+    add(out, "security", "off");
   }
   add_qos(out, "topics.imu", c.topics.imu);
   add_qos(out, "topics.segment", c.topics.segment);

@@ -34,6 +34,20 @@ enum class TransportKind {
   kDiscoveryServer,  ///< UDPv4 client of a Fast DDS discovery server
 };
 
+/// DDS-Security (docs/security.md): PKI-DH authentication, AES-GCM-GMAC cryptography and
+/// Access-Permissions, all three or none. The protection of each topic is the governance's. Paths are
+/// absolute (the configuration loader resolves them and checks the files).
+struct SecuritySpec {
+  bool enabled = false;
+  std::string identity_ca;     ///< PEM: the CA every participant's certificate must chain to
+  std::string certificate;     ///< PEM: this participant's identity, issued by identity_ca
+  std::string private_key;     ///< PEM: the key of `certificate`, unencrypted
+  std::string permissions_ca;  ///< PEM: the CA that signed the governance and every permissions document
+  std::string governance;      ///< S/MIME signed governance (config/security/governance.xml)
+  std::string permissions;     ///< S/MIME signed permissions: the grant of this participant's subject
+};
+
+/// How a participant reaches its peers and protects what it sends them.
 struct TransportSpec {
   TransportKind kind = TransportKind::kShm;
   std::vector<std::string> interfaces{"127.0.0.1"};     ///< UDP interface whitelist
@@ -42,6 +56,7 @@ struct TransportSpec {
   int server_port = 11811;
   /// fast-discovery-server -i 0 uses this prefix.
   std::string server_guid_prefix = "44.53.00.5f.45.50.52.4f.53.49.4d.41";
+  SecuritySpec security;  ///< off: every participant of the domain reads and writes everything
 };
 
 // The YAML spellings (config/README.md).
