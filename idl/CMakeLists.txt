@@ -13,6 +13,7 @@ target_include_directories(mocap_dds_spec INTERFACE $<BUILD_INTERFACE:${CMAKE_CU
 # The small DDS helper library: RAII participant, QoS/transport mapping, topic names.
 add_library(mocap_dds STATIC
   src/participant.cpp
+  src/peer_identities.cpp
   src/qos.cpp)
 add_library(mocap::dds ALIAS mocap_dds)
 target_include_directories(mocap_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "mocap/dds/qos.hpp"
+#include "peer_identities.hpp"
 
 namespace mocap::dds {
 
@@ -12,11 +13,18 @@ namespace fdds = eprosima::fastdds::dds;
 
 Participant::Participant(int domain, const TransportSpec& transport, const std::string& name) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
+  // Discovery callbacks reach a participant listener whatever its mask; no other status does.
+  if (transport.security.enabled) identities_ = std::make_unique<PeerIdentities>();
   participant_ =
-      factory->create_participant(static_cast<fdds::DomainId_t>(domain), participant_qos(transport, name));
+      factory->create_participant(static_cast<fdds::DomainId_t>(domain), participant_qos(transport, name),
+                                  identities_.get(), fdds::StatusMask::none());
   if (participant_ == nullptr) {
     throw DdsError("cannot create DDS participant '" + name + "' on domain " + std::to_string(domain) +
-                   " with transport " + to_string(transport.kind));
+                   " with transport " + to_string(transport.kind) +
+                   (transport.security.enabled
+                        ? " and security (Fast DDS's [SECURITY] errors above say why; e.g. no grant for "
+                          "this certificate's subject in the permissions)"
+                        : ""));
   }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
@@ -30,6 +38,10 @@ Participant::Participant(int domain, const TransportSpec& transport, const std::
 Participant::~Participant() {
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+std::string Participant::peer_subject(const eprosima::fastrtps::rtps::GUID_t& guid) const {
+  return identities_ ? identities_->subject(guid.guidPrefix) : std::string();
 }
 
 fdds::Topic* Participant::topic_for(const std::string& name, fdds::TypeSupport type) {

@@ -34,6 +34,24 @@ std::shared_ptr<eprosima::fastdds::rtps::UDPv4TransportDescriptor> udp_transport
   return udp;
 }
 
+/// The builtin plugins of DDS-Security, configured by participant properties (Fast DDS's names); files are
+/// file:// URIs of absolute paths.
+void apply_security(fdds::DomainParticipantQos& qos, const SecuritySpec& security) {
+  if (!security.enabled) return;
+  auto& properties = qos.properties().properties();
+  const auto set = [&](const char* name, const std::string& value) { properties.emplace_back(name, value); };
+  const auto file = [](const std::string& path) { return "file://" + path; };
+  set("dds.sec.auth.plugin", "builtin.PKI-DH");
+  set("dds.sec.auth.builtin.PKI-DH.identity_ca", file(security.identity_ca));
+  set("dds.sec.auth.builtin.PKI-DH.identity_certificate", file(security.certificate));
+  set("dds.sec.auth.builtin.PKI-DH.private_key", file(security.private_key));
+  set("dds.sec.access.plugin", "builtin.Access-Permissions");
+  set("dds.sec.access.builtin.Access-Permissions.permissions_ca", file(security.permissions_ca));
+  set("dds.sec.access.builtin.Access-Permissions.governance", file(security.governance));
+  set("dds.sec.access.builtin.Access-Permissions.permissions", file(security.permissions));
+  set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 template <class Qos>
 void apply_common(Qos& qos, const QosSpec& spec) {
   qos.reliability().kind = spec.reliability == Reliability::kReliable ? fdds::RELIABLE_RELIABILITY_QOS
@@ -87,6 +105,7 @@ fdds::DomainParticipantQos participant_qos(const TransportSpec& transport, const
       break;
     }
   }
+  apply_security(qos, transport.security);
   return qos;
 }
 

@@ -58,9 +58,13 @@ dds::QosSpec imu_reader_qos(const ServerConfig& config) {
   return qos;
 }
 
-std::string writer_of(const fdds::SampleInfo& info) {
+eprosima::fastrtps::rtps::GUID_t writer_of(const fdds::SampleInfo& info) {
   eprosima::fastrtps::rtps::GUID_t guid;
   eprosima::fastrtps::rtps::iHandle2GUID(guid, info.publication_handle);
+  return guid;
+}
+
+std::string to_text(const eprosima::fastrtps::rtps::GUID_t& guid) {
   std::ostringstream out;
   out << guid;
   return out.str();
@@ -264,7 +268,8 @@ bool Daemon::handle_commands() {
   dds::take_available<mocap::Command>(
       *command_reader_, [&](const mocap::Command& command, const fdds::SampleInfo& info) {
         if (command.server() != config_.name) return;
-        const std::string sender = writer_of(info);
+        const auto writer = writer_of(info);
+        const std::string sender = to_text(writer);
         const std::pair<std::string, std::uint32_t> key{sender, command.id()};
         if (std::find(recent_commands_.begin(), recent_commands_.end(), key) != recent_commands_.end())
           return;
@@ -273,8 +278,16 @@ bool Daemon::handle_commands() {
         any = true;
         last_command_id_ = command.id();
         last_command_result_ = execute(command);
-        spdlog::info("command {} ({}) from writer {}: {}", command.id(), static_cast<int>(command.kind()),
-                     sender, last_command_result_);
+        // With security, also who holds the writer's participant's certificate (as its identity token
+        // announced it); only a participant whose permissions grant mocap/v2/command gets this far.
+        std::string subject;
+        if (config_.transport.security.enabled) {
+          const std::string announced = participant_.peer_subject(writer);
+          subject = announced.empty() ? ", certificate subject unknown"
+                                      : ", certificate subject '" + escaped(announced, 512) + "'";
+        }
+        spdlog::info("command {} ({}) from writer {}{}: {}", command.id(), static_cast<int>(command.kind()),
+                     sender, subject, last_command_result_);
       });
   return any;
 }

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include <fastdds/rtps/common/Guid.h>
+
 #include <chrono>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -24,6 +26,8 @@ class DdsError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+class PeerIdentities;
 
 /// Owns one DomainParticipant with one publisher and one subscriber; every entity made through it is
 /// deleted with it (delete_contained_entities), so users hold plain non-owning pointers.
@@ -56,6 +60,13 @@ class Participant {
 
   [[nodiscard]] eprosima::fastdds::dds::DomainParticipant* get() const { return participant_; }
 
+  /// With security: the certificate subject that the remote participant owning `guid` (the GUID of any
+  /// of its entities, e.g. a sample's writer) announced in its identity token, in OpenSSL's one-line
+  /// form ("/O=mocap/CN=operator"); empty without security or for a participant not known (any more).
+  /// It is text from the network (escape it before showing it), and Fast DDS 2.9 does not compare it with
+  /// the certificate it authenticated (docs/security.md, "Who sent a command").
+  [[nodiscard]] std::string peer_subject(const eprosima::fastrtps::rtps::GUID_t& guid) const;
+
  private:
   eprosima::fastdds::dds::Topic* topic_for(const std::string& name, eprosima::fastdds::dds::TypeSupport type);
   eprosima::fastdds::dds::DataWriter* make_writer(eprosima::fastdds::dds::Topic* topic, const QosSpec& qos);
@@ -64,6 +75,7 @@ class Participant {
       eprosima::fastdds::dds::Topic* topic, const QosSpec& qos, const char* filter_class,
       eprosima::fastdds::dds::IContentFilterFactory& filter);
 
+  std::unique_ptr<PeerIdentities> identities_;  ///< the participant's listener, with security
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
