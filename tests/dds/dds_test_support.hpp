@@ -62,6 +62,13 @@ class Chain {
   explicit Chain(const ScratchDir& dir, int domain, std::string config = kReplayConfig)
       : dir_(dir.path()), domain_(std::to_string(domain)), config_(std::move(config)) {}
 
+  /// Gives mocap-record and mocap-replay configurations of their own (with DDS-Security: their own
+  /// identities); by default they use mocapd's.
+  void set_client_configs(std::string record, std::string replay) {
+    record_config_ = std::move(record);
+    replay_config_ = std::move(replay);
+  }
+
   void start_daemon() {
     daemon_ = std::make_unique<ChildProcess>(
         std::vector<std::string>{MOCAPD_EXE, "--config", config_, "--domain", domain_, "--log-level", "info",
@@ -78,11 +85,12 @@ class Chain {
                              const std::string& name = {}) {
     const std::string file = name.empty() ? segment : name;
     const auto ready = dir_ / (file + ".ready");
-    std::vector<std::string> argv{MOCAP_RECORD_EXE, "--config", config_,
-                                  "--domain",       domain_,    "--segment",
-                                  segment,          "--out",    (dir_ / (file + ".csv")).string(),
-                                  "--timeout",      "60",       "--ready-file",
-                                  ready.string()};
+    std::vector<std::string> argv{
+        MOCAP_RECORD_EXE, "--config", record_config_.empty() ? config_ : record_config_,
+        "--domain",       domain_,    "--segment",
+        segment,          "--out",    (dir_ / (file + ".csv")).string(),
+        "--timeout",      "60",       "--ready-file",
+        ready.string()};
     argv.insert(argv.end(), stop_options.begin(), stop_options.end());
     records_.push_back(std::make_unique<ChildProcess>(argv, dir_ / (file + ".record.log")));
     EXPECT_TRUE(wait_for_file(ready, std::chrono::seconds(15)))
@@ -97,8 +105,9 @@ class Chain {
 
   /// Runs mocap-replay as fast as possible over (sensor id, file) pairs; returns its exit code.
   std::optional<int> replay(const std::vector<std::pair<std::string, std::filesystem::path>>& sources) {
-    std::vector<std::string> argv{MOCAP_REPLAY_EXE, "--config", config_, "--domain",
-                                  domain_,          "--speed",  "max"};
+    std::vector<std::string> argv{
+        MOCAP_REPLAY_EXE, "--config", replay_config_.empty() ? config_ : replay_config_, "--domain", domain_,
+        "--speed",        "max"};
     for (const auto& [sensor, file] : sources) {
       argv.push_back("--sensor");
       argv.push_back(sensor);
@@ -128,6 +137,8 @@ class Chain {
   std::filesystem::path dir_;
   std::string domain_;
   std::string config_;
+  std::string record_config_;
+  std::string replay_config_;
   std::unique_ptr<ChildProcess> daemon_;
   std::vector<std::unique_ptr<ChildProcess>> records_;
 };

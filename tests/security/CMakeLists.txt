@@ -31,3 +31,17 @@ target_include_directories(mocap_security_config_tests PRIVATE ${PROJECT_SOURCE_
 target_compile_definitions(mocap_security_config_tests PRIVATE ${security_definitions}
   MOCAPD_EXE="$<TARGET_FILE:mocapd>" MOCAP_ECHO_EXE="$<TARGET_FILE:mocap-echo>")
 add_dependencies(mocap_security_config_tests mocap_test_pki mocapd mocap-echo)
+
+# Between real processes over UDP on 127.0.0.1, domains 60..79 (security_test_support.hpp).
+mocap_add_test(mocap_security_dds_tests dds
+  SOURCES secure_chain_test.cpp access_control_test.cpp
+  LIBS mocap::server_dds mocap::clients_common)
+target_include_directories(mocap_security_dds_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/server/support
+                           ${PROJECT_SOURCE_DIR}/tests/dds)
+target_compile_definitions(mocap_security_dds_tests PRIVATE ${security_definitions}
+  MOCAPD_EXE="$<TARGET_FILE:mocapd>"
+  MOCAP_REPLAY_EXE="$<TARGET_FILE:mocap-replay>"
+  MOCAP_RECORD_EXE="$<TARGET_FILE:mocap-record>"
+  MOCAP_COMMAND_EXE="$<TARGET_FILE:mocap-command>"
+  MOCAP_EVAL_EXE="$<TARGET_FILE:mocap-eval>")
+add_dependencies(mocap_security_dds_tests mocap_test_pki mocapd mocap-replay mocap-record mocap-command mocap-eval)
