@@ -1,10 +1,14 @@
 // SPDX-License-Identifier: MIT
 #include "bench_config.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <sstream>
+
+#include "mocap/server/security_files.hpp"
 
 namespace mocap::clients::loadbench {
 
@@ -46,7 +50,8 @@ std::optional<std::size_t> sensor_index(const Volume& v, std::string_view id) {
   return (*actor - 1) * static_cast<std::size_t>(v.sensors) + (*sensor - 1);
 }
 
-std::string config_yaml(const Volume& v, const std::string& transport, int domain, int depth) {
+std::string config_yaml(const Volume& v, const std::string& transport, int domain, int depth,
+                        const dds::SecuritySpec& security) {
   const std::size_t instances = std::max<std::size_t>(v.total(), 10);
   std::ostringstream y;
   y << "# SPDX-License-Identifier: MIT\n"
@@ -71,6 +76,14 @@ std::string config_yaml(const Volume& v, const std::string& transport, int domai
     }
     y << "    - { name: " << segment_name(v, i) << ", sensor: " << sensor_id(v, i) << ", parent: " << parent
       << ", length: 0.2 }\n";
+  }
+  if (security.enabled) {
+    y << "security:\n";
+    for (const auto& file : server::kSecurityFiles) {
+      YAML::Emitter path;
+      path << YAML::DoubleQuoted << security.*file.field;
+      y << "  " << file.key << ": " << path.c_str() << "\n";
+    }
   }
   return y.str();
 }

@@ -8,6 +8,8 @@
 #include <string>
 #include <string_view>
 
+#include "mocap/dds/qos_spec.hpp"
+
 namespace mocap::clients::loadbench {
 
 struct Volume {
@@ -26,7 +28,9 @@ struct Volume {
 /// A mocapd YAML configuration for the volume: every segment a child of its actor's first segment, the
 /// actors' first segments children of a1_s01 (one tree), mocapd's default QoS and filter except keep_last
 /// `depth` per key on mocap/imu and mocap/segment (so that a reader late by a few periods loses nothing)
-/// and max_instances above the number of sensors.
-[[nodiscard]] std::string config_yaml(const Volume& v, const std::string& transport, int domain, int depth);
+/// and max_instances above the number of sensors; with `security` enabled, its files (absolute paths) as
+/// the `security:` section, so that every process of the run has that identity.
+[[nodiscard]] std::string config_yaml(const Volume& v, const std::string& transport, int domain, int depth,
+                                      const dds::SecuritySpec& security = {});
 
 }  // namespace mocap::clients::loadbench

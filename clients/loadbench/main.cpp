@@ -39,6 +39,8 @@ struct Options {
   int domain = kDefaultDomain;
   int baseline_domain = kDefaultDomain + 1;
   std::string paths = "both";
+  std::string
+      security;  ///< off, on or both (each pass without, then with); empty: on with a security: config
   int repeat = 1;
   int depth = 8;
   std::string mocapd = MOCAPD_EXE;
@@ -49,8 +51,16 @@ struct Options {
   double timeout_s = 10.0;
 };
 
-nlohmann::json to_json(const PassResult& r) {
+/// The generated configuration of the passes with or without security.
+struct Variant {
+  bool secure = false;
+  std::string file;
+  mocap::server::ServerConfig base;
+};
+
+nlohmann::json to_json(const PassResult& r, bool secure) {
   nlohmann::json j = {{"path", r.path},
+                      {"security", secure},
                       {"round", r.round},
                       {"sent", r.sent},
                       {"written", r.written},
@@ -90,13 +100,19 @@ double median(std::vector<double> v) {
   return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-/// Medians over the rounds of one path.
-nlohmann::json path_summary(const std::vector<PassResult>& runs, const std::string& path) {
+/// A measured pass and whether it ran with security.
+struct Run {
+  PassResult result;
+  bool secure = false;
+};
+
+/// Medians over the rounds of one path, with or without security.
+nlohmann::json path_summary(const std::vector<Run>& runs, const std::string& path, bool secure) {
   std::vector<double> p50, p99, max, cpu, cpu_reply, rate;
   std::uint64_t lost = 0;
   std::uint64_t sent = 0;
-  for (const auto& r : runs) {
-    if (r.path != path) continue;
+  for (const auto& [r, run_secure] : runs) {
+    if (r.path != path || run_secure != secure) continue;
     p50.push_back(r.latency.p50_us);
     p99.push_back(r.latency.p99_us);
     max.push_back(r.latency.max_us);
@@ -117,32 +133,34 @@ nlohmann::json path_summary(const std::vector<PassResult>& runs, const std::stri
           {"output_rate_hz", median(rate)}};
 }
 
-void print_row(const PassResult& r) {
-  std::printf("%-7s %5d %9llu %9llu %7llu %7llu %8.0f %8.0f %9.0f %9.0f %8.2f %8.1f %8.0f\n", r.path.c_str(),
-              r.round, static_cast<unsigned long long>(r.sent), static_cast<unsigned long long>(r.received),
-              static_cast<unsigned long long>(r.lost), static_cast<unsigned long long>(r.sequence_gaps),
-              r.latency.p50_us, r.latency.p99_us, r.latency.max_us, r.output_rate_hz, r.cpu_us_per_sample,
+void print_row(const PassResult& r, bool secure) {
+  std::printf("%-7s %3s %5d %9llu %9llu %7llu %7llu %8.0f %8.0f %9.0f %9.0f %8.2f %8.1f %8.0f\n",
+              r.path.c_str(), secure ? "on" : "off", r.round, static_cast<unsigned long long>(r.sent),
+              static_cast<unsigned long long>(r.received), static_cast<unsigned long long>(r.lost),
+              static_cast<unsigned long long>(r.sequence_gaps), r.latency.p50_us, r.latency.p99_us,
+              r.latency.max_us, r.output_rate_hz, r.cpu_us_per_sample,
               static_cast<double>(r.rss_kb_end) / 1024.0, r.send_lag_p99_us);
 }
 
 /// One pass against a fresh process (or, with --external, one already running on the domain).
-int run_pass(const Options& o, const std::string& path, int round, const std::string& config_file,
-             const mocap::server::ServerConfig& base, PassResult& result) {
+int run_pass(const Options& o, const std::string& path, int round, const Variant& variant,
+             PassResult& result) {
   const bool daemon = path == "mocapd";
   const int domain = daemon ? o.domain : o.baseline_domain;
-  auto config = base;
+  auto config = variant.base;
   config.domain = domain;
+  const std::string log = path + (variant.secure ? "-secure" : "");
   std::unique_ptr<Spawned> process;
   if (!o.external) {
     const std::string exe = daemon ? o.mocapd : o.relay;
-    std::vector<std::string> argv{exe, "--config", config_file, "--domain", std::to_string(domain)};
+    std::vector<std::string> argv{exe, "--config", variant.file, "--domain", std::to_string(domain)};
     if (daemon) argv.insert(argv.end(), {"--log-level", "warn"});
-    process = std::make_unique<Spawned>(argv, o.log_dir + "/" + path + ".log");
+    process = std::make_unique<Spawned>(argv, o.log_dir + "/" + log + ".log");
   }
   LoadPass pass(config, o.pass, daemon);
   if (!pass.wait_matched(std::chrono::milliseconds(std::llround(o.timeout_s * 1000)))) {
     std::fprintf(stderr, "mocap-bench: %s on domain %d did not match within %.0f s (log: %s/%s.log)\n",
-                 path.c_str(), domain, o.timeout_s, o.log_dir.c_str(), path.c_str());
+                 path.c_str(), domain, o.timeout_s, o.log_dir.c_str(), log.c_str());
     return program::kExitTimeout;
   }
   result = pass.run(process ? process->pid() : o.target_pid);
@@ -151,7 +169,7 @@ int run_pass(const Options& o, const std::string& path, int round, const std::st
   if (process) {
     if (!process->running()) {
       std::fprintf(stderr, "mocap-bench: %s exited during the pass (log: %s/%s.log)\n", path.c_str(),
-                   o.log_dir.c_str(), path.c_str());
+                   o.log_dir.c_str(), log.c_str());
       return program::kExitRuntime;
     }
     result.exit_code = process->stop(std::chrono::seconds(5));
@@ -192,6 +210,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 232));
   app.add_option("--paths", o.paths, "both (relay, then mocapd, per round), mocapd or relay")
       ->check(CLI::IsMember({"both", "mocapd", "relay"}));
+  app.add_option("--security", o.security,
+                 "off, on (the --config file's security: section, its identity for every process) or both "
+                 "(each pass without, then with security) [on with a security: section, else off]")
+      ->check(CLI::IsMember({"off", "on", "both"}));
   app.add_option("--repeat", o.repeat, "rounds; medians over them in the summary")->check(CLI::Range(1, 20));
   app.add_option("--depth", o.depth, "keep_last depth of mocap/imu and mocap/segment in the configuration")
       ->check(CLI::Range(1, 1000));
@@ -228,11 +250,21 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mocap-bench: --domain and --baseline-domain must differ\n");
     return program::kExitUsage;
   }
+  const auto& security = user_config.transport.security;
+  if (o.security.empty()) o.security = security.enabled ? "on" : "off";
+  if (o.security != "off" && !security.enabled) {
+    std::fprintf(stderr, "mocap-bench: --security %s needs a --config with a security: section\n",
+                 o.security.c_str());
+    return program::kExitUsage;
+  }
   spdlog::set_level(spdlog::level::warn);
   const auto& v = o.pass.volume;
-  const std::string yaml = mocap::clients::loadbench::config_yaml(v, o.transport, o.domain, o.depth);
+  const auto yaml = [&](bool secure) {
+    return mocap::clients::loadbench::config_yaml(v, o.transport, o.domain, o.depth,
+                                                  secure ? security : mocap::dds::SecuritySpec{});
+  };
   if (!write_config.empty()) {
-    std::ofstream(write_config) << yaml;
+    std::ofstream(write_config) << yaml(o.security != "off");
     std::printf("%s: %zu segments\n", write_config.c_str(), v.total());
     return program::kExitOk;
   }
@@ -244,36 +276,52 @@ int main(int argc, char** argv) {
       o.log_dir = tmpl;
     }
     std::filesystem::create_directories(o.log_dir);
-    const std::string config_file = o.log_dir + "/bench.yaml";
-    std::ofstream(config_file) << yaml;
-    const auto base = mocap::server::load_config_text(yaml, config_file);
+    std::vector<Variant> variants;
+    for (const bool secure : {false, true}) {
+      if (o.security != "both" && secure != (o.security == "on")) continue;
+      const std::string file = o.log_dir + (secure ? "/bench-secure.yaml" : "/bench.yaml");
+      std::ofstream(file) << yaml(secure);
+      variants.push_back({secure, file, mocap::server::load_config(file)});
+    }
     std::vector<std::string> order;
     if (o.paths != "mocapd") order.emplace_back("relay");
     if (o.paths != "relay") order.emplace_back("mocapd");
     const double load_start = mocap::clients::loadbench::load_average();
     std::printf(
         "mocap-bench: %d actor(s) x %d sensors x %.0f Hz = %.0f samples/s, %.1f s (+%.1f s warm-up) per "
-        "pass, %s, load %.2f, logs %s\n",
+        "pass, %s, security %s, load %.2f, logs %s\n",
         v.actors, v.sensors, o.pass.rate_hz, static_cast<double>(v.total()) * o.pass.rate_hz,
-        o.pass.duration_s, o.pass.warmup_s, o.transport.c_str(), load_start, o.log_dir.c_str());
-    std::printf("%-7s %5s %9s %9s %7s %7s %8s %8s %9s %9s %8s %8s %8s\n", "path", "round", "sent", "received",
-                "lost", "gaps", "p50_us", "p99_us", "max_us", "out/s", "cpu_us", "rss_MB", "lag_p99");
+        o.pass.duration_s, o.pass.warmup_s, o.transport.c_str(), o.security.c_str(), load_start,
+        o.log_dir.c_str());
+    std::printf("%-7s %3s %5s %9s %9s %7s %7s %8s %8s %9s %9s %8s %8s %8s\n", "path", "sec", "round", "sent",
+                "received", "lost", "gaps", "p50_us", "p99_us", "max_us", "out/s", "cpu_us", "rss_MB",
+                "lag_p99");
     std::fflush(stdout);
-    std::vector<PassResult> runs;
+    std::vector<Run> runs;
     for (int round = 1; round <= o.repeat && !program::stop_requested(); ++round) {
       for (const auto& path : order) {
-        PassResult r;
-        if (const int rc = run_pass(o, path, round, config_file, base, r)) return rc;
-        print_row(r);
-        std::fflush(stdout);
-        runs.push_back(r);
+        for (const auto& variant : variants) {
+          PassResult r;
+          if (const int rc = run_pass(o, path, round, variant, r)) return rc;
+          print_row(r, variant.secure);
+          std::fflush(stdout);
+          runs.push_back({r, variant.secure});
+          if (program::stop_requested()) break;
+        }
         if (program::stop_requested()) break;
       }
     }
-    nlohmann::json summary = {{"relay", path_summary(runs, "relay")},
-                              {"mocapd", path_summary(runs, "mocapd")}};
+    // Without --security both, the summary of the one variant that ran keeps the plain names.
+    const bool plain_names = o.security != "both";
+    const bool only_secure = o.security == "on";
+    nlohmann::json summary = {{"relay", path_summary(runs, "relay", only_secure)},
+                              {"mocapd", path_summary(runs, "mocapd", only_secure)}};
+    if (!plain_names) {
+      summary["relay_secure"] = path_summary(runs, "relay", true);
+      summary["mocapd_secure"] = path_summary(runs, "mocapd", true);
+    }
     std::uint64_t lost = 0;
-    for (const auto& r : runs) lost += r.lost;
+    for (const auto& [r, secure] : runs) lost += r.lost;
     summary["lost"] = lost;
     summary["zero_drops"] = lost == 0;
     if (!summary["relay"].is_null() && !summary["mocapd"].is_null()) {
@@ -292,6 +340,27 @@ int main(int argc, char** argv) {
           static_cast<double>(summary["p50_ratio"]), static_cast<double>(summary["p99_ratio"]), relay_cpu,
           daemon_cpu, daemon_cpu - relay_cpu, static_cast<unsigned long long>(lost));
     }
+    for (const std::string path : {"relay", "mocapd"}) {
+      const auto& plain = summary[path];
+      const auto secure_key = path + "_secure";
+      if (plain_names || plain.is_null() || summary[secure_key].is_null()) continue;
+      const auto& secure = summary[secure_key];
+      const double plain_p50 = plain["p50_us"];
+      const double plain_p99 = plain["p99_us"];
+      const double plain_cpu = plain["cpu_us_per_sample"];
+      const double secure_cpu = secure["cpu_us_per_sample"];
+      summary[path + "_security_p50_ratio"] =
+          plain_p50 > 0 ? static_cast<double>(secure["p50_us"]) / plain_p50 : 0.0;
+      summary[path + "_security_p99_ratio"] =
+          plain_p99 > 0 ? static_cast<double>(secure["p99_us"]) / plain_p99 : 0.0;
+      summary[path + "_security_extra_cpu_us_per_sample"] = secure_cpu - plain_cpu;
+      std::printf(
+          "medians, %s: p50 secure/plain %.2f, p99 secure/plain %.2f, CPU/sample plain %.2f us, secure "
+          "%.2f us (+%.2f)\n",
+          path.c_str(), static_cast<double>(summary[path + "_security_p50_ratio"]),
+          static_cast<double>(summary[path + "_security_p99_ratio"]), plain_cpu, secure_cpu,
+          secure_cpu - plain_cpu);
+    }
     nlohmann::json out = {{"tool", "mocap-bench"},
                           {"actors", v.actors},
                           {"sensors", v.sensors},
@@ -300,13 +369,14 @@ int main(int argc, char** argv) {
                           {"duration_s", o.pass.duration_s},
                           {"warmup_s", o.pass.warmup_s},
                           {"transport", o.transport},
+                          {"security", o.security},
                           {"cores", sysconf(_SC_NPROCESSORS_ONLN)},
                           {"load_start", load_start},
                           {"load_end", mocap::clients::loadbench::load_average()},
                           {"interrupted", program::stop_requested()},
                           {"runs", nlohmann::json::array()},
                           {"summary", summary}};
-    for (const auto& r : runs) out["runs"].push_back(to_json(r));
+    for (const auto& [r, secure] : runs) out["runs"].push_back(to_json(r, secure));
     std::printf("%s\n", out.dump().c_str());
     return program::kExitOk;
   } catch (const std::exception& e) {

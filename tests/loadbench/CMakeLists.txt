@@ -9,12 +9,14 @@ target_include_directories(mocap_hot_path_alloc_tests PRIVATE ${MOCAP_SERVER_PRI
 mocap_add_test(mocap_dds_hot_path_alloc_tests dds
   SOURCES dds_hot_path_alloc_test.cpp
   LIBS mocap::dds mocap::idl)
-# mocap-bench as a process against mocap-relay and mocapd (domains 96-99).
+# mocap-bench as a process against mocap-relay and mocapd (domains 96-99; with --security, 94-95 and the
+# test PKI of tests/security).
 mocap_add_test(mocap_bench_tests dds
   SOURCES mocap_bench_smoke_test.cpp
   LIBS nlohmann_json::nlohmann_json)
 target_include_directories(mocap_bench_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/server/support)
 target_compile_definitions(mocap_bench_tests PRIVATE MOCAP_BENCH_EXE="$<TARGET_FILE:mocap-bench>"
-                                                     MOCAPD_EXE="$<TARGET_FILE:mocapd>")
+                                                     MOCAPD_EXE="$<TARGET_FILE:mocapd>"
+                                                     MOCAP_TEST_PKI_DIR="${MOCAP_TEST_PKI_DIR}")
 target_compile_features(mocap_bench_tests PRIVATE cxx_std_20)
-add_dependencies(mocap_bench_tests mocap-bench mocapd)
+add_dependencies(mocap_bench_tests mocap-bench mocapd mocap_test_pki)

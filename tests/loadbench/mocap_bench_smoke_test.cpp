@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -108,6 +109,68 @@ TEST(MocapBench, TrivialLoadThroughRelayAndMocapdIsConsistent) {
   EXPECT_EQ(j["runs"][1]["daemon_input_gaps"], 0);
   EXPECT_EQ(j["summary"]["zero_drops"], true);
   EXPECT_GT(static_cast<double>(j["summary"]["p99_ratio"]), 0.0);
+}
+
+/// A configuration over UDP with the bench identity of the test PKI (tests/security/CMakeLists.txt).
+std::filesystem::path secure_bench_config() {
+  const auto file =
+      std::filesystem::temp_directory_path() / ("mocap-bench-secure-" + std::to_string(getpid()) + ".yaml");
+  const std::filesystem::path pki = std::filesystem::path(MOCAP_TEST_PKI_DIR) / "main";
+  std::ofstream(file) << "dds:\n  transport: udp\nskeleton:\n  segments:\n    - { name: s, sensor: imu-01 }\n"
+                      << "security:\n  identity_ca: " << (pki / "identity_ca.pem").string()
+                      << "\n  certificate: " << (pki / "bench" / "cert.pem").string()
+                      << "\n  private_key: " << (pki / "bench" / "key.pem").string()
+                      << "\n  permissions_ca: " << (pki / "permissions_ca.pem").string()
+                      << "\n  governance: " << (pki / "governance.p7s").string()
+                      << "\n  permissions: " << (pki / "bench" / "permissions.p7s").string() << "\n";
+  return file;
+}
+
+TEST(MocapBench, SecurityNeedsASecuritySection) {
+  const auto r = run_bench({"--security", "both", "--transport", "udp"}, "security-usage");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("--security both needs a --config with a security: section"), std::string::npos)
+      << r.output;
+}
+
+// --security both (domains 94-95): each pass without, then with DDS-Security, the second with the identity
+// of the configuration for every process; both variants summarised and compared.
+TEST(MocapBench, SecurityBothMeasuresEachPassWithoutThenWith) {
+  const auto config = secure_bench_config();
+  const int domain = 94 + static_cast<int>(getpid() % 2);
+  const auto r = run_bench({"--config",   config.string(),
+                            "--security", "both",
+                            "--paths",    "mocapd",
+                            "--actors",   "1",
+                            "--sensors",  "3",
+                            "--rate",     "100",
+                            "--duration", "2",
+                            "--warmup",   "0.5",
+                            "--depth",    "100",
+                            "--domain",   std::to_string(domain),
+                            "--timeout",  "30"},
+                           "security");
+  std::filesystem::remove(config);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = last_json_line(r.output);
+  EXPECT_EQ(j["security"], "both");
+  EXPECT_EQ(j["transport"], "udp");
+  ASSERT_EQ(j["runs"].size(), 2U) << r.output;
+  EXPECT_EQ(j["runs"][0]["security"], false);
+  EXPECT_EQ(j["runs"][1]["security"], true);
+  for (const auto& run : j["runs"]) {
+    EXPECT_EQ(run["path"], "mocapd") << run;
+    EXPECT_EQ(run["sent"], 3U * 200U) << run;
+    EXPECT_GT(run["received"], 0U) << run;
+    EXPECT_EQ(run["lost"],
+              static_cast<std::uint64_t>(run["sent"]) - static_cast<std::uint64_t>(run["received"]));
+    EXPECT_EQ(run["exit_code"], 0) << run;
+  }
+  const auto& summary = j["summary"];
+  EXPECT_EQ(summary["mocapd"]["rounds"], 1) << summary;
+  EXPECT_EQ(summary["mocapd_secure"]["rounds"], 1) << summary;
+  EXPECT_GT(static_cast<double>(summary["mocapd_security_p50_ratio"]), 0.0) << summary;
+  EXPECT_NE(r.output.find("medians, mocapd: p50 secure/plain "), std::string::npos) << r.output;
 }
 
 }  // namespace

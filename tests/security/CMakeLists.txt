@@ -3,6 +3,7 @@
 # main/viewer/key-encrypted.pem the viewer's key under a passphrase.
 find_program(MOCAP_OPENSSL openssl REQUIRED)
 set(MOCAP_TEST_PKI_DIR ${CMAKE_CURRENT_BINARY_DIR}/pki)
+set(MOCAP_TEST_PKI_DIR ${MOCAP_TEST_PKI_DIR} PARENT_SCOPE)  # tests/loadbench's secure pass
 file(GLOB permission_rules ${PROJECT_SOURCE_DIR}/config/security/permissions/*.xml)
 add_custom_command(
   OUTPUT ${MOCAP_TEST_PKI_DIR}/made
