@@ -28,7 +28,7 @@ packages=(
   libeigen3-dev
   libfastrtps-dev libfastcdr-dev fastddsgen default-jre-headless cpp
   libyaml-cpp-dev libspdlog-dev libcli11-dev nlohmann-json3-dev libsystemd-dev libutfcpp-dev
-  libboost-dev
+  libboost-dev libssl-dev openssl
 )
 if ! $build_only; then
   packages+=(
