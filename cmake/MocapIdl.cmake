@@ -34,7 +34,9 @@ function(mocap_add_idl target idl_dir)
     VERBATIM)
   add_library(${target} STATIC ${outputs})
   target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${gen_dir}>)
-  target_link_libraries(${target} PUBLIC fastrtps fastcdr)
+  # mocap::warnings also carries the sanitizer and fuzzing instrumentation (MOCAP_SANITIZE, MOCAP_FUZZ):
+  # the generated (de)serialisation is where hostile bytes are parsed first, so it is instrumented too.
+  target_link_libraries(${target} PUBLIC fastrtps fastcdr PRIVATE mocap::warnings)
   target_compile_features(${target} PUBLIC cxx_std_20)
   set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endfunction()

@@ -10,6 +10,7 @@ packages=(
   libyaml-cpp-dev libspdlog-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libboost-dev chromium
+  clang libclang-rt-14-dev cyclonedds-dev cyclonedds-tools
 )
 # mocap-web gets three.js and its test playwright-core with npm at build time. Use the machine's Node.js
 # if it has one (some images bring a newer one than Debian's); otherwise Debian's.
