@@ -5,10 +5,10 @@ include(GoogleTest)
 set(MOCAP_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 set(MOCAP_BROAD_DIR_DEFAULT "${PROJECT_SOURCE_DIR}/../shared/data/broad")
 
-# mocap_add_test(NAME LABEL SOURCES... LIBS ...): one gtest executable, discovered per test case, each
-# with a ctest TIMEOUT by label (dds 120 s, others 60 s).
+# mocap_add_test(NAME LABEL SOURCES... LIBS ... [TIMEOUT S]): one gtest executable, discovered per test
+# case, each with a ctest TIMEOUT by label (dds 120 s, others 60 s) unless TIMEOUT says otherwise.
 function(mocap_add_test name label)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main mocap::warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/tests/support)
@@ -16,12 +16,19 @@ function(mocap_add_test name label)
     MOCAP_TEST_DATA_DIR="${MOCAP_TEST_DATA_DIR}"
     MOCAP_BROAD_DIR_DEFAULT="${MOCAP_BROAD_DIR_DEFAULT}")
   # A hung test fails instead of stalling the run; multi-process DDS tests get more room.
-  if(label STREQUAL "dds")
+  if(ARG_TIMEOUT)
+    set(timeout ${ARG_TIMEOUT})
+  elseif(label STREQUAL "dds")
     set(timeout 120)
   else()
     set(timeout 60)
   endif()
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} TIMEOUT ${timeout} DISCOVERY_TIMEOUT 60)
+  # mocap_tests_LABEL builds what one label's tests need (scripts/sanitize.sh builds only its labels).
+  if(NOT TARGET mocap_tests_${label})
+    add_custom_target(mocap_tests_${label})
+  endif()
+  add_dependencies(mocap_tests_${label} ${name})
 endfunction()
 
 add_subdirectory(filters)
@@ -32,4 +39,5 @@ if(MOCAP_BUILD_SERVER)
   add_subdirectory(dds)
   add_subdirectory(loadbench)
   add_subdirectory(web)
+  add_subdirectory(reliability)
 endif()

@@ -1,0 +1,52 @@
+# Issue 12's proofs (docs/reliability.md). Label "reliability": the fault table, faults between processes
+# and the Cyclone DDS writer of over-long keys, between real processes in domains 50..79. Label "soak":
+# 10 minutes of 17 sensors × 100 Hz with a viewer and a recorder, mocapd's RSS slope bounded (and a
+# 60-second version in "reliability").
+set(reliability_programs mocapd mocap-echo mocap-command mocap-record mocap-replay mocap-sim mocap-web)
+
+# The hostile writer: Cyclone DDS from Debian (cyclonedds-dev, cyclonedds-tools' idlc) with unbounded types.
+# Without it the interop test fails under CI=true and skips elsewhere (MOCAP_REQUIRE), like missing data.
+find_package(CycloneDDS QUIET)
+if(CycloneDDS_FOUND)
+  enable_language(C)
+  idlc_generate(TARGET mocap_unbounded_types FILES ${CMAKE_CURRENT_SOURCE_DIR}/cyclone/unbounded_mocap.idl NO_TYPE_INFO)
+  add_executable(mocap_hostile_writer cyclone/hostile_writer.c)
+  target_link_libraries(mocap_hostile_writer PRIVATE mocap_unbounded_types CycloneDDS::ddsc mocap::warnings)
+  list(APPEND reliability_programs mocap_hostile_writer)
+  set(hostile_writer_exe "$<TARGET_FILE:mocap_hostile_writer>")
+else()
+  message(STATUS "Cyclone DDS not found: CycloneInterop fails under CI=true (apt-get install cyclonedds-dev cyclonedds-tools)")
+  set(hostile_writer_exe "")
+endif()
+
+mocap_add_test(mocap_reliability_tests reliability TIMEOUT 180
+  SOURCES fault_table_test.cpp process_faults_test.cpp cyclone_interop_test.cpp fuzz_regression_test.cpp
+  LIBS mocap::server_dds mocap::clients_common)
+target_include_directories(mocap_reliability_tests PRIVATE ${MOCAP_SERVER_PRIVATE_INCLUDE})
+target_compile_definitions(mocap_reliability_tests PRIVATE MOCAP_FUZZ_CORPUS_DIR="${PROJECT_SOURCE_DIR}/tests/fuzz/corpus")
+
+# The soak, and a short one of 60 s in the default run (reliability): one source, two durations.
+find_package(Boost 1.74 REQUIRED)
+mocap_add_test(mocap_soak_test soak TIMEOUT 900 SOURCES soak_test.cpp
+  LIBS mocap::server_dds mocap::clients_common mocap_loadbench Boost::headers)
+target_compile_definitions(mocap_soak_test PRIVATE MOCAP_SOAK_S=600
+  MOCAP_SOAK_TEST_NAME=SeventeenSensorsTenMinutesWithViewerAndRecorderKeepRssFlat)
+mocap_add_test(mocap_short_soak_test reliability TIMEOUT 150 SOURCES soak_test.cpp
+  LIBS mocap::server_dds mocap::clients_common mocap_loadbench Boost::headers)
+target_compile_definitions(mocap_short_soak_test PRIVATE MOCAP_SOAK_S=60
+  MOCAP_SOAK_TEST_NAME=SeventeenSensorsOneMinuteWithViewerAndRecorder)
+
+foreach(test mocap_reliability_tests mocap_soak_test mocap_short_soak_test)
+  add_dependencies(${test} ${reliability_programs})
+  target_include_directories(${test} PRIVATE ${PROJECT_SOURCE_DIR}/tests/dds ${PROJECT_SOURCE_DIR}/tests/server/support)
+  target_compile_definitions(${test} PRIVATE
+    MOCAP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+    MOCAPD_EXE="$<TARGET_FILE:mocapd>"
+    MOCAP_ECHO_EXE="$<TARGET_FILE:mocap-echo>"
+    MOCAP_COMMAND_EXE="$<TARGET_FILE:mocap-command>"
+    MOCAP_RECORD_EXE="$<TARGET_FILE:mocap-record>"
+    MOCAP_REPLAY_EXE="$<TARGET_FILE:mocap-replay>"
+    MOCAP_SIM_EXE="$<TARGET_FILE:mocap-sim>"
+    MOCAP_WEB_EXE="$<TARGET_FILE:mocap-web>"
+    MOCAP_HOSTILE_WRITER_EXE="${hostile_writer_exe}")
+endforeach()
