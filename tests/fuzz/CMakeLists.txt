@@ -1,11 +1,12 @@
 # libFuzzer targets (MOCAP_FUZZ=ON, clang; scripts/fuzz.sh builds and runs them). Adding one is one line:
-#   mocap_add_fuzzer(NAME SOURCES NAME_fuzz.cpp LIBS mocap::... [DICT dict/NAME.dict])
+#   mocap_add_fuzzer(NAME SOURCES NAME_fuzz.cpp LIBS mocap::... [INCLUDES dir...] [DICT dict/NAME.dict])
 # builds NAME_fuzz from SOURCES, seeds it with corpus/NAME/ and lists it in fuzzers.txt for fuzz.sh.
 add_custom_target(mocap_fuzzers)
 
 function(mocap_add_fuzzer name)
-  cmake_parse_arguments(ARG "" "DICT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "DICT" "SOURCES;LIBS;INCLUDES" ${ARGN})
   add_executable(${name}_fuzz ${ARG_SOURCES})
+  target_include_directories(${name}_fuzz PRIVATE ${ARG_INCLUDES})
   target_link_libraries(${name}_fuzz PRIVATE ${ARG_LIBS} mocap::warnings)
   target_link_options(${name}_fuzz PRIVATE -fsanitize=fuzzer)
   add_dependencies(mocap_fuzzers ${name}_fuzz)
@@ -20,6 +21,9 @@ endfunction()
 
 mocap_add_fuzzer(config SOURCES config_fuzz.cpp LIBS mocap::server_core DICT dict/yaml.dict)
 mocap_add_fuzzer(calibration_file SOURCES calibration_file_fuzz.cpp LIBS mocap::server_core DICT dict/yaml.dict)
+# A mocap/imu payload through the content filter, the type support, the ingest checks and the filter bank.
+find_package(utf8cpp REQUIRED)
+mocap_add_fuzzer(imu_sample SOURCES imu_sample_fuzz.cpp LIBS mocap::server_dds utf8cpp INCLUDES ${MOCAP_SERVER_PRIVATE_INCLUDE} DICT dict/imu_sample.dict)
 
 # For scripts/fuzz.sh, one fuzzer a line: name, executable, seed corpus, dictionary (- for none).
 get_property(fuzzers GLOBAL PROPERTY MOCAP_FUZZERS)
