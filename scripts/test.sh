@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # Installs what is missing, builds everything with warnings as errors, checks the source rules and runs
-# every test. This is the README's test command and what CI runs.
+# every test, then each libFuzzer target for 20 s and the server, DDS and reliability tests under ASan +
+# UBSan (docs/reliability.md has how long each part takes). This is the README's test command and what CI
+# runs; the 10-minute soak (label "soak") is not part of it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -9,4 +11,6 @@ cd "$(dirname "$0")/.."
 cmake -S . -B build -G Ninja -DMOCAP_WERROR=ON
 cmake --build build
 ./scripts/check-sources.sh
-ctest --test-dir build --output-on-failure -j2
+ctest --test-dir build --output-on-failure -j2 -LE soak
+./scripts/fuzz.sh 20
+./scripts/sanitize.sh
