@@ -38,6 +38,8 @@ if ! $build_only; then
     # tests/deploy: the container (a Docker engine, a debootstrap base image), the systemd unit, the
     # network namespaces with packet loss
     docker.io debootstrap systemd iproute2 iptables
+    # tests/fuzz and scripts/sanitize.sh (libFuzzer, ASan, UBSan); tests/reliability's independent DDS
+    clang libclang-rt-14-dev cyclonedds-dev cyclonedds-tools
   )
 fi
 # mocap-web gets three.js (and its test playwright-core) with npm at build time. Use the machine's Node.js
