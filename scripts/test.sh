@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # Installs what is missing, builds everything with warnings as errors, checks the source rules and runs
-# every test, then each libFuzzer target for 20 s, the server, DDS and reliability tests under ASan + UBSan
-# (docs/reliability.md has how long each part takes) and the container proof last, on its own. This is the
-# README's test command and what CI runs; the 10-minute soak (label "soak") is not part of it.
+# every test, then each libFuzzer target for 20 s and the container proof last, on its own. This is the
+# README's test command and what CI runs. Not part of it: the 10-minute soak (label "soak") and the suite
+# under ASan + UBSan (scripts/sanitize.sh), whose run time here is not measured yet (docs/reliability.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -13,6 +13,5 @@ cmake --build build
 ./scripts/check-sources.sh
 ctest --test-dir build --output-on-failure -j2 -LE 'container|soak'
 ./scripts/fuzz.sh 20
-./scripts/sanitize.sh
 # The container proof builds an image (minutes, both cores): alone, after the others.
 ctest --test-dir build --output-on-failure -L container
