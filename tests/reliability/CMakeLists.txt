@@ -2,7 +2,7 @@
 # and the Cyclone DDS writer of over-long keys, between real processes in domains 50..79. Label "soak":
 # 10 minutes of 17 sensors × 100 Hz with a viewer and a recorder, mocapd's RSS slope bounded (and a
 # 60-second version in "reliability").
-set(reliability_programs mocapd mocap-echo mocap-command mocap-record mocap-replay mocap-sim mocap-web)
+set(reliability_programs mocapd mocap-echo mocap-command mocap-record mocap-replay mocap-sim mocap-web mocap-eval)
 
 # The hostile writer: Cyclone DDS from Debian (cyclonedds-dev, cyclonedds-tools' idlc) with unbounded types.
 # Without it the interop test fails under CI=true and skips elsewhere (MOCAP_REQUIRE), like missing data.
@@ -47,6 +47,7 @@ foreach(test mocap_reliability_tests mocap_soak_test mocap_short_soak_test)
     MOCAP_RECORD_EXE="$<TARGET_FILE:mocap-record>"
     MOCAP_REPLAY_EXE="$<TARGET_FILE:mocap-replay>"
     MOCAP_SIM_EXE="$<TARGET_FILE:mocap-sim>"
+    MOCAP_EVAL_EXE="$<TARGET_FILE:mocap-eval>"
     MOCAP_WEB_EXE="$<TARGET_FILE:mocap-web>"
     MOCAP_HOSTILE_WRITER_EXE="${hostile_writer_exe}")
 endforeach()
