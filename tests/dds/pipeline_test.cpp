@@ -199,7 +199,7 @@ TEST_F(Pipeline, LateJoinerSeesLastState) {
           R"(actor +segment +t s +roll +pitch +yaw +j.roll +j.pitch +j.yaw +calib +rate Hz +status +flags +accepted)")))
       << out;
   EXPECT_TRUE(std::regex_search(
-      out, std::regex(R"(\nbroad +imu +3\.4965( +-?[0-9]+\.[0-9]){6} +no +- +stale +- +1000 +0\n)")))
+      out, std::regex(R"(\nbroad +imu +3\.4965( +-?[0-9]+\.[0-9]){6} +no +- +stale +[RMA-]+ +1000 +0\n)")))
       << out;
 
   const auto status = await_status(

@@ -71,7 +71,12 @@ class ViewerSocket {
   explicit ViewerSocket(unsigned short port) : ws_(io_) {
     asio::ip::tcp::resolver resolver(io_);
     beast::get_lowest_layer(ws_).connect(*resolver.resolve("127.0.0.1", std::to_string(port)).begin());
-    ws_.handshake("127.0.0.1:" + std::to_string(port), "/ws");
+    // As the page does: its own origin, which mocap-web's Origin check requires (docs/web.md).
+    const std::string host = "127.0.0.1:" + std::to_string(port);
+    ws_.set_option(beast::websocket::stream_base::decorator([&](beast::websocket::request_type& request) {
+      request.set(beast::http::field::origin, "http://" + host);
+    }));
+    ws_.handshake(host, "/ws");
     reader_ = std::thread([this] { read(); });
   }
   ~ViewerSocket() {
