@@ -27,7 +27,7 @@ RUN cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_
 # The tree has no .git here: build-image.sh passes the host's `git describe` for --version. Set only now, so
 # that a new commit which changes no source costs a relink, not a rebuild, when the layers above are cached.
 ARG MOCAP_GIT_DESCRIBE=unknown
-RUN cmake -B /build "-DMOCAP_GIT_DESCRIBE=${MOCAP_GIT_DESCRIBE}" \
+RUN cmake -S /src -B /build "-DMOCAP_GIT_DESCRIBE=${MOCAP_GIT_DESCRIBE}" \
  && cmake --build /build \
  && DESTDIR=/stage cmake --install /build --strip
 

@@ -21,6 +21,7 @@
 #include "SegmentStatePubSubTypes.h"
 #include "ServerStatusPubSubTypes.h"
 #include "child_process.hpp"
+#include "config_rewrite.hpp"
 #include "mocap/clients/body_motion.hpp"
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/topics.hpp"
@@ -59,19 +60,9 @@ int proof_domain() { return 40 + static_cast<int>(getpid() % 10); }
 /// test command runs two tests at once on two cores) nothing may be lost, so every run judges the
 /// filters on the same samples.
 std::string lossless_config(const std::filesystem::path& dir) {
-  const auto path = dir / "full_body_lossless.yaml";
-  std::ifstream in(kFullBody);
-  std::ofstream out(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.starts_with("  imu:") || line.starts_with("  segment:")) {
-      line =
-          line.substr(0, line.find(':') + 1) +
-          " { reliability: reliable, history: keep_all, depth: 200, heartbeat_ms: 2, max_blocking_ms: 5000 }";
-    }
-    out << line << '\n';
-  }
-  return path.string();
+  return rewrite_config(kFullBody, dir / "full_body_lossless.yaml", [](std::string& line) {
+    if (line.starts_with("  imu:") || line.starts_with("  segment:")) make_lossless(line);
+  });
 }
 
 Quat yaw(double rad) { return filters::quat_from_rotation_vector(Eigen::Vector3d(0.0, 0.0, rad)); }

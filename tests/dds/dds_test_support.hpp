@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "child_process.hpp"
+#include "config_rewrite.hpp"
 #include "mocap/clients/trial_csv.hpp"
 #include "mocap/server/config.hpp"
 #include "required_data.hpp"
@@ -54,15 +55,12 @@ inline const std::string kReplayConfig = std::string(MOCAP_CONFIG_DIR) + "/broad
 /// replaced by `transport_lines`, written to `out`.
 inline std::string config_with(const std::filesystem::path& source, const std::string& transport_lines,
                                const std::filesystem::path& out) {
-  std::ifstream in(source);
-  std::ofstream o(out);
-  std::string line;
   bool replaced = false;
-  while (std::getline(in, line)) {
-    const bool transport = line == "  transport: shm" || line.starts_with("  transport: shm ");
-    replaced = replaced || transport;
-    o << (transport ? transport_lines : line) << '\n';
-  }
+  rewrite_config(source, out, [&](std::string& line) {
+    if (line != "  transport: shm" && !line.starts_with("  transport: shm ")) return;
+    line = transport_lines;
+    replaced = true;
+  });
   EXPECT_TRUE(replaced) << source << " has no '  transport: shm' line";
   return out.string();
 }

@@ -25,6 +25,7 @@
 
 #include "SegmentStatePubSubTypes.h"
 #include "child_process.hpp"
+#include "config_rewrite.hpp"
 #include "mocap/clients/trial_csv.hpp"
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/take.hpp"
@@ -45,22 +46,15 @@ int record_domain(int index) { return 50 + 4 * index + static_cast<int>(getpid()
 /// config/full_body.yaml with reliable keep_all mocap/imu (the sim's samples all reach mocapd, so frames
 /// come at the sim's instants) and topics.skeleton at `skeleton_depth`.
 std::string config_with(const std::filesystem::path& dir, int skeleton_depth) {
-  const auto path = dir / ("full_body_depth" + std::to_string(skeleton_depth) + ".yaml");
-  std::ifstream in(kFullBody);
-  std::ofstream out(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.starts_with("  imu:") || line.starts_with("  segment:")) {
-      line =
-          line.substr(0, line.find(':') + 1) +
-          " { reliability: reliable, history: keep_all, depth: 200, heartbeat_ms: 2, max_blocking_ms: 5000 }";
-    } else if (line.starts_with("  skeleton:")) {
-      line = "  skeleton: { reliability: reliable, history: keep_last, depth: " +
-             std::to_string(skeleton_depth) + ", durability: transient_local }";
-    }
-    out << line << '\n';
-  }
-  return path.string();
+  return rewrite_config(kFullBody, dir / ("full_body_depth" + std::to_string(skeleton_depth) + ".yaml"),
+                        [&](std::string& line) {
+                          if (line.starts_with("  imu:") || line.starts_with("  segment:")) {
+                            make_lossless(line);
+                          } else if (line.starts_with("  skeleton:")) {
+                            line = "  skeleton: { reliability: reliable, history: keep_last, depth: " +
+                                   std::to_string(skeleton_depth) + ", durability: transient_local }";
+                          }
+                        });
 }
 
 /// The scratch folder, the domain and the configuration of one test; the folder stays when it fails.

@@ -12,7 +12,7 @@ namespace mocap::record {
 
 ActorRecording::ActorRecording(const server::SkeletonConfig& skeleton, const BvhLayout* layout,
                                const TakeFiles& files, double fps)
-    : skeleton_(skeleton), files_(files), csv_(files.csv, RecordFile::Mode::kNew), resampler_(fps) {
+    : skeleton_(skeleton), files_(files), csv_(files.csv, RecordFile::Mode::kReplace), resampler_(fps) {
   summary_.actor = skeleton.name;
   csv_.append(skeleton_csv_header(skeleton));
   csv_.flush();

@@ -1,12 +1,33 @@
 // SPDX-License-Identifier: MIT
 #include "mocap/record/take_paths.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <system_error>
 
 #include "mocap/record/record_file.hpp"
 #include "mocap/server/names.hpp"
 
 namespace mocap::record {
+
+namespace {
+
+/// Creates `path` unless it exists: false when it does. Atomic (O_EXCL), so two recorders that start one
+/// take at once never get the same file.
+bool claim(const std::filesystem::path& path) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd >= 0) {
+    ::close(fd);
+    return true;
+  }
+  if (errno == EEXIST) return false;
+  throw RecordError(path.string() + ": cannot create: " + std::strerror(errno));
+}
+
+}  // namespace
 
 std::optional<std::string> file_name_problem(std::string_view name) {
   if (auto problem = server::name_problem(name, server::kNameLength)) return problem;
@@ -23,7 +44,7 @@ TakeFiles take_files(const std::filesystem::path& dir, std::string_view take, st
   for (int n = 1;; ++n) {
     const std::string stem = std::string(actor) + (n == 1 ? "" : "-" + std::to_string(n));
     TakeFiles files{folder / (stem + ".csv"), folder / (stem + ".bvh")};
-    if (!std::filesystem::exists(files.csv) && !std::filesystem::exists(files.bvh)) return files;
+    if (!std::filesystem::exists(files.bvh) && claim(files.csv)) return files;
   }
 }
 

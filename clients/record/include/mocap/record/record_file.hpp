@@ -21,7 +21,7 @@ class RecordError : public std::runtime_error {
 class RecordFile {
  public:
   enum class Mode {
-    kReplace,  ///< an operator's --out: an existing file is replaced
+    kReplace,  ///< an operator's --out, or a take's CSV that take_files() claimed: replaced
     kNew,      ///< a take's file: never replaces anything (the caller picks a free name)
   };
 

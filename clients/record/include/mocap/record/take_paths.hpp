@@ -21,8 +21,10 @@ struct TakeFiles {
 };
 
 /// <dir>/<take>/ (created) and, in it, the first of <actor>.{csv,bvh}, <actor>-2.{csv,bvh}, ... of which
-/// neither file exists yet: a take recorded twice under one name keeps both. `take` and `actor` must have
-/// passed file_name_problem. Throws RecordError when the folder cannot be created.
+/// neither file exists yet: a take recorded twice under one name keeps both. The CSV is created here (empty,
+/// atomically), which claims the name: recorders started by one command never share a file. `take` and
+/// `actor` must have passed file_name_problem. Throws RecordError when the folder or the file cannot be
+/// created.
 [[nodiscard]] TakeFiles take_files(const std::filesystem::path& dir, std::string_view take,
                                    std::string_view actor);
 
