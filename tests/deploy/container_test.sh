@@ -136,13 +136,14 @@ healthy_s=$(elapsed_since "$run_start")
 
 "$build/clients/sim/mocap-sim" --config "$config" --timeout 30 >"$tmp/sim.log" 2>&1 &
 sim_pid=$!
-# Skeleton frames list every segment with its health: each of the 17 must be seen "ok" within 150 frames.
+# Skeleton frames list every segment (after its actor) with its health: each of the 17 must be seen "ok"
+# within 150 frames.
 "$build/clients/echo/mocap-echo" --config "$config" --topic skeleton --count 150 --timeout 30 \
   >"$tmp/echo.log" 2>&1 || fail "mocap-echo: $(tail -5 "$tmp/echo.log")"
 segments=$(awk '/^ *- *\{ *name:/ {sub(/.*name: */, ""); sub(/,.*/, ""); print}' "$config")
 [ "$(echo "$segments" | wc -l)" -eq 17 ] || fail "expected 17 segments in the configuration"
 for segment in $segments; do
-  grep -Eq "^$segment .* ok " "$tmp/echo.log" || fail "segment $segment never ok in mocap-echo"
+  grep -Eq "^[^ ]+ +$segment .* ok " "$tmp/echo.log" || fail "segment $segment never ok in mocap-echo"
 done
 kill "$sim_pid"
 wait "$sim_pid" || true
