@@ -46,17 +46,20 @@ std::vector<std::string> differences(const ServerConfig& from, const ServerConfi
 
 }  // namespace
 
+void take_reloadable(ServerConfig& running, const ServerConfig& loaded) {
+  running.log_level = loaded.log_level;
+  running.ingest = loaded.ingest;
+  running.stale_after_s = loaded.stale_after_s;
+  if (!same_segments(running.skeleton, loaded.skeleton)) return;
+  running.filter = loaded.filter;
+  for (std::size_t i = 0; i < running.skeleton.segments.size(); ++i) {
+    running.skeleton.segments[i].filter = loaded.skeleton.segments[i].filter;
+  }
+}
+
 ConfigReload plan_reload(const ServerConfig& running, const ServerConfig& loaded) {
   ConfigReload r{running, {}, {}};
-  r.config.log_level = loaded.log_level;
-  r.config.ingest = loaded.ingest;
-  r.config.stale_after_s = loaded.stale_after_s;
-  if (same_segments(running.skeleton, loaded.skeleton)) {
-    r.config.filter = loaded.filter;
-    for (std::size_t i = 0; i < r.config.skeleton.segments.size(); ++i) {
-      r.config.skeleton.segments[i].filter = loaded.skeleton.segments[i].filter;
-    }
-  }
+  take_reloadable(r.config, loaded);
   r.applied = differences(running, r.config, "was");
   r.need_restart = differences(r.config, loaded, "running");
   return r;

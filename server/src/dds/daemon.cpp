@@ -19,6 +19,7 @@
 #include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
 #include "mocap/server/calibration_file.hpp"
+#include "mocap/server/config_reload.hpp"
 #include "mocap/server/names.hpp"
 
 namespace mocap::server {
@@ -190,14 +191,7 @@ void Daemon::apply_reload() {
     reload_ready_.set_trigger_value(false);
   }
   if (!loaded) return;
-  // Only what plan_reload() may change; bank_ keeps pointing at config_'s segments.
-  config_.log_level = loaded->log_level;
-  config_.ingest = loaded->ingest;
-  config_.stale_after_s = loaded->stale_after_s;
-  config_.filter = loaded->filter;
-  for (std::size_t i = 0; i < config_.skeleton.segments.size(); ++i) {
-    config_.skeleton.segments[i].filter = loaded->skeleton.segments[i].filter;
-  }
+  take_reloadable(config_, *loaded);  // in place: bank_ keeps pointing at config_'s segments
   for (const std::string& segment : bank_.reconfigure(config_)) {
     spdlog::info("reload: segment {}: new filter parameters, its filter starts again", escaped(segment));
   }

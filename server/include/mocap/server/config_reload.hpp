@@ -17,6 +17,11 @@ struct ConfigReload {
   std::vector<std::string> need_restart;  ///< "KEY = NEW (running OLD)" per other key that differs
 };
 
+/// Copies into `running` what a reload may change from `loaded`, in place (so pointers into `running`'s
+/// segments stay valid): log level, ingest limits, stale_after_s and, while the segments are the same list
+/// (same names and sensors), the default and every segment's filter parameters.
+void take_reloadable(ServerConfig& running, const ServerConfig& loaded);
+
 /// `loaded` is the file read again, with the same command-line overrides as `running`. Segment filters
 /// are reloadable only while the segments stay the same list (same names and sensors); otherwise their
 /// changes need a restart too.
