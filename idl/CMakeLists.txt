@@ -14,7 +14,8 @@ target_include_directories(mocap_dds_spec INTERFACE $<BUILD_INTERFACE:${CMAKE_CU
 add_library(mocap_dds STATIC
   src/participant.cpp
   src/peer_identities.cpp
-  src/qos.cpp)
+  src/qos.cpp
+  src/well_formed_filter.cpp)
 add_library(mocap::dds ALIAS mocap_dds)
 target_include_directories(mocap_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(mocap_dds PUBLIC mocap::dds_spec mocap::idl fastrtps PRIVATE mocap::warnings)

@@ -78,8 +78,15 @@ fdds::DataReader* Participant::make_filtered_reader(fdds::Topic* topic, const Qo
     throw DdsError(std::string("cannot register the content filter ") + filter_class);
   }
   const std::string name = topic->get_name() + "/" + filter_class;
-  auto* filtered = participant_->create_contentfilteredtopic(name, topic, filter_class, {}, filter_class);
-  if (filtered == nullptr) throw DdsError("cannot create the filtered topic '" + name + "'");
+  auto [it, created] = filtered_topics_.try_emplace(name, nullptr);
+  if (created) {
+    it->second = participant_->create_contentfilteredtopic(name, topic, filter_class, {}, filter_class);
+    if (it->second == nullptr) {
+      filtered_topics_.erase(it);
+      throw DdsError("cannot create the filtered topic '" + name + "'");
+    }
+  }
+  auto* filtered = it->second;
   auto* reader = subscriber_->create_datareader(filtered, reader_qos(qos));
   if (reader == nullptr) throw DdsError("cannot create a reader on '" + name + "' (QoS rejected)");
   return reader;

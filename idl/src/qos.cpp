@@ -112,6 +112,10 @@ fdds::DomainParticipantQos participant_qos(const TransportSpec& transport, const
 fdds::DataWriterQos writer_qos(const QosSpec& spec) {
   fdds::DataWriterQos qos;
   apply_common(qos, spec);
+  // No writer-side content filtering: every mocap reader has a filter (WellFormedFilter), which a writer
+  // would otherwise run on its own samples, once per matched reader, on its hot path.
+  qos.writer_resource_limits().reader_filters_allocation =
+      eprosima::fastrtps::ResourceLimitedContainerConfig::fixed_size_configuration(0);
   if (spec.reliability == Reliability::kReliable) {
     const auto hb = std::chrono::milliseconds(spec.heartbeat_ms);
     qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(

@@ -21,6 +21,7 @@ endif()
 
 mocap_add_test(mocap_reliability_tests reliability TIMEOUT 180
   SOURCES fault_table_test.cpp process_faults_test.cpp cyclone_interop_test.cpp fuzz_regression_test.cpp
+    undecodable_payload_test.cpp
   LIBS mocap::server_dds mocap::clients_common)
 target_include_directories(mocap_reliability_tests PRIVATE ${MOCAP_SERVER_PRIVATE_INCLUDE})
 target_compile_definitions(mocap_reliability_tests PRIVATE MOCAP_FUZZ_CORPUS_DIR="${PROJECT_SOURCE_DIR}/tests/fuzz/corpus")

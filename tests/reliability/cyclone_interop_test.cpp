@@ -2,7 +2,7 @@
 // Row 8 of issue 12's fault table: a `@key` string longer than 255 characters from a DDS implementation
 // without that limit. fastddsgen 2.3's getKey() once serialised the key into a fixed 260-byte buffer and
 // threw inside Fast DDS's receive thread (toolchain.md §8.14); now every string is bounded in the IDL and
-// mocap/imu's content filter drops over-long ids first. Proven with a real Cyclone DDS writer
+// mocap/imu's content filter drops and counts over-long ids first. Proven with a real Cyclone DDS writer
 // (cyclone/hostile_writer.c, unbounded types) against mocapd and mocap-echo as built, over UDPv4 on
 // 127.0.0.1 (toolchain.md §9): neither may abort, and what fits is still understood.
 #include <gtest/gtest.h>
@@ -63,10 +63,10 @@ TEST(CycloneInterop, OverlongKeysAndNamesAbortNothing) {
       15s);
   ASSERT_TRUE(counted) << describe(status.last()) << daemon->output();
   EXPECT_TRUE(daemon->running()) << daemon->output();
-  // Ids of 64 and 65 characters reach the content filter and are counted as invalid. Longer ones (255 and
-  // more: payloads above the type's maximum of 167 bytes) are dropped before it by Fast DDS's reader history,
-  // which logs an error per sample and counts them nowhere (docs/reliability.md, "Not done").
-  EXPECT_EQ(counted->invalid_samples(), 2u * 3u);
+  // Every id of 64 characters and more is counted invalid, the 255 to 4000 ones too: their payloads are
+  // above the type's maximum of 167 bytes, which a reader of a bounded type drops before its filter, with
+  // an error in the log and counted nowhere (mocap/dds/decodable_type.hpp).
+  EXPECT_EQ(counted->invalid_samples(), 6u * 3u);
   EXPECT_EQ(counted->unknown_sensor_samples(), 3u);
   EXPECT_EQ(counted->last_unknown_sensor().to_string(), std::string(63, 'a'));
 

@@ -30,7 +30,11 @@ bool SensorFilter::evaluate(const SerializedPayload& payload, const FilterSample
     unknown_.record_invalid({}, "malformed sample");
     return false;
   }
-  if (sensor_ids_.contains(*id)) return true;
+  if (sensor_ids_.contains(*id)) {
+    if (decoder_->decodes(payload)) return true;
+    unknown_.record_invalid(*id, "does not decode (truncated or not XCDR1)");
+    return false;
+  }
   if (const auto problem = name_problem(*id, mocap::NAME_LENGTH)) {
     unknown_.record_invalid(*id, *problem);
   } else {
@@ -41,8 +45,11 @@ bool SensorFilter::evaluate(const SerializedPayload& payload, const FilterSample
 
 SensorFilter::ReturnCode_t SensorFilter::create_content_filter(
     const char* /*filter_class_name*/, const char* /*type_name*/,
-    const eprosima::fastdds::dds::TopicDataType* /*data_type*/, const char* /*filter_expression*/,
+    const eprosima::fastdds::dds::TopicDataType* data_type, const char* /*filter_expression*/,
     const ParameterSeq& /*filter_parameters*/, IContentFilter*& filter_instance) {
+  // mocapd's one mocap/imu reader.
+  if (decoder_ == nullptr) decoder_ = dds::make_decoder(data_type);
+  if (decoder_ == nullptr) return ReturnCode_t::RETCODE_BAD_PARAMETER;
   filter_instance = this;
   return ReturnCode_t::RETCODE_OK;
 }

@@ -3,18 +3,22 @@
 // Fast DDS's receive path before a sample enters the reader's history, so unknown ids never take one of the
 // reader's instance slots (a flood of them cannot lock out a sensor that starts later) and ids that are
 // not valid names (too long, not UTF-8, control characters) never reach any code that might choke on
-// them. What it drops is counted in UnknownSensors.
+// them. Samples of configured sensors that do not decode whole (a truncated payload, whose other fields
+// would be an older sample's) are dropped too (mocap/dds/decodable_type.hpp). What it drops is counted in
+// UnknownSensors.
 #pragma once
 
 #include <fastdds/dds/topic/IContentFilter.hpp>
 #include <fastdds/dds/topic/IContentFilterFactory.hpp>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <set>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "mocap/dds/decodable_type.hpp"
 #include "mocap/server/unknown_sensors.hpp"
 
 namespace mocap::server {
@@ -44,6 +48,7 @@ class SensorFilter final : public eprosima::fastdds::dds::IContentFilterFactory,
  private:
   std::set<std::string, std::less<>> sensor_ids_;
   UnknownSensors& unknown_;
+  std::unique_ptr<dds::PayloadDecoder> decoder_;  ///< of the type the filter was created for
 };
 
 }  // namespace mocap::server

@@ -9,6 +9,7 @@
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/IContentFilterFactory.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
@@ -17,7 +18,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "mocap/dds/decodable_type.hpp"
 #include "mocap/dds/qos_spec.hpp"
+#include "mocap/dds/well_formed_filter.hpp"
 
 namespace mocap::dds {
 
@@ -41,22 +44,28 @@ class Participant {
   /// A writer on `topic` for the generated type PubSub (e.g. mocap::ImuSamplePubSubType).
   template <class PubSub>
   eprosima::fastdds::dds::DataWriter* make_writer(const std::string& topic, const QosSpec& qos) {
-    return make_writer(topic_for(topic, eprosima::fastdds::dds::TypeSupport(new PubSub())), qos);
+    return make_writer(topic_for<PubSub>(topic), qos);
   }
+  /// A reader on `topic` that drops the samples that do not decode whole (WellFormedFilter; their count
+  /// is undecodable_samples()).
   template <class PubSub>
   eprosima::fastdds::dds::DataReader* make_reader(const std::string& topic, const QosSpec& qos) {
-    return make_reader(topic_for(topic, eprosima::fastdds::dds::TypeSupport(new PubSub())), qos);
+    return make_filtered_reader(topic_for<PubSub>(topic), qos, WellFormedFilter::kClassName, well_formed_);
   }
 
   /// A reader on `topic` that only receives what `filter` passes: a content filter registered under
-  /// `filter_class`, evaluated before a sample enters the reader's history. `filter` must outlive this.
+  /// `filter_class`, evaluated before a sample enters the reader's history. `filter` must outlive this and
+  /// must drop what does not decode (a PayloadDecoder) as WellFormedFilter does.
   template <class PubSub>
   eprosima::fastdds::dds::DataReader* make_filtered_reader(
       const std::string& topic, const QosSpec& qos, const char* filter_class,
       eprosima::fastdds::dds::IContentFilterFactory& filter) {
-    return make_filtered_reader(topic_for(topic, eprosima::fastdds::dds::TypeSupport(new PubSub())), qos,
-                                filter_class, filter);
+    return make_filtered_reader(topic_for<PubSub>(topic), qos, filter_class, filter);
   }
+
+  /// Samples that this participant's readers dropped because they did not decode (a foreign encapsulation,
+  /// a truncated payload), mocap/imu's in mocapd excepted (its SensorFilter counts those as invalid).
+  [[nodiscard]] std::uint64_t undecodable_samples() const { return well_formed_.dropped(); }
 
   [[nodiscard]] eprosima::fastdds::dds::DomainParticipant* get() const { return participant_; }
 
@@ -68,6 +77,10 @@ class Participant {
   [[nodiscard]] std::string peer_subject(const eprosima::fastrtps::rtps::GUID_t& guid) const;
 
  private:
+  template <class PubSub>
+  eprosima::fastdds::dds::Topic* topic_for(const std::string& name) {
+    return topic_for(name, eprosima::fastdds::dds::TypeSupport(new DecodableType<PubSub>()));
+  }
   eprosima::fastdds::dds::Topic* topic_for(const std::string& name, eprosima::fastdds::dds::TypeSupport type);
   eprosima::fastdds::dds::DataWriter* make_writer(eprosima::fastdds::dds::Topic* topic, const QosSpec& qos);
   eprosima::fastdds::dds::DataReader* make_reader(eprosima::fastdds::dds::Topic* topic, const QosSpec& qos);
@@ -75,11 +88,13 @@ class Participant {
       eprosima::fastdds::dds::Topic* topic, const QosSpec& qos, const char* filter_class,
       eprosima::fastdds::dds::IContentFilterFactory& filter);
 
+  WellFormedFilter well_formed_;                ///< registered on the participant, so it outlives it
   std::unique_ptr<PeerIdentities> identities_;  ///< the participant's listener, with security
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::map<std::string, eprosima::fastdds::dds::ContentFilteredTopic*> filtered_topics_;
 };
 
 /// Waits until the writer has at least `count` matched readers; false on timeout.
