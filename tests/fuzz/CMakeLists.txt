@@ -25,6 +25,11 @@ mocap_add_fuzzer(calibration_file SOURCES calibration_file_fuzz.cpp LIBS mocap::
 find_package(utf8cpp REQUIRED)
 mocap_add_fuzzer(imu_sample SOURCES imu_sample_fuzz.cpp LIBS mocap::server_dds utf8cpp INCLUDES ${MOCAP_SERVER_PRIVATE_INCLUDE} DICT dict/imu_sample.dict)
 
+# A trial or recording CSV as mocap-replay, mocap-eval and the CSV import read it from disk.
+mocap_add_fuzzer(trial_csv SOURCES trial_csv_fuzz.cpp LIBS mocap::clients_common mocap::server_core)
+# A browser's WebSocket message as mocap-web's I/O thread parses it, and the refusal it replies with.
+mocap_add_fuzzer(web_message SOURCES web_message_fuzz.cpp LIBS mocap_web_json mocap::server_core DICT dict/web_message.dict)
+
 # For scripts/fuzz.sh, one fuzzer a line: name, executable, seed corpus, dictionary (- for none).
 get_property(fuzzers GLOBAL PROPERTY MOCAP_FUZZERS)
 list(JOIN fuzzers "\n" lines)

@@ -5,6 +5,8 @@
 // sensor in good health. Must hold:
 // - the filter's id and the deserialised one agree whenever both are read (a sample is never let through
 //   under one id and processed under another);
+// - what mocapd's SensorFilter passes (as Fast DDS runs it, made for the participant's DecodableType)
+//   decodes whole;
 // - what escaped() makes of an id is valid UTF-8 without control characters;
 // - no clock fault locks a sensor out: after the fuzzed sample, kResyncRun + 1 consistent samples of that
 //   sensor end accepted;
@@ -15,12 +17,14 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <fastdds/dds/core/LoanableSequence.hpp>
 #include <limits>
 #include <string>
 
 #include "ImuSamplePubSubTypes.h"
 #include "dds/sensor_filter.hpp"
 #include "fuzz_checks.hpp"
+#include "mocap/dds/decodable_type.hpp"
 #include "mocap/server/config.hpp"
 #include "mocap/server/dds/wire.hpp"
 #include "mocap/server/filter_bank.hpp"
@@ -61,6 +65,22 @@ void require_estimates_finite(const srv::FilterBank& bank, std::int64_t now_ns) 
   }
 }
 
+/// mocapd's content filter on mocap/imu for small_config()'s sensors.
+const srv::SensorFilter& sensor_filter() {
+  static mocap::dds::DecodableType<mocap::ImuSamplePubSubType> type;
+  static srv::UnknownSensors unknown;
+  static srv::SensorFilter filter({"imu-01", "imu-02"}, unknown);
+  static const bool created = [] {
+    eprosima::fastdds::dds::IContentFilter* instance = nullptr;
+    const eprosima::fastdds::dds::LoanableSequence<const char*> no_parameters;
+    return filter.create_content_filter(srv::SensorFilter::kClassName, type.getName(), &type, "",
+                                        no_parameters,
+                                        instance) == srv::SensorFilter::ReturnCode_t::RETCODE_OK;
+  }();
+  require(created, "the filter refused its type");
+  return filter;
+}
+
 void require_printable(const std::string& text) {
   require(utf8::is_valid(text.begin(), text.end()), "escaped() made invalid UTF-8");
   for (const char c : text)
@@ -90,7 +110,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   payload.length = static_cast<std::uint32_t>(size);
   mocap::ImuSamplePubSubType type;
   mocap::ImuSample wire;
-  if (!type.deserialize(&payload, &wire)) return 0;
+  const bool passed = sensor_filter().evaluate(payload, {}, {});
+  const bool decoded = type.deserialize(&payload, &wire);
+  require(!passed || decoded, "the content filter passed a payload that does not decode");
+  if (!decoded) return 0;
   const std::string_view id = srv::view(wire.sensor_id());
   if (!srv::name_problem(*filter_id, mocap::NAME_LENGTH)) {
     require(id == *filter_id, "the content filter and the reader read different sensor ids");
