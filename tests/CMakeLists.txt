@@ -6,7 +6,8 @@ set(MOCAP_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 set(MOCAP_BROAD_DIR_DEFAULT "${PROJECT_SOURCE_DIR}/../shared/data/broad")
 
 # mocap_add_test(NAME LABEL SOURCES... LIBS ... [TIMEOUT S]): one gtest executable, discovered per test
-# case, each with a ctest TIMEOUT by label (dds 120 s, others 60 s) unless TIMEOUT says otherwise.
+# case, each with a ctest TIMEOUT by label (dds 120 s, others 60 s) unless TIMEOUT says otherwise; four times
+# that in a sanitizer build.
 function(mocap_add_test name label)
   cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -22,6 +23,10 @@ function(mocap_add_test name label)
     set(timeout 120)
   else()
     set(timeout 60)
+  endif()
+  # Under the sanitizers (scripts/sanitize.sh) everything runs several times slower.
+  if(MOCAP_SANITIZE)
+    math(EXPR timeout "${timeout} * 4")
   endif()
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} TIMEOUT ${timeout} DISCOVERY_TIMEOUT 60)
   # mocap_tests_LABEL builds what one label's tests need (scripts/sanitize.sh builds only its labels).
@@ -43,4 +48,16 @@ if(MOCAP_BUILD_SERVER)
   add_subdirectory(web)
   add_subdirectory(deploy)
   add_subdirectory(reliability)
+endif()
+
+# GCC 12 with -fsanitize=address warns -Wmaybe-uninitialized inside libstdc++'s std::function where
+# std::regex uses it (a false positive: the same sources are clean without the sanitizer, and ASan itself
+# checks the reads at run time), so in a sanitizer build the sources that use std::regex go without it.
+if(MOCAP_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND MOCAP_BUILD_SERVER)
+  set_source_files_properties(dds/pipeline_test.cpp TARGET_DIRECTORY mocap_dds_tests
+                              PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+  set_source_files_properties(deploy/multihost_test.cpp deploy/service_test.cpp TARGET_DIRECTORY mocap_deploy_tests
+                              PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+  set_source_files_properties(reliability/soak_test.cpp TARGET_DIRECTORY mocap_soak_test
+                              PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 endif()
