@@ -24,11 +24,12 @@ function(mocap_add_idl target idl_dir)
                         ${gen_dir}/${name}PubSubTypes.h ${gen_dir}/${name}PubSubTypes.cxx)
   endforeach()
   # One command for all files: fastddsgen also regenerates included files, so separate commands
-  # would write the same outputs concurrently.
+  # would write the same outputs concurrently. -cs: identifiers are case-sensitive, as IDL 4 says (ROS 2's
+  # `Transform_ transform_` is otherwise a redefinition); the mocap types generate the same either way.
   add_custom_command(
     OUTPUT ${outputs}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
-    COMMAND ${MOCAP_FASTDDSGEN} -replace -d ${gen_dir} -I ${idl_dir} ${idl_paths}
+    COMMAND ${MOCAP_FASTDDSGEN} -cs -replace -d ${gen_dir} -I ${idl_dir} ${idl_paths}
     DEPENDS ${idl_paths}
     COMMENT "fastddsgen ${ARGN}"
     VERBATIM)
