@@ -16,6 +16,7 @@ add_library(mocap_server_core STATIC
   src/names.cpp
   src/orientation_history.cpp
   src/pose_calibration.cpp
+  src/ros2_names.cpp
   src/security_files.cpp
   src/skeleton_model.cpp
   src/unknown_sensors.cpp
@@ -32,11 +33,13 @@ target_compile_features(mocap_server_core PUBLIC cxx_std_20)
 add_library(mocap_server_dds STATIC
   src/dds/conversions.cpp
   src/dds/daemon.cpp
+  src/dds/ros2_input.cpp
+  src/dds/ros2_wire.cpp
   src/dds/sensor_filter.cpp
   src/dds/wire.cpp)
 add_library(mocap::server_dds ALIAS mocap_server_dds)
 target_include_directories(mocap_server_dds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(mocap_server_dds PUBLIC mocap::server_core mocap::dds spdlog::spdlog Threads::Threads
+target_link_libraries(mocap_server_dds PUBLIC mocap::server_core mocap::dds mocap::ros2_idl spdlog::spdlog Threads::Threads
                       PRIVATE mocap::warnings)
 set(MOCAP_SERVER_PRIVATE_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/src CACHE INTERNAL "mocapd's private headers, for white-box tests")
 

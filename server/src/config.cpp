@@ -12,6 +12,7 @@
 
 #include "mocap/filters/euler.hpp"
 #include "mocap/filters/param_field.hpp"
+#include "mocap/server/ros2_names.hpp"
 #include "mocap/server/security_files.hpp"
 #include "mocap/server/yaml_reader.hpp"
 
@@ -82,7 +83,7 @@ class Loader {
     }
     const auto top = reader_.map(root, "",
                                  {"server", "dds", "topics", "ingest", "earth_frame", "filter", "skeleton",
-                                  "calibration", "security"});
+                                  "calibration", "security", "ros2"});
     if (!top) return config;
     if (const auto m = top->map(
             "server", {"name", "log_level", "skeleton_rate_hz", "status_period_s", "stale_after_s"})) {
@@ -90,7 +91,7 @@ class Loader {
     }
     if (const auto m = top->map("dds", {"domain", "transport", "udp", "discovery_server"}))
       load_dds(*m, config);
-    if (const auto m = top->map("topics", {"imu", "segment", "skeleton", "status", "command"})) {
+    if (const auto m = top->map("topics", {"imu", "segment", "skeleton", "status", "command", "ros2_imu"})) {
       load_topics(*m, config.topics);
     }
     if (const auto m = top->map("ingest", {"gyro_max", "accel_max", "dt_max_s"}))
@@ -105,6 +106,7 @@ class Loader {
       load_calibration(*m, config);
     }
     if (const auto m = top->map("security")) load_security(*m, config);
+    if (const auto m = top->map("ros2", {"imu", "magnetic_field"})) load_ros2(*m, config);
     return config;
   }
 
@@ -191,6 +193,49 @@ class Loader {
     load_qos(m, "skeleton", t.skeleton);
     load_qos(m, "status", t.status);
     load_qos(m, "command", t.command);
+    load_qos(m, "ros2_imu", t.ros2_imu);
+  }
+
+  /// ros2.imu and ros2.magnetic_field: ROS 2 topic -> a configured sensor, at most one topic of each per
+  /// sensor; a magnetometer only for a sensor that has an Imu topic (its samples are paired with them).
+  void load_ros2(const YamlMap& m, ServerConfig& c) {
+    std::map<std::string, std::string> sensors;  // configured sensor id -> segment
+    for (const auto& seg : c.skeleton.segments) sensors.emplace(seg.sensor, seg.name);
+    const auto read_topics = [&](const char* key, std::map<std::string, std::string>& out) {
+      const auto topics = m.map(key);
+      if (!topics) return;
+      std::map<std::string, std::string> by_sensor;
+      for (const auto& entry : topics->entries()) {
+        const std::string path = topics->path(entry.key);
+        bool ok = true;
+        if (const auto problem = ros2_topic_problem(entry.key)) {
+          reader_.error(entry.key_node, path, quote_for_error(entry.key) + ": " + *problem);
+          ok = false;
+        }
+        std::string sensor;
+        if (!topics->read_name(entry.key, sensor)) continue;
+        if (!sensors.contains(sensor)) {
+          topics->error(entry.key, "unknown sensor " + quote_for_error(sensor) + ": no segment has it");
+          ok = false;
+        } else if (auto [it, fresh] = by_sensor.emplace(sensor, entry.key); !fresh) {
+          topics->error(entry.key, "sensor " + quote_for_error(sensor) + " already has topic " +
+                                       quote_for_error(it->second));
+          ok = false;
+        }
+        if (ok) out[entry.key] = sensor;
+      }
+    };
+    read_topics("imu", c.ros2.imu);
+    read_topics("magnetic_field", c.ros2.magnetic_field);
+    const auto topics = m.map("magnetic_field");
+    for (const auto& [topic, sensor] : c.ros2.magnetic_field) {
+      const bool has_imu = std::any_of(c.ros2.imu.begin(), c.ros2.imu.end(),
+                                       [&](const auto& imu) { return imu.second == sensor; });
+      if (!has_imu && topics) {
+        topics->error(topic, "sensor " + quote_for_error(sensor) +
+                                 " has no ros2.imu topic: a magnetic field is paired with its Imu samples");
+      }
+    }
   }
 
   static void load_ingest(const YamlMap& m, IngestConfig& in) {

@@ -74,6 +74,9 @@ std::vector<std::string> describe_config(const ServerConfig& c) {
   add_qos(out, "topics.skeleton", c.topics.skeleton);
   add_qos(out, "topics.status", c.topics.status);
   add_qos(out, "topics.command", c.topics.command);
+  add_qos(out, "topics.ros2_imu", c.topics.ros2_imu);
+  for (const auto& [topic, sensor] : c.ros2.imu) add(out, "ros2.imu." + topic, sensor);
+  for (const auto& [topic, sensor] : c.ros2.magnetic_field) add(out, "ros2.magnetic_field." + topic, sensor);
   add(out, "ingest.gyro_max", filters::format_value(c.ingest.gyro_max));
   add(out, "ingest.accel_max", filters::format_value(c.ingest.accel_max));
   add(out, "ingest.dt_max_s", filters::format_value(c.ingest.dt_max_s));

@@ -97,6 +97,7 @@ Daemon::Daemon(const ServerConfig& config, std::function<void()> on_fatal)
           participant_.make_writer<mocap::ServerStatusPubSubType>(dds::kStatusTopic, config_.topics.status)),
       command_reader_(
           participant_.make_reader<mocap::CommandPubSubType>(dds::kCommandTopic, config_.topics.command)),
+      ros2_input_(participant_, config_),
       accepted_at_last_status_(bank_.size(), 0),
       rejection_logged_(bank_.size(), false),
       last_skeleton_(bank_.size(), SkeletonMark{~std::uint64_t{0}, Health::kInitialising}) {
@@ -205,6 +206,7 @@ void Daemon::run() {
   auto& command_condition = command_reader_->get_statuscondition();
   command_condition.set_enabled_statuses(fdds::StatusMask::data_available());
   waitset.attach_condition(command_condition);
+  ros2_input_.attach(waitset);
   waitset.attach_condition(drain_and_exit_);
   waitset.attach_condition(reload_ready_);
 
@@ -249,15 +251,20 @@ void Daemon::run() {
 }
 
 std::size_t Daemon::ingest_turn() {
-  return dds::take_available<mocap::ImuSample>(
-      *imu_reader_, [this](const mocap::ImuSample& wire, const auto& /*info*/) { ingest(wire); },
+  const std::size_t taken = dds::take_available<mocap::ImuSample>(
+      *imu_reader_,
+      [this](const mocap::ImuSample& wire, const auto& /*info*/) {
+        ingest(view(wire.sensor_id()), wire.seq(), from_wire(wire));
+      },
       kIngestBatch);
+  return taken + ros2_input_.take([this](const std::string& sensor, std::uint32_t seq,
+                                         const filters::ImuSample& sample) { ingest(sensor, seq, sample); },
+                                  kIngestBatch - taken);
 }
 
-void Daemon::ingest(const mocap::ImuSample& wire) {
+void Daemon::ingest(std::string_view id, std::uint32_t seq, const filters::ImuSample& sample) {
   const std::int64_t now = steady_ns();
-  const std::string_view id(wire.sensor_id().c_str(), wire.sensor_id().size());
-  const PushResult r = bank_.push(id, wire.seq(), from_wire(wire), now);
+  const PushResult r = bank_.push(id, seq, sample, now);
   if (!r.segment) {
     // The reader's filter passes configured sensors only; this is a sample it let through anyway.
     unknown_.record(id);
@@ -403,7 +410,7 @@ void Daemon::publish_status(double period_s) {
   status.invalid_samples(unknown.invalid);
   fdds::SampleLostStatus lost;
   imu_reader_->get_sample_lost_status(lost);
-  status.samples_lost(static_cast<std::uint64_t>(lost.total_count));
+  status.samples_lost(static_cast<std::uint64_t>(lost.total_count) + ros2_input_.samples_lost());
   fdds::SampleRejectedStatus rejected;
   imu_reader_->get_sample_rejected_status(rejected);
   status.samples_rejected(rejected.total_count);

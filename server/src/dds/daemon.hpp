@@ -13,6 +13,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -25,6 +26,7 @@
 #include "mocap/server/filter_bank.hpp"
 #include "mocap/server/pose_calibration.hpp"
 #include "mocap/server/unknown_sensors.hpp"
+#include "ros2_input.hpp"
 #include "sensor_filter.hpp"
 
 namespace mocap::server {
@@ -55,8 +57,9 @@ class Daemon {
   void run();
   /// One bounded turn: take()s at most kIngestBatch samples; returns how many were taken.
   std::size_t ingest_turn();
-  /// Checks one sample, feeds its segment's filter and publishes the new estimate.
-  void ingest(const mocap::ImuSample& wire);
+  /// Checks one sample (from mocap/imu or a ROS 2 input), feeds its segment's filter and publishes the new
+  /// estimate.
+  void ingest(std::string_view sensor_id, std::uint32_t seq, const filters::ImuSample& sample);
   /// Publishes the SkeletonFrame if any segment changed since the last one (or if `force`); feeds the
   /// calibration, if one runs, with the frame's instant. Returns true if the calibration state changed.
   bool publish_skeleton(std::int64_t now_ns, bool force);
@@ -95,6 +98,7 @@ class Daemon {
   eprosima::fastdds::dds::DataWriter* skeleton_writer_;
   eprosima::fastdds::dds::DataWriter* status_writer_;
   eprosima::fastdds::dds::DataReader* command_reader_;
+  Ros2Input ros2_input_;
   eprosima::fastdds::dds::GuardCondition drain_and_exit_;
   eprosima::fastdds::dds::GuardCondition reload_ready_;
   std::mutex reload_mutex_;

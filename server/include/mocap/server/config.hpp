@@ -75,6 +75,15 @@ struct TopicsConfig {
                       .durability = dds::Durability::kTransientLocal};
   /// Commands are not replayed to a daemon that starts later: volatile.
   dds::QosSpec command{.reliability = dds::Reliability::kReliable, .depth = 8};
+  /// Readers of the ros2: inputs. Best effort matches every ROS 2 writer (the drivers' sensor-data QoS is
+  /// best effort depth 5, the default reliable depth 10); depth 10 as ROS 2's default.
+  dds::QosSpec ros2_imu{.depth = 10};
+};
+
+/// ROS 2 IMU drivers as inputs (README.md, "ROS 2"): ROS 2 topic name (e.g. /imu/data) -> sensor id.
+struct Ros2InputConfig {
+  std::map<std::string, std::string> imu;             ///< sensor_msgs/msg/Imu topics
+  std::map<std::string, std::string> magnetic_field;  ///< sensor_msgs/msg/MagneticField topics (tesla)
 };
 
 struct ServerConfig {
@@ -84,6 +93,7 @@ struct ServerConfig {
   int domain = 0;                  ///< DDS domain id
   dds::TransportSpec transport;
   TopicsConfig topics;
+  Ros2InputConfig ros2;
   IngestConfig ingest;
   filters::FilterParams filter;  ///< default filter of every segment
   SkeletonConfig skeleton;
