@@ -31,6 +31,34 @@ function(mocap_add_test name label)
   add_dependencies(mocap_tests_${label} ${name})
 endfunction()
 
+# Cyclone DDS from Debian (cyclonedds-dev, cyclonedds-tools' idlc): the DDS implementation this project did not
+# write, for the interop tests of tests/reliability and tests/ros2. Without it they fail under CI=true and
+# skip elsewhere (MOCAP_REQUIRE), like missing data.
+find_package(CycloneDDS QUIET)
+if(CycloneDDS_FOUND)
+  enable_language(C)
+else()
+  message(STATUS "Cyclone DDS not found: the Cyclone interop tests fail under CI=true (apt-get install cyclonedds-dev cyclonedds-tools)")
+endif()
+
+# mocap_add_cyclone_program(NAME OUT_VAR SOURCE IDL_DIR IDL_FILES...): a C program of Cyclone DDS with the
+# types idlc makes of the IDL files (final, XCDR1, no type information: what Fast DDS 2.9 speaks). OUT_VAR is
+# set to its path for the tests, or to "" without Cyclone DDS.
+function(mocap_add_cyclone_program name out_var source idl_dir)
+  if(NOT CycloneDDS_FOUND)
+    set(${out_var} "" PARENT_SCOPE)
+    return()
+  endif()
+  set(idl_paths)
+  foreach(idl ${ARGN})
+    list(APPEND idl_paths ${idl_dir}/${idl})
+  endforeach()
+  idlc_generate(TARGET ${name}_types FILES ${idl_paths} INCLUDES ${idl_dir} DEFAULT_EXTENSIBILITY final NO_TYPE_INFO)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${name}_types CycloneDDS::ddsc mocap::warnings)
+  set(${out_var} "$<TARGET_FILE:${name}>" PARENT_SCOPE)
+endfunction()
+
 add_subdirectory(filters)
 add_subdirectory(clients)
 if(MOCAP_BUILD_SERVER)
@@ -43,4 +71,5 @@ if(MOCAP_BUILD_SERVER)
   add_subdirectory(web)
   add_subdirectory(deploy)
   add_subdirectory(reliability)
+  add_subdirectory(ros2)
 endif()

@@ -157,6 +157,16 @@ class Chain {
   std::vector<std::unique_ptr<ChildProcess>> records_;
 };
 
+/// The first `rows` data lines of a BROAD trial (with its header) as a new file.
+inline std::filesystem::path head_of(const std::filesystem::path& trial, std::size_t rows,
+                                     const std::filesystem::path& out) {
+  std::ifstream in(trial);
+  std::ofstream o(out);
+  std::string line;
+  for (std::size_t i = 0; i <= rows && std::getline(in, line); ++i) o << line << '\n';
+  return out;
+}
+
 /// mocap-eval --out on `trial` with the filter of config/broad_replay.yaml (its defaults): the offline
 /// estimate, the reference for what mocapd must publish.
 inline std::filesystem::path evaluate_offline(const std::filesystem::path& trial,

@@ -43,16 +43,6 @@ std::optional<mocap::ServerStatus> await_status(int domain, const std::string& c
   return last;
 }
 
-/// The first `rows` data lines of a BROAD trial (with its header) as a new file.
-std::filesystem::path head_of(const std::filesystem::path& trial, std::size_t rows,
-                              const std::filesystem::path& out) {
-  std::ifstream in(trial);
-  std::ofstream o(out);
-  std::string line;
-  for (std::size_t i = 0; i <= rows && std::getline(in, line); ++i) o << line << '\n';
-  return out;
-}
-
 class Pipeline : public ::testing::Test {
  protected:
   void SetUp() override {

@@ -4,19 +4,11 @@
 # 60-second version in "reliability").
 set(reliability_programs mocapd mocap-echo mocap-command mocap-record mocap-replay mocap-sim mocap-web mocap-eval)
 
-# The hostile writer: Cyclone DDS from Debian (cyclonedds-dev, cyclonedds-tools' idlc) with unbounded types.
-# Without it the interop test fails under CI=true and skips elsewhere (MOCAP_REQUIRE), like missing data.
-find_package(CycloneDDS QUIET)
-if(CycloneDDS_FOUND)
-  enable_language(C)
-  idlc_generate(TARGET mocap_unbounded_types FILES ${CMAKE_CURRENT_SOURCE_DIR}/cyclone/unbounded_mocap.idl NO_TYPE_INFO)
-  add_executable(mocap_hostile_writer cyclone/hostile_writer.c)
-  target_link_libraries(mocap_hostile_writer PRIVATE mocap_unbounded_types CycloneDDS::ddsc mocap::warnings)
+# The hostile writer: Cyclone DDS with unbounded types (tests/CMakeLists.txt finds Cyclone DDS).
+mocap_add_cyclone_program(mocap_hostile_writer hostile_writer_exe cyclone/hostile_writer.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/cyclone unbounded_mocap.idl)
+if(hostile_writer_exe)
   list(APPEND reliability_programs mocap_hostile_writer)
-  set(hostile_writer_exe "$<TARGET_FILE:mocap_hostile_writer>")
-else()
-  message(STATUS "Cyclone DDS not found: CycloneInterop fails under CI=true (apt-get install cyclonedds-dev cyclonedds-tools)")
-  set(hostile_writer_exe "")
 endif()
 
 mocap_add_test(mocap_reliability_tests reliability TIMEOUT 180

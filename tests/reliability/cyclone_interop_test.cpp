@@ -10,26 +10,12 @@
 #include <cstdlib>
 #include <optional>
 #include <string>
-#include <string_view>
 
+#include "cyclone.hpp"
 #include "reliability_support.hpp"
 
 namespace mocap::test {
 namespace {
-
-/// Cyclone DDS on loopback only, unicast discovery to 127.0.0.1 (toolchain.md §9).
-constexpr const char* kCycloneUri =
-    "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
-    "<AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
-    "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>";
-
-/// Why the Cyclone DDS writer cannot run (not built: cyclonedds-dev missing at configure time), or nullopt.
-std::optional<std::string> hostile_writer_missing() {
-  if (std::string_view(MOCAP_HOSTILE_WRITER_EXE).empty())
-    return "Cyclone DDS not found when configuring: apt-get install cyclonedds-dev cyclonedds-tools "
-           "(scripts/install-deps.sh), then configure again";
-  return std::nullopt;
-}
 
 /// Runs the Cyclone writer for `args` to its end; its exit code.
 std::optional<int> run_hostile_writer(const std::vector<std::string>& args,
@@ -44,7 +30,7 @@ std::optional<int> run_hostile_writer(const std::vector<std::string>& args,
 }
 
 TEST(CycloneInterop, OverlongKeysAndNamesAbortNothing) {
-  MOCAP_REQUIRE(hostile_writer_missing());
+  MOCAP_REQUIRE(cyclone_program_missing(MOCAP_HOSTILE_WRITER_EXE));
   ScratchDir dir;
   const int domain = reliability_domain(27);
   const std::string config_path = write_config(
