@@ -274,8 +274,7 @@ TEST(Ros2Topics, CycloneImuDriverIntoMocapdEqualsOfflineEvaluation) {
   MOCAP_REQUIRE(cyclone_program_missing(MOCAP_ROS2_IMU_WRITER_EXE));
   MOCAP_REQUIRE(broad_missing("02_undisturbed_slow_rotation_B.csv"));
   ScratchDir dir;
-  constexpr std::size_t kRows = 8000;
-  const auto trial = head_of(broad_dir() / "02_undisturbed_slow_rotation_B.csv", kRows, dir.path() / "short.csv");
+  const auto trial = broad_dir() / "02_undisturbed_slow_rotation_B.csv";
   // config/broad_replay.yaml on UDP, its sensor "broad" fed by two ROS 2 topics, read without loss.
   const std::string config_path = rewrite_config(kReplayConfig, dir.path() / "ros2_input.yaml", [](std::string& line) {
     if (line == "  transport: shm") line = kUdpLoopback;
@@ -292,7 +291,7 @@ TEST(Ros2Topics, CycloneImuDriverIntoMocapdEqualsOfflineEvaluation) {
 
   // What the driver publishes: the trial's samples, the field in tesla.
   const auto rows = clients::read_trial_csv(trial).rows;
-  ASSERT_EQ(rows.size(), kRows);
+  const std::size_t count = rows.size();
   const auto samples = dir.path() / "samples.txt";
   {
     std::ofstream out(samples);
@@ -310,7 +309,7 @@ TEST(Ros2Topics, CycloneImuDriverIntoMocapdEqualsOfflineEvaluation) {
 
   Chain chain(dir, ros2_domain(1), config_path);
   chain.start_daemon();
-  auto& record = chain.start_record("imu", kRows);
+  auto& record = chain.start_record("imu", count);
   std::string writer_output;
   const auto started = std::chrono::steady_clock::now();
   ASSERT_EQ(run_cyclone({MOCAP_ROS2_IMU_WRITER_EXE, std::to_string(ros2_domain(1)), "/broad/imu", "/broad/mag",
@@ -323,7 +322,7 @@ TEST(Ros2Topics, CycloneImuDriverIntoMocapdEqualsOfflineEvaluation) {
   chain.stop_daemon();
   const double worst = expect_same_orientations(chain.recorded("imu"), evaluate_offline(trial, dir.path()), 1e-9);
   std::printf("%zu samples from Cyclone DDS over ROS 2 topics in %.2f s: largest difference to offline %.3g\n",
-              kRows, seconds, worst);
+              count, seconds, worst);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "ros2_input.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "Imu_PubSubTypes.h"
@@ -15,8 +16,9 @@ namespace fdds = eprosima::fastdds::dds;
 
 namespace {
 
-/// Fields kept per sensor: a magnetometer faster than its Imu topic keeps only this many, the newest.
-constexpr std::size_t kFieldsKept = 64;
+/// Fields kept per sensor, the newest: about a second of a magnetometer at 1 kHz that is ahead of its Imu
+/// topic (a driver that writes a burst of fields first, or an Imu reader that has fallen behind).
+constexpr std::size_t kFieldsKept = 1024;
 
 }  // namespace
 
@@ -48,10 +50,10 @@ void Ros2Input::attach(fdds::WaitSet& waitset) {
 
 const Ros2Input::Field* Ros2Input::field_for(Input& input, std::int64_t stamp_ns) const {
   // Fields arrive in stamp order from one driver; the last one not after the sample is its field.
-  std::size_t newest = input.fields.size();
-  for (std::size_t i = 0; i < input.fields.size() && input.fields[i].stamp_ns <= stamp_ns; ++i) newest = i;
-  if (newest == input.fields.size()) return nullptr;
-  input.fields.erase(input.fields.begin(), input.fields.begin() + static_cast<std::ptrdiff_t>(newest));
+  const auto after = std::upper_bound(input.fields.begin(), input.fields.end(), stamp_ns,
+                                      [](std::int64_t stamp, const Field& f) { return stamp < f.stamp_ns; });
+  if (after == input.fields.begin()) return nullptr;
+  input.fields.erase(input.fields.begin(), after - 1);
   const Field& field = input.fields.front();
   return stamp_ns - field.stamp_ns <= pair_window_ns_ ? &field : nullptr;
 }

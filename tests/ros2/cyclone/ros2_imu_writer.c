@@ -18,7 +18,7 @@
 #include "MagneticField_.h"
 #include "dds/dds.h"
 
-#define BATCH 32
+#define BATCH 500  // below mocapd's fields kept per sensor (ros2_input.cpp)
 
 static int check(dds_return_t rc, const char* what) {
   if (rc >= 0) return 0;
@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
   sensor_msgs_msg_dds__MagneticField_ field;
   memset(&field, 0, sizeof field);
   field.header_.frame_id_ = "imu_link";
-  struct Row rows[BATCH];
+  static struct Row rows[BATCH];
   unsigned long written = 0;
   int eof = 0;
   while (rc == 0 && !eof) {
