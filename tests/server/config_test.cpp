@@ -3,8 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -336,6 +338,38 @@ INSTANTIATE_TEST_SUITE_P(
         BadText{"scalar_document", "hello\n", 1, "", "expected a mapping, not a single value"},
         BadText{"undefined_alias", "server: *nowhere\n" + kSkeleton, 1, "", "YAML syntax"}),
     [](const ::testing::TestParamInfo<BadText>& p) { return std::string(p.param.name); });
+
+// The ros2: inputs (README.md, "ROS 2"): ROS 2 topic names, configured sensors, one topic of each per sensor.
+INSTANTIATE_TEST_SUITE_P(
+    Ros2Inputs, BadConfigText,
+    ::testing::Values(
+        BadText{"ros2_topic_without_slash", kSkeleton + "ros2:\n  imu: { imu/data: imu-01 }\n", 5,
+                "ros2.imu.imu/data", "expected a ROS 2 topic such as /imu/data"},
+        BadText{"ros2_topic_with_dash", kSkeleton + "ros2:\n  imu: { /imu-01/data: imu-01 }\n", 5,
+                "ros2.imu./imu-01/data", "has a character other than"},
+        BadText{"ros2_unknown_sensor", kSkeleton + "ros2:\n  imu: { /imu/data: imu-99 }\n", 5,
+                "ros2.imu./imu/data", "unknown sensor 'imu-99'"},
+        BadText{"ros2_two_topics_one_sensor",
+                kSkeleton + "ros2:\n  imu: { /a: imu-01, /b: imu-01 }\n", 5, "ros2.imu./b",
+                "already has topic '/a'"},
+        BadText{"ros2_field_without_imu", kSkeleton + "ros2:\n  magnetic_field: { /imu/mag: imu-01 }\n", 5,
+                "ros2.magnetic_field./imu/mag", "has no ros2.imu topic"},
+        BadText{"ros2_unknown_key", kSkeleton + "ros2:\n  gps: {}\n", 5, "ros2.gps", "unknown key"},
+        BadText{"ros2_imu_qos", kSkeleton + "topics:\n  ros2_imu: { depth: 0 }\n", 5, "topics.ros2_imu.depth",
+                "must be an integer in 1..10000"}),
+    [](const ::testing::TestParamInfo<BadText>& p) { return std::string(p.param.name); });
+
+TEST(ConfigValues, Ros2InputsMapTopicsToSensors) {
+  const auto config = load_config_text(kSkeleton + "ros2:\n  imu: { /imu/data: imu-01 }\n"
+                                        "  magnetic_field: { /imu/mag: imu-01 }\n", "ros2.yaml");
+  EXPECT_EQ(config.ros2.imu, (std::map<std::string, std::string>{{"/imu/data", "imu-01"}}));
+  EXPECT_EQ(config.ros2.magnetic_field, (std::map<std::string, std::string>{{"/imu/mag", "imu-01"}}));
+  // Best effort by default: a reader that matches every ROS 2 writer.
+  EXPECT_EQ(config.topics.ros2_imu.reliability, dds::Reliability::kBestEffort);
+  EXPECT_EQ(config.topics.ros2_imu.depth, 10);
+  const auto lines = describe_config(config);
+  EXPECT_NE(std::find(lines.begin(), lines.end(), "ros2.imu./imu/data = imu-01"), lines.end());
+}
 
 TEST(ConfigRanges, BoundsAreAccepted) {
   const auto low =
