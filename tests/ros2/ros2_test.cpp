@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
 // Label "dds": the ROS 2 topics proven with a DDS implementation this project did not write. Cyclone DDS
 // programs (cyclone/, C types made by idlc from the same idl/ros2 files) stand for ROS 2 nodes, over UDP on
-// 127.0.0.1 (shared memory does not interoperate; toolchain.md §9), domains 10..29:
+// 127.0.0.1 (shared memory does not interoperate; toolchain.md §9), domains 10..30:
 // - a subscriber decodes rt/tf, rt/actor1/joint_states and every rt/actor1/<segment>/imu from mocap-ros2
 //   while mocap-sim runs, and rt/tf_static as a late joiner; the values are judged against the YAML;
 // - an IMU driver publishes sensor_msgs/Imu + MagneticField of a BROAD trial into mocapd, whose estimate
-//   equals mocap-eval's offline one for the same samples.
+//   equals mocap-eval's offline one for the same samples;
+// - and (Fast DDS alone, on shared memory) Imu messages go through mocap/imu's ingest checks and counters.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -21,14 +22,21 @@
 #include <string>
 #include <vector>
 
+#include "Imu_PubSubTypes.h"
+#include "ServerStatusPubSubTypes.h"
 #include "child_process.hpp"
 #include "config_rewrite.hpp"
 #include "cyclone.hpp"
 #include "dds_test_support.hpp"
 #include "mocap/clients/trial_csv.hpp"
+#include "mocap/dds/participant.hpp"
+#include "mocap/dds/take.hpp"
+#include "mocap/dds/topics.hpp"
 #include "mocap/filters/euler.hpp"
 #include "mocap/ros2/actor_messages.hpp"
 #include "mocap/server/config.hpp"
+#include "mocap/server/dds/ros2_wire.hpp"
+#include "mocap/server/dds/wire.hpp"
 #include "required_data.hpp"
 
 namespace mocap::test {
@@ -39,8 +47,9 @@ using namespace std::chrono_literals;
 const std::string kFullBody = std::string(MOCAP_CONFIG_DIR) + "/full_body.yaml";
 constexpr const char* kUdpLoopback = "  transport: udp\n  udp: { interfaces: [127.0.0.1], initial_peers: [127.0.0.1] }";
 
-/// Test `index` (0..1) gets domains 10 + 10 index .. + 9; the pid picks one, so two build trees rarely meet.
-int ros2_domain(int index) { return 10 + 10 * index + static_cast<int>(getpid() % 10); }
+/// Test `index` (0..2) gets domains 10 + 7 index .. + 6 (10..30); the pid picks one, so two build trees
+/// rarely meet.
+int ros2_domain(int index) { return 10 + 7 * index + static_cast<int>(getpid() % 7); }
 
 std::int64_t realtime_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -323,6 +332,69 @@ TEST(Ros2Topics, CycloneImuDriverIntoMocapdEqualsOfflineEvaluation) {
   const double worst = expect_same_orientations(chain.recorded("imu"), evaluate_offline(trial, dir.path()), 1e-9);
   std::printf("%zu samples from Cyclone DDS over ROS 2 topics in %.2f s: largest difference to offline %.3g\n",
               count, seconds, worst);
+}
+
+TEST(Ros2Topics, ImuMessagesGoThroughTheIngestChecks) {
+  ScratchDir dir;
+  const int domain = ros2_domain(2);
+  const std::string config_path = rewrite_config(kFullBody, dir.path() / "ros2_ingest.yaml", [](std::string& line) {
+    if (line.starts_with("  imu:")) {
+      std::string lossless = "  ros2_imu:";
+      make_lossless(lossless);
+      line += "\n" + lossless;
+    }
+    if (line.starts_with("filter:")) line += "\nros2:\n  imu: { /imu_01/data: imu-01 }";
+  });
+  const auto config = server::load_config(config_path);
+  ChildProcess daemon({MOCAPD_EXE, "--config", config_path, "--domain", std::to_string(domain),
+                       "--calibration-file", (dir.path() / "calibration.yaml").string()},
+                      dir.path() / "mocapd.log");
+  dds::Participant participant(domain, config.transport, "ros2-ingest-test");
+  auto* writer =
+      participant.make_writer<sensor_msgs::msg::dds_::Imu_PubSubType>("rt/imu_01/data", config.topics.ros2_imu);
+  auto* statuses = participant.make_reader<mocap::ServerStatusPubSubType>(dds::kStatusTopic, config.topics.status);
+  ASSERT_TRUE(dds::wait_for_readers(*writer, 1, 20s)) << daemon.output();
+
+  server::ros2::Imu imu;
+  imu.linear_acceleration_(server::to_ros2(Eigen::Vector3d(0, 0, 9.81)));
+  std::int64_t stamp = 1'000'000'000;
+  const auto write = [&](std::int64_t at) {
+    imu.header_().stamp_(server::to_ros2_time(at));
+    ASSERT_TRUE(writer->write(&imu));
+  };
+  for (int i = 0; i < 100; ++i) write(stamp += 10'000'000);
+  imu.angular_velocity_covariance_()[0] = -1.0;  // "no angular velocity"
+  for (int i = 0; i < 3; ++i) write(stamp + 10'000'000 * (i + 1));
+  imu.angular_velocity_covariance_()[0] = 0.0;
+  imu.angular_velocity_(server::to_ros2(Eigen::Vector3d(100, 0, 0)));  // above ingest.gyro_max
+  for (int i = 0; i < 2; ++i) write(stamp + 10'000'000 * (i + 1));
+  imu.angular_velocity_(server::to_ros2(Eigen::Vector3d(0, 0, 0)));
+  write(stamp);  // the last accepted stamp again
+
+  std::optional<mocap::SensorStatus> seen;
+  const auto counted = [&](const mocap::SensorStatus& s) {
+    return s.accepted() == 100 && s.rejected_non_finite() == 3 && s.rejected_out_of_range() == 2 &&
+           s.rejected_stamp_order() == 1;
+  };
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  dds::take_loop<mocap::ServerStatus>(
+      *statuses, nullptr,
+      [&] { return (seen && counted(*seen)) || std::chrono::steady_clock::now() > deadline; },
+      [&](const mocap::ServerStatus& status, const auto&) {
+        for (const auto& s : status.sensors()) {
+          if (server::view(s.sensor_id()) == "imu-01") seen = s;
+        }
+      });
+  ASSERT_TRUE(seen) << daemon.output();
+  EXPECT_TRUE(counted(*seen)) << "accepted " << seen->accepted() << ", non-finite " << seen->rejected_non_finite()
+                              << ", out of range " << seen->rejected_out_of_range() << ", stamp order "
+                              << seen->rejected_stamp_order() << "\n"
+                              << daemon.output();
+  // The writer's sequence numbers run without a gap: nothing counted as lost.
+  EXPECT_EQ(seen->sequence_gaps(), 0U);
+  EXPECT_FALSE(server::view(seen->last_error()).empty());
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.wait(15s), 0) << daemon.output();
 }
 
 }  // namespace
