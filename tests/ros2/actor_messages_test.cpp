@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // mocap-ros2's messages without DDS (mocap/ros2/actor_messages.hpp): names, frames, REP-103, joint order,
 // the realtime stamps; and the ROS 2 names and conversions mocapd's ROS 2 inputs use.
+#include "mocap/ros2/actor_messages.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +11,6 @@
 
 #include "mocap/filters/euler.hpp"
 #include "mocap/filters/quaternion.hpp"
-#include "mocap/ros2/actor_messages.hpp"
 #include "mocap/ros2/realtime_stamps.hpp"
 #include "mocap/server/config.hpp"
 #include "mocap/server/dds/ros2_wire.hpp"

@@ -45,7 +45,8 @@ namespace {
 using namespace std::chrono_literals;
 
 const std::string kFullBody = std::string(MOCAP_CONFIG_DIR) + "/full_body.yaml";
-constexpr const char* kUdpLoopback = "  transport: udp\n  udp: { interfaces: [127.0.0.1], initial_peers: [127.0.0.1] }";
+constexpr const char* kUdpLoopback =
+    "  transport: udp\n  udp: { interfaces: [127.0.0.1], initial_peers: [127.0.0.1] }";
 
 /// Test `index` (0..2) gets domains 10 + 7 index .. + 6 (10..30); the pid picks one, so two build trees
 /// rarely meet.
@@ -145,7 +146,8 @@ Decoded decode(const std::string& output) {
 
 /// A calibration file that calibrates every sensor of `config` with the identity mounting: every segment is
 /// calibrated from the first sample on, without the pose and the bend (docs/skeleton.md).
-std::filesystem::path identity_calibration(const server::ServerConfig& config, const std::filesystem::path& out) {
+std::filesystem::path identity_calibration(const server::ServerConfig& config,
+                                           const std::filesystem::path& out) {
   std::ofstream o(out);
   o << "pose: \"npose\"\nheading_deg: 0\nmountings:\n";
   for (const auto& s : config.skeleton.segments) o << "  \"" << s.sensor << "\": [1, 0, 0, 0]\n";
@@ -168,12 +170,13 @@ TEST(Ros2Topics, CycloneSubscriberDecodesTfJointStatesImuAndLateTfStatic) {
   const std::string config_path = config_with(kFullBody, kUdpLoopback, dir.path() / "full_body_udp.yaml");
   const auto config = server::load_config(config_path);
   const auto calibration = identity_calibration(config, dir.path() / "calibration.yaml");
-  ChildProcess daemon({MOCAPD_EXE, "--config", config_path, "--domain", domain, "--calibration-file",
-                       calibration.string()},
-                      dir.path() / "mocapd.log");
+  ChildProcess daemon(
+      {MOCAPD_EXE, "--config", config_path, "--domain", domain, "--calibration-file", calibration.string()},
+      dir.path() / "mocapd.log");
   const auto ready = dir.path() / "ros2.ready";
-  ChildProcess bridge({MOCAP_ROS2_EXE, "--config", config_path, "--domain", domain, "--ready-file", ready.string()},
-                      dir.path() / "mocap-ros2.log");
+  ChildProcess bridge(
+      {MOCAP_ROS2_EXE, "--config", config_path, "--domain", domain, "--ready-file", ready.string()},
+      dir.path() / "mocap-ros2.log");
   ASSERT_TRUE(wait_for_file(ready, 20s)) << bridge.output() << daemon.output();
   ChildProcess sim({MOCAP_SIM_EXE, "--config", config_path, "--domain", domain, "--speed", "1"},
                    dir.path() / "sim.log");
@@ -182,12 +185,14 @@ TEST(Ros2Topics, CycloneSubscriberDecodesTfJointStatesImuAndLateTfStatic) {
   std::vector<std::string> argv{MOCAP_ROS2_READER_EXE, "live", domain, "actor1", std::to_string(kMessages)};
   for (const auto& s : config.skeleton.segments) argv.push_back(s.name);
   std::string live_output;
-  ASSERT_EQ(run_cyclone(argv, dir.path() / "reader-live.log", live_output), 0) << live_output << bridge.output();
+  ASSERT_EQ(run_cyclone(argv, dir.path() / "reader-live.log", live_output), 0)
+      << live_output << bridge.output();
   const std::int64_t received_at = realtime_ns();
   // A late joiner: rt/tf_static was written once, when mocap-ros2 started.
   std::string static_output;
-  ASSERT_EQ(run_cyclone({MOCAP_ROS2_READER_EXE, "static", domain}, dir.path() / "reader-static.log", static_output),
-            0)
+  ASSERT_EQ(
+      run_cyclone({MOCAP_ROS2_READER_EXE, "static", domain}, dir.path() / "reader-static.log", static_output),
+      0)
       << static_output;
   const Decoded live = decode(live_output);
   const Decoded late = decode(static_output);
@@ -285,15 +290,17 @@ TEST(Ros2Topics, CycloneImuDriverIntoMocapdEqualsOfflineEvaluation) {
   ScratchDir dir;
   const auto trial = broad_dir() / "02_undisturbed_slow_rotation_B.csv";
   // config/broad_replay.yaml on UDP, its sensor "broad" fed by two ROS 2 topics, read without loss.
-  const std::string config_path = rewrite_config(kReplayConfig, dir.path() / "ros2_input.yaml", [](std::string& line) {
-    if (line == "  transport: shm") line = kUdpLoopback;
-    if (line.starts_with("  imu:")) {
-      std::string lossless = "  ros2_imu:";
-      make_lossless(lossless);
-      line += "\n" + lossless;
-    }
-    if (line.starts_with("filter:")) line += "\nros2:\n  imu: { /broad/imu: broad }\n  magnetic_field: { /broad/mag: broad }";
-  });
+  const std::string config_path =
+      rewrite_config(kReplayConfig, dir.path() / "ros2_input.yaml", [](std::string& line) {
+        if (line == "  transport: shm") line = kUdpLoopback;
+        if (line.starts_with("  imu:")) {
+          std::string lossless = "  ros2_imu:";
+          make_lossless(lossless);
+          line += "\n" + lossless;
+        }
+        if (line.starts_with("filter:"))
+          line += "\nros2:\n  imu: { /broad/imu: broad }\n  magnetic_field: { /broad/mag: broad }";
+      });
   const auto config = server::load_config(config_path);
   ASSERT_EQ(config.ros2.imu.size(), 1U);
   ASSERT_EQ(config.topics.ros2_imu.history, dds::History::kKeepAll);
@@ -309,9 +316,9 @@ TEST(Ros2Topics, CycloneImuDriverIntoMocapdEqualsOfflineEvaluation) {
       const auto& s = r.sample;
       const Eigen::Vector3d tesla = s.mag_S * 1e-6;
       std::snprintf(line, sizeof line, "%lld %lld %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n",
-                    static_cast<long long>(s.stamp_ns / 1'000'000'000), static_cast<long long>(s.stamp_ns % 1'000'000'000),
-                    s.gyr_S.x(), s.gyr_S.y(), s.gyr_S.z(), s.acc_S.x(), s.acc_S.y(), s.acc_S.z(), tesla.x(), tesla.y(),
-                    tesla.z());
+                    static_cast<long long>(s.stamp_ns / 1'000'000'000),
+                    static_cast<long long>(s.stamp_ns % 1'000'000'000), s.gyr_S.x(), s.gyr_S.y(), s.gyr_S.z(),
+                    s.acc_S.x(), s.acc_S.y(), s.acc_S.z(), tesla.x(), tesla.y(), tesla.z());
       out << line;
     }
   }
@@ -321,38 +328,42 @@ TEST(Ros2Topics, CycloneImuDriverIntoMocapdEqualsOfflineEvaluation) {
   auto& record = chain.start_record("imu", count);
   std::string writer_output;
   const auto started = std::chrono::steady_clock::now();
-  ASSERT_EQ(run_cyclone({MOCAP_ROS2_IMU_WRITER_EXE, std::to_string(ros2_domain(1)), "/broad/imu", "/broad/mag",
-                         samples.string()},
+  ASSERT_EQ(run_cyclone({MOCAP_ROS2_IMU_WRITER_EXE, std::to_string(ros2_domain(1)), "/broad/imu",
+                         "/broad/mag", samples.string()},
                         dir.path() / "writer.log", writer_output),
             0)
       << writer_output << chain.daemon().output();
   ASSERT_EQ(record.wait(60s), 0) << record.output();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   chain.stop_daemon();
-  const double worst = expect_same_orientations(chain.recorded("imu"), evaluate_offline(trial, dir.path()), 1e-9);
-  std::printf("%zu samples from Cyclone DDS over ROS 2 topics in %.2f s: largest difference to offline %.3g\n",
-              count, seconds, worst);
+  const double worst =
+      expect_same_orientations(chain.recorded("imu"), evaluate_offline(trial, dir.path()), 1e-9);
+  std::printf(
+      "%zu samples from Cyclone DDS over ROS 2 topics in %.2f s: largest difference to offline %.3g\n", count,
+      seconds, worst);
 }
 
 TEST(Ros2Topics, ImuMessagesGoThroughTheIngestChecks) {
   ScratchDir dir;
   const int domain = ros2_domain(2);
-  const std::string config_path = rewrite_config(kFullBody, dir.path() / "ros2_ingest.yaml", [](std::string& line) {
-    if (line.starts_with("  imu:")) {
-      std::string lossless = "  ros2_imu:";
-      make_lossless(lossless);
-      line += "\n" + lossless;
-    }
-    if (line.starts_with("filter:")) line += "\nros2:\n  imu: { /imu_01/data: imu-01 }";
-  });
+  const std::string config_path =
+      rewrite_config(kFullBody, dir.path() / "ros2_ingest.yaml", [](std::string& line) {
+        if (line.starts_with("  imu:")) {
+          std::string lossless = "  ros2_imu:";
+          make_lossless(lossless);
+          line += "\n" + lossless;
+        }
+        if (line.starts_with("filter:")) line += "\nros2:\n  imu: { /imu_01/data: imu-01 }";
+      });
   const auto config = server::load_config(config_path);
   ChildProcess daemon({MOCAPD_EXE, "--config", config_path, "--domain", std::to_string(domain),
                        "--calibration-file", (dir.path() / "calibration.yaml").string()},
                       dir.path() / "mocapd.log");
   dds::Participant participant(domain, config.transport, "ros2-ingest-test");
-  auto* writer =
-      participant.make_writer<sensor_msgs::msg::dds_::Imu_PubSubType>("rt/imu_01/data", config.topics.ros2_imu);
-  auto* statuses = participant.make_reader<mocap::ServerStatusPubSubType>(dds::kStatusTopic, config.topics.status);
+  auto* writer = participant.make_writer<sensor_msgs::msg::dds_::Imu_PubSubType>("rt/imu_01/data",
+                                                                                 config.topics.ros2_imu);
+  auto* statuses =
+      participant.make_reader<mocap::ServerStatusPubSubType>(dds::kStatusTopic, config.topics.status);
   ASSERT_TRUE(dds::wait_for_readers(*writer, 1, 20s)) << daemon.output();
 
   server::ros2::Imu imu;
@@ -386,8 +397,9 @@ TEST(Ros2Topics, ImuMessagesGoThroughTheIngestChecks) {
         }
       });
   ASSERT_TRUE(seen) << daemon.output();
-  EXPECT_TRUE(counted(*seen)) << "accepted " << seen->accepted() << ", non-finite " << seen->rejected_non_finite()
-                              << ", out of range " << seen->rejected_out_of_range() << ", stamp order "
+  EXPECT_TRUE(counted(*seen)) << "accepted " << seen->accepted() << ", non-finite "
+                              << seen->rejected_non_finite() << ", out of range "
+                              << seen->rejected_out_of_range() << ", stamp order "
                               << seen->rejected_stamp_order() << "\n"
                               << daemon.output();
   // The writer's sequence numbers run without a gap: nothing counted as lost.

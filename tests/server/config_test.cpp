@@ -349,9 +349,8 @@ INSTANTIATE_TEST_SUITE_P(
                 "ros2.imu./imu-01/data", "has a character other than"},
         BadText{"ros2_unknown_sensor", kSkeleton + "ros2:\n  imu: { /imu/data: imu-99 }\n", 5,
                 "ros2.imu./imu/data", "unknown sensor 'imu-99'"},
-        BadText{"ros2_two_topics_one_sensor",
-                kSkeleton + "ros2:\n  imu: { /a: imu-01, /b: imu-01 }\n", 5, "ros2.imu./b",
-                "already has topic '/a'"},
+        BadText{"ros2_two_topics_one_sensor", kSkeleton + "ros2:\n  imu: { /a: imu-01, /b: imu-01 }\n", 5,
+                "ros2.imu./b", "already has topic '/a'"},
         BadText{"ros2_field_without_imu", kSkeleton + "ros2:\n  magnetic_field: { /imu/mag: imu-01 }\n", 5,
                 "ros2.magnetic_field./imu/mag", "has no ros2.imu topic"},
         BadText{"ros2_unknown_key", kSkeleton + "ros2:\n  gps: {}\n", 5, "ros2.gps", "unknown key"},
@@ -360,8 +359,10 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<BadText>& p) { return std::string(p.param.name); });
 
 TEST(ConfigValues, Ros2InputsMapTopicsToSensors) {
-  const auto config = load_config_text(kSkeleton + "ros2:\n  imu: { /imu/data: imu-01 }\n"
-                                        "  magnetic_field: { /imu/mag: imu-01 }\n", "ros2.yaml");
+  const auto config = load_config_text(kSkeleton +
+                                           "ros2:\n  imu: { /imu/data: imu-01 }\n"
+                                           "  magnetic_field: { /imu/mag: imu-01 }\n",
+                                       "ros2.yaml");
   EXPECT_EQ(config.ros2.imu, (std::map<std::string, std::string>{{"/imu/data", "imu-01"}}));
   EXPECT_EQ(config.ros2.magnetic_field, (std::map<std::string, std::string>{{"/imu/mag", "imu-01"}}));
   // Best effort by default: a reader that matches every ROS 2 writer.

@@ -98,29 +98,30 @@ int publish(const mocap::server::ServerConfig& config, const Options& options) {
     }
     fdds::ConditionSeq active;
     waitset.wait(active, eprosima::fastrtps::Duration_t(0, 100'000'000));
-    mocap::dds::take_available<mocap::SkeletonFrame>(*frames, [&](const mocap::SkeletonFrame& f, const auto&) {
-      if (view(f.actor()) != config.skeleton.name) return;
-      if (!messages.matches(f)) {
-        if (mismatched++ == 0) {
-          spdlog::warn("frames of actor '{}' have other segments than {} describes: ignored",
-                       escaped(view(f.actor())), config.source);
-        }
-        return;
-      }
-      bool resynced = false;
-      const auto stamp = mocap::server::to_ros2_time(stamps.map(f.stamp_ns(), realtime_ns(), resynced));
-      if (resynced) spdlog::warn("the sensor clock jumped back: ROS 2 stamps follow it again");
-      messages.tf(f, stamp, transforms);
-      if (!transforms.transforms_().empty() && !tf->write(&transforms)) ++write_failures;
-      messages.joint_state(f, stamp, joint_state);
-      if (!joints->write(&joint_state)) ++write_failures;
-      for (std::size_t i = 0; i < messages.size(); ++i) {
-        if (!mocap::ros2::ActorMessages::published(f.segments()[i])) continue;
-        messages.imu(f.segments()[i], i, stamp, imu);
-        if (!imus[i]->write(&imu)) ++write_failures;
-      }
-      ++published;
-    });
+    mocap::dds::take_available<mocap::SkeletonFrame>(
+        *frames, [&](const mocap::SkeletonFrame& f, const auto&) {
+          if (view(f.actor()) != config.skeleton.name) return;
+          if (!messages.matches(f)) {
+            if (mismatched++ == 0) {
+              spdlog::warn("frames of actor '{}' have other segments than {} describes: ignored",
+                           escaped(view(f.actor())), config.source);
+            }
+            return;
+          }
+          bool resynced = false;
+          const auto stamp = mocap::server::to_ros2_time(stamps.map(f.stamp_ns(), realtime_ns(), resynced));
+          if (resynced) spdlog::warn("the sensor clock jumped back: ROS 2 stamps follow it again");
+          messages.tf(f, stamp, transforms);
+          if (!transforms.transforms_().empty() && !tf->write(&transforms)) ++write_failures;
+          messages.joint_state(f, stamp, joint_state);
+          if (!joints->write(&joint_state)) ++write_failures;
+          for (std::size_t i = 0; i < messages.size(); ++i) {
+            if (!mocap::ros2::ActorMessages::published(f.segments()[i])) continue;
+            messages.imu(f.segments()[i], i, stamp, imu);
+            if (!imus[i]->write(&imu)) ++write_failures;
+          }
+          ++published;
+        });
     if (options.count > 0 && published >= options.count) break;
     const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     if (published == 0 && options.timeout_s > 0.0 && waited > options.timeout_s) {
@@ -146,10 +147,11 @@ int main(int argc, char** argv) {
       "mocap-ros2: publish mocapd's skeleton frames as ROS 2 topics (no ROS installation needed): rt/tf "
       "(every calibrated segment), rt/tf_static (the bone ends), rt/<actor>/joint_states and "
       "rt/<actor>/<segment>/imu, in ROS 2's DDS types, QoS and REP-103 frames (README.md, \"ROS 2\")."};
-  program::add_conventions(app, "mocap-ros2",
-                           "Runs until SIGINT/SIGTERM/SIGHUP or --count. Exits 0 then, 4 when --timeout expired "
-                           "before the first frame, 2 when the actor or a segment cannot be part of a ROS 2 "
-                           "topic name.");
+  program::add_conventions(
+      app, "mocap-ros2",
+      "Runs until SIGINT/SIGTERM/SIGHUP or --count. Exits 0 then, 4 when --timeout expired "
+      "before the first frame, 2 when the actor or a segment cannot be part of a ROS 2 "
+      "topic name.");
   mocap::clients::DdsOptions dds_options;
   dds_options.add_to(app);
   Options options;

@@ -28,7 +28,7 @@ Ros2Input::Ros2Input(dds::Participant& participant, const ServerConfig& config)
     Input input;
     input.sensor = sensor;
     input.imu = participant.make_reader<sensor_msgs::msg::dds_::Imu_PubSubType>(ros2_dds_topic(topic),
-                                                                               config.topics.ros2_imu);
+                                                                                config.topics.ros2_imu);
     for (const auto& [field_topic, field_sensor] : config.ros2.magnetic_field) {
       if (field_sensor != sensor) continue;
       input.magnetic_field = participant.make_reader<sensor_msgs::msg::dds_::MagneticField_PubSubType>(

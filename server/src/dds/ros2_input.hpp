@@ -30,7 +30,8 @@ namespace mocap::server {
 
 class Ros2Input {
  public:
-  using OnSample = std::function<void(const std::string& sensor, std::uint32_t seq, const filters::ImuSample&)>;
+  using OnSample =
+      std::function<void(const std::string& sensor, std::uint32_t seq, const filters::ImuSample&)>;
 
   /// One reader per configured topic (topics.ros2_imu QoS); none without a ros2: section.
   Ros2Input(dds::Participant& participant, const ServerConfig& config);

@@ -28,8 +28,9 @@ ros2::Time to_ros2_time(std::int64_t ns) {
   constexpr std::int64_t kMax = std::numeric_limits<std::int32_t>::max();
   ros2::Time time;
   time.sec_(static_cast<std::int32_t>(std::clamp(sec, kMin, kMax)));
-  time.nanosec_(sec < kMin ? 0U : sec > kMax ? static_cast<std::uint32_t>(kNsPerS - 1)
-                                              : static_cast<std::uint32_t>(nanosec));
+  time.nanosec_(sec < kMin   ? 0U
+                : sec > kMax ? static_cast<std::uint32_t>(kNsPerS - 1)
+                             : static_cast<std::uint32_t>(nanosec));
   return time;
 }
 

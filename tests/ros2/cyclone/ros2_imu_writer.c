@@ -26,7 +26,8 @@ static int check(dds_return_t rc, const char* what) {
   return 3;
 }
 
-static dds_entity_t make_writer(dds_entity_t participant, const dds_topic_descriptor_t* type, const char* ros_topic) {
+static dds_entity_t make_writer(dds_entity_t participant, const dds_topic_descriptor_t* type,
+                                const char* ros_topic) {
   char name[512];
   snprintf(name, sizeof name, "rt/%s", ros_topic[0] == '/' ? ros_topic + 1 : ros_topic);
   const dds_entity_t topic = dds_create_topic(participant, type, name, NULL, NULL);
@@ -69,7 +70,8 @@ int main(int argc, char** argv) {
   const dds_entity_t participant = dds_create_participant((dds_domainid_t)atoi(argv[1]), NULL, NULL);
   if (check(participant, "participant") != 0) return 3;
   const dds_entity_t imu_writer = make_writer(participant, &sensor_msgs_msg_dds__Imu__desc, argv[2]);
-  const dds_entity_t mag_writer = make_writer(participant, &sensor_msgs_msg_dds__MagneticField__desc, argv[3]);
+  const dds_entity_t mag_writer =
+      make_writer(participant, &sensor_msgs_msg_dds__MagneticField__desc, argv[3]);
   if (check(imu_writer, "Imu writer") != 0 || check(mag_writer, "MagneticField writer") != 0) return 3;
   int rc = wait_matched(imu_writer);
   if (rc == 0) rc = wait_matched(mag_writer);
@@ -94,7 +96,8 @@ int main(int argc, char** argv) {
         break;
       }
       if (got != 11) {
-        fprintf(stderr, "ros2_imu_writer: %s: sample %lu: expected 11 numbers\n", argv[4], written + (unsigned long)n + 1);
+        fprintf(stderr, "ros2_imu_writer: %s: sample %lu: expected 11 numbers\n", argv[4],
+                written + (unsigned long)n + 1);
         return 2;
       }
       ++n;

@@ -37,8 +37,10 @@ static void print_transforms(const char* tag, int msg, const tf2_msgs_msg_dds__T
   for (uint32_t i = 0; i < m->transforms_._length; ++i) {
     const geometry_msgs_msg_dds__TransformStamped_* t = &m->transforms_._buffer[i];
     const geometry_msgs_msg_dds__Transform_* x = &t->transform_;
-    if (msg >= 0) printf("%s %d ", tag, msg);
-    else printf("%s ", tag);
+    if (msg >= 0)
+      printf("%s %d ", tag, msg);
+    else
+      printf("%s ", tag);
     printf("%d %u %s %s %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", t->header_.stamp_.sec_,
            t->header_.stamp_.nanosec_, t->header_.frame_id_, t->child_frame_id_, x->translation_.x_,
            x->translation_.y_, x->translation_.z_, x->rotation_.x_, x->rotation_.y_, x->rotation_.z_,
@@ -123,15 +125,20 @@ int main(int argc, char** argv) {
   const int count = live ? atoi(argv[4]) : 1;
   char name[512];
   if (live) {
-    subs[n++] = (struct Subscription){KIND_TF, NULL, make_reader(participant, &tf2_msgs_msg_dds__TFMessage__desc, "rt/tf", 0), 0};
+    subs[n++] = (struct Subscription){
+        KIND_TF, NULL, make_reader(participant, &tf2_msgs_msg_dds__TFMessage__desc, "rt/tf", 0), 0};
     snprintf(name, sizeof name, "rt/%s/joint_states", argv[3]);
-    subs[n++] = (struct Subscription){KIND_JOINTS, NULL, make_reader(participant, &sensor_msgs_msg_dds__JointState__desc, name, 0), 0};
+    subs[n++] = (struct Subscription){
+        KIND_JOINTS, NULL, make_reader(participant, &sensor_msgs_msg_dds__JointState__desc, name, 0), 0};
     for (int i = 5; i < argc; ++i) {
       snprintf(name, sizeof name, "rt/%s/%s/imu", argv[3], argv[i]);
-      subs[n++] = (struct Subscription){KIND_IMU, argv[i], make_reader(participant, &sensor_msgs_msg_dds__Imu__desc, name, 0), 0};
+      subs[n++] = (struct Subscription){
+          KIND_IMU, argv[i], make_reader(participant, &sensor_msgs_msg_dds__Imu__desc, name, 0), 0};
     }
   } else {
-    subs[n++] = (struct Subscription){KIND_STATIC, NULL, make_reader(participant, &tf2_msgs_msg_dds__TFMessage__desc, "rt/tf_static", 1), 0};
+    subs[n++] = (struct Subscription){
+        KIND_STATIC, NULL, make_reader(participant, &tf2_msgs_msg_dds__TFMessage__desc, "rt/tf_static", 1),
+        0};
   }
   const dds_entity_t waitset = dds_create_waitset(participant);
   for (int i = 0; i < n; ++i) {
@@ -152,8 +159,8 @@ int main(int argc, char** argv) {
   fflush(stdout);
   for (int i = 0; i < n; ++i) {
     if (subs[i].received < count) {
-      fprintf(stderr, "ros2_reader: reader %d (kind %d %s) received %d of %d within %d s\n", i, (int)subs[i].kind,
-              subs[i].segment ? subs[i].segment : "", subs[i].received, count, WAIT_S);
+      fprintf(stderr, "ros2_reader: reader %d (kind %d %s) received %d of %d within %d s\n", i,
+              (int)subs[i].kind, subs[i].segment ? subs[i].segment : "", subs[i].received, count, WAIT_S);
     }
   }
   dds_delete(participant);
