@@ -57,6 +57,17 @@ struct Row {
   double v[9];
 };
 
+/// The stamp of `row` into `header`, and the three values from `xyz` into `v`.
+static void set_stamp(std_msgs_msg_dds__Header_* header, const struct Row* row) {
+  header->stamp_.sec_ = row->sec;
+  header->stamp_.nanosec_ = row->nanosec;
+}
+static void set_vector(geometry_msgs_msg_dds__Vector3_* v, const double* xyz) {
+  v->x_ = xyz[0];
+  v->y_ = xyz[1];
+  v->z_ = xyz[2];
+}
+
 int main(int argc, char** argv) {
   if (argc != 5) {
     fprintf(stderr, "usage: ros2_imu_writer DOMAIN IMU_TOPIC MAG_TOPIC SAMPLES\n");
@@ -103,23 +114,15 @@ int main(int argc, char** argv) {
       ++n;
     }
     for (int i = 0; i < n && rc == 0; ++i) {
-      field.header_.stamp_.sec_ = rows[i].sec;
-      field.header_.stamp_.nanosec_ = rows[i].nanosec;
-      field.magnetic_field_.x_ = rows[i].v[6];
-      field.magnetic_field_.y_ = rows[i].v[7];
-      field.magnetic_field_.z_ = rows[i].v[8];
+      set_stamp(&field.header_, &rows[i]);
+      set_vector(&field.magnetic_field_, &rows[i].v[6]);
       rc = check(dds_write(mag_writer, &field), "write MagneticField");
     }
     if (rc == 0) rc = check(dds_wait_for_acks(mag_writer, DDS_SECS(10)), "MagneticField acknowledgements");
     for (int i = 0; i < n && rc == 0; ++i) {
-      imu.header_.stamp_.sec_ = rows[i].sec;
-      imu.header_.stamp_.nanosec_ = rows[i].nanosec;
-      imu.angular_velocity_.x_ = rows[i].v[0];
-      imu.angular_velocity_.y_ = rows[i].v[1];
-      imu.angular_velocity_.z_ = rows[i].v[2];
-      imu.linear_acceleration_.x_ = rows[i].v[3];
-      imu.linear_acceleration_.y_ = rows[i].v[4];
-      imu.linear_acceleration_.z_ = rows[i].v[5];
+      set_stamp(&imu.header_, &rows[i]);
+      set_vector(&imu.angular_velocity_, &rows[i].v[0]);
+      set_vector(&imu.linear_acceleration_, &rows[i].v[3]);
       rc = check(dds_write(imu_writer, &imu), "write Imu");
     }
     written += (unsigned long)n;
