@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -23,6 +24,7 @@
 #include <vector>
 
 #include "Imu_PubSubTypes.h"
+#include "SegmentStatePubSubTypes.h"
 #include "ServerStatusPubSubTypes.h"
 #include "child_process.hpp"
 #include "config_rewrite.hpp"
@@ -181,6 +183,23 @@ TEST(Ros2Topics, CycloneSubscriberDecodesTfJointStatesImuAndLateTfStatic) {
   ChildProcess sim({MOCAP_SIM_EXE, "--config", config_path, "--domain", domain, "--speed", "1"},
                    dir.path() / "sim.log");
 
+  // The subscriber joins once every segment has an estimate, so every message it gets holds all 17.
+  {
+    dds::Participant participant(std::stoi(domain), config.transport, "ros2-test");
+    auto* frames =
+        participant.make_reader<mocap::SkeletonFramePubSubType>(dds::kSkeletonTopic, config.topics.skeleton);
+    bool all_ok = false;
+    const auto deadline = std::chrono::steady_clock::now() + 30s;
+    dds::take_loop<mocap::SkeletonFrame>(
+        *frames, nullptr, [&] { return all_ok || std::chrono::steady_clock::now() > deadline; },
+        [&](const mocap::SkeletonFrame& f, const auto&) {
+          all_ok = f.segments().size() == 17 &&
+                   std::all_of(f.segments().begin(), f.segments().end(), [](const auto& s) {
+                     return s.calibrated() && s.health() == mocap::SEGMENT_OK;
+                   });
+        });
+    ASSERT_TRUE(all_ok) << daemon.output() << sim.output();
+  }
   constexpr int kMessages = 30;
   std::vector<std::string> argv{MOCAP_ROS2_READER_EXE, "live", domain, "actor1", std::to_string(kMessages)};
   for (const auto& s : config.skeleton.segments) argv.push_back(s.name);
@@ -381,6 +400,10 @@ TEST(Ros2Topics, ImuMessagesGoThroughTheIngestChecks) {
   for (int i = 0; i < 2; ++i) write(stamp + 10'000'000 * (i + 1));
   imu.angular_velocity_(server::to_ros2(Eigen::Vector3d(0, 0, 0)));
   write(stamp);  // the last accepted stamp again
+  // A frame_id beyond what fastddsgen 2.3 sizes an unbounded string for (255 characters): Fast DDS's reader
+  // history drops the message before mocapd sees it (docs/daemon.md, "Not done yet").
+  imu.header_().frame_id_(std::string(1000, 'f'));
+  write(stamp + 50'000'000);
 
   std::optional<mocap::SensorStatus> seen;
   const auto counted = [&](const mocap::SensorStatus& s) {

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 
@@ -31,16 +30,6 @@ inline std::string replay_yaml() {
     }
     out += line + "\n";
   }
-  return out;
-}
-
-/// The first `rows` data lines of a trial (with its header) as a new file.
-inline std::filesystem::path head_of(const std::filesystem::path& trial, std::size_t rows,
-                                     const std::filesystem::path& out) {
-  std::istringstream in(text_of(trial));
-  std::ofstream o(out);
-  std::string line;
-  for (std::size_t i = 0; i <= rows && std::getline(in, line); ++i) o << line << '\n';
   return out;
 }
 
