@@ -400,14 +400,14 @@ TEST(Ros2Topics, ImuMessagesGoThroughTheIngestChecks) {
   for (int i = 0; i < 2; ++i) write(stamp + 10'000'000 * (i + 1));
   imu.angular_velocity_(server::to_ros2(Eigen::Vector3d(0, 0, 0)));
   write(stamp);  // the last accepted stamp again
-  // A frame_id beyond what fastddsgen 2.3 sizes an unbounded string for (255 characters): Fast DDS's reader
-  // history drops the message before mocapd sees it (docs/daemon.md, "Not done yet").
+  // A frame_id beyond what fastddsgen 2.3 sizes an unbounded string for (255 characters) still arrives
+  // (Fast DDS reallocates the payload) and is ignored: the topic says which sensor it is.
   imu.header_().frame_id_(std::string(1000, 'f'));
   write(stamp + 50'000'000);
 
   std::optional<mocap::SensorStatus> seen;
   const auto counted = [&](const mocap::SensorStatus& s) {
-    return s.accepted() == 100 && s.rejected_non_finite() == 3 && s.rejected_out_of_range() == 2 &&
+    return s.accepted() == 101 && s.rejected_non_finite() == 3 && s.rejected_out_of_range() == 2 &&
            s.rejected_stamp_order() == 1;
   };
   const auto deadline = std::chrono::steady_clock::now() + 20s;
