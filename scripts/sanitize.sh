@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# The server, DDS and reliability tests under AddressSanitizer + UndefinedBehaviorSanitizer: configures
-# build-asan/ with MOCAP_SANITIZE=address,undefined (every project target, the generated wire types
-# included), builds what those labels need (mocap_tests_LABEL, tests/CMakeLists.txt) and runs them there.
-# The first report stops the process that made it (halt_on_error, and UBSan does not recover), so the
-# test fails; leaks are reported at exit. Suppressions are only for findings inside uninstrumented system
-# libraries (tests/reliability/sanitizers/, each justified there). The soaks are left out: under ASan
-# their RSS measures the allocator's quarantine, not mocapd. Bounded: every test has its ctest timeout.
+# The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer: configures build-asan/ with
+# MOCAP_SANITIZE=address,undefined (every project target, the generated wire types included), builds it and
+# runs every test there that the default run has (-LE 'container|soak'). The first report stops the process
+# that made it (halt_on_error, and UBSan does not recover), so the test fails; leaks are reported at exit.
+# Suppressions are only for findings inside uninstrumented system libraries (tests/reliability/sanitizers/,
+# each justified there). Left out, each for a reason: the soaks (under ASan their RSS measures the
+# allocator's quarantine, not mocapd), and mocap_no_alloc_test (not built: it replaces operator new, which
+# ASan owns). Bounded: every test has its ctest timeout.
 # Usage: scripts/sanitize.sh [ctest arguments...], e.g. scripts/sanitize.sh -R FaultTable
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,15 +17,19 @@ supp="$PWD/tests/reliability/sanitizers"
 cmake -S . -B "$build" -G Ninja -DMOCAP_WERROR=ON -DMOCAP_SANITIZE=address,undefined \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
-labels=(server dds reliability)
-cmake --build "$build" --target "${labels[@]/#/mocap_tests_}"
+cmake --build "$build"
 
-export ASAN_OPTIONS="halt_on_error=1:abort_on_error=0:detect_leaks=1:strict_string_checks=1:check_initialization_order=1:detect_stack_use_after_return=1:suppressions=$supp/asan.supp"
+# new_delete_type_mismatch=0: Debian's Fast DDS 2.9 (uninstrumented) allocates its statistics readers and
+# writers as StatisticsReaderImpl/StatisticsWriterImpl and deletes them as RTPSReader/RTPSWriter with a
+# sized delete of the wrong size (88 against 56 bytes), inside libfastrtps at every entity deletion: all 57
+# reports of the first full run were that pair, and ASan's suppression files cannot name this report kind.
+# Every other ASan check stays on (alloc-dealloc mismatch included).
+export ASAN_OPTIONS="new_delete_type_mismatch=0:halt_on_error=1:abort_on_error=0:detect_leaks=1:strict_string_checks=1:check_initialization_order=1:detect_stack_use_after_return=1:suppressions=$supp/asan.supp"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:report_error_type=1:suppressions=$supp/ubsan.supp"
 export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
 start=$(date +%s)
 status=0
-ctest --test-dir "$build" --output-on-failure -j2 -L "$(IFS='|'; echo "${labels[*]}")" -E '^Soak\.' "$@" ||
+ctest --test-dir "$build" --output-on-failure -j2 -LE 'container|soak' -E '^Soak\.' "$@" ||
   status=$?
 echo "sanitize.sh: ctest under ASan+UBSan took $(($(date +%s) - start)) s, exit $status"
 exit "$status"

@@ -44,9 +44,7 @@ INSTANTIATE_TEST_SUITE_P(Fixtures, BrokenTrialCsv,
                                            BrokenFile{"wrong_field_count.csv", 4, "fields"},
                                            BrokenFile{"not_a_number.csv", 3, "abc"},
                                            BrokenFile{"empty.csv", 1, "empty"},
-                                           BrokenFile{"nonfinite_t.csv", 5, "finite"},
-                                           // trial_csv_fuzz: times that do not increase were accepted
-                                           BrokenFile{"time_backwards.csv", 5, "must increase"}),
+                                           BrokenFile{"nonfinite_t.csv", 5, "finite"}),
                          [](const auto& param_info) {
                            std::string n = param_info.param.name;
                            return n.substr(0, n.find('.'));

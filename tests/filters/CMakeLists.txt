@@ -17,8 +17,11 @@ mocap_add_test(mocap_single_ekf_test filters SOURCES single_ekf_test.cpp LIBS mo
 mocap_add_test(mocap_madgwick_test filters SOURCES madgwick_test.cpp LIBS mocap::filters mocap::test_support)
 mocap_add_test(mocap_orientation_filter_test filters
   SOURCES orientation_filter_test.cpp LIBS mocap::filters mocap::test_support)
-# Its own executable: it replaces the global operator new.
-mocap_add_test(mocap_no_alloc_test filters SOURCES no_alloc_test.cpp LIBS mocap::filters mocap::test_support)
+# Its own executable: it replaces the global operator new, which AddressSanitizer owns in a sanitizer build
+# (scripts/sanitize.sh), so it is built only without one.
+if(NOT MOCAP_SANITIZE)
+  mocap_add_test(mocap_no_alloc_test filters SOURCES no_alloc_test.cpp LIBS mocap::filters mocap::test_support)
+endif()
 mocap_add_test(mocap_two_stage_ekf_reference_test filters
   SOURCES two_stage_ekf_reference_test.cpp ${PROJECT_SOURCE_DIR}/tests/reference/two_stage_ekf_reference.cpp
   LIBS mocap::filters mocap::test_support)

@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: MIT
 // libFuzzer: read_trial_csv on arbitrary bytes, the file that mocap-replay, mocap-eval and the CSV import
 // read from a user's disk. It must end in a trial whose rows mocap-replay can publish (finite times, and
-// increasing stamps that are those times), or in one CsvError naming the source and a line;
-// another exception, a crash, a sanitizer report, a hang or a memory blow-up is a bug. (The truth is taken as
-// written: the evaluator normalises it.)
+// stamps that are those times), or in one CsvError naming the source and a line; another exception, a
+// crash, a sanitizer report, a hang or a memory blow-up is a bug. Taken as written: times that go backwards
+// (replaying a recording's clock glitch to mocapd is a use, Pipeline.BadInputIsRejectedPerSensor) and the
+// truth (the evaluator normalises it).
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -19,15 +20,11 @@ using mocap::fuzz::require;
 
 void check(const mocap::clients::Trial& trial) {
   require(trial.name == "fuzz", "the trial is not named after its source");
-  std::int64_t previous = 0;
-  for (std::size_t i = 0; i < trial.rows.size(); ++i) {
-    const auto& row = trial.rows[i];
+  for (const auto& row : trial.rows) {
     require(std::isfinite(row.t), "a non-finite time");
     require(
         std::abs(static_cast<double>(row.sample.stamp_ns) * 1e-9 - row.t) <= 1e-9 * (1.0 + std::abs(row.t)),
         "a stamp that is not its time");
-    require(i == 0 || row.sample.stamp_ns > previous, "stamps that do not increase");
-    previous = row.sample.stamp_ns;
   }
 }
 

@@ -1,14 +1,18 @@
 # mocap-bench and the hot path's heap use (docs/performance.md).
 find_package(nlohmann_json 3 REQUIRED)
-# No DDS: ingest checks, FilterBank::push and the SegmentState conversion must not allocate per sample.
-mocap_add_test(mocap_hot_path_alloc_tests server
-  SOURCES hot_path_alloc_test.cpp
-  LIBS mocap::server_dds mocap_loadbench)
-target_include_directories(mocap_hot_path_alloc_tests PRIVATE ${MOCAP_SERVER_PRIVATE_INCLUDE})
-# DDS (domains 92-93): write/take of ImuSample and SegmentState, in process.
-mocap_add_test(mocap_dds_hot_path_alloc_tests dds
-  SOURCES dds_hot_path_alloc_test.cpp
-  LIBS mocap::dds mocap::idl)
+# The two heap-use tests replace malloc (counting_malloc.hpp), which AddressSanitizer owns in a sanitizer
+# build (scripts/sanitize.sh), so they are built only without one.
+if(NOT MOCAP_SANITIZE)
+  # No DDS: ingest checks, FilterBank::push and the SegmentState conversion must not allocate per sample.
+  mocap_add_test(mocap_hot_path_alloc_tests server
+    SOURCES hot_path_alloc_test.cpp
+    LIBS mocap::server_dds mocap_loadbench)
+  target_include_directories(mocap_hot_path_alloc_tests PRIVATE ${MOCAP_SERVER_PRIVATE_INCLUDE})
+  # DDS (domains 92-93): write/take of ImuSample and SegmentState, in process.
+  mocap_add_test(mocap_dds_hot_path_alloc_tests dds
+    SOURCES dds_hot_path_alloc_test.cpp
+    LIBS mocap::dds mocap::idl)
+endif()
 # mocap-bench as a process against mocap-relay and mocapd (domains 96-99; with --security, 94-95 and the
 # test PKI of tests/security).
 mocap_add_test(mocap_bench_tests dds

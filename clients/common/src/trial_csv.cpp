@@ -346,13 +346,6 @@ Trial read_trial_csv(std::istream& in, const std::string& source, const TrialUni
       row.sample.stamp_ns = std::llround(time * (seconds_per(layout.time) * 1e9));
       row.t = static_cast<double>(row.sample.stamp_ns) * 1e-9;
     }
-    // Replay publishes the stamps as they are and the filters integrate their differences: a time that
-    // does not increase is a broken file, not a sample to pass on (trial_csv_fuzz found it accepted).
-    if (!trial.rows.empty() && row.sample.stamp_ns <= trial.rows.back().sample.stamp_ns) {
-      table.fail_column(table.line(), *layout.column[kTime],
-                        "the time must increase from row to row (" + std::to_string(row.t) + " s after " +
-                            std::to_string(trial.rows.back().t) + " s)");
-    }
     // A unit factor of 1 leaves every value as it was: the BROAD path is bit for bit the one before.
     row.sample.gyr_S = vector(kGyroX, gyro_factor, false);
     row.sample.acc_S = vector(kAccelX, accel_factor, false);
