@@ -3,7 +3,7 @@
 # Installs what is missing, builds everything with warnings as errors, checks the source rules and runs
 # every test, then each libFuzzer target for 20 s and the container proof last, on its own. This is the
 # README's test command and what CI runs. Not part of it: the 10-minute soak (label "soak") and the suite
-# under ASan + UBSan (scripts/sanitize.sh), whose run time here is not measured yet (docs/reliability.md).
+# under ASan + UBSan (scripts/sanitize.sh), which is not clean yet (docs/reliability.md, "Sanitizers").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

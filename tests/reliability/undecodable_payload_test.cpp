@@ -5,6 +5,8 @@
 // the reader would get the rest of its fields from an older sample. The writer here is Fast DDS with a
 // type support of its own that sends whatever bytes it is given under mocap's type names. Every reader
 // must drop such a sample and go on; mocapd counts the ones on mocap/imu as invalid.
+#include <fastrtps/attributes/LibrarySettingsAttributes.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -90,6 +92,15 @@ class RawWriter {
   fdds::DataWriter* writer_ = nullptr;
 };
 
+/// The test's two participants (its own and the raw writer's) talk over the transport, not Fast DDS 2.9's
+/// intraprocess path, whose teardown crashed once under ASan (SEGV in StatefulWriter::intraprocess_gap while
+/// a participant was deleted; docs/reliability.md, "Sanitizers"). mocap's programs have one participant each.
+void without_intraprocess() {
+  eprosima::fastrtps::LibrarySettingsAttributes settings;
+  settings.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(settings);
+}
+
 mocap::Command command(std::uint32_t id, mocap::CommandKind kind, const std::string& argument) {
   mocap::Command c;
   c.server(kServer);
@@ -102,6 +113,7 @@ mocap::Command command(std::uint32_t id, mocap::CommandKind kind, const std::str
 // mocapd's command reader: a foreign encapsulation and a command cut after its id (the calibrate it would
 // become, with the kind of the sample before it or of none) are dropped; the next command is answered.
 TEST(UndecodablePayload, CommandsThatDoNotDecodeAreDroppedAndTheNextIsAnswered) {
+  without_intraprocess();
   ScratchDir dir;
   const int domain = reliability_domain(20);
   const std::string config_path = write_config(dir.path());
@@ -140,6 +152,7 @@ TEST(UndecodablePayload, CommandsThatDoNotDecodeAreDroppedAndTheNextIsAnswered) 
 // stamp would be an older sample's) and one in a foreign encapsulation are counted invalid; the sensor's
 // real samples go on being accepted.
 TEST(UndecodablePayload, ImuSamplesThatDoNotDecodeAreCountedInvalid) {
+  without_intraprocess();
   ScratchDir dir;
   const int domain = reliability_domain(21);
   const std::string config_path = write_config(dir.path());
