@@ -229,8 +229,9 @@ class Loader {
     read_topics("magnetic_field", c.ros2.magnetic_field);
     const auto topics = m.map("magnetic_field");
     for (const auto& [topic, sensor] : c.ros2.magnetic_field) {
+      // A named capture: clang 14 cannot capture a structured binding.
       const bool has_imu = std::any_of(c.ros2.imu.begin(), c.ros2.imu.end(),
-                                       [&](const auto& imu) { return imu.second == sensor; });
+                                       [&id = sensor](const auto& imu) { return imu.second == id; });
       if (!has_imu && topics) {
         topics->error(topic, "sensor " + quote_for_error(sensor) +
                                  " has no ros2.imu topic: a magnetic field is paired with its Imu samples");
