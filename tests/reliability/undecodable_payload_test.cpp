@@ -101,6 +101,25 @@ void without_intraprocess() {
   eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(settings);
 }
 
+/// mocapd on test `index`'s domain with the two-segment configuration, and the test's own participant
+/// with a probe of its status.
+struct ServedDaemon {
+  ServedDaemon(int index, const std::string& participant_name)
+      : domain(reliability_domain(index)),
+        config_path(write_config(dir.path())),
+        config(server::load_config(config_path)),
+        daemon(start_mocapd(dir.path(), config_path, domain, dir.path() / "calibration.yaml")),
+        participant(domain, config.transport, participant_name),
+        status(participant, config) {}
+  ScratchDir dir;
+  int domain;
+  std::string config_path;
+  server::ServerConfig config;
+  std::unique_ptr<ChildProcess> daemon;
+  dds::Participant participant;
+  StatusProbe status;
+};
+
 mocap::Command command(std::uint32_t id, mocap::CommandKind kind, const std::string& argument) {
   mocap::Command c;
   c.server(kServer);
@@ -114,13 +133,11 @@ mocap::Command command(std::uint32_t id, mocap::CommandKind kind, const std::str
 // become, with the kind of the sample before it or of none) are dropped; the next command is answered.
 TEST(UndecodablePayload, CommandsThatDoNotDecodeAreDroppedAndTheNextIsAnswered) {
   without_intraprocess();
-  ScratchDir dir;
-  const int domain = reliability_domain(20);
-  const std::string config_path = write_config(dir.path());
-  const auto config = server::load_config(config_path);
-  auto daemon = start_mocapd(dir.path(), config_path, domain, dir.path() / "calibration.yaml");
-  dds::Participant participant(domain, config.transport, "undecodable-command-test");
-  StatusProbe status(participant, config);
+  ServedDaemon served(20, "undecodable-command-test");
+  const int domain = served.domain;
+  const auto& config = served.config;
+  auto& daemon = served.daemon;
+  auto& status = served.status;
   ASSERT_TRUE(status.await([](const auto&) { return true; }, 20s)) << daemon->output();
 
   RawWriter writer(domain, config, dds::kCommandTopic, "mocap::Command", config.topics.command);
@@ -153,16 +170,14 @@ TEST(UndecodablePayload, CommandsThatDoNotDecodeAreDroppedAndTheNextIsAnswered) 
 // real samples go on being accepted.
 TEST(UndecodablePayload, ImuSamplesThatDoNotDecodeAreCountedInvalid) {
   without_intraprocess();
-  ScratchDir dir;
-  const int domain = reliability_domain(21);
-  const std::string config_path = write_config(dir.path());
-  const auto config = server::load_config(config_path);
-  auto daemon = start_mocapd(dir.path(), config_path, domain, dir.path() / "calibration.yaml");
-  dds::Participant participant(domain, config.transport, "undecodable-imu-test");
-  StatusProbe status(participant, config);
+  ServedDaemon served(21, "undecodable-imu-test");
+  const int domain = served.domain;
+  const auto& config = served.config;
+  auto& daemon = served.daemon;
+  auto& status = served.status;
   ASSERT_TRUE(status.await([](const auto&) { return true; }, 20s)) << daemon->output();
 
-  ImuWriter imu(participant, config);
+  ImuWriter imu(served.participant, config);
   ASSERT_TRUE(imu.wait_for_daemon()) << daemon->output();
   stream(imu, "imu-01", 0, 1'000'000'000, 10);
   ASSERT_TRUE(status.await(
