@@ -56,8 +56,11 @@ fdds::Topic* Participant::topic_for(const std::string& name, fdds::TypeSupport t
   return topic;
 }
 
-fdds::DataWriter* Participant::make_writer(fdds::Topic* topic, const QosSpec& qos) {
-  auto* writer = publisher_->create_datawriter(topic, writer_qos(qos));
+fdds::DataWriter* Participant::make_writer(fdds::Topic* topic, const QosSpec& qos,
+                                           fdds::DataWriterListener* listener) {
+  auto* writer = publisher_->create_datawriter(
+      topic, writer_qos(qos), listener,
+      listener == nullptr ? fdds::StatusMask::none() : fdds::StatusMask::publication_matched());
   if (writer == nullptr)
     throw DdsError("cannot create a writer on '" + topic->get_name() + "' (QoS rejected)");
   return writer;

@@ -20,6 +20,7 @@
 #include "child_process.hpp"
 #include "config_rewrite.hpp"
 #include "mocap/clients/trial_csv.hpp"
+#include "mocap/dds/topics.hpp"
 #include "mocap/server/config.hpp"
 #include "required_data.hpp"
 
@@ -110,10 +111,13 @@ class Chain {
     EXPECT_TRUE(wait_for_file(ready, std::chrono::seconds(15)))
         << "mocap-record " << file << " never matched";
     // Matching is asymmetric: the recorder has seen mocapd's writer, but mocapd's writer may match the
-    // recorder a little later (seen on UDPv4 under load: the first 22 ms of a replay lost). Nothing
-    // outside mocapd can observe its side, so give it time; a real fix needs mocapd to report its
-    // matched segment readers (e.g. in ServerStatus).
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    // recorder a little later (seen on UDPv4 under load: the first 22 ms of a replay lost); mocapd logs
+    // its side. The recorders of a chain run side by side, so each new one raises the count.
+    const auto matched =
+        std::string(dds::kSegmentTopic) + ": " + std::to_string(records_.size()) + " matched readers";
+    EXPECT_TRUE(wait_for_output(*daemon_, matched, std::chrono::seconds(15)))
+        << "mocapd never logged '" << matched << "'\n"
+        << daemon_->output();
     return *records_.back();
   }
 

@@ -172,7 +172,6 @@ TEST_F(Pipeline, LateJoinerSeesLastState) {
   auto& record = chain.start_record("imu", 1000);
   ASSERT_EQ(chain.replay({{"broad", trial}}), 0);
   ASSERT_EQ(record.wait(std::chrono::seconds(30)), 0) << record.output();
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
 
   // Discovery of a new participant occasionally takes up to one announcement period (3 s).
   ChildProcess echo({MOCAP_ECHO_EXE, "--config", chain.config(), "--domain", std::to_string(domain),

@@ -110,8 +110,8 @@ class MultiHost : public ::testing::Test {
 
   ChildProcess& start_daemon(const std::string& config) {
     return start(Host::kDaemon, "daemon-mocapd",
-                 {MOCAPD_EXE, "--config", config, "--domain", std::to_string(kDomain), "--calibration-file",
-                  (dir_.path() / "calibration.yaml").string()});
+                 {MOCAPD_EXE, "--config", config, "--domain", std::to_string(kDomain), "--log-level", "info",
+                  "--calibration-file", (dir_.path() / "calibration.yaml").string()});
   }
 
   /// The BROAD trial from the sensor host through mocapd to a recorder on the viewer host, reliable
@@ -130,8 +130,9 @@ class MultiHost : public ::testing::Test {
                           std::to_string(rows), "--timeout", "60", "--ready-file", ready.string()});
     ASSERT_TRUE(wait_for_file(ready, std::chrono::seconds(20))) << "mocap-record never matched";
     // As in Chain::start_record: the recorder has matched mocapd's writer, which may match the recorder a
-    // little later, and nothing outside mocapd can observe that.
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    // little later; mocapd logs its side.
+    const auto matched = std::string(dds::kSegmentTopic) + ": 1 matched readers";
+    ASSERT_TRUE(wait_for_output(daemon, matched, std::chrono::seconds(20))) << daemon.output();
     const auto replay_start = Clock::now();
     auto& replay =
         start(Host::kSensor, "sensor-replay",

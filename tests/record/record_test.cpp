@@ -453,15 +453,6 @@ bool wait_for_lines(const std::filesystem::path& path, std::size_t lines) {
   return false;
 }
 
-bool wait_for_output(const ChildProcess& p, const std::string& text) {
-  const auto deadline = Clock::now() + std::chrono::seconds(20);
-  while (Clock::now() < deadline) {
-    if (p.output().find(text) != std::string::npos) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return false;
-}
-
 TEST(Record, FollowsRecordCommandsJoinsLateAndRefusesEscapingNames) {
   Rig rig(2);
   auto daemon = rig.daemon();

@@ -55,9 +55,12 @@ await main(async () => {
     'with the token the WebSocket opens (101), and mocap-web selects its subprotocol, never the token');
   await operator.next('hello');
   await operator.next('link', 15000, (m) => m.command_readers > 0 && m.status_writers > 0);
+  // A matched status writer is not yet a status: mocap-web learns the daemon to address from the first one.
+  await operator.next('status', 15000);
   operator.send('{"type":"command","command":"reset_heading"}');
-  const sent = await operator.next('command_sent');
-  check(sent.command === 'reset_heading' && sent.server.length > 0, `its command is sent: ${JSON.stringify(sent)}`);
+  const sent = await until(() => operator.messages.find((m) => m.type === 'command_sent' || m.type === 'command_error'),
+    5000, 'mocap-web\'s reply to the command');
+  check(sent.type === 'command_sent' && sent.command === 'reset_heading' && sent.server.length > 0, `its command is sent: ${JSON.stringify(sent)}`);
   const acted = await operator.next('status', 15000, (m) => m.last_command_id === sent.id);
   check(typeof acted.last_command_result === 'string' && acted.last_command_result.length > 0,
     `and mocapd acted on command ${sent.id}: ${acted.last_command_result}`);

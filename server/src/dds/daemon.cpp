@@ -89,10 +89,10 @@ Daemon::Daemon(const ServerConfig& config, std::function<void()> on_fatal)
       participant_(config_.domain, config_.transport, config_.name),
       imu_reader_(participant_.make_filtered_reader<mocap::ImuSamplePubSubType>(
           dds::kImuTopic, imu_reader_qos(config_), SensorFilter::kClassName, sensor_filter_)),
-      segment_writer_(participant_.make_writer<mocap::SegmentStatePubSubType>(dds::kSegmentTopic,
-                                                                              config_.topics.segment)),
-      skeleton_writer_(participant_.make_writer<mocap::SkeletonFramePubSubType>(dds::kSkeletonTopic,
-                                                                                config_.topics.skeleton)),
+      segment_writer_(participant_.make_writer<mocap::SegmentStatePubSubType>(
+          dds::kSegmentTopic, config_.topics.segment, &segment_matches_)),
+      skeleton_writer_(participant_.make_writer<mocap::SkeletonFramePubSubType>(
+          dds::kSkeletonTopic, config_.topics.skeleton, &skeleton_matches_)),
       status_writer_(
           participant_.make_writer<mocap::ServerStatusPubSubType>(dds::kStatusTopic, config_.topics.status)),
       command_reader_(

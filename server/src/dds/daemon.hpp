@@ -21,7 +21,9 @@
 #include "Command.h"
 #include "ImuSample.h"
 #include "SegmentState.h"
+#include "matched_readers_log.hpp"
 #include "mocap/dds/participant.hpp"
+#include "mocap/dds/topics.hpp"
 #include "mocap/server/config.hpp"
 #include "mocap/server/filter_bank.hpp"
 #include "mocap/server/pose_calibration.hpp"
@@ -92,6 +94,8 @@ class Daemon {
   std::deque<std::pair<std::string, std::uint32_t>> recent_commands_;
   bool recording_ = false;
   std::string take_;
+  MatchedReadersLog segment_matches_{dds::kSegmentTopic};  // outlive participant_'s writers
+  MatchedReadersLog skeleton_matches_{dds::kSkeletonTopic};
   dds::Participant participant_;
   eprosima::fastdds::dds::DataReader* imu_reader_;
   eprosima::fastdds::dds::DataWriter* segment_writer_;

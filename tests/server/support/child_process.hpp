@@ -96,6 +96,17 @@ inline bool wait_for_file(const std::filesystem::path& path, std::chrono::millis
   return true;
 }
 
+/// Waits until `process`'s output holds `text`; false on timeout.
+inline bool wait_for_output(const ChildProcess& process, const std::string& text,
+                            std::chrono::milliseconds timeout = std::chrono::seconds(20)) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (process.output().find(text) == std::string::npos) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return true;
+}
+
 /// Fast DDS shared-memory files in /dev/shm.
 inline std::set<std::string> fastdds_shm_files() {
   std::set<std::string> out;

@@ -41,10 +41,13 @@ class Participant {
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
-  /// A writer on `topic` for the generated type PubSub (e.g. mocap::ImuSamplePubSubType).
+  /// A writer on `topic` for the generated type PubSub (e.g. mocap::ImuSamplePubSubType); `listener`
+  /// (optional, outliving the writer) hears its publication-matched changes from the first match on.
   template <class PubSub>
-  eprosima::fastdds::dds::DataWriter* make_writer(const std::string& topic, const QosSpec& qos) {
-    return make_writer(topic_for<PubSub>(topic), qos);
+  eprosima::fastdds::dds::DataWriter* make_writer(
+      const std::string& topic, const QosSpec& qos,
+      eprosima::fastdds::dds::DataWriterListener* listener = nullptr) {
+    return make_writer(topic_for<PubSub>(topic), qos, listener);
   }
   /// A reader on `topic` that drops the samples that do not decode whole (WellFormedFilter; their count
   /// is undecodable_samples()).
@@ -82,7 +85,8 @@ class Participant {
     return topic_for(name, eprosima::fastdds::dds::TypeSupport(new DecodableType<PubSub>()));
   }
   eprosima::fastdds::dds::Topic* topic_for(const std::string& name, eprosima::fastdds::dds::TypeSupport type);
-  eprosima::fastdds::dds::DataWriter* make_writer(eprosima::fastdds::dds::Topic* topic, const QosSpec& qos);
+  eprosima::fastdds::dds::DataWriter* make_writer(eprosima::fastdds::dds::Topic* topic, const QosSpec& qos,
+                                                  eprosima::fastdds::dds::DataWriterListener* listener);
   eprosima::fastdds::dds::DataReader* make_reader(eprosima::fastdds::dds::Topic* topic, const QosSpec& qos);
   eprosima::fastdds::dds::DataReader* make_filtered_reader(
       eprosima::fastdds::dds::Topic* topic, const QosSpec& qos, const char* filter_class,
