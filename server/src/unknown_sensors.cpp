@@ -19,16 +19,22 @@ void UnknownSensors::record(std::string_view id) {
   }
   ids_.emplace(id);
   order_.emplace_back(id);
-  if (news_.size() < capacity_) {
-    news_.push_back("unknown sensor '" + counts_.last + "': its samples are counted and dropped");
+  if (ids_logged_ == capacity_) {
+    ++ids_not_logged_;
+    return;
   }
+  ++ids_logged_;
+  news_.push_back("unknown sensor '" + counts_.last + "': its samples are counted and dropped");
 }
 
 void UnknownSensors::record_invalid(std::string_view id, const std::string& problem) {
   const std::scoped_lock lock(mutex_);
   ++counts_.invalid;
-  if (invalid_reported_) return;
-  invalid_reported_ = true;
+  if (invalid_logged_) {
+    ++invalid_not_logged_;
+    return;
+  }
+  invalid_logged_ = true;
   news_.push_back("sample with an invalid sensor id '" + escaped(id, 80) + "' (" + problem +
                   "): dropped, and every other one is counted in ServerStatus.invalid_samples");
 }
@@ -38,10 +44,24 @@ UnknownSensors::Counts UnknownSensors::counts() const {
   return counts_;
 }
 
-std::vector<std::string> UnknownSensors::take_news() {
+std::vector<std::string> UnknownSensors::take_news(std::chrono::steady_clock::time_point now) {
   const std::scoped_lock lock(mutex_);
-  invalid_reported_ = false;
-  return std::exchange(news_, {});
+  auto news = std::exchange(news_, {});
+  if (!news.empty() && !window_start_) window_start_ = now;
+  if (window_start_ && now - *window_start_ >= kLogWindow) {
+    if (ids_not_logged_ + invalid_not_logged_ > 0) {
+      news.push_back(std::to_string(ids_not_logged_) + " more unknown sensor ids and " +
+                     std::to_string(invalid_not_logged_) +
+                     " more samples with an invalid id were not logged in the last " +
+                     std::to_string(kLogWindow.count()) + " s (ServerStatus counts every sample)");
+    }
+    window_start_.reset();
+    ids_logged_ = 0;
+    invalid_logged_ = false;
+    ids_not_logged_ = 0;
+    invalid_not_logged_ = 0;
+  }
+  return news;
 }
 
 }  // namespace mocap::server

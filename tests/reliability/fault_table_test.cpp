@@ -16,7 +16,7 @@ namespace {
 
 /// What mocapd may log about unknown sensor ids in all, however many arrive (UnknownSensors' capacity 64:
 /// each id once while remembered, and a bounded number of those forgotten and seen again).
-constexpr std::size_t kUnknownLogLines = 4 * 64 + 1;
+constexpr std::size_t kUnknownLogLines = 64;  // UnknownSensors' budget a minute; the flood takes seconds
 
 class FaultTable : public ::testing::Test {
  protected:
@@ -219,7 +219,9 @@ TEST_F(FaultTable, InvalidUtf8IdAndPoseAreCountedEscapedAndRejected) {
   EXPECT_NE(log.find("invalid sensor id '\\xff\\xfe-imu\\xc3' (not UTF-8 at byte 0)"), std::string::npos)
       << log;
   EXPECT_EQ(log.find(bad_id), std::string::npos) << "raw bytes reached the log";
-  std::printf("50 invalid ids: %zu log lines\n", count_of(log, "invalid sensor id"));
+  const std::size_t invalid_lines = count_of(log, "invalid sensor id");
+  std::printf("50 invalid ids: %zu log lines\n", invalid_lines);
+  EXPECT_EQ(invalid_lines, 1u) << "one invalid id is logged a minute, however many turns the 50 take";
 }
 
 // Row 4: more than 256 live unknown sensor ids on mocap/imu (mocapd's reader holds 256 instances). A real
@@ -251,8 +253,8 @@ TEST_F(FaultTable, UnknownIdFloodLeavesRoomForARealSensor) {
   EXPECT_EQ(status->samples_lost(), 0u);
   EXPECT_TRUE(status->last_unknown_sensor().to_string().starts_with("ghost-"));
   stop();
-  // The log stays bounded whatever arrives: unknown ids are reported once each while the table remembers
-  // them, and no more than kUnknownLogLines in all.
+  // The log stays bounded whatever arrives and however slowly mocapd takes it (turns of the ingest loop):
+  // unknown ids are reported once each while the table remembers them, at most kUnknownLogLines a minute.
   const std::size_t lines = count_of(daemon_->output(), "unknown sensor 'ghost-");
   std::printf("flood of %d ids x 3: %zu log lines about unknown sensors\n", kUnknown, lines);
   EXPECT_LE(lines, kUnknownLogLines);

@@ -292,7 +292,7 @@ void Daemon::ingest(std::string_view id, std::uint32_t seq, const filters::ImuSa
 }
 
 void Daemon::log_news() {
-  for (const auto& line : unknown_.take_news()) spdlog::warn("{}", line);
+  for (const auto& line : unknown_.take_news(std::chrono::steady_clock::now())) spdlog::warn("{}", line);
 }
 
 bool Daemon::handle_commands() {

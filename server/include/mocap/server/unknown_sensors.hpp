@@ -1,13 +1,16 @@
 // SPDX-License-Identifier: MIT
 // Samples that reach no filter: those of sensor ids no actor has, and those whose id is not a valid name
-// (names.hpp). Counted in bounded memory whatever arrives, and shared by Fast DDS's receive threads (the
-// reader's content filter) and the ingest thread, hence the lock.
+// (names.hpp). Counted in bounded memory whatever arrives, logged within a budget a minute however long a
+// flood lasts, and shared by Fast DDS's receive threads (the reader's content filter) and the ingest
+// thread, hence the lock.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <deque>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
 #include <string_view>
@@ -32,9 +35,12 @@ class UnknownSensors {
     std::string last;             ///< the last unknown id, escaped
   };
   [[nodiscard]] Counts counts() const;
-  /// What to log since the last call, each once: ids first seen (escaped), and the first invalid id of
-  /// the period with its problem.
-  [[nodiscard]] std::vector<std::string> take_news();
+  /// What to log since the last call: ids first seen (escaped) and the first invalid id with its problem,
+  /// at most `capacity` ids and one invalid id per kLogWindow (from the first line of the window, by `now`),
+  /// and at the end of a window that left some out one line saying how many.
+  [[nodiscard]] std::vector<std::string> take_news(std::chrono::steady_clock::time_point now);
+
+  static constexpr std::chrono::seconds kLogWindow{60};
 
  private:
   std::size_t capacity_;
@@ -43,7 +49,12 @@ class UnknownSensors {
   std::deque<std::string> order_;  ///< ids_ by first sight, oldest first
   Counts counts_;
   std::vector<std::string> news_;
-  bool invalid_reported_ = false;  ///< since the last take_news()
+  // The log budget of the current window, which starts at the take_news() that returns its first line.
+  std::optional<std::chrono::steady_clock::time_point> window_start_;
+  std::size_t ids_logged_ = 0;
+  bool invalid_logged_ = false;
+  std::uint64_t ids_not_logged_ = 0;
+  std::uint64_t invalid_not_logged_ = 0;
 };
 
 }  // namespace mocap::server
