@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: MIT
 // Launching the built executables from tests: output to files, a deadline on every wait, and the child
-// always killed when the test ends early (the destructor), so a failing test leaves no process behind.
+// always killed when the test ends early (the destructor) or dies (the parent-death signal), so a failing
+// test leaves no process behind.
 #pragma once
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -29,8 +31,15 @@ class ChildProcess {
     std::vector<char*> args;
     for (auto& a : argv) args.push_back(a.data());
     args.push_back(nullptr);
+    const pid_t parent = getpid();
     pid_ = fork();
     if (pid_ == 0) {
+      // A test process that dies without its destructors (a sanitizer's abort, a crash, ctest's timeout
+      // kill) must not leave mocapd serving its domain to the next tests: SIGTERM when the parent goes,
+      // so the child still removes its /dev/shm files. (Tied to the forking thread; tests fork from
+      // their main thread.)
+      prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (getppid() != parent) _exit(127);
       const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
       if (fd >= 0) {
         dup2(fd, 1);
