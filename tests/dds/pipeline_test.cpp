@@ -172,6 +172,13 @@ TEST_F(Pipeline, LateJoinerSeesLastState) {
   auto& record = chain.start_record("imu", 1000);
   ASSERT_EQ(chain.replay({{"broad", trial}}), 0);
   ASSERT_EQ(record.wait(std::chrono::seconds(30)), 0) << record.output();
+  // Once the status says the sensor went stale (stale_after_s after its last sample), the skeleton frame
+  // that says so is out too: mocapd publishes a frame whose health changed before the status it triggers.
+  ASSERT_TRUE(await_status(
+      domain, chain.config(),
+      [](const mocap::ServerStatus& s) { return !s.sensors().empty() && s.sensors()[0].stale(); },
+      std::chrono::seconds(10)))
+      << "the sensor never went stale";
 
   // Discovery of a new participant occasionally takes up to one announcement period (3 s).
   ChildProcess echo({MOCAP_ECHO_EXE, "--config", chain.config(), "--domain", std::to_string(domain),
