@@ -122,6 +122,16 @@ TEST(ProcessFaults, KilledDaemonRestartsAndClientsContinue) {
       20s);
   ASSERT_TRUE(serving) << describe(status.last()) << restarted->output();
   EXPECT_TRUE(sensor(*serving, "imu-01")->calibrated());
+  // Every sample the new daemon accepts after that status reaches the recorder (its writer had matched
+  // it); 150 more are over 100 after killed_at_s + 0.5 s however long the restart took.
+  const auto matched_at = sensor(*serving, "imu-01")->accepted();
+  ASSERT_TRUE(status.await(
+      [&](const auto& s) {
+        const auto* streamed = sensor(s, "imu-01");
+        return streamed != nullptr && streamed->accepted() >= matched_at + 150;
+      },
+      15s))
+      << describe(status.last());
   // The viewer shows frames of the new daemon (its frame counter starts again).
   EXPECT_TRUE(wait_until(
       [&] { return viewer.output().find("skeleton actor frame ", viewer_mark) != std::string::npos; }, 15s))
