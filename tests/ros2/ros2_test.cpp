@@ -308,13 +308,16 @@ TEST(Ros2Topics, CycloneImuDriverIntoMocapdEqualsOfflineEvaluation) {
   MOCAP_REQUIRE(broad_missing("02_undisturbed_slow_rotation_B.csv"));
   ScratchDir dir;
   const auto trial = broad_dir() / "02_undisturbed_slow_rotation_B.csv";
-  // config/broad_replay.yaml on UDP, its sensor "broad" fed by two ROS 2 topics, read without loss.
+  // config/broad_replay.yaml on UDP, its sensor "broad" fed by two ROS 2 topics, read without loss. The
+  // driver sends each batch of fields, acknowledged, before its Imu messages: two batches of fields wait
+  // in mocapd's field reader for their Imu samples (ros2_imu_writer.c), hence the depth.
   const std::string config_path =
       rewrite_config(kReplayConfig, dir.path() / "ros2_input.yaml", [](std::string& line) {
         if (line == "  transport: shm") line = kUdpLoopback;
         if (line.starts_with("  imu:")) {
           std::string lossless = "  ros2_imu:";
           make_lossless(lossless);
+          lossless.replace(lossless.find("depth: 200"), 10, "depth: 1200");
           line += "\n" + lossless;
         }
         if (line.starts_with("filter:"))

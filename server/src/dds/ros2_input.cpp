@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "ros2_input.hpp"
 
-#include <algorithm>
 #include <cmath>
 
 #include "Imu_PubSubTypes.h"
@@ -13,14 +12,6 @@
 namespace mocap::server {
 
 namespace fdds = eprosima::fastdds::dds;
-
-namespace {
-
-/// Fields kept per sensor, the newest: about a second of a magnetometer at 1 kHz that is ahead of its Imu
-/// topic (a driver that writes a burst of fields first, or an Imu reader that has fallen behind).
-constexpr std::size_t kFieldsKept = 1024;
-
-}  // namespace
 
 Ros2Input::Ros2Input(dds::Participant& participant, const ServerConfig& config)
     : pair_window_ns_(std::llround(config.ingest.dt_max_s * 1e9)) {
@@ -39,23 +30,39 @@ Ros2Input::Ros2Input(dds::Participant& participant, const ServerConfig& config)
 }
 
 void Ros2Input::attach(fdds::WaitSet& waitset) {
+  // Imu samples wake the loop; fields are taken for them. (A field reader in the wait set would keep it
+  // awake while its fields wait for their Imu samples.)
   for (auto& input : inputs_) {
-    for (auto* reader : {input.imu, input.magnetic_field}) {
-      if (reader == nullptr) continue;
-      reader->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
-      waitset.attach_condition(reader->get_statuscondition());
-    }
+    input.imu->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
+    waitset.attach_condition(input.imu->get_statuscondition());
   }
 }
 
 const Ros2Input::Field* Ros2Input::field_for(Input& input, std::int64_t stamp_ns) const {
-  // Fields arrive in stamp order from one driver; the last one not after the sample is its field.
-  const auto after = std::upper_bound(input.fields.begin(), input.fields.end(), stamp_ns,
-                                      [](std::int64_t stamp, const Field& f) { return stamp < f.stamp_ns; });
-  if (after == input.fields.begin()) return nullptr;
-  input.fields.erase(input.fields.begin(), after - 1);
-  const Field& field = input.fields.front();
-  return stamp_ns - field.stamp_ns <= pair_window_ns_ ? &field : nullptr;
+  auto& fields = input.fields;
+  // Held fields far later than the sample are from the sensor's old clock (it rebooted): without this they
+  // would stop the taking below until the new clock passed the old one.
+  if (!fields.empty() && fields.back().stamp_ns > stamp_ns &&
+      fields.back().stamp_ns - stamp_ns > pair_window_ns_)
+    fields.clear();
+  // Fields come in stamp order from one driver: take them until one is later than the sample, keeping the
+  // newest that is not.
+  const auto drop_older = [&] {
+    while (fields.size() > 1 && fields[1].stamp_ns <= stamp_ns) fields.pop_front();
+  };
+  while (fields.empty() || fields.back().stamp_ns <= stamp_ns) {
+    const std::size_t taken = dds::take_available<sensor_msgs::msg::dds_::MagneticField_>(
+        *input.magnetic_field,
+        [&](const sensor_msgs::msg::dds_::MagneticField_& field, const auto&) {
+          fields.push_back({from_ros2(field.header_().stamp_()), magnetic_field_uT(field)});
+        },
+        1);
+    if (taken == 0) break;
+    drop_older();
+  }
+  drop_older();
+  if (fields.empty() || fields.front().stamp_ns > stamp_ns) return nullptr;
+  return stamp_ns - fields.front().stamp_ns <= pair_window_ns_ ? &fields.front() : nullptr;
 }
 
 std::size_t Ros2Input::take(const OnSample& on_sample, std::size_t limit) {
@@ -75,15 +82,10 @@ std::size_t Ros2Input::take(const OnSample& on_sample, std::size_t limit) {
           samples.push_back({seq, from_ros2(imu)});
         },
         limit - taken);
-    if (input.magnetic_field != nullptr) {
-      dds::take_available<sensor_msgs::msg::dds_::MagneticField_>(
-          *input.magnetic_field, [&](const sensor_msgs::msg::dds_::MagneticField_& field, const auto&) {
-            input.fields.push_back({from_ros2(field.header_().stamp_()), magnetic_field_uT(field)});
-            if (input.fields.size() > kFieldsKept) input.fields.pop_front();
-          });
-    }
     for (auto& [seq, sample] : samples) {
-      if (const Field* field = field_for(input, sample.stamp_ns)) sample.mag_S = field->mag_uT;
+      if (input.magnetic_field != nullptr) {
+        if (const Field* field = field_for(input, sample.stamp_ns)) sample.mag_S = field->mag_uT;
+      }
       on_sample(input.sensor, seq, sample);
     }
   }

@@ -5,8 +5,10 @@
 //
 // Pairing: an Imu sample takes the newest magnetic field whose stamp is not later than its own and at most
 // ingest.dt_max_s older (a driver's magnetometer often runs slower); without one it has no magnetometer.
-// Each turn takes the Imu samples first and the fields after them, so a field written before its Imu
-// sample (with the same stamp) is never missed because the Imu sample was taken first.
+// Fields are taken from their reader one at a time, for each Imu sample, until one is later than it: a
+// field written before its Imu sample (same stamp) is never missed, and fields that run ahead of a
+// slower ingest wait in the reader's history (its QoS bounds them), not in a buffer of ours that would
+// have to drop the ones still needed.
 //
 // seq: the low 32 bits of the Imu writer's RTPS sequence number, +1 per sample it wrote, so the ingest
 // checks count samples lost on the way as for mocap/imu (a restarted driver is a new writer: one gap).
@@ -52,10 +54,11 @@ class Ros2Input {
     std::string sensor;
     eprosima::fastdds::dds::DataReader* imu = nullptr;
     eprosima::fastdds::dds::DataReader* magnetic_field = nullptr;  ///< may be null
-    std::deque<Field> fields;  ///< received, not yet older than every Imu sample since
+    std::deque<Field> fields;  ///< taken: the newest not later than the last Imu sample, and the next one
   };
 
-  /// The newest field of `input` for a sample at `stamp_ns`, dropping those older than it.
+  /// The field of `input` for a sample at `stamp_ns`, if any: takes fields until one is later than it,
+  /// keeping only the newest not later and that one.
   [[nodiscard]] const Field* field_for(Input& input, std::int64_t stamp_ns) const;
 
   std::int64_t pair_window_ns_;

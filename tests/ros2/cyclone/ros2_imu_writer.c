@@ -6,7 +6,7 @@
 //   ros2_imu_writer DOMAIN IMU_TOPIC MAG_TOPIC SAMPLES
 //
 // SAMPLES: one sample a line, "SEC NANOSEC GX GY GZ AX AY AZ MX MY MZ" (rad/s, m/s², tesla; NaN for no
-// field). Each sample's field is written (same stamp) before its Imu message, in batches of kBatch whose
+// field). Each sample's field is written (same stamp) before its Imu message, in batches of BATCH whose
 // fields are acknowledged before their Imu messages go out, so mocapd pairs every sample with its own
 // field. Reliable keep_all, so nothing is lost. Exits 0 once every message is acknowledged, 4 when no
 // reader matched within 20 s, 3 on a DDS error, 2 on a bad SAMPLES file, 1 on usage.
@@ -18,7 +18,9 @@
 #include "MagneticField_.h"
 #include "dds/dds.h"
 
-#define BATCH 500  // below mocapd's fields kept per sensor (ros2_input.cpp)
+// Fields wait for their Imu samples in mocapd's field reader: two batches of them must fit its history
+// (the test's keep_all depth, 1200), or the acknowledgements below would wait for Imu messages not yet sent.
+#define BATCH 500
 
 static int check(dds_return_t rc, const char* what) {
   if (rc >= 0) return 0;
