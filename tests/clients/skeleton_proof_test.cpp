@@ -8,10 +8,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -73,6 +75,17 @@ struct Frame {
   Clock::time_point received;
   mocap::SkeletonFrame frame;
 };
+
+/// The sim time (s) of the first frame in which every segment is calibrated; infinity if none is.
+double first_calibrated_s(const std::vector<Frame>& frames) {
+  for (const auto& f : frames) {
+    const auto& segments = f.frame.segments();
+    if (!segments.empty() &&
+        std::all_of(segments.begin(), segments.end(), [](const auto& s) { return s.calibrated(); }))
+      return static_cast<double>(f.frame.stamp_ns() - kStartStampNs) * 1e-9;
+  }
+  return std::numeric_limits<double>::infinity();
+}
 
 /// mocapd on the proof's domain with its calibration file in `dir`.
 /// Where the test's processes meet: scratch directory, DDS domain, configuration (lossless_config).
@@ -295,10 +308,19 @@ TEST(SkeletonProof, CalibratedBodyFollowsTheTruthSurvivesRestartAndResetsHeading
   }
   ASSERT_TRUE(std::filesystem::exists(dir / "calibration.yaml"));
   const auto truth1 = read_truth(dir / "truth1.csv");
-  // Calibrated once walking starts (5 s into the script); judge from 8 s to the end of the minute.
+  // Calibrated once walking starts (5 s into the script) bends the knees; judge from 8 s to the end of the
+  // minute, or from the first calibrated frame if that came later: a loaded machine (ASan, beside other
+  // tests) takes seconds more of the sim's time to see the bend, and frames before it are not calibrated.
+  const double calibrated_s = first_calibrated_s(run1);
+  EXPECT_LT(calibrated_s, kWarmup1S + 15.0) << "calibrated within 10 s of the walk";
+  const double judged_from_s = std::max(kWarmup1S + 8.0, calibrated_s);
   const auto errors1 =
-      compare(run1, truth1, kHeading1Deg, kWarmup1S + 8.0, kWarmup1S + kScriptS, dir / "errors1.csv");
-  print("run 1: calibrated facing " + std::to_string(kHeading1Deg) + " deg, script 8..60 s", errors1);
+      compare(run1, truth1, kHeading1Deg, judged_from_s, kWarmup1S + kScriptS, dir / "errors1.csv");
+  char title[128];
+  std::snprintf(title, sizeof title,
+                "run 1: facing %.0f deg, calibrated at %.1f s of the script, judged %.1f..60 s", kHeading1Deg,
+                calibrated_s - kWarmup1S, judged_from_s - kWarmup1S);
+  print(title, errors1);
   ASSERT_EQ(errors1.size(), clients::kBodySegmentNames.size());
   for (const auto& [name, e] : errors1) {
     SCOPED_TRACE(name);

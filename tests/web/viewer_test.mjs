@@ -69,9 +69,10 @@ await main(async () => {
   // Calibrate while the actor stands still, then watch the daemon go through the states to DONE.
   await page.click('#calibrate');
   const sent = await until(() => viewerState(() => mocapViewer.commands[0]), 5000, 'the page to send calibrate');
-  const pressedAt = (Date.now() - simStart) / 1000;
+  // By the actor's own clock (a slow start of mocap-sim, e.g. under ASan, takes none of its standing time).
+  const pressedAt = (await viewerState(() => mocapViewer.lastFrame.stamp_ns)) * 1e-9 - 1;
   check(sent.command === 'calibrate' && pressedAt < walkStartS - 1.5,
-    `calibrate sent as command ${sent.id} ${pressedAt.toFixed(1)} s after mocap-sim started, while the actor stands still`);
+    `calibrate sent as command ${sent.id} at ${pressedAt.toFixed(1)} s of mocap-sim's script, while the actor stands still`);
   const seen = new Set();
   await until(async () => {
     const c = await viewerState(() => mocapViewer.calibration);
