@@ -67,6 +67,11 @@ void apply_common(Qos& qos, const QosSpec& spec) {
   qos.resource_limits().max_samples_per_instance = spec.depth;
   qos.resource_limits().max_samples = spec.max_instances * spec.depth;
   qos.resource_limits().allocated_samples = std::min(qos.resource_limits().max_samples, 100);
+  qos.ownership().kind = spec.ownership_strength ? fdds::EXCLUSIVE_OWNERSHIP_QOS : fdds::SHARED_OWNERSHIP_QOS;
+  if (spec.liveliness_lease_s > 0.0) {
+    qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+    qos.liveliness().lease_duration = eprosima::fastrtps::Duration_t(spec.liveliness_lease_s);
+  }
 }
 
 }  // namespace
@@ -112,6 +117,12 @@ fdds::DomainParticipantQos participant_qos(const TransportSpec& transport, const
 fdds::DataWriterQos writer_qos(const QosSpec& spec) {
   fdds::DataWriterQos qos;
   apply_common(qos, spec);
+  if (spec.ownership_strength)
+    qos.ownership_strength().value = static_cast<uint32_t>(*spec.ownership_strength);
+  if (spec.liveliness_lease_s > 0.0) {
+    // Four announcements per lease: one lost datagram never makes a live writer look dead.
+    qos.liveliness().announcement_period = eprosima::fastrtps::Duration_t(spec.liveliness_lease_s / 4.0);
+  }
   // No writer-side content filtering: every mocap reader has a filter (WellFormedFilter), which a writer
   // would otherwise run on its own samples, once per matched reader, on its hot path.
   qos.writer_resource_limits().reader_filters_allocation =

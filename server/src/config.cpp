@@ -12,6 +12,7 @@
 
 #include "mocap/filters/euler.hpp"
 #include "mocap/filters/param_field.hpp"
+#include "mocap/server/names.hpp"
 #include "mocap/server/ros2_names.hpp"
 #include "mocap/server/security_files.hpp"
 #include "mocap/server/yaml_reader.hpp"
@@ -89,10 +90,18 @@ class Loader {
             "server", {"name", "log_level", "skeleton_rate_hz", "status_period_s", "stale_after_s"})) {
       load_server(*m, config);
     }
-    if (const auto m = top->map("dds", {"domain", "transport", "udp", "discovery_server"}))
+    if (const auto m = top->map("dds", {"domain", "transport", "udp", "discovery_server", "partition",
+                                        "ownership_strength", "liveliness_lease_s"})) {
       load_dds(*m, config);
+    }
     if (const auto m = top->map("topics", {"imu", "segment", "skeleton", "status", "command", "ros2_imu"})) {
       load_topics(*m, config.topics);
+    }
+    // The outputs a standby duplicates; status stays SHARED (each daemon's own, keyed by server.name),
+    // and so do the inputs and commands, which every daemon of a pair must receive.
+    for (dds::QosSpec* output : {&config.topics.segment, &config.topics.skeleton}) {
+      output->ownership_strength = config.ownership_strength;
+      output->liveliness_lease_s = config.liveliness_lease_s;
     }
     if (const auto m = top->map("ingest", {"gyro_max", "accel_max", "dt_max_s"}))
       load_ingest(*m, config.ingest);
@@ -124,6 +133,23 @@ class Loader {
   static void load_dds(const YamlMap& m, ServerConfig& c) {
     m.read("domain", c.domain, IntRange{0, 232});  // the largest domain id whose UDP ports fit in 16 bits
     m.read("transport", c.transport.kind, kTransports);
+    if (std::string partition; m.read("partition", partition)) {
+      if (const auto problem = partition_problem(partition)) {
+        m.error("partition", quote_for_error(partition) + ": " + *problem);
+      } else {
+        c.transport.partition = partition;
+      }
+    }
+    // DDS strengths are unsigned 32-bit; mocapd keeps them to the signed range that every DDS reads alike.
+    if (int strength = 0; m.read("ownership_strength", strength, IntRange{0, 2'147'483'647})) {
+      c.ownership_strength = strength;
+    }
+    m.read("liveliness_lease_s", c.liveliness_lease_s, Range::closed(0.01, 3600));
+    if (c.ownership_strength && c.liveliness_lease_s == 0.0) {
+      m.error("ownership_strength",
+              "needs dds.liveliness_lease_s: without a lease, readers leave a dead primary only when its "
+              "participant's lease (20 s) ends");
+    }
     if (const auto udp = m.map("udp", {"interfaces", "initial_peers"})) {
       udp->read_ipv4_list("interfaces", c.transport.interfaces);
       udp->read_ipv4_list("initial_peers", c.transport.initial_peers);

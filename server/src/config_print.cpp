@@ -21,6 +21,8 @@ std::string join(const std::vector<std::string>& items) {
   return "[" + out + "]";
 }
 
+std::string lease(double lease_s) { return lease_s > 0.0 ? filters::format_value(lease_s) : "infinite"; }
+
 void add_qos(std::vector<std::string>& out, const std::string& path, const dds::QosSpec& q) {
   add(out, path + ".reliability", dds::to_string(q.reliability));
   add(out, path + ".history", dds::to_string(q.history));
@@ -29,6 +31,9 @@ void add_qos(std::vector<std::string>& out, const std::string& path, const dds::
   add(out, path + ".heartbeat_ms", std::to_string(q.heartbeat_ms));
   add(out, path + ".max_blocking_ms", std::to_string(q.max_blocking_ms));
   add(out, path + ".max_instances", std::to_string(q.max_instances));
+  add(out, path + ".ownership",
+      q.ownership_strength ? "exclusive, strength " + std::to_string(*q.ownership_strength) : "shared");
+  add(out, path + ".liveliness_lease_s", lease(q.liveliness_lease_s));
 }
 
 void add_filter(std::vector<std::string>& out, const std::string& path, const filters::FilterParams& params) {
@@ -52,6 +57,10 @@ std::vector<std::string> describe_config(const ServerConfig& c) {
   add(out, "server.stale_after_s", filters::format_value(c.stale_after_s));
   add(out, "dds.domain", std::to_string(c.domain));
   add(out, "dds.transport", dds::to_string(c.transport.kind));
+  add(out, "dds.partition", c.transport.partition.empty() ? "(default)" : c.transport.partition);
+  add(out, "dds.ownership_strength",
+      c.ownership_strength ? std::to_string(*c.ownership_strength) : "(shared ownership)");
+  add(out, "dds.liveliness_lease_s", lease(c.liveliness_lease_s));
   if (c.transport.kind != dds::TransportKind::kShm) {
     add(out, "dds.udp.interfaces", join(c.transport.interfaces));
   }

@@ -15,6 +15,7 @@
 #include "mocap/program/stop_signals.hpp"
 #include "mocap/server/config.hpp"
 #include "mocap/server/config_reload.hpp"
+#include "mocap/server/partition_option.hpp"
 #include "service_notify.hpp"
 
 namespace program = mocap::program;
@@ -65,6 +66,8 @@ int main(int argc, char** argv) {
                  "trace, debug, info, warn, error, critical or off (overrides server.log_level)")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
   app.add_option("--domain", domain, "override dds.domain (0..232)")->check(CLI::Range(0, 232));
+  std::optional<std::string> partition;
+  mocap::server::add_partition_option(app, partition);
   std::string calibration_file;
   app.add_option("--calibration-file", calibration_file,
                  "override calibration.file (where calibrations are kept)");
@@ -76,6 +79,7 @@ int main(int argc, char** argv) {
   const auto load = [&] {
     mocap::server::ServerConfig c = mocap::server::load_config(config_path);
     if (domain) c.domain = *domain;
+    if (partition) c.transport.partition = *partition;
     if (!calibration_file.empty()) c.calibration.file = std::filesystem::absolute(calibration_file).string();
     if (log_level) c.log_level = *log_level;
     return c;

@@ -35,6 +35,14 @@ std::optional<std::string> name_problem(std::string_view name, std::size_t max_l
   return std::nullopt;
 }
 
+std::optional<std::string> partition_problem(std::string_view name) {
+  if (auto problem = name_problem(name, kNameLength)) return problem;
+  if (name.find_first_of("*?[]\\") != std::string_view::npos) {
+    return "a partition name with a wildcard (*?[]\\) would match other partitions too";
+  }
+  return std::nullopt;
+}
+
 std::string escaped(std::string_view text, std::size_t max_bytes) {
   std::string out;
   out.reserve(std::min(text.size(), max_bytes));

@@ -72,5 +72,36 @@ TEST(Qos, LiveTopicsAreBestEffortKeepLast) {
   EXPECT_GT(r.resource_limits().max_instances, static_cast<int32_t>(config.skeleton.segments.size()));
 }
 
+// Hot standby: the outputs a pair duplicates are EXCLUSIVE with the writer's strength and an AUTOMATIC
+// lease, on both sides (a SHARED reader would not match); status and the inputs stay SHARED.
+TEST(Qos, StandbyOutputsAreExclusiveWithALeaseOnBothSides) {
+  const auto config = server::load_config_text(R"(dds: { ownership_strength: 200, liveliness_lease_s: 0.1 }
+skeleton:
+  segments:
+    - { name: pelvis, sensor: imu-01 }
+)",
+                                               "standby.yaml");
+  for (const QosSpec* output : {&config.topics.segment, &config.topics.skeleton}) {
+    const auto w = writer_qos(*output);
+    EXPECT_EQ(w.ownership().kind, fdds::EXCLUSIVE_OWNERSHIP_QOS);
+    EXPECT_EQ(w.ownership_strength().value, 200u);
+    EXPECT_EQ(w.liveliness().kind, fdds::AUTOMATIC_LIVELINESS_QOS);
+    EXPECT_EQ(w.liveliness().lease_duration, eprosima::fastrtps::Duration_t(0.1));
+    EXPECT_LT(w.liveliness().announcement_period, w.liveliness().lease_duration);
+    const auto r = reader_qos(*output);
+    EXPECT_EQ(r.ownership().kind, fdds::EXCLUSIVE_OWNERSHIP_QOS);
+    EXPECT_EQ(r.liveliness().lease_duration, eprosima::fastrtps::Duration_t(0.1));
+  }
+  for (const QosSpec* shared : {&config.topics.status, &config.topics.imu, &config.topics.command}) {
+    EXPECT_EQ(writer_qos(*shared).ownership().kind, fdds::SHARED_OWNERSHIP_QOS);
+    EXPECT_EQ(reader_qos(*shared).ownership().kind, fdds::SHARED_OWNERSHIP_QOS);
+  }
+  // Without the keys, nothing changes from before.
+  const auto plain = server::load_config(std::string(MOCAP_CONFIG_DIR) + "/full_body.yaml");
+  EXPECT_EQ(reader_qos(plain.topics.segment).ownership().kind, fdds::SHARED_OWNERSHIP_QOS);
+  EXPECT_EQ(writer_qos(plain.topics.segment).liveliness().lease_duration,
+            fdds::LivelinessQosPolicy().lease_duration);
+}
+
 }  // namespace
 }  // namespace mocap::dds

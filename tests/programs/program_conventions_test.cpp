@@ -102,6 +102,20 @@ TEST(ProgramConventions, ABadFlagExitsOneAndNamesIt) {
   }
 }
 
+// mocapd and every DDS client take --partition, checked alike: a wildcard would reach other studios.
+TEST(ProgramConventions, EveryDdsProgramTakesPartitionAndRefusesAWildcard) {
+  const std::string config = std::string(MOCAP_CONFIG_DIR) + "/full_body.yaml";
+  for (const auto& [name, path] : kInstalledPrograms) {
+    const auto& args = file_arguments().at(name);
+    if (!args || name == std::string("mocap-eval")) continue;  // no DDS
+    auto bad = with_file(*args, config);
+    bad.insert(bad.begin(), {"--partition", "studio-*"});  // before any subcommand (mocap-command)
+    const auto r = run(path, bad, "bad-partition");
+    EXPECT_EQ(r.rc, 1) << name << "\n" << r.output;
+    EXPECT_NE(r.output.find("wildcard"), std::string::npos) << name << "\n" << r.output;
+  }
+}
+
 TEST(ProgramConventions, AMissingConfigurationExitsTwoAndNamesTheFile) {
   const std::string missing = (kOut / "no-such-config.yaml").string();
   for (const auto& [name, path] : kInstalledPrograms) {

@@ -128,6 +128,29 @@ skeleton:
   EXPECT_TRUE(std::holds_alternative<filters::MadgwickParams>(c.skeleton.segments[1].filter));
 }
 
+TEST(ConfigValues, PartitionAndHotStandby) {
+  const auto c = load_config_text(
+      "dds: { partition: studio-a, ownership_strength: 200, liveliness_lease_s: 0.15 }\n" + std::string(R"(
+skeleton:
+  segments:
+    - { name: pelvis, sensor: imu-01 }
+)"),
+      "standby.yaml");
+  EXPECT_EQ(c.transport.partition, "studio-a");
+  EXPECT_EQ(c.ownership_strength, 200);
+  EXPECT_EQ(c.topics.segment.ownership_strength, 200);
+  EXPECT_EQ(c.topics.skeleton.liveliness_lease_s, 0.15);
+  EXPECT_FALSE(c.topics.status.ownership_strength);  // each daemon's own status, shared
+  EXPECT_FALSE(c.topics.imu.ownership_strength);
+  const auto lines = describe_config(c);
+  for (const char* line :
+       {"dds.partition = studio-a", "dds.ownership_strength = 200", "dds.liveliness_lease_s = 0.15",
+        "topics.segment.ownership = exclusive, strength 200", "topics.status.ownership = shared",
+        "topics.status.liveliness_lease_s = infinite"}) {
+    EXPECT_NE(std::find(lines.begin(), lines.end(), line), lines.end()) << line;
+  }
+}
+
 TEST(ConfigPrint, OneLinePerKey) {
   const auto c = load_config(kExamples / "broad_replay.yaml");
   const auto lines = describe_config(c);
@@ -243,6 +266,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadText{"domain_huge", "dds: { domain: 99999999999999999999 }\n" + kSkeleton, 1, "dds.domain",
                 "must be an integer in 0..232"},
         BadText{"domain_fraction", "dds: { domain: 1.5 }\n" + kSkeleton, 1, "dds.domain", "not an integer"},
+        BadText{"partition_wildcard", "dds: { partition: 'studio-*' }\n" + kSkeleton, 1, "dds.partition",
+                "wildcard"},
+        BadText{"partition_empty", "dds: { partition: '' }\n" + kSkeleton, 1, "dds.partition", "empty"},
+        BadText{"strength_negative", "dds: { ownership_strength: -1, liveliness_lease_s: 0.1 }\n" + kSkeleton,
+                1, "dds.ownership_strength", "0..2147483647"},
+        BadText{"strength_without_lease", "dds: { ownership_strength: 100 }\n" + kSkeleton, 1,
+                "dds.ownership_strength", "needs dds.liveliness_lease_s"},
+        BadText{"lease_zero", "dds: { liveliness_lease_s: 0 }\n" + kSkeleton, 1, "dds.liveliness_lease_s",
+                "must be >= 0.01 and <= 3600"},
         BadText{"port_zero", "dds: { discovery_server: { port: 0 } }\n" + kSkeleton, 1,
                 "dds.discovery_server.port", "1..65535"},
         BadText{"port_65536", "dds: { discovery_server: { port: 65536 } }\n" + kSkeleton, 1,

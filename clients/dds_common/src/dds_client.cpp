@@ -4,6 +4,8 @@
 #include <cmath>
 #include <map>
 
+#include "mocap/server/partition_option.hpp"
+
 namespace mocap::clients {
 
 namespace {
@@ -21,6 +23,7 @@ void DdsOptions::add_to(CLI::App& app) {
   app.add_option("--domain", domain, "override dds.domain (0..232)")->check(CLI::Range(0, 232));
   app.add_option("--transport", transport, "override dds.transport: shm, udp or discovery_server")
       ->check(CLI::IsMember({"shm", "udp", "discovery_server"}));
+  server::add_partition_option(app, partition);
 }
 
 server::ServerConfig DdsOptions::load() const {
@@ -28,6 +31,7 @@ server::ServerConfig DdsOptions::load() const {
   if (!config_path.empty()) config = server::load_config(config_path);
   if (domain) config.domain = *domain;
   if (!transport.empty()) config.transport.kind = kTransports.at(transport);
+  if (partition) config.transport.partition = *partition;
   return config;
 }
 

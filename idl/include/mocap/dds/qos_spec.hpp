@@ -3,6 +3,7 @@
 // these from YAML (the one source of truth) without depending on DDS; qos.hpp maps them to Fast DDS.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,13 @@ struct QosSpec {
   int max_blocking_ms = 1000;
   /// Keys per writer/reader; Fast DDS silently drops keys beyond its default of 10.
   int max_instances = 256;
+  /// Hot standby (docs/deployment.md): set, ownership is EXCLUSIVE and this is a writer's strength, so a
+  /// reader takes each instance from its strongest live writer only; unset, SHARED. Ownership must be the
+  /// same kind on both sides or they do not match.
+  std::optional<int> ownership_strength = std::nullopt;
+  /// AUTOMATIC liveliness: a writer announces itself at least this often (s) and a reader counts it dead
+  /// after this long without news, which hands an EXCLUSIVE instance to the next writer; 0: infinite.
+  double liveliness_lease_s = 0.0;
 };
 
 enum class TransportKind {
@@ -57,6 +65,9 @@ struct TransportSpec {
   /// fast-discovery-server -i 0 uses this prefix.
   std::string server_guid_prefix = "44.53.00.5f.45.50.52.4f.53.49.4d.41";
   SecuritySpec security;  ///< off: every participant of the domain reads and writes everything
+  /// The DDS partition of every publisher and subscriber: participants on one network match only within
+  /// theirs (a studio, an actor). Empty: the default partition.
+  std::string partition;
 };
 
 // The YAML spellings (config/README.md).

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -92,6 +93,11 @@ struct ServerConfig {
   std::string log_level = "info";  ///< spdlog's level names; mocapd's --log-level overrides it
   int domain = 0;                  ///< DDS domain id
   dds::TransportSpec transport;
+  /// dds.ownership_strength (hot standby): set, the output topics (segment, skeleton) are EXCLUSIVE with
+  /// this strength, in topics.segment and topics.skeleton, so that writers and readers alike get it.
+  std::optional<int> ownership_strength;
+  /// dds.liveliness_lease_s: the output topics' AUTOMATIC liveliness lease (s), likewise; 0: infinite.
+  double liveliness_lease_s = 0.0;
   TopicsConfig topics;
   Ros2InputConfig ros2;
   IngestConfig ingest;

@@ -18,6 +18,10 @@ inline constexpr std::size_t kNameLength = 64;
 /// that many bytes may have been cut by the receiver, so only shorter ones pass.
 [[nodiscard]] std::optional<std::string> name_problem(std::string_view name, std::size_t max_length);
 
+/// Why `name` is not usable as a DDS partition (dds.partition, --partition), or nullopt: a name as above, and
+/// without DDS's wildcard characters `*?[]\`, which would match other studios' partitions too.
+[[nodiscard]] std::optional<std::string> partition_problem(std::string_view name);
+
 /// `text` safe to print and to encode as JSON: valid UTF-8 stays as it is, except that control characters
 /// (C0, DEL, C1) and bytes that are not UTF-8 become \xNN and a backslash becomes \\ (so an escape can
 /// always be told from text); at most `max_bytes` of the input are shown (then "...").

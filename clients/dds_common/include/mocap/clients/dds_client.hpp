@@ -20,11 +20,12 @@ struct DdsOptions {
   std::string config_path;
   std::optional<int> domain;
   std::string transport;  ///< empty: the configuration's
+  std::optional<std::string> partition;
 
-  /// Adds --config, --domain and --transport to `app`.
+  /// Adds --config, --domain, --transport and --partition to `app`.
   void add_to(CLI::App& app);
-  /// The configuration named by --config (built-in defaults without it), with --domain and --transport
-  /// applied. Throws server::ConfigErrors.
+  /// The configuration named by --config (built-in defaults without it), with --domain, --transport and
+  /// --partition applied. Throws server::ConfigErrors.
   [[nodiscard]] server::ServerConfig load() const;
 };
 

@@ -1,0 +1,125 @@
+// SPDX-License-Identifier: MIT
+// dds.partition / --partition: two studios on one network (here one domain over shared memory), each with a
+// mocapd and a mocap-sim actor whose sensors have the same ids; each daemon takes only its studio's samples,
+// and a viewer in one studio sees only that studio's daemon.
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "ServerStatusPubSubTypes.h"
+#include "dds_test_support.hpp"
+#include "mocap/dds/participant.hpp"
+#include "mocap/dds/take.hpp"
+#include "mocap/server/dds/wire.hpp"
+
+namespace mocap::test {
+namespace {
+
+/// Domains 31..35: no other test uses them (tests/dds/dds_test_support.hpp lists the others).
+int partitions_domain() { return 31 + static_cast<int>(getpid() % 5); }
+
+/// The statuses a viewer in one partition receives, by server name.
+class StatusProbe {
+ public:
+  StatusProbe(int domain, const std::string& partition)
+      : participant_(domain, transport(partition), "probe") {
+    reader_ = participant_.make_reader<mocap::ServerStatusPubSubType>(dds::kStatusTopic,
+                                                                      server::ServerConfig{}.topics.status);
+  }
+  /// Takes what arrived; the newest status of each server.
+  const std::map<std::string, mocap::ServerStatus>& poll() {
+    dds::take_available<mocap::ServerStatus>(*reader_, [&](const mocap::ServerStatus& s, const auto&) {
+      latest_[std::string(server::view(s.server()))] = s;
+    });
+    return latest_;
+  }
+
+ private:
+  static dds::TransportSpec transport(const std::string& partition) {
+    dds::TransportSpec t;
+    t.partition = partition;
+    return t;
+  }
+  dds::Participant participant_;
+  eprosima::fastdds::dds::DataReader* reader_;
+  std::map<std::string, mocap::ServerStatus> latest_;
+};
+
+/// Every sensor of `status` accepted at `rate_hz` ± 15 %, none refused for its stamps.
+bool at_rate(const mocap::ServerStatus& status, double rate_hz) {
+  if (status.sensors().size() != 17) return false;
+  for (const auto& s : status.sensors()) {
+    if (s.rate_hz() < 0.85 * rate_hz || s.rate_hz() > 1.15 * rate_hz || s.rejected_stamp_order() != 0)
+      return false;
+  }
+  return true;
+}
+
+TEST(Partitions, DaemonsOnOneNetworkTakeOnlyTheirStudiosSensors) {
+  ScratchDir dir;
+  const int domain = partitions_domain();
+  const auto shm_before = fastdds_shm_files();
+  {
+    const std::string config = std::string(MOCAP_CONFIG_DIR) + "/full_body.yaml";
+    std::vector<std::unique_ptr<ChildProcess>> processes;
+    // The studios' actors differ in rate, so a daemon fed both would count the sum (and refuse stamps).
+    const std::map<std::string, int> rates{{"studio-a", 100}, {"studio-b", 40}};
+    for (const auto& studio_rate : rates) {
+      const std::string& studio = studio_rate.first;  // named: a lambda below captures it
+      const int rate = studio_rate.second;
+      // Each daemon its own server name, so a viewer can tell whose status it got.
+      const std::string daemon_config =
+          rewrite_config(config, dir.path() / (studio + ".yaml"), [&](std::string& line) {
+            if (line.starts_with("server: ")) line = "server: { name: mocapd-" + studio + " }";
+          });
+      processes.push_back(std::make_unique<ChildProcess>(
+          std::vector<std::string>{MOCAPD_EXE, "--config", daemon_config, "--domain", std::to_string(domain),
+                                   "--partition", studio, "--calibration-file",
+                                   (dir.path() / (studio + ".calibration.yaml")).string()},
+          dir.path() / ("mocapd-" + studio + ".log")));
+      processes.push_back(std::make_unique<ChildProcess>(
+          std::vector<std::string>{MOCAP_SIM_EXE, "--config", config, "--domain", std::to_string(domain),
+                                   "--partition", studio, "--rate", std::to_string(rate), "--timeout", "20"},
+          dir.path() / ("sim-" + studio + ".log")));
+    }
+    StatusProbe probe_a(domain, "studio-a");
+    StatusProbe probe_b(domain, "studio-b");
+    StatusProbe probe_default(domain, "");
+    bool a_ok = false;
+    bool b_ok = false;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (!(a_ok && b_ok) && std::chrono::steady_clock::now() < deadline) {
+      const auto& a = probe_a.poll();
+      const auto& b = probe_b.poll();
+      a_ok = a.contains("mocapd-studio-a") && at_rate(a.at("mocapd-studio-a"), 100.0);
+      b_ok = b.contains("mocapd-studio-b") && at_rate(b.at("mocapd-studio-b"), 40.0);
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    for (const auto& [studio, probe] : {std::pair{"studio-a", &probe_a}, std::pair{"studio-b", &probe_b}}) {
+      const auto& seen = probe->poll();
+      ASSERT_EQ(seen.size(), 1u) << studio << ": a viewer sees its studio's daemon only";
+      ASSERT_TRUE(seen.contains(std::string("mocapd-") + studio));
+      const auto& status = seen.begin()->second;
+      double low = 1e9;
+      double high = 0.0;
+      std::uint64_t refused = 0;
+      for (const auto& s : status.sensors()) {
+        low = std::min(low, s.rate_hz());
+        high = std::max(high, s.rate_hz());
+        refused += s.rejected_stamp_order();
+      }
+      std::printf("partitions: %s: %zu sensors at %.1f-%.1f Hz, %llu samples refused for their stamps\n",
+                  studio, status.sensors().size(), low, high, static_cast<unsigned long long>(refused));
+      EXPECT_EQ(status.unknown_sensor_samples(), 0u);
+    }
+    EXPECT_TRUE(a_ok) << "studio-a's daemon did not take its 100 Hz actor alone";
+    EXPECT_TRUE(b_ok) << "studio-b's daemon did not take its 40 Hz actor alone";
+    EXPECT_TRUE(probe_default.poll().empty()) << "a viewer outside both studios saw a daemon";
+    for (auto& p : processes) p->signal(SIGTERM);
+    for (auto& p : processes) EXPECT_EQ(p->wait(std::chrono::seconds(15)), 0) << p->output();
+  }
+  expect_no_shm_leftovers(shm_before, domain);
+}
+
+}  // namespace
+}  // namespace mocap::test
