@@ -2,7 +2,7 @@ include(${PROJECT_SOURCE_DIR}/cmake/MocapIdl.cmake)
 
 # Wire types, generated at build time into the build tree.
 mocap_add_idl(mocap_idl ${CMAKE_CURRENT_SOURCE_DIR}/mocap
-  Common.idl ImuSample.idl SegmentState.idl ServerStatus.idl Command.idl)
+  Common.idl ImuSample.idl SegmentState.idl ServerStatus.idl Command.idl Calibration.idl)
 add_library(mocap::idl ALIAS mocap_idl)
 
 # QoS/transport choices as plain data, usable without Fast DDS (the server's config loader).

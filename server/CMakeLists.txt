@@ -31,6 +31,7 @@ target_compile_features(mocap_server_core PUBLIC cxx_std_20)
 # The DDS side: participant, readers, writers, conversions, the Daemon. Its public header is the wire
 # conversion (mocap/server/dds/wire.hpp); src/ stays private to mocapd (and white-box tests).
 add_library(mocap_server_dds STATIC
+  src/dds/calibration_channel.cpp
   src/dds/conversions.cpp
   src/dds/daemon.cpp
   src/dds/ros2_input.cpp

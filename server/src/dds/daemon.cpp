@@ -101,6 +101,10 @@ Daemon::Daemon(const ServerConfig& config, std::function<void()> on_fatal)
       accepted_at_last_status_(bank_.size(), 0),
       rejection_logged_(bank_.size(), false),
       last_skeleton_(bank_.size(), SkeletonMark{~std::uint64_t{0}, Health::kInitialising}) {
+  if (config_.ownership_strength) {
+    calibration_channel_.emplace(participant_, config_.name, config_.skeleton.name,
+                                 *config_.ownership_strength);
+  }
   load_calibration_file();
   for (std::size_t i = 0; i < bank_.size(); ++i) {
     segment_wire_.push_back(to_wire(bank_.estimate(i, steady_ns()), config_.skeleton.name));
@@ -124,6 +128,8 @@ void Daemon::load_calibration_file() {
                            " mountings (" + escaped(calibration->pose) + ") from " +
                            calibration_path_.string();
     spdlog::info("{}", calibration_message_);
+    // A standby that starts later takes this from the topic's history (transient_local).
+    if (calibration_channel_ && !calibration_channel_->publish(bank_.calibration())) ++publish_failures_;
   } catch (const ConfigErrors& e) {
     // A broken calibration file must not keep the server down: it runs uncalibrated and says why.
     for (const auto& error : e.errors()) spdlog::error("{}", error.text());
@@ -140,6 +146,28 @@ std::string Daemon::save_calibration_file() {
     spdlog::error("calibration not saved: {}", e.what());
     return e.what();
   }
+}
+
+std::string Daemon::apply_calibration(const Calibration& calibration) {
+  bank_.set_calibration(calibration);
+  if (calibration_channel_ && !calibration_channel_->publish(bank_.calibration())) ++publish_failures_;
+  return save_calibration_file();
+}
+
+bool Daemon::adopt_calibrations() {
+  if (!calibration_channel_) return false;
+  std::vector<std::string> problems;
+  const auto received = calibration_channel_->take(problems);
+  for (const auto& problem : problems) spdlog::warn("{}", problem);
+  for (const auto& stronger : received) {
+    if (calibrator_.active()) adopted_during_calibration_ = true;
+    const std::string error = apply_calibration(stronger.calibration);
+    calibration_message_ = "calibration of " + stronger.server + " (strength " +
+                           std::to_string(stronger.strength) + ", " + escaped(stronger.calibration.pose) +
+                           ") adopted" + (error.empty() ? "" : "; not saved: " + error);
+    spdlog::info("{}", calibration_message_);
+  }
+  return !received.empty();
 }
 
 CalibrationPhase Daemon::calibration_phase() const {
@@ -207,6 +235,11 @@ void Daemon::run() {
   command_condition.set_enabled_statuses(fdds::StatusMask::data_available());
   waitset.attach_condition(command_condition);
   ros2_input_.attach(waitset);
+  if (calibration_channel_) {
+    auto& condition = calibration_channel_->reader().get_statuscondition();
+    condition.set_enabled_statuses(fdds::StatusMask::data_available());
+    waitset.attach_condition(condition);
+  }
   waitset.attach_condition(drain_and_exit_);
   waitset.attach_condition(reload_ready_);
 
@@ -226,6 +259,7 @@ void Daemon::run() {
     apply_reload();
     if (ingest_turn() == kIngestBatch) ++overloaded_turns_;
     bool status_changed = handle_commands();
+    status_changed = adopt_calibrations() || status_changed;
     log_news();
     const auto now = Clock::now();
     if (now >= next_skeleton) {
@@ -248,6 +282,8 @@ void Daemon::run() {
   for (auto* writer : {segment_writer_, skeleton_writer_, status_writer_}) {
     writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   }
+  if (calibration_channel_)
+    calibration_channel_->writer().wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
 }
 
 std::size_t Daemon::ingest_turn() {
@@ -339,11 +375,13 @@ std::string Daemon::execute(const mocap::Command& command) {
       if (const auto error = calibrator_.start(argument, bank_.frame_stamp_ns()))
         return "rejected: " + *error;
       calibration_command_id_ = command.id();
+      adopted_during_calibration_ = false;
       return "accepted";
     }
     case mocap::COMMAND_RESET_HEADING: {
       bank_.reset_heading();
-      const std::string error = save_calibration_file();
+      const Calibration turned = bank_.calibration();  // a copy: apply_calibration sets the bank's own
+      const std::string error = apply_calibration(turned);
       return error.empty() ? "done" : "not saved: " + error;
     }
     case mocap::COMMAND_RECORD_START:
@@ -365,10 +403,14 @@ bool Daemon::publish_skeleton(std::int64_t now_ns, bool force) {
   if (calibrator_.active()) {
     calibration_changed = calibrator_.observe(bank_.frame_stamp_ns(), bank_.frame_sensors());
     const bool finished = calibration_changed && !calibrator_.active();
-    if (finished && calibrator_.phase() == CalibrationPhase::kDone) {
-      bank_.set_calibration(calibrator_.result());
+    if (finished && calibrator_.phase() == CalibrationPhase::kDone && adopted_during_calibration_) {
+      // Both daemons of a pair calibrated: the stronger one's result is the pair's, and is in force.
+      spdlog::info("{}; the stronger daemon's calibration, adopted meanwhile, stays in force",
+                   calibrator_.message());
+      if (last_command_id_ == calibration_command_id_) last_command_result_ = "done (the stronger daemon's)";
+    } else if (finished && calibrator_.phase() == CalibrationPhase::kDone) {
       calibration_message_ = calibrator_.message();
-      const std::string error = save_calibration_file();
+      const std::string error = apply_calibration(calibrator_.result());
       spdlog::info("{}: heading {:.1f} deg", calibrator_.message(),
                    calibrator_.result().heading_rad * 180.0 / std::numbers::pi);
       if (last_command_id_ == calibration_command_id_) {

@@ -21,6 +21,7 @@
 #include "Command.h"
 #include "ImuSample.h"
 #include "SegmentState.h"
+#include "calibration_channel.hpp"
 #include "matched_readers_log.hpp"
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/topics.hpp"
@@ -75,6 +76,11 @@ class Daemon {
   /// Applies a configuration reload() handed over, if any.
   void apply_reload();
   void load_calibration_file();
+  /// Puts `calibration` in force, saves it and publishes it to the standby daemons (if any); the save's
+  /// error text, or empty when it was written.
+  std::string apply_calibration(const Calibration& calibration);
+  /// Adopts the calibrations of stronger daemons that arrived (hot standby); returns true if one was.
+  bool adopt_calibrations();
   /// Saves the calibration in force; the error text, or empty when it was written.
   std::string save_calibration_file();
   [[nodiscard]] CalibrationPhase calibration_phase() const;
@@ -103,6 +109,10 @@ class Daemon {
   eprosima::fastdds::dds::DataWriter* status_writer_;
   eprosima::fastdds::dds::DataReader* command_reader_;
   Ros2Input ros2_input_;
+  /// With dds.ownership_strength only (a hot-standby pair).
+  std::optional<CalibrationChannel> calibration_channel_;
+  /// A stronger daemon's calibration was adopted while this one's own ran: its result is not used.
+  bool adopted_during_calibration_ = false;
   eprosima::fastdds::dds::GuardCondition drain_and_exit_;
   eprosima::fastdds::dds::GuardCondition reload_ready_;
   std::mutex reload_mutex_;

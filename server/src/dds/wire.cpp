@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "mocap/server/dds/wire.hpp"
 
+#include <cmath>
+
 #include "mocap/server/names.hpp"
 
 namespace mocap::server {
@@ -102,6 +104,43 @@ CalibrationPhase from_wire(mocap::CalibrationState state) {
       return CalibrationPhase::kFailed;
   }
   return CalibrationPhase::kFailed;
+}
+
+mocap::PoseCalibration to_wire(const Calibration& calibration, const std::string& actor,
+                               const std::string& server, int strength) {
+  mocap::PoseCalibration out;
+  out.actor(actor);
+  out.strength(strength);
+  out.server(server);
+  out.pose(calibration.pose);
+  out.heading_rad(calibration.heading_rad);
+  for (const auto& [sensor, q] : calibration.mountings) {
+    mocap::SensorMounting mounting;
+    mounting.sensor_id(sensor);
+    mounting.mounting(to_wire(q));
+    out.mountings().push_back(mounting);
+  }
+  return out;
+}
+
+std::optional<std::string> from_wire(const mocap::PoseCalibration& wire, Calibration& out) {
+  // The calibration file's rules (calibration_file.cpp): names, a finite heading, unit quaternions.
+  if (const auto problem = name_problem(view(wire.pose()), kNameLength)) return "pose: " + *problem;
+  if (!std::isfinite(wire.heading_rad())) return "heading: not finite";
+  Calibration c;
+  c.pose = view(wire.pose());
+  c.heading_rad = wire.heading_rad();
+  for (const auto& m : wire.mountings()) {
+    const auto sensor = view(m.sensor_id());
+    if (const auto problem = name_problem(sensor, kNameLength)) return "sensor id: " + *problem;
+    const filters::Quat q = from_wire(m.mounting());
+    if (!q.allFinite() || std::abs(q.norm() - 1.0) > 1e-6) {
+      return "mounting of '" + escaped(sensor) + "': not a unit quaternion";
+    }
+    c.mountings[std::string(sensor)] = q;
+  }
+  out = std::move(c);
+  return std::nullopt;
 }
 
 }  // namespace mocap::server

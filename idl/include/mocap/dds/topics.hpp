@@ -13,5 +13,6 @@ inline constexpr const char* kSegmentBatchTopic = "mocap/v2/segments";
 inline constexpr const char* kSkeletonTopic = "mocap/v2/skeleton";
 inline constexpr const char* kStatusTopic = "mocap/v2/status";
 inline constexpr const char* kCommandTopic = "mocap/v2/command";
+inline constexpr const char* kCalibrationTopic = "mocap/v2/calibration";
 
 }  // namespace mocap::dds

@@ -4,9 +4,11 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 
+#include "Calibration.h"
 #include "ImuSample.h"
 #include "SegmentState.h"
 #include "ServerStatus.h"
@@ -27,6 +29,13 @@ mocap::SegmentHealth to_wire(Health health);
 Health from_wire(mocap::SegmentHealth health);
 mocap::CalibrationState to_wire(CalibrationPhase phase);
 CalibrationPhase from_wire(mocap::CalibrationState state);
+
+/// `calibration` as actor's, published by `server` with `strength` (mocap/v2/calibration).
+mocap::PoseCalibration to_wire(const Calibration& calibration, const std::string& actor,
+                               const std::string& server, int strength);
+/// The calibration in `wire` into `out`; or why it cannot be used (a name that is not one, a mounting that
+/// is not a unit quaternion), and then `out` is unchanged. It came from the network: nothing is trusted.
+std::optional<std::string> from_wire(const mocap::PoseCalibration& wire, Calibration& out);
 
 /// The characters of a bounded wire string (mocap::Name, mocap::Text), without a copy.
 template <std::size_t N>
