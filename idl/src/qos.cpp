@@ -85,6 +85,12 @@ fdds::DomainParticipantQos participant_qos(const TransportSpec& transport, const
   auto& announcements = qos.wire_protocol().builtin.discovery_config.initial_announcements;
   announcements.count = 10;
   announcements.period = eprosima::fastrtps::Duration_t(0, 50'000'000);
+  if (transport.lease_s > 0.0) {
+    auto& discovery = qos.wire_protocol().builtin.discovery_config;
+    discovery.leaseDuration = eprosima::fastrtps::Duration_t(transport.lease_s);
+    // Four announcements per lease: one lost datagram never makes a live participant look dead.
+    discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(transport.lease_s / 4.0);
+  }
   switch (transport.kind) {
     case TransportKind::kShm:
       qos.transport().user_transports.push_back(

@@ -1,10 +1,15 @@
-# Deployment proofs. Label "deploy": the systemd unit and notify protocol (service_test), and three hosts as
-# network namespaces (multihost_test: root, iproute2, iptables; skipped elsewhere, failed under CI=true).
+# Deployment proofs. Label "deploy": the systemd unit and notify protocol (service_test), three hosts as
+# network namespaces (multihost_test) and a hot-standby pair's failover on four (standby_test); those need
+# root, iproute2 and iptables (skipped elsewhere, failed under CI=true).
 # Label "container": the image built and run on a Docker engine of the test's own (minutes; scripts/test.sh
 # runs it after the others).
 mocap_add_test(mocap_deploy_tests deploy
-  SOURCES service_test.cpp multihost_test.cpp
-  LIBS mocap::clients_common mocap::server_core)
+  SOURCES service_test.cpp multihost_test.cpp standby_test.cpp
+  LIBS mocap::clients_common mocap::server_core
+  TIMEOUT 120)
+# The hot-standby test's viewer and per-daemon taps: every segment estimate with its arrival time and writer.
+add_executable(mocap_segment_tap segment_tap.cpp)
+target_link_libraries(mocap_segment_tap PRIVATE mocap::clients_dds mocap::dds mocap::warnings)
 target_include_directories(mocap_deploy_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/dds
                            ${PROJECT_SOURCE_DIR}/tests/server/support)
 find_program(MOCAP_FAST_DISCOVERY_SERVER fast-discovery-server REQUIRED)
@@ -18,8 +23,10 @@ target_compile_definitions(mocap_deploy_tests PRIVATE
   MOCAP_SIM_EXE="$<TARGET_FILE:mocap-sim>"
   MOCAP_COMMAND_EXE="$<TARGET_FILE:mocap-command>"
   MOCAP_EVAL_EXE="$<TARGET_FILE:mocap-eval>"
+  MOCAP_SEGMENT_TAP_EXE="$<TARGET_FILE:mocap_segment_tap>"
   FAST_DISCOVERY_SERVER_EXE="${MOCAP_FAST_DISCOVERY_SERVER}")
-add_dependencies(mocap_deploy_tests mocapd mocap-replay mocap-record mocap-echo mocap-sim mocap-command mocap-eval)
+add_dependencies(mocap_deploy_tests mocapd mocap-replay mocap-record mocap-echo mocap-sim mocap-command mocap-eval
+                 mocap_segment_tap)
 
 add_test(NAME deploy.container COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/container_test.sh ${CMAKE_BINARY_DIR})
 # Exit 77: no Docker engine can be started here (never under CI=true, where that fails the test).

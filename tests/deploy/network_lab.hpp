@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Three hosts on one switch, made of network namespaces: nothing is added to the machine's own namespace,
-// and every packet stays inside the four namespaces the lab made (or on their loopbacks).
+// Hosts on one switch, made of network namespaces: nothing is added to the machine's own namespace, and
+// every packet stays inside the namespaces the lab made (or on their loopbacks).
 #pragma once
 
 #include <signal.h>
@@ -19,12 +19,14 @@
 
 namespace mocap::test {
 
-enum class Host { kSensor, kDaemon, kViewer };
+enum class Host { kSensor, kDaemon, kViewer, kStandby, kDaemonTap, kStandbyTap };
 
-/// Hosts `sensor` 192.0.2.1, `daemon` 192.0.2.2 and `viewer` 192.0.2.3 (TEST-NET-1, routed nowhere), each a
-/// namespace with `lo` up and `eth0`, a veth whose other end is a port of the bridge `br0` in a fourth
-/// namespace, the switch. The destructor deletes the four namespaces, and with them every veth, the bridge
-/// and every iptables rule inside them; the constructor first deletes what a killed earlier run left.
+/// Hosts `sensor` 192.0.2.1, `daemon` 192.0.2.2, `viewer` 192.0.2.3 and, for the hot-standby test,
+/// `standby` 192.0.2.4 and a monitor of each daemon, `daemon-tap` .5 and `standby-tap` .6 (TEST-NET-1, routed
+/// nowhere), each a namespace with `lo` up and `eth0`, a veth whose
+/// other end is a port of the bridge `br0` in one more namespace, the switch. The destructor deletes the
+/// namespaces, and with them every veth, the bridge and every iptables rule inside them; the constructor
+/// first deletes what a killed earlier run left.
 class NetworkLab {
  public:
   /// Why no lab can be made here (not root, no `ip`), or nullopt.
@@ -35,15 +37,19 @@ class NetworkLab {
     return std::nullopt;
   }
 
-  /// Builds the lab; commands' output goes to files in `log_dir`. Throws naming the command that failed.
-  explicit NetworkLab(std::filesystem::path log_dir)
-      : log_dir_(std::move(log_dir)), prefix_("mocaplab" + std::to_string(getpid()) + "-") {
+  /// Builds the lab of `hosts`; commands' output goes to files in `log_dir`. Throws naming the command that
+  /// failed.
+  explicit NetworkLab(std::filesystem::path log_dir,
+                      std::vector<Host> hosts = {Host::kSensor, Host::kDaemon, Host::kViewer})
+      : log_dir_(std::move(log_dir)),
+        prefix_("mocaplab" + std::to_string(getpid()) + "-"),
+        hosts_(std::move(hosts)) {
     remove_leftovers();
     try {
       ip({"netns", "add", switch_ns()});
       ip({"-n", switch_ns(), "link", "add", "br0", "type", "bridge"});
       ip({"-n", switch_ns(), "link", "set", "br0", "up"});
-      for (const Host host : kHosts) {
+      for (const Host host : hosts_) {
         const std::string ns = netns(host);
         ip({"netns", "add", ns});
         ip({"link", "add", "eth0", "netns", ns, "type", "veth", "peer", "name", port(host), "netns",
@@ -66,7 +72,8 @@ class NetworkLab {
     return "192.0.2." + std::to_string(static_cast<int>(host) + 1);
   }
   [[nodiscard]] static std::string name(Host host) {
-    constexpr std::array<const char*, 3> kNames{"sensor", "daemon", "viewer"};
+    constexpr std::array<const char*, 6> kNames{"sensor",  "daemon",     "viewer",
+                                                "standby", "daemon-tap", "standby-tap"};
     return kNames[static_cast<std::size_t>(host)];
   }
   /// `argv` run on `host`: prefixed with `ip netns exec`, which execs it, so signals reach the program.
@@ -105,7 +112,6 @@ class NetworkLab {
  private:
   static constexpr const char* kIp = "/usr/sbin/ip";
   static constexpr const char* kIptables = "/usr/sbin/iptables";
-  static constexpr std::array<Host, 3> kHosts{Host::kSensor, Host::kDaemon, Host::kViewer};
 
   [[nodiscard]] std::string netns(Host host) const { return prefix_ + name(host); }
   [[nodiscard]] std::string switch_ns() const { return prefix_ + "switch"; }
@@ -131,7 +137,7 @@ class NetworkLab {
   }
 
   void remove() const {
-    for (const Host host : kHosts) delete_netns(netns(host));
+    for (const Host host : hosts_) delete_netns(netns(host));
     delete_netns(switch_ns());
   }
   void delete_netns(const std::string& ns) const {
@@ -152,6 +158,7 @@ class NetworkLab {
 
   std::filesystem::path log_dir_;
   std::string prefix_;
+  std::vector<Host> hosts_;
   std::vector<std::string> loss_rule_;  ///< the iptables rule set_loss added, empty if none
   Host loss_host_ = Host::kDaemon;
 };

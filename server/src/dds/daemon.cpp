@@ -59,6 +59,14 @@ dds::QosSpec imu_reader_qos(const ServerConfig& config) {
   return qos;
 }
 
+/// A daemon of a hot-standby pair announces its participant with its liveliness lease, so that readers
+/// drop it that soon after it dies (TransportSpec::lease_s says why the writers' lease is not enough).
+dds::TransportSpec daemon_transport(const ServerConfig& config) {
+  dds::TransportSpec transport = config.transport;
+  if (config.ownership_strength) transport.lease_s = config.liveliness_lease_s;
+  return transport;
+}
+
 eprosima::fastrtps::rtps::GUID_t writer_of(const fdds::SampleInfo& info) {
   eprosima::fastrtps::rtps::GUID_t guid;
   eprosima::fastrtps::rtps::iHandle2GUID(guid, info.publication_handle);
@@ -86,7 +94,7 @@ Daemon::Daemon(const ServerConfig& config, std::function<void()> on_fatal)
       bank_(config_),
       calibrator_(config_.skeleton, config_.calibration),
       calibration_path_(calibration_path(config_)),
-      participant_(config_.domain, config_.transport, config_.name),
+      participant_(config_.domain, daemon_transport(config_), config_.name),
       imu_reader_(participant_.make_filtered_reader<mocap::ImuSamplePubSubType>(
           dds::kImuTopic, imu_reader_qos(config_), SensorFilter::kClassName, sensor_filter_)),
       segment_writer_(participant_.make_writer<mocap::SegmentStatePubSubType>(

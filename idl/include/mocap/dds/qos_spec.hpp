@@ -68,6 +68,12 @@ struct TransportSpec {
   /// The DDS partition of every publisher and subscriber: participants on one network match only within
   /// theirs (a studio, an actor). Empty: the default partition.
   std::string partition;
+  /// The lease (s) this participant announces: peers drop it, and unmatch its endpoints, after that long
+  /// without news. 0: Fast DDS's 20 s. A hot-standby daemon sets its liveliness lease here too, because
+  /// in Fast DDS 2.9 any live AUTOMATIC writer keeps a dead one of another participant alive in a reader
+  /// (eProsima/Fast-DDS#4373; fixed by #4501 in the 2.6, 2.10, 2.12 and 2.13 series, not in Debian 12's
+  /// 2.9.1): there only the unmatch hands the dead writer's instances to the next.
+  double lease_s = 0.0;
 };
 
 // The YAML spellings (config/README.md).
