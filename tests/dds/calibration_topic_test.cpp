@@ -82,6 +82,33 @@ TEST(CalibrationTopic, OwnWriteKeepsAStrongerUntakenSample) {
   EXPECT_TRUE(primary.take(problems).empty());
 }
 
+// Why the strength is part of the key: a write to the same instance replaces the sample a keep_last 1 reader
+// has not taken yet. Two daemons of equal strength share an instance, as any two would with a key of actor
+// alone, and the earlier sample is gone.
+TEST(CalibrationTopic, ASameKeyWriteReplacesAnUntakenSample) {
+  const int domain = calibration_domain();
+  const dds::TransportSpec shm;
+  dds::Participant first_host(domain, shm, "calibration-first");
+  dds::Participant reader_host(domain, shm, "calibration-reader");
+  server::CalibrationChannel first(first_host, "mocapd-first", "actor1", 200);
+  server::CalibrationChannel second(reader_host, "mocapd-second", "actor1", 200);
+  server::CalibrationChannel reader(reader_host, "mocapd-reader", "actor1", 100);
+  ASSERT_TRUE(dds::wait_for_readers(first.writer(), 3, std::chrono::seconds(10)));
+  ASSERT_TRUE(dds::wait_for_readers(second.writer(), 3, std::chrono::seconds(10)));
+  ASSERT_TRUE(first.publish(calibration(0.3, 0.05)));
+  ASSERT_TRUE(wait_for_unread(reader.reader(), 1, std::chrono::seconds(10)));
+  const auto seconds = calibration(1.0, 0.1);
+  ASSERT_TRUE(second.publish(seconds));
+  // Acknowledged by every reader: the reader holds it.
+  ASSERT_TRUE(second.writer().wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0)) ==
+              ReturnCode_t::RETCODE_OK);
+  EXPECT_EQ(reader.reader().get_unread_count(false), 1u);
+  std::vector<std::string> problems;
+  const auto taken = reader.take(problems);
+  ASSERT_EQ(taken.size(), 1u);
+  EXPECT_EQ(taken[0].server, "mocapd-second") << "the first daemon's untaken sample was replaced";
+}
+
 TEST(CalibrationTopic, UnusableCalibrationIsReportedNotAdopted) {
   const int domain = calibration_domain();
   const dds::TransportSpec shm;
