@@ -12,8 +12,9 @@
 namespace mocap::test {
 namespace {
 
-/// Domains 36..39: no other test uses them (tests/dds/dds_test_support.hpp lists the others).
-int calibration_domain() { return 36 + static_cast<int>(getpid() % 4); }
+/// The range of test_domain(8), 180..189, split in three so that ctest may run this file's in-process tests
+/// side by side (each counts its readers and samples exactly): test `index` 0..2 gets 180 + 3 × index + 0..2.
+int channel_domain(int index) { return 180 + 3 * index + static_cast<int>(getpid() % 3); }
 
 server::Calibration calibration(double heading_rad, double turn_rad) {
   server::Calibration c;
@@ -48,7 +49,7 @@ bool wait_for_unread(eprosima::fastdds::dds::DataReader& reader, std::uint64_t c
 }
 
 TEST(CalibrationTopic, OwnWriteKeepsAStrongerUntakenSample) {
-  const int domain = calibration_domain();
+  const int domain = channel_domain(0);
   const dds::TransportSpec shm;
   dds::Participant primary_host(domain, shm, "calibration-primary");
   dds::Participant standby_host(domain, shm, "calibration-standby");
@@ -86,7 +87,7 @@ TEST(CalibrationTopic, OwnWriteKeepsAStrongerUntakenSample) {
 // has not taken yet. Two daemons of equal strength share an instance, as any two would with a key of actor
 // alone, and the earlier sample is gone.
 TEST(CalibrationTopic, ASameKeyWriteReplacesAnUntakenSample) {
-  const int domain = calibration_domain();
+  const int domain = channel_domain(1);
   const dds::TransportSpec shm;
   dds::Participant first_host(domain, shm, "calibration-first");
   dds::Participant reader_host(domain, shm, "calibration-reader");
@@ -110,7 +111,7 @@ TEST(CalibrationTopic, ASameKeyWriteReplacesAnUntakenSample) {
 }
 
 TEST(CalibrationTopic, UnusableCalibrationIsReportedNotAdopted) {
-  const int domain = calibration_domain();
+  const int domain = channel_domain(2);
   const dds::TransportSpec shm;
   dds::Participant rogue_host(domain, shm, "calibration-rogue");
   dds::Participant standby_host(domain, shm, "calibration-standby");
@@ -145,7 +146,7 @@ std::string standby_config(const ScratchDir& dir, const std::string& name, int s
 // from its file (transient_local: it started first) and saves it; the primary keeps its own.
 TEST(CalibrationTopic, StandbyAdoptsThePrimarysCalibrationAndSavesIt) {
   ScratchDir dir;
-  const std::string domain = std::to_string(calibration_domain());
+  const std::string domain = std::to_string(test_domain(10));
   const auto primary_file = dir.path() / "primary.calibration.yaml";
   const auto standby_file = dir.path() / "standby.calibration.yaml";
   const auto primarys = calibration(0.7, 0.04);

@@ -15,9 +15,6 @@
 namespace mocap::test {
 namespace {
 
-/// Domains 31..35: no other test uses them (tests/dds/dds_test_support.hpp lists the others).
-int partitions_domain() { return 31 + static_cast<int>(getpid() % 5); }
-
 /// The statuses a viewer in one partition receives, by server name.
 class StatusProbe {
  public:
@@ -57,7 +54,7 @@ bool at_rate(const mocap::ServerStatus& status, double rate_hz) {
 
 TEST(Partitions, DaemonsOnOneNetworkTakeOnlyTheirStudiosSensors) {
   ScratchDir dir;
-  const int domain = partitions_domain();
+  const int domain = test_domain(7);
   const auto shm_before = fastdds_shm_files();
   {
     const std::string config = std::string(MOCAP_CONFIG_DIR) + "/full_body.yaml";
