@@ -67,6 +67,11 @@ void apply_common(Qos& qos, const QosSpec& spec) {
   qos.resource_limits().max_samples_per_instance = spec.depth;
   qos.resource_limits().max_samples = spec.max_instances * spec.depth;
   qos.resource_limits().allocated_samples = std::min(qos.resource_limits().max_samples, 100);
+  qos.ownership().kind = spec.ownership_strength ? fdds::EXCLUSIVE_OWNERSHIP_QOS : fdds::SHARED_OWNERSHIP_QOS;
+  if (spec.liveliness_lease_s > 0.0) {
+    qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+    qos.liveliness().lease_duration = eprosima::fastrtps::Duration_t(spec.liveliness_lease_s);
+  }
 }
 
 }  // namespace
@@ -80,6 +85,12 @@ fdds::DomainParticipantQos participant_qos(const TransportSpec& transport, const
   auto& announcements = qos.wire_protocol().builtin.discovery_config.initial_announcements;
   announcements.count = 10;
   announcements.period = eprosima::fastrtps::Duration_t(0, 50'000'000);
+  if (transport.lease_s > 0.0) {
+    auto& discovery = qos.wire_protocol().builtin.discovery_config;
+    discovery.leaseDuration = eprosima::fastrtps::Duration_t(transport.lease_s);
+    // Four announcements per lease: one lost datagram never makes a live participant look dead.
+    discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(transport.lease_s / 4.0);
+  }
   switch (transport.kind) {
     case TransportKind::kShm:
       qos.transport().user_transports.push_back(
@@ -112,6 +123,12 @@ fdds::DomainParticipantQos participant_qos(const TransportSpec& transport, const
 fdds::DataWriterQos writer_qos(const QosSpec& spec) {
   fdds::DataWriterQos qos;
   apply_common(qos, spec);
+  if (spec.ownership_strength)
+    qos.ownership_strength().value = static_cast<uint32_t>(*spec.ownership_strength);
+  if (spec.liveliness_lease_s > 0.0) {
+    // Four announcements per lease: one lost datagram never makes a live writer look dead.
+    qos.liveliness().announcement_period = eprosima::fastrtps::Duration_t(spec.liveliness_lease_s / 4.0);
+  }
   // No writer-side content filtering: every mocap reader has a filter (WellFormedFilter), which a writer
   // would otherwise run on its own samples, once per matched reader, on its hot path.
   qos.writer_resource_limits().reader_filters_allocation =
