@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <thread>
 
 #include "reliability_support.hpp"
 
@@ -355,6 +357,100 @@ TEST_F(FaultTable, UnwritableCalibrationDirectoryMakesResetHeadingExit5) {
   EXPECT_FALSE(std::filesystem::exists(locked / "calibration.yaml"));
   stop();
   chmod(locked.c_str(), 0755);
+}
+
+// Overload: sensors that send faster than mocapd can take (two writers with no pace, their samples a
+// millisecond apart in sensor time, for kFloodS). Skeleton frames and status keep their pace within a few
+// periods, a command sent during the flood is answered, and the overload shows in ServerStatus
+// (overloaded_turns; the full reader's refusals as samples_rejected).
+TEST_F(FaultTable, InputBeyondCapacityKeepsFramesStatusAndCommandsFlowing) {
+  constexpr auto kFloodS = 4s;
+  constexpr auto kMeasureFrom = 500ms;  // of the flood: the writers have filled mocapd's reader by then
+  start(6);
+  auto* skeleton =
+      participant_->make_reader<mocap::SkeletonFramePubSubType>(dds::kSkeletonTopic, config_.topics.skeleton);
+  auto* commands =
+      participant_->make_writer<mocap::CommandPubSubType>(dds::kCommandTopic, config_.topics.command);
+  ASSERT_TRUE(dds::wait_for_readers(*commands, 1, 15s));
+  std::vector<std::unique_ptr<ImuWriter>> writers;
+  for (int i = 0; i < 2; ++i) {
+    writers.push_back(std::make_unique<ImuWriter>(*participant_, config_));
+    ASSERT_TRUE(writers.back()->wait_for_daemon());
+  }
+
+  std::atomic<bool> flooding{true};
+  std::vector<std::thread> flood;
+  for (int i = 0; i < 2; ++i) {
+    flood.emplace_back([&, i] {
+      const std::string id = i == 0 ? "imu-01" : "imu-02";
+      for (std::uint32_t k = 0; flooding.load(); ++k)
+        writers[i]->send(id, k, 1'000'000'000 + k * 1'000'000LL);
+    });
+  }
+  const auto start_of_flood = Clock::now();
+  const auto measure_from = start_of_flood + kMeasureFrom;
+  const auto end_of_flood = start_of_flood + kFloodS;
+  Clock::duration longest_frame_gap{};
+  Clock::duration longest_status_gap{};
+  std::optional<Clock::time_point> last_frame;
+  std::optional<Clock::time_point> last_status;
+  std::optional<Clock::duration> answered_after;
+  std::optional<Clock::time_point> command_sent;
+  std::uint64_t frames = 0;
+  std::optional<mocap::ServerStatus> last_seen;
+  while (Clock::now() < end_of_flood) {
+    const auto now = Clock::now();
+    if (!command_sent && now >= start_of_flood + kFloodS / 2) {
+      mocap::Command record;
+      record.server(kServer);
+      record.id(606);
+      record.kind(mocap::COMMAND_RECORD_START);
+      record.argument("flood");
+      commands->write(&record);
+      command_sent = now;
+    }
+    const std::size_t new_frames =
+        dds::take_available<mocap::SkeletonFrame>(*skeleton, [](const auto&, const auto&) {});
+    const bool new_status = status_
+                                ->await(
+                                    [&](const mocap::ServerStatus& s) {
+                                      if (command_sent && !answered_after && s.last_command_id() == 606)
+                                        answered_after = now - *command_sent;
+                                      last_seen = s;
+                                      return true;
+                                    },
+                                    0ms)
+                                .has_value();
+    if (now >= measure_from) {
+      frames += new_frames;
+      if (new_frames > 0 && last_frame) longest_frame_gap = std::max(longest_frame_gap, now - *last_frame);
+      if (new_status && last_status) longest_status_gap = std::max(longest_status_gap, now - *last_status);
+    }
+    if (new_frames > 0) last_frame = now;
+    if (new_status) last_status = now;
+    std::this_thread::sleep_for(2ms);
+  }
+  flooding = false;
+  for (auto& t : flood) t.join();
+  const auto ms = [](Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); };
+  ASSERT_TRUE(last_seen.has_value());
+  std::printf(
+      "flood: %llu frames in %.1f s, longest gap %.0f ms between frames and %.0f ms between statuses; "
+      "command answered after %.0f ms; overloaded_turns %llu, samples_rejected %llu, accepted %llu + %llu\n",
+      static_cast<unsigned long long>(frames), ms(kFloodS - kMeasureFrom) / 1000.0, ms(longest_frame_gap),
+      ms(longest_status_gap), answered_after ? ms(*answered_after) : -1.0,
+      static_cast<unsigned long long>(last_seen->overloaded_turns()),
+      static_cast<unsigned long long>(last_seen->samples_rejected()),
+      static_cast<unsigned long long>(sensor(*last_seen, "imu-01")->accepted()),
+      static_cast<unsigned long long>(sensor(*last_seen, "imu-02")->accepted()));
+  // Frames every 1/30 s and status every 0.1 s: allow several periods for a loaded machine, not a second.
+  EXPECT_LT(ms(longest_frame_gap), 300.0);
+  EXPECT_LT(ms(longest_status_gap), 500.0);
+  ASSERT_TRUE(answered_after.has_value()) << describe(last_seen);
+  EXPECT_LT(ms(*answered_after), 1000.0);
+  EXPECT_EQ(last_seen->last_command_result(), "done");
+  EXPECT_GT(last_seen->overloaded_turns(), 0u) << "the flood did not exceed what mocapd takes";
+  stop();
 }
 
 }  // namespace

@@ -28,9 +28,13 @@ namespace fdds = eprosima::fastdds::dds;
 
 namespace {
 
-/// Samples per ingest turn at most: at 1 kHz × 17 sensors, about 0.1 s of input, so frames, status and
-/// commands keep their pace when the input exceeds what the filters can take.
+/// Samples per ingest turn at most: at 1 kHz × 17 sensors, about 0.1 s of input.
 constexpr std::size_t kIngestBatch = 2048;
+/// Samples taken between two looks at the clock in an ingest turn, which also ends when the next frame or
+/// status is due: a count alone does not keep their pace when each sample costs more (a loaded machine, a
+/// sanitizer build, many readers): 2048 samples took a second under ASan beside other tests, and frames
+/// came at 1 Hz. 64 samples are a few hundred microseconds in a normal build.
+constexpr std::size_t kIngestChunk = 64;
 /// Commands remembered to ignore a repeat of.
 constexpr std::size_t kRecentCommands = 64;
 
@@ -265,7 +269,7 @@ void Daemon::run() {
                              0, static_cast<uint32_t>(std::max<std::int64_t>(
                                     0, std::min<std::int64_t>(wait.count(), 999'999'999)))));
     apply_reload();
-    if (ingest_turn() == kIngestBatch) ++overloaded_turns_;
+    if (ingest_turn(std::min(next_skeleton, next_status)).bounded) ++overloaded_turns_;
     bool status_changed = handle_commands();
     status_changed = adopt_calibrations() || status_changed;
     log_news();
@@ -282,7 +286,7 @@ void Daemon::run() {
   }
   // Whatever the readers hold when stop arrives is still processed and published.
   std::size_t drained = 0;
-  while (const std::size_t n = ingest_turn()) drained += n;
+  while (const std::size_t n = ingest_turn(Clock::time_point::max()).taken) drained += n;
   log_news();
   publish_skeleton(steady_ns(), true);
   publish_status(std::chrono::duration<double>(Clock::now() - last_status).count());
@@ -294,16 +298,26 @@ void Daemon::run() {
     calibration_channel_->writer().wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
 }
 
-std::size_t Daemon::ingest_turn() {
-  const std::size_t taken = dds::take_available<mocap::ImuSample>(
-      *imu_reader_,
-      [this](const mocap::ImuSample& wire, const auto& /*info*/) {
-        ingest(view(wire.sensor_id()), wire.seq(), from_wire(wire));
-      },
-      kIngestBatch);
-  return taken + ros2_input_.take([this](const std::string& sensor, std::uint32_t seq,
-                                         const filters::ImuSample& sample) { ingest(sensor, seq, sample); },
-                                  kIngestBatch - taken);
+Daemon::IngestTurn Daemon::ingest_turn(Clock::time_point deadline) {
+  const auto on_ros2 = [this](const std::string& sensor, std::uint32_t seq,
+                              const filters::ImuSample& sample) { ingest(sensor, seq, sample); };
+  IngestTurn turn;
+  while (true) {
+    const std::size_t chunk = std::min(kIngestChunk, kIngestBatch - turn.taken);
+    std::size_t taken = dds::take_available<mocap::ImuSample>(
+        *imu_reader_,
+        [this](const mocap::ImuSample& wire, const auto& /*info*/) {
+          ingest(view(wire.sensor_id()), wire.seq(), from_wire(wire));
+        },
+        chunk);
+    if (taken < chunk) taken += ros2_input_.take(on_ros2, chunk - taken);
+    turn.taken += taken;
+    if (taken < chunk) return turn;  // every reader is empty
+    if (turn.taken == kIngestBatch || Clock::now() >= deadline) {
+      turn.bounded = true;
+      return turn;
+    }
+  }
 }
 
 void Daemon::ingest(std::string_view id, std::uint32_t seq, const filters::ImuSample& sample) {

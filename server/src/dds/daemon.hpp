@@ -58,8 +58,13 @@ class Daemon {
 
   void ingest_loop();
   void run();
-  /// One bounded turn: take()s at most kIngestBatch samples; returns how many were taken.
-  std::size_t ingest_turn();
+  struct IngestTurn {
+    std::size_t taken = 0;
+    /// Ended at the batch bound or the deadline with more waiting: the input exceeds what mocapd takes.
+    bool bounded = false;
+  };
+  /// One bounded turn: take()s at most kIngestBatch samples, and none after `deadline` once a chunk is in.
+  IngestTurn ingest_turn(Clock::time_point deadline);
   /// Checks one sample (from mocap/imu or a ROS 2 input), feeds its segment's filter and publishes the new
   /// estimate.
   void ingest(std::string_view sensor_id, std::uint32_t seq, const filters::ImuSample& sample);
