@@ -443,9 +443,10 @@ TEST_F(FaultTable, InputBeyondCapacityKeepsFramesStatusAndCommandsFlowing) {
       static_cast<unsigned long long>(last_seen->samples_rejected()),
       static_cast<unsigned long long>(sensor(*last_seen, "imu-01")->accepted()),
       static_cast<unsigned long long>(sensor(*last_seen, "imu-02")->accepted()));
-  // Frames every 1/30 s and status every 0.1 s: allow several periods for a loaded machine, not a second.
-  EXPECT_LT(ms(longest_frame_gap), 300.0);
-  EXPECT_LT(ms(longest_status_gap), 500.0);
+  // Frames every 1/30 s and status every 0.1 s: allow a few periods for a loaded machine. Under ASan a turn
+  // of 2048 samples alone left 275 ms between frames; bounded by time, 44-51 ms.
+  EXPECT_LT(ms(longest_frame_gap), 200.0);
+  EXPECT_LT(ms(longest_status_gap), 400.0);
   ASSERT_TRUE(answered_after.has_value()) << describe(last_seen);
   EXPECT_LT(ms(*answered_after), 1000.0);
   EXPECT_EQ(last_seen->last_command_result(), "done");
