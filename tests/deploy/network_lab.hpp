@@ -10,9 +10,9 @@
 #include <chrono>
 #include <filesystem>
 #include <optional>
-#include <regex>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "child_process.hpp"
@@ -145,14 +145,31 @@ class NetworkLab {
     ChildProcess command({kIp, "netns", "del", ns}, log_dir_ / "network-lab.remove.log");
     command.wait(std::chrono::seconds(10));
   }
+  /// The test process of a lab's namespace "mocaplab<pid>-<host>", or nullopt for any other name. Parsed
+  /// by hand: GCC 12's <regex> fails -Wmaybe-uninitialized under -O1 with ASan (GCC bug 105562).
+  static std::optional<pid_t> lab_owner(std::string_view ns) {
+    constexpr std::string_view kPrefix = "mocaplab";
+    if (!ns.starts_with(kPrefix)) return std::nullopt;
+    ns.remove_prefix(kPrefix.size());
+    const auto dash = ns.find('-');
+    if (dash == 0 || dash == std::string_view::npos || dash > 9 || dash + 1 == ns.size()) return std::nullopt;
+    pid_t pid = 0;
+    for (const char c : ns.substr(0, dash)) {
+      if (c < '0' || c > '9') return std::nullopt;
+      pid = pid * 10 + (c - '0');
+    }
+    for (const char c : ns.substr(dash + 1)) {
+      if (c < 'a' || c > 'z') return std::nullopt;
+    }
+    return pid;
+  }
   /// Namespaces of labs whose test process is gone (killed by a ctest timeout, say).
   void remove_leftovers() const {
-    const std::regex lab(R"(mocaplab([0-9]+)-[a-z]+)");
     std::error_code ec;
     for (const auto& entry : std::filesystem::directory_iterator("/run/netns", ec)) {
       const std::string ns = entry.path().filename().string();
-      std::smatch m;
-      if (std::regex_match(ns, m, lab) && kill(std::stoi(m[1]), 0) != 0) delete_netns(ns);
+      const auto owner = lab_owner(ns);
+      if (owner && kill(*owner, 0) != 0) delete_netns(ns);
     }
   }
 
