@@ -5,9 +5,17 @@ include(GoogleTest)
 set(MOCAP_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 set(MOCAP_BROAD_DIR_DEFAULT "${PROJECT_SOURCE_DIR}/../shared/data/broad")
 
+# Under the sanitizers (scripts/sanitize.sh) everything runs several times slower: every test's timeout,
+# and the bounds a test puts on the pace of processes (not on a property such as a failover), grow by this.
+if(MOCAP_SANITIZE)
+  set(MOCAP_SANITIZER_SLOWDOWN 4)
+else()
+  set(MOCAP_SANITIZER_SLOWDOWN 1)
+endif()
+
 # mocap_add_test(NAME LABEL SOURCES... LIBS ... [TIMEOUT S]): one gtest executable, discovered per test
-# case, each with a ctest TIMEOUT by label (dds 120 s, others 60 s) unless TIMEOUT says otherwise; four times
-# that in a sanitizer build.
+# case, each with a ctest TIMEOUT by label (dds 120 s, others 60 s) unless TIMEOUT says otherwise, times
+# MOCAP_SANITIZER_SLOWDOWN.
 function(mocap_add_test name label)
   cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -24,10 +32,7 @@ function(mocap_add_test name label)
   else()
     set(timeout 60)
   endif()
-  # Under the sanitizers (scripts/sanitize.sh) everything runs several times slower.
-  if(MOCAP_SANITIZE)
-    math(EXPR timeout "${timeout} * 4")
-  endif()
+  math(EXPR timeout "${timeout} * ${MOCAP_SANITIZER_SLOWDOWN}")
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} TIMEOUT ${timeout} DISCOVERY_TIMEOUT 60)
   # mocap_tests_LABEL builds what one label's tests need (scripts/sanitize.sh builds only its labels).
   if(NOT TARGET mocap_tests_${label})

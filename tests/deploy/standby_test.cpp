@@ -3,7 +3,8 @@
 // by one mocap-sim, both publishing with EXCLUSIVE ownership (strengths 200 and 100) and a 0.1 s liveliness
 // lease; a viewer on a third host follows the primary. The primary is calibrated, the standby adopts its
 // calibration; then the primary gets SIGKILL while the actor walks. Measured: the failover (SIGKILL to the
-// viewer's first sample of the standby), the longest gap of the viewer's SegmentState stream, and the
+// viewer's first sample of the standby), the longest gap of the viewer's SegmentState stream (at the switch,
+// and elsewhere, where it is the processes' pace), and the
 // orientation jump at the switch for every segment (standby vs primary at the same sensor stamp).
 //
 // Each daemon also has a tap on a host of its own, which sees that daemon alone, so that a failure says
@@ -257,8 +258,10 @@ TEST_F(StandbyFailover, ViewerFollowsTheStandbyWithinTwoLeasesAndSeesNoJump) {
   const std::string standby_writer = standby_rows.front().writer;
   ASSERT_NE(primary_writer, standby_writer);
 
-  double worst_gap_s = 0.0;
-  std::string worst_gap_segment;
+  double worst_switch_gap_s = 0.0;  // the gap that ends at a segment's first estimate of the standby
+  std::string worst_switch_gap_segment;
+  double worst_stream_gap_s = 0.0;  // any other
+  std::string worst_stream_gap_segment;
   double first_switch_s = 1e9;
   double last_switch_s = 0.0;
   double worst_jump_deg = 0.0;
@@ -278,17 +281,19 @@ TEST_F(StandbyFailover, ViewerFollowsTheStandbyWithinTwoLeasesAndSeesNoJump) {
     const TapRow* first_standby = nullptr;  // after the kill: the switch
     for (const auto& r : viewer_rows) {
       if (r.segment != segment) continue;
+      const bool standbys = r.writer == standby_writer;
+      const bool switching = first_standby == nullptr && standbys && r.recv_ns > kill_ns;
       if (last_recv >= 0) {
         const double gap_s = static_cast<double>(r.recv_ns - last_recv) * 1e-9;
-        if (gap_s > worst_gap_s) {
-          worst_gap_s = gap_s;
-          worst_gap_segment = segment;
+        double& worst = switching ? worst_switch_gap_s : worst_stream_gap_s;
+        if (gap_s > worst) {
+          worst = gap_s;
+          (switching ? worst_switch_gap_segment : worst_stream_gap_segment) = segment;
         }
       }
       last_recv = r.recv_ns;
-      const bool standbys = r.writer == standby_writer;
       primary_seen = primary_seen || (!standbys && r.calibrated);
-      if (first_standby == nullptr && standbys && r.recv_ns > kill_ns) first_standby = &r;
+      if (switching) first_standby = &r;
       // Once the primary wrote this segment, the viewer takes it alone while it lives, the standby after.
       if (primary_seen && standbys == (first_standby == nullptr)) ++wrong_writer;
       if (first_standby != nullptr && !r.calibrated) ++wrong_writer;
@@ -330,12 +335,18 @@ TEST_F(StandbyFailover, ViewerFollowsTheStandbyWithinTwoLeasesAndSeesNoJump) {
   std::printf(
       "hot standby (lease %s s): failover %.0f-%.0f ms after SIGKILL (viewer's first estimate of the "
       "standby, "
-      "over the segments); longest gap of the viewer's stream %.0f ms (%s); orientation jump at the switch "
-      "%.3g deg at most (%s); standby vs primary over the last 2 s before the kill %.3g deg at most; the "
-      "standby's calibration is the primary's\n",
-      kLeaseS, first_switch_s * 1e3, last_switch_s * 1e3, worst_gap_s * 1e3, worst_gap_segment.c_str(),
+      "over the segments); longest gap of the viewer's stream at the switch %.0f ms (%s), elsewhere %.0f ms "
+      "(%s); orientation jump at the switch %.3g deg at most (%s); standby vs primary over the last 2 s "
+      "before the kill %.3g deg at most; the standby's calibration is the primary's\n",
+      kLeaseS, first_switch_s * 1e3, last_switch_s * 1e3, worst_switch_gap_s * 1e3,
+      worst_switch_gap_segment.c_str(), worst_stream_gap_s * 1e3, worst_stream_gap_segment.c_str(),
       worst_jump_deg, worst_jump_segment.c_str(), worst_before_deg);
-  EXPECT_LE(worst_gap_s, kMaxGapS) << "longest gap in segment " << worst_gap_segment;
+  EXPECT_LE(worst_switch_gap_s, kMaxGapS)
+      << "longest gap at the switch in segment " << worst_switch_gap_segment;
+  // Away from the switch a gap is the pace of the daemon, the tap and the machine, which a sanitizer build
+  // slows (448 ms once under ASan, beside other tests; 110-123 ms in the normal build).
+  EXPECT_LE(worst_stream_gap_s, kMaxGapS * MOCAP_SANITIZER_SLOWDOWN)
+      << "longest gap away from the switch in segment " << worst_stream_gap_segment;
   EXPECT_LT(worst_jump_deg, kMaxJumpDeg)
       << "segment " << worst_jump_segment << "; before the kill the two daemons differed by up to "
       << worst_before_deg << " deg (if as much: the filters differed, not the switch)";
