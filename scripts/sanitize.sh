@@ -1,20 +1,20 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer: configures build-asan/ with
-# MOCAP_SANITIZE=address,undefined (every project target, the generated wire types included), builds it and
-# runs every test there that the default run has (-LE 'container|soak'). The first report stops the process
-# that made it (halt_on_error, and UBSan does not recover), so the test fails; leaks are reported at exit.
-# Suppressions are only for findings inside uninstrumented system libraries (tests/reliability/sanitizers/,
-# each justified there). Left out, each for a reason: the soaks (under ASan their RSS measures the
-# allocator's quarantine, not mocapd), and mocap_no_alloc_test (not built: it replaces operator new, which
-# ASan owns). Bounded: every test has its ctest timeout.
+# MOCAP_SANITIZE=address,undefined (every project target but the timing benchmarks, the generated wire types
+# included), builds it and runs every test there that the default run has (-LE 'container|soak'). The first
+# report stops the process that made it (halt_on_error, and UBSan does not recover), so the test fails;
+# leaks are reported at exit. Suppressions are only for findings inside uninstrumented system libraries
+# (tests/reliability/sanitizers/, each justified there). Left out, each for a reason: the soaks (under ASan
+# their RSS measures the allocator's quarantine, not mocapd), and mocap_no_alloc_test (not built: it
+# replaces operator new, which ASan owns). Bounded: every test has its ctest timeout.
 # Usage: scripts/sanitize.sh [ctest arguments...], e.g. scripts/sanitize.sh -R FaultTable
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 build=build-asan
 supp="$PWD/tests/reliability/sanitizers"
-cmake -S . -B "$build" -G Ninja -DMOCAP_WERROR=ON -DMOCAP_SANITIZE=address,undefined \
+cmake -S . -B "$build" -G Ninja -DMOCAP_WERROR=ON -DMOCAP_SANITIZE=address,undefined -DMOCAP_BUILD_BENCHMARKS=OFF \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
 cmake --build "$build"
