@@ -50,47 +50,90 @@ enum class BiasUpdate {
   kHeld,
 };
 
-/// One scalar measurement with P Hᵀ = `pht` and H P Hᵀ + r = `s`: dx ← dx + K·innovation and
-/// P ← (I − K H) P = P − (pht phtᵀ)/s with K = pht / s, each element formed as (pht_i pht_j)/s so that P
-/// stays symmetric to the last bit; no M×M inverse is formed. With BiasUpdate::kHeld, K's bias rows are
-/// zero: dx's bias part and P's bias block stay as they are.
-inline void fuse_scalar(Mat7& P, Vec7& dx, const Vec7& pht, double s, double innovation, BiasUpdate bias) {
-  // One division: a vector divided by a scalar divides every element, and divisions are slow.
-  const double inv_s = 1.0 / s;
+/// P ← P − V diag(1/s) Vᵀ for M scalar measurements fused one after another, V = [V_q; V_b]'s column i
+/// being P Hᵀ of row i with P as rows 0..i−1 left it: the M rank-1 updates in one pass over P, and no M×M
+/// inverse. The symmetric blocks are formed element by element as Σ (v_i v_j)/s, which is symmetric to the
+/// last bit, and P_bq is copied from P_qb. With BiasUpdate::kHeld, K's bias rows are zero: P_bb stays.
+/// Written column by column rather than as Eigen products, which GCC does not inline at -O2.
+template <int M>
+void subtract_fused_rows(Mat7& P, const Eigen::Matrix<double, 4, M>& v_q,
+                         const Eigen::Matrix<double, 3, M>& v_b, const Eigen::Matrix<double, M, 1>& inv_s,
+                         BiasUpdate bias) {
+  for (int j = 0; j < 4; ++j) {
+    Eigen::Vector4d d = (v_q.col(0) * v_q(j, 0)) * inv_s(0);
+    for (int m = 1; m < M; ++m) d += (v_q.col(m) * v_q(j, m)) * inv_s(m);
+    P.col(j).head<4>() -= d;
+  }
+  for (int j = 0; j < 3; ++j) {
+    Eigen::Vector4d d = v_q.col(0) * (v_b(j, 0) * inv_s(0));
+    for (int m = 1; m < M; ++m) d += v_q.col(m) * (v_b(j, m) * inv_s(m));
+    P.col(4 + j).head<4>() -= d;
+    P.row(4 + j).head<4>() = P.col(4 + j).head<4>().transpose();
+  }
   if (bias == BiasUpdate::kEstimated) {
-    for (int j = 0; j < 7; ++j) P.col(j) -= (pht * pht(j)) * inv_s;
-    dx += (innovation * inv_s) * pht;
-  } else {
-    for (int j = 0; j < 7; ++j) P.col(j).head<4>() -= (pht.head<4>() * pht(j)) * inv_s;
-    P.bottomLeftCorner<3, 4>() = P.topRightCorner<4, 3>().transpose();
-    dx.head<4>() += (innovation * inv_s) * pht.head<4>();
+    for (int j = 0; j < 3; ++j) {
+      Eigen::Vector3d d = (v_b.col(0) * v_b(j, 0)) * inv_s(0);
+      for (int m = 1; m < M; ++m) d += (v_b.col(m) * v_b(j, m)) * inv_s(m);
+      P.col(4 + j).tail<3>() -= d;
+    }
   }
 }
 
 /// Update by a measurement of the quaternion alone, H = [H_q 0] (stages 1 and 2), with R = r I; returns
 /// the state correction. The rows are fused one after another, which for a diagonal R is the same update
-/// as all at once (eqs. 19, 23), as PX4's EKF2 fuses each axis.
+/// as all at once (eqs. 19, 23), as PX4's EKF2 fuses each axis; P itself is written once, after the last
+/// row (subtract_fused_rows). Row i's P Hᵀ follows from the first P's: P_i h = P_{i−1} h − v_i (v_iᵀ h)/s_i.
 template <int M>
 Vec7 update_from_attitude(Mat7& P, const Eigen::Matrix<double, M, 4>& H_q, double r,
                           const Eigen::Matrix<double, M, 1>& residual,
                           BiasUpdate bias = BiasUpdate::kEstimated) {
-  Vec7 dx = Vec7::Zero();
+  Eigen::Matrix<double, 4, M> v_q;
+  Eigen::Matrix<double, 3, M> v_b;
+  Eigen::Matrix<double, M, 1> inv_s;
+  Eigen::Vector4d dq = Eigen::Vector4d::Zero();
+  Eigen::Vector3d db = Eigen::Vector3d::Zero();
   for (int i = 0; i < M; ++i) {
     const Eigen::Vector4d h = H_q.row(i).transpose();
-    const Vec7 pht = P.leftCols<4>() * h;
-    fuse_scalar(P, dx, pht, h.dot(pht.head<4>()) + r, residual(i) - h.dot(dx.head<4>()), bias);
+    v_q.col(i) = P.col(0).head<4>() * h(0) + P.col(1).head<4>() * h(1) + P.col(2).head<4>() * h(2) +
+                 P.col(3).head<4>() * h(3);
+    for (int j = 0; j < 3; ++j) v_b(j, i) = P.col(4 + j).head<4>().dot(h);
+    for (int j = 0; j < i; ++j) {
+      const double c = v_q.col(j).dot(h) * inv_s(j);
+      v_q.col(i) -= v_q.col(j) * c;
+      v_b.col(i) -= v_b.col(j) * c;
+    }
+    // One division per row: a vector divided by a scalar divides every element, and divisions are slow.
+    inv_s(i) = 1.0 / (h.dot(v_q.col(i)) + r);
+    const double gain = (residual(i) - h.dot(dq)) * inv_s(i);
+    dq += gain * v_q.col(i);
+    db += gain * v_b.col(i);
   }
+  subtract_fused_rows<M>(P, v_q, v_b, inv_s, bias);
+  Vec7 dx;
+  dx.head<4>() = dq;
+  dx.tail<3>() = bias == BiasUpdate::kEstimated ? db : Eigen::Vector3d::Zero();
   return dx;
 }
 
 /// Update by a direct measurement of the bias, H = [0 I] (the gyro at rest), with R = r I; returns the
-/// state correction.
+/// state correction. As update_from_attitude, with row i's P Hᵀ the column 4 + i of P.
 inline Vec7 update_from_bias(Mat7& P, double r, const Eigen::Vector3d& residual) {
+  Eigen::Matrix<double, 4, 3> v_q = P.topRightCorner<4, 3>();
+  Eigen::Matrix3d v_b = P.bottomRightCorner<3, 3>();
+  Eigen::Vector3d inv_s;
   Vec7 dx = Vec7::Zero();
   for (int i = 0; i < 3; ++i) {
-    const Vec7 pht = P.col(4 + i);
-    fuse_scalar(P, dx, pht, pht(4 + i) + r, residual(i) - dx(4 + i), BiasUpdate::kEstimated);
+    for (int j = 0; j < i; ++j) {
+      const double c = v_b(i, j) * inv_s(j);
+      v_q.col(i) -= v_q.col(j) * c;
+      v_b.col(i) -= v_b.col(j) * c;
+    }
+    inv_s(i) = 1.0 / (v_b(i, i) + r);
+    const double gain = (residual(i) - dx(4 + i)) * inv_s(i);
+    dx.head<4>() += gain * v_q.col(i);
+    dx.tail<3>() += gain * v_b.col(i);
   }
+  subtract_fused_rows<3>(P, v_q, v_b, inv_s, BiasUpdate::kEstimated);
   return dx;
 }
 
