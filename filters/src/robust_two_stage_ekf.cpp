@@ -53,13 +53,14 @@ constexpr auto kFields = [] {
   return fields;
 }();
 
-/// Length of the horizontal part of a unit vector in earth coordinates.
-double horizontal_fraction(const Eigen::Vector3d& v_E, const Eigen::Vector3d& up_E) {
-  return (v_E - v_E.dot(up_E) * up_E).norm();
+/// Squared length of the horizontal part of a unit vector in earth coordinates: squared, because what
+/// uses it compares it or divides by its square, and a square root on every sample would be wasted.
+double horizontal_fraction_squared(const Eigen::Vector3d& v_E, const Eigen::Vector3d& up_E) {
+  return (v_E - v_E.dot(up_E) * up_E).squaredNorm();
 }
 
-/// A field within 3° of the vertical says nothing about heading.
-constexpr double kMinHorizontalFraction = 0.05;
+/// A field within 3° of the vertical (a horizontal fraction below 0.05) says nothing about heading.
+constexpr double kMinHorizontalFractionSquared = 0.05 * 0.05;
 
 bool close_to(const MagFieldReference& ref, double norm, double dip, const P& p) {
   return std::abs(norm - ref.norm) <= p.mag_norm_tolerance * ref.norm &&
@@ -121,9 +122,12 @@ void RobustTwoStageEkf::update(const ImuSample& sample) {
   }
   state_.last_stamp_ns = sample.stamp_ns;
   diag_.dt = step.dt;
-  // The rate over the interval, extrapolated over the gyro's lag from the last two readings.
-  const Eigen::Vector3d gyr_S =
-      sample.gyr_S + (params_.gyro_delay / step.dt) * (sample.gyr_S - state_.last_gyr_S);
+  // The rate over the interval, extrapolated over the gyro's lag from the last two readings; without a lag
+  // the reading itself, and no division.
+  const Eigen::Vector3d gyr_S = params_.gyro_delay > 0.0
+                                    ? Eigen::Vector3d(sample.gyr_S + (params_.gyro_delay / step.dt) *
+                                                                         (sample.gyr_S - state_.last_gyr_S))
+                                    : sample.gyr_S;
   state_.last_gyr_S = sample.gyr_S;
   predict(gyr_S, step.dt);
   const bool accel = has_accel(sample);
@@ -159,8 +163,8 @@ void RobustTwoStageEkf::initialise(const ImuSample& sample) {
   state_.q_StoE = orientation_from_vectors(sample.acc_S, mag ? sample.mag_S : Eigen::Vector3d::Constant(NAN),
                                            params_.earth_frame);
   state_.heading_initialised =
-      mag && horizontal_fraction(rotate(state_.q_StoE, Eigen::Vector3d(sample.mag_S.normalized())), up_E_) >=
-                 kMinHorizontalFraction;
+      mag && horizontal_fraction_squared(rotate(state_.q_StoE, Eigen::Vector3d(sample.mag_S.normalized())),
+                                         up_E_) >= kMinHorizontalFractionSquared;
   state_.P.setZero();
   state_.P.topLeftCorner<4, 4>().diagonal().setConstant(params_.initial_covariance);
   state_.P.bottomRightCorner<3, 3>().diagonal().setConstant(params_.initial_bias_sigma *
@@ -285,8 +289,8 @@ void RobustTwoStageEkf::set_heading_from(const Eigen::Vector3d& b_E) {
 }
 
 void RobustTwoStageEkf::correct_mag(const Eigen::Vector3d& m_S, const Eigen::Vector3d& b_E) {
-  const double horizontal = horizontal_fraction(b_E, up_E_);
-  if (horizontal < kMinHorizontalFraction) return;
+  const double horizontal_squared = horizontal_fraction_squared(b_E, up_E_);
+  if (horizontal_squared < kMinHorizontalFractionSquared) return;
   diag_.mag_used = true;
   if (!state_.heading_initialised) {
     // The first field sample sets the heading, whenever it comes: a linearised update from an arbitrary
@@ -310,7 +314,7 @@ void RobustTwoStageEkf::correct_mag(const Eigen::Vector3d& m_S, const Eigen::Vec
     // ∂(heading)/∂q: the unit rotation about the earth's up moves q along u = ½ [0, up] ⊗ q, |u|² = ¼.
     const Eigen::Vector4d u = 0.5 * quat_mul<double>(Eigen::Vector4d(0.0, up_E_(0), up_E_(1), up_E_(2)), q);
     // σ_m per component of the unit field becomes σ_m / |horizontal part| in heading.
-    const double r_heading = r2 / (horizontal * horizontal);
+    const double r_heading = r2 / horizontal_squared;
     dx = update_from_attitude<1>(state_.P, Eigen::Matrix<double, 1, 4>(4.0 * u.transpose()), r_heading,
                                  Eigen::Matrix<double, 1, 1>(-heading_error), bias);
     diag_.r2_trace = r_heading;

@@ -84,8 +84,10 @@ inline Eigen::Matrix4d transition_exact(const Eigen::Vector3d& w, double dt) {
   if (x2 < 1e-2) {
     // Below θ/2 = 0.1 rad (5.7° per sample, nearly every sample of human motion) the Taylor series to the
     // x¹⁰ term are exact to double precision, and cost no square root, sine or cosine.
-    c = 1.0 + x2 * (-1.0 / 2 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320 - x2 / 3628800))));
-    k = 0.5 * dt * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 / 362880))));
+    // The coefficients are constants: x2 times 1/n!, not x2 / n!, which would divide on every sample.
+    c = 1.0 +
+        x2 * (-1.0 / 2 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320 - x2 * (1.0 / 3628800)))));
+    k = 0.5 * dt * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 * (1.0 / 362880)))));
   } else {
     const double rate = std::sqrt(w.squaredNorm());
     c = std::cos(0.5 * rate * dt);
