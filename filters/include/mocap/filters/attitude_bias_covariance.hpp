@@ -3,7 +3,9 @@
 // structure its matrices have instead of as dense 7×7 products (filters/README.md, "Structure in the
 // algebra"): the transition F = [A −G; 0 I] is identity and zero in its bias rows, and every measurement
 // sees either the quaternion only (H = [H_q 0]) or the bias only (H = [0 I]). Dense transcriptions of the
-// same equations live in tests/reference, which the tests compare with these to rounding.
+// same equations live in tests/reference, which the tests compare with these to rounding. The loops over
+// rows and columns are unrolled: GCC keeps them at -O2, and their counters and the round trips of the small
+// matrices through the stack cost more than the arithmetic.
 #pragma once
 
 #include <Eigen/Core>
@@ -22,22 +24,43 @@ inline void predict_attitude_bias_covariance(Mat7& P, const Eigen::Matrix4d& A,
                                              double bias_variance) {
   // With N = A P_qb and W = G (P_bb + σ_ω² I):
   //   P_qb ← N − G P_bb = N − W + σ_ω² G
-  //   P_qq ← A P_qq Aᵀ − N Gᵀ − G Nᵀ + G P_bb Gᵀ + σ_ω² G Gᵀ = A P_qq Aᵀ − Y − Yᵀ,  Y = (N − W/2) Gᵀ
-  Eigen::Matrix3d bias_block = P.bottomRightCorner<3, 3>();
-  bias_block.diagonal().array() += gyro_variance;
-  const Eigen::Matrix4d p_qq = P.topLeftCorner<4, 4>();
-  const Eigen::Matrix<double, 4, 3> p_qb = P.topRightCorner<4, 3>();
-  const Eigen::Matrix<double, 4, 3> n = A * p_qb;
-  const Eigen::Matrix<double, 4, 3> w = G * bias_block;
-  const Eigen::Matrix4d y = (n - 0.5 * w) * G.transpose();
-  const Eigen::Matrix4d a_p = A * p_qq;
-  Eigen::Matrix4d p_qq_new = a_p * A.transpose() - y - y.transpose();
-  // A P Aᵀ as computed is symmetric only to rounding; the updates keep what they are given.
-  p_qq_new = 0.5 * (p_qq_new + p_qq_new.transpose()).eval();
-  const Eigen::Matrix<double, 4, 3> p_qb_new = n - w + gyro_variance * G;
-  P.topLeftCorner<4, 4>() = p_qq_new;
-  P.topRightCorner<4, 3>() = p_qb_new;
-  P.bottomLeftCorner<3, 4>() = p_qb_new.transpose();
+  //   P_qq ← A P_qq Aᵀ − N Gᵀ − G Nᵀ + G P_bb Gᵀ + σ_ω² G Gᵀ = ½ (Z + Zᵀ),  Z = A P_qq Aᵀ − (2N − W) Gᵀ
+  // Written column by column rather than as Eigen products, which GCC does not inline at -O2.
+  Eigen::Matrix<double, 4, 3> n;  // N
+  Eigen::Matrix<double, 4, 3> m;  // −(2N − W)
+#pragma GCC unroll 7
+  for (int j = 0; j < 3; ++j) {
+    const auto p_qb = P.col(4 + j).head<4>();
+    n.col(j) = A.col(0) * p_qb(0) + A.col(1) * p_qb(1) + A.col(2) * p_qb(2) + A.col(3) * p_qb(3);
+    const auto p_bb = P.col(4 + j).tail<3>();
+    const Eigen::Vector4d w =
+        G.col(0) * p_bb(0) + G.col(1) * p_bb(1) + G.col(2) * p_bb(2) + gyro_variance * G.col(j);
+    m.col(j) = w - 2.0 * n.col(j);
+    P.col(4 + j).head<4>() = n.col(j) - w + gyro_variance * G.col(j);
+  }
+  Eigen::Matrix4d a_p;  // A P_qq
+#pragma GCC unroll 7
+  for (int j = 0; j < 4; ++j) {
+    const auto p_qq = P.col(j).head<4>();
+    a_p.col(j) = A.col(0) * p_qq(0) + A.col(1) * p_qq(1) + A.col(2) * p_qq(2) + A.col(3) * p_qq(3);
+  }
+  Eigen::Matrix4d z;
+#pragma GCC unroll 7
+  for (int j = 0; j < 4; ++j) {
+    // Term by term: GCC does not inline the one expression of all seven.
+    Eigen::Vector4d z_j = a_p.col(0) * A(j, 0) + a_p.col(1) * A(j, 1);
+    z_j += a_p.col(2) * A(j, 2) + a_p.col(3) * A(j, 3);
+    z_j += m.col(0) * G(j, 0) + m.col(1) * G(j, 1) + m.col(2) * G(j, 2);
+    z.col(j) = z_j;
+  }
+// Z is symmetric only to rounding; the updates keep the symmetry they are given.
+#pragma GCC unroll 7
+  for (int j = 0; j < 4; ++j) {
+    P(j, j) = z(j, j);
+#pragma GCC unroll 7
+    for (int i = 0; i < j; ++i) P(i, j) = P(j, i) = 0.5 * (z(i, j) + z(j, i));
+  }
+  P.bottomLeftCorner<3, 4>() = P.topRightCorner<4, 3>().transpose();
   P.bottomRightCorner<3, 3>().diagonal().array() += bias_variance;
 }
 
@@ -59,20 +82,26 @@ template <int M>
 void subtract_fused_rows(Mat7& P, const Eigen::Matrix<double, 4, M>& v_q,
                          const Eigen::Matrix<double, 3, M>& v_b, const Eigen::Matrix<double, M, 1>& inv_s,
                          BiasUpdate bias) {
+#pragma GCC unroll 7
   for (int j = 0; j < 4; ++j) {
     Eigen::Vector4d d = (v_q.col(0) * v_q(j, 0)) * inv_s(0);
+#pragma GCC unroll 7
     for (int m = 1; m < M; ++m) d += (v_q.col(m) * v_q(j, m)) * inv_s(m);
     P.col(j).head<4>() -= d;
   }
+#pragma GCC unroll 7
   for (int j = 0; j < 3; ++j) {
     Eigen::Vector4d d = v_q.col(0) * (v_b(j, 0) * inv_s(0));
+#pragma GCC unroll 7
     for (int m = 1; m < M; ++m) d += v_q.col(m) * (v_b(j, m) * inv_s(m));
     P.col(4 + j).head<4>() -= d;
     P.row(4 + j).head<4>() = P.col(4 + j).head<4>().transpose();
   }
   if (bias == BiasUpdate::kEstimated) {
+#pragma GCC unroll 7
     for (int j = 0; j < 3; ++j) {
       Eigen::Vector3d d = (v_b.col(0) * v_b(j, 0)) * inv_s(0);
+#pragma GCC unroll 7
       for (int m = 1; m < M; ++m) d += (v_b.col(m) * v_b(j, m)) * inv_s(m);
       P.col(4 + j).tail<3>() -= d;
     }
@@ -92,11 +121,14 @@ Vec7 update_from_attitude(Mat7& P, const Eigen::Matrix<double, M, 4>& H_q, doubl
   Eigen::Matrix<double, M, 1> inv_s;
   Eigen::Vector4d dq = Eigen::Vector4d::Zero();
   Eigen::Vector3d db = Eigen::Vector3d::Zero();
+#pragma GCC unroll 7
   for (int i = 0; i < M; ++i) {
     const Eigen::Vector4d h = H_q.row(i).transpose();
     v_q.col(i) = P.col(0).head<4>() * h(0) + P.col(1).head<4>() * h(1) + P.col(2).head<4>() * h(2) +
                  P.col(3).head<4>() * h(3);
+#pragma GCC unroll 7
     for (int j = 0; j < 3; ++j) v_b(j, i) = P.col(4 + j).head<4>().dot(h);
+#pragma GCC unroll 7
     for (int j = 0; j < i; ++j) {
       const double c = v_q.col(j).dot(h) * inv_s(j);
       v_q.col(i) -= v_q.col(j) * c;
@@ -122,7 +154,9 @@ inline Vec7 update_from_bias(Mat7& P, double r, const Eigen::Vector3d& residual)
   Eigen::Matrix3d v_b = P.bottomRightCorner<3, 3>();
   Eigen::Vector3d inv_s;
   Vec7 dx = Vec7::Zero();
+#pragma GCC unroll 7
   for (int i = 0; i < 3; ++i) {
+#pragma GCC unroll 7
     for (int j = 0; j < i; ++j) {
       const double c = v_b(i, j) * inv_s(j);
       v_q.col(i) -= v_q.col(j) * c;
