@@ -71,6 +71,14 @@ void track(MagFieldReference& ref, double norm, double dip, double alpha) {
   ref.norm += alpha * (norm - ref.norm);
   ref.dip += alpha * (dip - ref.dip);
 }
+
+/// A q column by column: Eigen's matrix-vector product is a call GCC does not inline at -O2, and it lies
+/// on the path from one sample's attitude to the next.
+Quat transitioned(const Eigen::Matrix4d& a, const Quat& q) {
+  Quat aq = a.col(0) * q(0) + a.col(1) * q(1);
+  aq += a.col(2) * q(2) + a.col(3) * q(3);
+  return aq;
+}
 }  // namespace
 
 RobustTwoStageEkfParams RobustTwoStageEkfParams::paper() {
@@ -188,11 +196,11 @@ void RobustTwoStageEkf::predict(const Eigen::Vector3d& gyr_S, double dt) {
   predict_attitude_bias_covariance(state_.P, a, g, gyro_variance,
                                    params_.gyro_bias_noise * params_.gyro_bias_noise * dt);
   if (params_.exact_transition) {
-    q = renormalised(a * q);
-    state_.q_StoI = renormalised(a * state_.q_StoI);
+    q = renormalised(transitioned(a, q));
+    state_.q_StoI = renormalised(transitioned(a, state_.q_StoI));
   } else {
-    q = normalised(a * q);  // eq. 3: eq. 13's first order lengthens q
-    state_.q_StoI = normalised(a * state_.q_StoI);
+    q = normalised(transitioned(a, q));  // eq. 3: eq. 13's first order lengthens q
+    state_.q_StoI = normalised(transitioned(a, state_.q_StoI));
   }
 }
 
