@@ -33,18 +33,19 @@ inline Quat apply_decoupled_correction(const Quat& q, const Eigen::Vector4d& dq,
     }
     return normalised(Quat(q + masked));
   }
-  // The scalar part of Δq ⊗ q* only rescales q, which normalisation undoes anyway.
-  Eigen::Vector4d delta = quat_mul<double>(dq, quat_conj<double>(q));
-  delta(0) = 1.0;
-  if (tilt) {
-    delta(3) = 0.0;
-  } else {
-    delta(1) = 0.0;
-    delta(2) = 0.0;
-  }
+  // The scalar part of Δq ⊗ q* only rescales q, which normalisation undoes anyway: δ = (1, x, y, z) with
+  // the kept part of its vector. In scalars, not as an Eigen vector whose elements are set one by one: that
+  // goes through memory, and its reload waits for the stores.
+  const Eigen::Vector4d d = quat_mul<double>(dq, quat_conj<double>(q));
+  const double x = tilt ? d(1) : 0.0;
+  const double y = tilt ? d(2) : 0.0;
+  const double z = tilt ? 0.0 : d(3);
+  const Quat delta_q(q(0) - x * q(1) - y * q(2) - z * q(3), q(1) + x * q(0) + y * q(3) - z * q(2),
+                     q(2) - x * q(3) + y * q(0) + z * q(1), q(3) + x * q(2) - y * q(1) + z * q(0));  // δ ⊗ q
   // ‖δ ⊗ q‖ = ‖δ‖ ‖q‖: the norm is known before the product, so its square root and division run
   // alongside it instead of after it.
-  return (1.0 / std::sqrt(delta.squaredNorm() * q.squaredNorm())) * quat_mul<double>(delta, q);
+  const double delta_squared_norm = (1.0 + y * y) + (x * x + z * z);
+  return (1.0 / std::sqrt(delta_squared_norm * q.squaredNorm())) * delta_q;
 }
 
 }  // namespace mocap::filters
