@@ -84,16 +84,26 @@ inline Eigen::Matrix4d transition_exact(const Eigen::Vector3d& w, double dt) {
   if (x2 < 1e-2) {
     // Below θ/2 = 0.1 rad (5.7° per sample, nearly every sample of human motion) the Taylor series to the
     // x¹⁰ term are exact to double precision, and cost no square root, sine or cosine.
-    // The coefficients are constants: x2 times 1/n!, not x2 / n!, which would divide on every sample.
-    c = 1.0 +
-        x2 * (-1.0 / 2 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320 - x2 * (1.0 / 3628800)))));
-    k = 0.5 * dt * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 * (1.0 / 362880)))));
+    // The coefficients are constants (x2 times 1/n!, not x2 / n!, which would divide on every sample), and
+    // the powers of x2 are grouped in pairs (Estrin's scheme): the chain from the bias to A is half as long
+    // as Horner's.
+    const double x4 = x2 * x2;
+    c = (1.0 - 0.5 * x2) + x4 * ((1.0 / 24 - x2 * (1.0 / 720)) + x4 * (1.0 / 40320 - x2 * (1.0 / 3628800)));
+    k = 0.5 * dt * ((1.0 - x2 * (1.0 / 6)) + x4 * ((1.0 / 120 - x2 * (1.0 / 5040)) + x4 * (1.0 / 362880)));
   } else {
     const double rate = std::sqrt(w.squaredNorm());
     c = std::cos(0.5 * rate * dt);
     k = std::sin(0.5 * rate * dt) / rate;
   }
-  return c * Eigen::Matrix4d::Identity() + k * omega_matrix(w);
+  // c I + k Ω(ω), column by column: Eigen's comma initializer stores element by element, and the products
+  // that read A by columns would wait for those stores.
+  const Eigen::Vector3d kw = k * w;
+  Eigen::Matrix4d a;
+  a.col(0) = Eigen::Vector4d(c, kw(0), kw(1), kw(2));
+  a.col(1) = Eigen::Vector4d(-kw(0), c, -kw(2), kw(1));
+  a.col(2) = Eigen::Vector4d(-kw(1), kw(2), c, -kw(0));
+  a.col(3) = Eigen::Vector4d(-kw(2), -kw(1), kw(0), c);
+  return a;
 }
 
 /// q / ‖q‖ for a q whose norm is 1 up to rounding (after an orthogonal transition): one Newton step of
