@@ -53,10 +53,18 @@ constexpr auto kFields = [] {
   return fields;
 }();
 
+/// a · b element by element. Eigen computes a 3-vector's dot as a pair and a single, and loading the pair
+/// of a vector just computed element by element waits for both stores (no store-to-load forwarding): on the
+/// path from the attitude to the bias and the next sample that costs more than the arithmetic.
+double dot3(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return a(0) * b(0) + a(1) * b(1) + a(2) * b(2);
+}
+
 /// Squared length of the horizontal part of a unit vector in earth coordinates: squared, because what
 /// uses it compares it or divides by its square, and a square root on every sample would be wasted.
 double horizontal_fraction_squared(const Eigen::Vector3d& v_E, const Eigen::Vector3d& up_E) {
-  return (v_E - v_E.dot(up_E) * up_E).squaredNorm();
+  const Eigen::Vector3d horizontal_E = v_E - dot3(v_E, up_E) * up_E;
+  return dot3(horizontal_E, horizontal_E);
 }
 
 /// A field within 3° of the vertical (a horizontal fraction below 0.05) says nothing about heading.
@@ -248,7 +256,7 @@ void RobustTwoStageEkf::correct_accel(const Eigen::Vector3d& acc_S, double dt) {
   q = apply_decoupled_correction(q, dx.head<4>(), params_.decoupling, CorrectionPart::kTilt);
   if (!starting) {
     const Eigen::Vector3d up_S = h_vector(q, up_E_);
-    state_.gyr_bias_S += dx.tail<3>() - up_S * up_S.dot(dx.tail<3>());
+    state_.gyr_bias_S += dx.tail<3>() - up_S * dot3(up_S, dx.tail<3>());
   }
   diag_.accel_used = true;
   diag_.r1_trace = 3.0 * r1;
@@ -257,7 +265,7 @@ void RobustTwoStageEkf::correct_accel(const Eigen::Vector3d& acc_S, double dt) {
 
 bool RobustTwoStageEkf::accept_mag(const Eigen::Vector3d& b_E, double norm, double dt) {
   if (!params_.mag_rejection) return true;
-  const double dip = -std::asin(std::clamp(b_E.dot(up_E_), -1.0, 1.0));
+  const double dip = -std::asin(std::clamp(dot3(b_E, up_E_), -1.0, 1.0));
   auto& ref = state_.mag_reference;
   if (!ref) ref = MagFieldReference{norm, dip};
   diag_.mag_norm_ratio = norm / ref->norm;
@@ -318,7 +326,7 @@ void RobustTwoStageEkf::correct_mag(const Eigen::Vector3d& m_S, const Eigen::Vec
     diag_.heading_innovation = residual.norm();
   } else {
     // A scalar heading observation leaves the tilt covariance alone (see scalar_heading).
-    const double heading_error = std::atan2(north_E_.cross(b_E).dot(up_E_), north_E_.dot(b_E));
+    const double heading_error = std::atan2(dot3(north_E_.cross(b_E), up_E_), dot3(north_E_, b_E));
     // ∂(heading)/∂q: the unit rotation about the earth's up moves q along u = ½ [0, up] ⊗ q, |u|² = ¼.
     const Eigen::Vector4d u = 0.5 * quat_mul<double>(Eigen::Vector4d(0.0, up_E_(0), up_E_(1), up_E_(2)), q);
     // σ_m per component of the unit field becomes σ_m / |horizontal part| in heading.
@@ -331,7 +339,7 @@ void RobustTwoStageEkf::correct_mag(const Eigen::Vector3d& m_S, const Eigen::Vec
   q = apply_decoupled_correction(q, dx.head<4>(), params_.decoupling, CorrectionPart::kHeading);
   if (bias == BiasUpdate::kEstimated) {
     const Eigen::Vector3d up_S = h_vector(q, up_E_);
-    state_.gyr_bias_S += up_S * up_S.dot(dx.tail<3>());
+    state_.gyr_bias_S += up_S * dot3(up_S, dx.tail<3>());
   }
 }
 
