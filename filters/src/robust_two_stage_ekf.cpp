@@ -222,14 +222,14 @@ void RobustTwoStageEkf::correct_rest() {
 Eigen::Vector3d RobustTwoStageEkf::filtered_accel(const Eigen::Vector3d& acc_S, double dt) {
   if (params_.accel_filter_tau <= 0.0) return acc_S;
   const SecondOrderLowPass& lp = acc_lp_.at(dt);
-  const Eigen::Matrix3d c_StoI = rotation_matrix(state_.q_StoI);
+  const Quat& q_StoI = state_.q_StoI;
   if (!state_.acc_lp_primed) {
     // The low-pass starts from the gravity the estimate already has (after the start-up phase, a
     // better one than any single sample), so that it continues the estimate instead of jumping.
-    state_.acc_I_lp = lp.steady(params_.gravity * (c_StoI * h_vector(state_.q_StoE, up_E_)));
+    state_.acc_I_lp = lp.steady(params_.gravity * rotate(q_StoI, h_vector(state_.q_StoE, up_E_)));
     state_.acc_lp_primed = true;
   }
-  return c_StoI.transpose() * lp.step(c_StoI * acc_S, state_.acc_I_lp);
+  return rotate_inverse(q_StoI, lp.step(rotate(q_StoI, acc_S), state_.acc_I_lp));
 }
 
 void RobustTwoStageEkf::correct_accel(const Eigen::Vector3d& acc_S, double dt) {

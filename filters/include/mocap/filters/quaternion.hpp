@@ -40,10 +40,32 @@ inline Mat3<T> rotation_matrix(const Vec4<T>& q) {
   return c;
 }
 
-/// v_E = q ⊗ [0, v_S] ⊗ q*, for a unit quaternion.
+/// C(q) v (transposed: C(q)ᵀ v) with C's elements as rotation_matrix forms them, in scalars: a matrix built
+/// element by element in memory would make the product's column loads wait for its stores.
+template <class T>
+inline Vec3<T> rotate_by_matrix_of(const Vec4<T>& q, const Vec3<T>& v, bool transposed) {
+  const T w = q(0), x = q(1), y = q(2), z = q(3);
+  const T c00 = 1.0 - 2.0 * (y * y + z * z), c01 = 2.0 * (x * y - w * z), c02 = 2.0 * (x * z + w * y);
+  const T c10 = 2.0 * (x * y + w * z), c11 = 1.0 - 2.0 * (x * x + z * z), c12 = 2.0 * (y * z - w * x);
+  const T c20 = 2.0 * (x * z - w * y), c21 = 2.0 * (y * z + w * x), c22 = 1.0 - 2.0 * (x * x + y * y);
+  if (transposed) {
+    return Vec3<T>(c00 * v(0) + c10 * v(1) + c20 * v(2), c01 * v(0) + c11 * v(1) + c21 * v(2),
+                   c02 * v(0) + c12 * v(1) + c22 * v(2));
+  }
+  return Vec3<T>(c00 * v(0) + c01 * v(1) + c02 * v(2), c10 * v(0) + c11 * v(1) + c12 * v(2),
+                 c20 * v(0) + c21 * v(1) + c22 * v(2));
+}
+
+/// v_E = q ⊗ [0, v_S] ⊗ q*, for a unit quaternion: C(q) v.
 template <class T>
 inline Vec3<T> rotate(const Vec4<T>& q, const Vec3<T>& v) {
-  return rotation_matrix(q) * v;
+  return rotate_by_matrix_of(q, v, false);
+}
+
+/// v_S = q* ⊗ [0, v_E] ⊗ q, for a unit quaternion: C(q)ᵀ v.
+template <class T>
+inline Vec3<T> rotate_inverse(const Vec4<T>& q, const Vec3<T>& v) {
+  return rotate_by_matrix_of(q, v, true);
 }
 
 /// v / ‖v‖ with one division: Eigen's normalized() divides every element, and divisions are slow.
