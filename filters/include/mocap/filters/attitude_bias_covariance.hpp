@@ -111,16 +111,15 @@ void subtract_fused_rows(Mat7& P, const Eigen::Matrix<double, 4, M>& v_q,
 /// Update by a measurement of the quaternion alone, H = [H_q 0] (stages 1 and 2), with R = r I; returns
 /// the state correction. The rows are fused one after another, which for a diagonal R is the same update
 /// as all at once (eqs. 19, 23), as PX4's EKF2 fuses each axis; P itself is written once, after the last
-/// row (subtract_fused_rows). Row i's P Hᵀ follows from the first P's: P_i h = P_{i−1} h − v_i (v_iᵀ h)/s_i.
+/// row (subtract_fused_rows).
 template <int M>
 Vec7 update_from_attitude(Mat7& P, const Eigen::Matrix<double, M, 4>& H_q, double r,
                           const Eigen::Matrix<double, M, 1>& residual,
                           BiasUpdate bias = BiasUpdate::kEstimated) {
+  // V = P Hᵀ and S = H P Hᵀ + r I of the first P (S's lower triangle).
   Eigen::Matrix<double, 4, M> v_q;
   Eigen::Matrix<double, 3, M> v_b;
-  Eigen::Matrix<double, M, 1> inv_s;
-  Eigen::Vector4d dq = Eigen::Vector4d::Zero();
-  Eigen::Vector3d db = Eigen::Vector3d::Zero();
+  Eigen::Matrix<double, M, M> s;
 #pragma GCC unroll 7
   for (int i = 0; i < M; ++i) {
     const Eigen::Vector4d h = H_q.row(i).transpose();
@@ -129,14 +128,31 @@ Vec7 update_from_attitude(Mat7& P, const Eigen::Matrix<double, M, 4>& H_q, doubl
 #pragma GCC unroll 7
     for (int j = 0; j < 3; ++j) v_b(j, i) = P.col(4 + j).head<4>().dot(h);
 #pragma GCC unroll 7
-    for (int j = 0; j < i; ++j) {
-      const double c = v_q.col(j).dot(h) * inv_s(j);
-      v_q.col(i) -= v_q.col(j) * c;
-      v_b.col(i) -= v_b.col(j) * c;
-    }
+    for (int j = 0; j <= i; ++j) s(i, j) = h.dot(v_q.col(j));
+    s(i, i) += r;
+  }
+  // Row after row: row i's s(i, i) and the later rows' s(k, i) are what P as rows 0..i−1 left it gives, so
+  // that fusing row i reduces them as it reduces P, s(l, k) −= s(l, i) s(k, i) / s(i, i) (the LDLᵀ
+  // factorisation of S), and the later rows' P Hᵀ and innovations with them. The chain from one row's
+  // division to the next is a few scalar operations, not a product with P.
+  Eigen::Matrix<double, M, 1> inv_s;
+  Eigen::Matrix<double, M, 1> innovation = residual;
+  Eigen::Vector4d dq = Eigen::Vector4d::Zero();
+  Eigen::Vector3d db = Eigen::Vector3d::Zero();
+#pragma GCC unroll 7
+  for (int i = 0; i < M; ++i) {
     // One division per row: a vector divided by a scalar divides every element, and divisions are slow.
-    inv_s(i) = 1.0 / (h.dot(v_q.col(i)) + r);
-    const double gain = (residual(i) - h.dot(dq)) * inv_s(i);
+    inv_s(i) = 1.0 / s(i, i);
+    const double gain = innovation(i) * inv_s(i);
+#pragma GCC unroll 7
+    for (int k = i + 1; k < M; ++k) {
+      const double c = s(k, i) * inv_s(i);
+#pragma GCC unroll 7
+      for (int l = k; l < M; ++l) s(l, k) -= c * s(l, i);
+      innovation(k) -= gain * s(k, i);
+      v_q.col(k) -= c * v_q.col(i);
+      v_b.col(k) -= c * v_b.col(i);
+    }
     dq += gain * v_q.col(i);
     db += gain * v_b.col(i);
   }
