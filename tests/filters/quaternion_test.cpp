@@ -84,6 +84,18 @@ TEST(Rotate, EqualsSandwichProductAndRotationMatrix) {
   }
 }
 
+TEST(RotateInverse, EqualsTheConjugateSandwichAndUndoesRotate) {
+  const auto qs = random_unit_quats(100, 5);
+  const auto vs = random_vectors(100, 3.0, 6);
+  for (std::size_t i = 0; i < qs.size(); ++i) {
+    const Quat sandwich = quat_mul<double>(quat_mul<double>(quat_conj<double>(qs[i]), pure(vs[i])), qs[i]);
+    EXPECT_MATRIX_NEAR(rotate_inverse<double>(qs[i], vs[i]), sandwich.tail<3>(), 1e-14);
+    EXPECT_MATRIX_NEAR(rotate_inverse<double>(qs[i], vs[i]),
+                       rotation_matrix<double>(qs[i]).transpose() * vs[i], 1e-14);
+    EXPECT_MATRIX_NEAR(rotate_inverse<double>(qs[i], rotate<double>(qs[i], vs[i])), vs[i], 1e-14);
+  }
+}
+
 TEST(RotationMatrix, IsOrthonormalWithDeterminantOne) {
   for (const Quat& q : random_unit_quats(50, 5)) {
     const Eigen::Matrix3d c = rotation_matrix<double>(q);
