@@ -84,6 +84,17 @@ TEST(Rotate, EqualsSandwichProductAndRotationMatrix) {
   }
 }
 
+TEST(InverseSqrtNearOne, EqualsOneOverTheSquareRootToAnUlpNearOneAndExactlyElsewhere) {
+  // Near 1 the series: within an ulp of 1 of the correctly rounded 1/√x (the two roundings of 1.0 / sqrt
+  // are off by as much).
+  for (int i = -1000; i <= 1000; ++i) {
+    const double x = 1.0 + 0.99e-4 * i / 1000.0;
+    EXPECT_NEAR(inverse_sqrt_near_one(x), 1.0 / std::sqrt(x), 2.3e-16) << "x = " << x;
+  }
+  for (const double x : {0.5, 0.9998, 1.0002, 2.0, 4.0})
+    EXPECT_EQ(inverse_sqrt_near_one(x), 1.0 / std::sqrt(x));
+}
+
 TEST(RotateInverse, EqualsTheConjugateSandwichAndUndoesRotate) {
   const auto qs = random_unit_quats(100, 5);
   const auto vs = random_vectors(100, 3.0, 6);

@@ -42,10 +42,10 @@ inline Quat apply_decoupled_correction(const Quat& q, const Eigen::Vector4d& dq,
   const double z = tilt ? 0.0 : d(3);
   const Quat delta_q(q(0) - x * q(1) - y * q(2) - z * q(3), q(1) + x * q(0) + y * q(3) - z * q(2),
                      q(2) - x * q(3) + y * q(0) + z * q(1), q(3) + x * q(2) - y * q(1) + z * q(0));  // δ ⊗ q
-  // ‖δ ⊗ q‖ = ‖δ‖ ‖q‖: the norm is known before the product, so its square root and division run
-  // alongside it instead of after it.
+  // ‖δ ⊗ q‖ = ‖δ‖ ‖q‖: the norm is known before the product, so its inverse is formed alongside it
+  // instead of after it.
   const double delta_squared_norm = (1.0 + y * y) + (x * x + z * z);
-  return (1.0 / std::sqrt(delta_squared_norm * q.squaredNorm())) * delta_q;
+  return inverse_sqrt_near_one(delta_squared_norm * q.squaredNorm()) * delta_q;
 }
 
 }  // namespace mocap::filters

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 
 #include "mocap/filters/conventions.hpp"
 
@@ -72,6 +73,16 @@ inline Vec3<T> rotate_inverse(const Vec4<T>& q, const Vec3<T>& v) {
 template <class Derived>
 inline typename Derived::PlainObject normalised(const Eigen::MatrixBase<Derived>& v) {
   return (1.0 / v.norm()) * v;
+}
+
+/// 1/√x for x near 1 (the squared norm of a unit quaternion after a small correction): within 1e-4 of 1 by
+/// the series 1 − e/2 + 3e²/8 − 5e³/16 in e = x − 1, whose next term is below 3e-17, so exact to double
+/// precision, and with no square root and division, whose latency lies on the attitude's path from one
+/// sample to the next; elsewhere 1/√x.
+inline double inverse_sqrt_near_one(double x) {
+  const double e = x - 1.0;
+  if (std::abs(e) < 1e-4) return (1.0 - 0.5 * e) + (e * e) * (0.375 - 0.3125 * e);
+  return 1.0 / std::sqrt(x);
 }
 
 /// Quaternion of a rotation by |rotvec| radians about rotvec's direction (the exponential map).
