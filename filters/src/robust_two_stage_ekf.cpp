@@ -53,13 +53,22 @@ constexpr auto kFields = [] {
   return fields;
 }();
 
-/// Length of the horizontal part of a unit vector in earth coordinates.
-double horizontal_fraction(const Eigen::Vector3d& v_E, const Eigen::Vector3d& up_E) {
-  return (v_E - v_E.dot(up_E) * up_E).norm();
+/// a · b element by element. Eigen computes a 3-vector's dot as a pair and a single, and loading the pair
+/// of a vector just computed element by element waits for both stores (no store-to-load forwarding): on the
+/// path from the attitude to the bias and the next sample that costs more than the arithmetic.
+double dot3(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return a(0) * b(0) + a(1) * b(1) + a(2) * b(2);
 }
 
-/// A field within 3° of the vertical says nothing about heading.
-constexpr double kMinHorizontalFraction = 0.05;
+/// Squared length of the horizontal part of a unit vector in earth coordinates: squared, because what
+/// uses it compares it or divides by its square, and a square root on every sample would be wasted.
+double horizontal_fraction_squared(const Eigen::Vector3d& v_E, const Eigen::Vector3d& up_E) {
+  const Eigen::Vector3d horizontal_E = v_E - dot3(v_E, up_E) * up_E;
+  return dot3(horizontal_E, horizontal_E);
+}
+
+/// A field within 3° of the vertical (a horizontal fraction below 0.05) says nothing about heading.
+constexpr double kMinHorizontalFractionSquared = 0.05 * 0.05;
 
 bool close_to(const MagFieldReference& ref, double norm, double dip, const P& p) {
   return std::abs(norm - ref.norm) <= p.mag_norm_tolerance * ref.norm &&
@@ -69,6 +78,14 @@ bool close_to(const MagFieldReference& ref, double norm, double dip, const P& p)
 void track(MagFieldReference& ref, double norm, double dip, double alpha) {
   ref.norm += alpha * (norm - ref.norm);
   ref.dip += alpha * (dip - ref.dip);
+}
+
+/// A q column by column: Eigen's matrix-vector product is a call GCC does not inline at -O2, and it lies
+/// on the path from one sample's attitude to the next.
+Quat transitioned(const Eigen::Matrix4d& a, const Quat& q) {
+  Quat aq = a.col(0) * q(0) + a.col(1) * q(1);
+  aq += a.col(2) * q(2) + a.col(3) * q(3);
+  return aq;
 }
 }  // namespace
 
@@ -121,9 +138,12 @@ void RobustTwoStageEkf::update(const ImuSample& sample) {
   }
   state_.last_stamp_ns = sample.stamp_ns;
   diag_.dt = step.dt;
-  // The rate over the interval, extrapolated over the gyro's lag from the last two readings.
-  const Eigen::Vector3d gyr_S =
-      sample.gyr_S + (params_.gyro_delay / step.dt) * (sample.gyr_S - state_.last_gyr_S);
+  // The rate over the interval, extrapolated over the gyro's lag from the last two readings; without a lag
+  // the reading itself, and no division.
+  const Eigen::Vector3d gyr_S = params_.gyro_delay > 0.0
+                                    ? Eigen::Vector3d(sample.gyr_S + (params_.gyro_delay / step.dt) *
+                                                                         (sample.gyr_S - state_.last_gyr_S))
+                                    : sample.gyr_S;
   state_.last_gyr_S = sample.gyr_S;
   predict(gyr_S, step.dt);
   const bool accel = has_accel(sample);
@@ -159,8 +179,8 @@ void RobustTwoStageEkf::initialise(const ImuSample& sample) {
   state_.q_StoE = orientation_from_vectors(sample.acc_S, mag ? sample.mag_S : Eigen::Vector3d::Constant(NAN),
                                            params_.earth_frame);
   state_.heading_initialised =
-      mag && horizontal_fraction(rotate(state_.q_StoE, Eigen::Vector3d(sample.mag_S.normalized())), up_E_) >=
-                 kMinHorizontalFraction;
+      mag && horizontal_fraction_squared(rotate(state_.q_StoE, Eigen::Vector3d(sample.mag_S.normalized())),
+                                         up_E_) >= kMinHorizontalFractionSquared;
   state_.P.setZero();
   state_.P.topLeftCorner<4, 4>().diagonal().setConstant(params_.initial_covariance);
   state_.P.bottomRightCorner<3, 3>().diagonal().setConstant(params_.initial_bias_sigma *
@@ -184,11 +204,11 @@ void RobustTwoStageEkf::predict(const Eigen::Vector3d& gyr_S, double dt) {
   predict_attitude_bias_covariance(state_.P, a, g, gyro_variance,
                                    params_.gyro_bias_noise * params_.gyro_bias_noise * dt);
   if (params_.exact_transition) {
-    q = renormalised(a * q);
-    state_.q_StoI = renormalised(a * state_.q_StoI);
+    q = renormalised(transitioned(a, q));
+    state_.q_StoI = renormalised(transitioned(a, state_.q_StoI));
   } else {
-    q = normalised(a * q);  // eq. 3: eq. 13's first order lengthens q
-    state_.q_StoI = normalised(a * state_.q_StoI);
+    q = normalised(transitioned(a, q));  // eq. 3: eq. 13's first order lengthens q
+    state_.q_StoI = normalised(transitioned(a, state_.q_StoI));
   }
 }
 
@@ -202,14 +222,14 @@ void RobustTwoStageEkf::correct_rest() {
 Eigen::Vector3d RobustTwoStageEkf::filtered_accel(const Eigen::Vector3d& acc_S, double dt) {
   if (params_.accel_filter_tau <= 0.0) return acc_S;
   const SecondOrderLowPass& lp = acc_lp_.at(dt);
-  const Eigen::Matrix3d c_StoI = rotation_matrix(state_.q_StoI);
+  const Quat& q_StoI = state_.q_StoI;
   if (!state_.acc_lp_primed) {
     // The low-pass starts from the gravity the estimate already has (after the start-up phase, a
     // better one than any single sample), so that it continues the estimate instead of jumping.
-    state_.acc_I_lp = lp.steady(params_.gravity * (c_StoI * h_vector(state_.q_StoE, up_E_)));
+    state_.acc_I_lp = lp.steady(params_.gravity * rotate(q_StoI, h_vector(state_.q_StoE, up_E_)));
     state_.acc_lp_primed = true;
   }
-  return c_StoI.transpose() * lp.step(c_StoI * acc_S, state_.acc_I_lp);
+  return rotate_inverse(q_StoI, lp.step(rotate(q_StoI, acc_S), state_.acc_I_lp));
 }
 
 void RobustTwoStageEkf::correct_accel(const Eigen::Vector3d& acc_S, double dt) {
@@ -236,7 +256,7 @@ void RobustTwoStageEkf::correct_accel(const Eigen::Vector3d& acc_S, double dt) {
   q = apply_decoupled_correction(q, dx.head<4>(), params_.decoupling, CorrectionPart::kTilt);
   if (!starting) {
     const Eigen::Vector3d up_S = h_vector(q, up_E_);
-    state_.gyr_bias_S += dx.tail<3>() - up_S * up_S.dot(dx.tail<3>());
+    state_.gyr_bias_S += dx.tail<3>() - up_S * dot3(up_S, dx.tail<3>());
   }
   diag_.accel_used = true;
   diag_.r1_trace = 3.0 * r1;
@@ -245,7 +265,7 @@ void RobustTwoStageEkf::correct_accel(const Eigen::Vector3d& acc_S, double dt) {
 
 bool RobustTwoStageEkf::accept_mag(const Eigen::Vector3d& b_E, double norm, double dt) {
   if (!params_.mag_rejection) return true;
-  const double dip = -std::asin(std::clamp(b_E.dot(up_E_), -1.0, 1.0));
+  const double dip = -std::asin(std::clamp(dot3(b_E, up_E_), -1.0, 1.0));
   auto& ref = state_.mag_reference;
   if (!ref) ref = MagFieldReference{norm, dip};
   diag_.mag_norm_ratio = norm / ref->norm;
@@ -285,8 +305,8 @@ void RobustTwoStageEkf::set_heading_from(const Eigen::Vector3d& b_E) {
 }
 
 void RobustTwoStageEkf::correct_mag(const Eigen::Vector3d& m_S, const Eigen::Vector3d& b_E) {
-  const double horizontal = horizontal_fraction(b_E, up_E_);
-  if (horizontal < kMinHorizontalFraction) return;
+  const double horizontal_squared = horizontal_fraction_squared(b_E, up_E_);
+  if (horizontal_squared < kMinHorizontalFractionSquared) return;
   diag_.mag_used = true;
   if (!state_.heading_initialised) {
     // The first field sample sets the heading, whenever it comes: a linearised update from an arbitrary
@@ -306,11 +326,11 @@ void RobustTwoStageEkf::correct_mag(const Eigen::Vector3d& m_S, const Eigen::Vec
     diag_.heading_innovation = residual.norm();
   } else {
     // A scalar heading observation leaves the tilt covariance alone (see scalar_heading).
-    const double heading_error = std::atan2(north_E_.cross(b_E).dot(up_E_), north_E_.dot(b_E));
+    const double heading_error = std::atan2(dot3(north_E_.cross(b_E), up_E_), dot3(north_E_, b_E));
     // ∂(heading)/∂q: the unit rotation about the earth's up moves q along u = ½ [0, up] ⊗ q, |u|² = ¼.
     const Eigen::Vector4d u = 0.5 * quat_mul<double>(Eigen::Vector4d(0.0, up_E_(0), up_E_(1), up_E_(2)), q);
     // σ_m per component of the unit field becomes σ_m / |horizontal part| in heading.
-    const double r_heading = r2 / (horizontal * horizontal);
+    const double r_heading = r2 / horizontal_squared;
     dx = update_from_attitude<1>(state_.P, Eigen::Matrix<double, 1, 4>(4.0 * u.transpose()), r_heading,
                                  Eigen::Matrix<double, 1, 1>(-heading_error), bias);
     diag_.r2_trace = r_heading;
@@ -319,7 +339,7 @@ void RobustTwoStageEkf::correct_mag(const Eigen::Vector3d& m_S, const Eigen::Vec
   q = apply_decoupled_correction(q, dx.head<4>(), params_.decoupling, CorrectionPart::kHeading);
   if (bias == BiasUpdate::kEstimated) {
     const Eigen::Vector3d up_S = h_vector(q, up_E_);
-    state_.gyr_bias_S += up_S * up_S.dot(dx.tail<3>());
+    state_.gyr_bias_S += up_S * dot3(up_S, dx.tail<3>());
   }
 }
 

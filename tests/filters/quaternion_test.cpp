@@ -84,6 +84,29 @@ TEST(Rotate, EqualsSandwichProductAndRotationMatrix) {
   }
 }
 
+TEST(InverseSqrtNearOne, EqualsOneOverTheSquareRootToAnUlpNearOneAndExactlyElsewhere) {
+  // Near 1 the series: within an ulp of 1 of the correctly rounded 1/√x (the two roundings of 1.0 / sqrt
+  // are off by as much).
+  for (int i = -1000; i <= 1000; ++i) {
+    const double x = 1.0 + 0.99e-4 * i / 1000.0;
+    EXPECT_NEAR(inverse_sqrt_near_one(x), 1.0 / std::sqrt(x), 2.3e-16) << "x = " << x;
+  }
+  for (const double x : {0.5, 0.9998, 1.0002, 2.0, 4.0})
+    EXPECT_EQ(inverse_sqrt_near_one(x), 1.0 / std::sqrt(x));
+}
+
+TEST(RotateInverse, EqualsTheConjugateSandwichAndUndoesRotate) {
+  const auto qs = random_unit_quats(100, 5);
+  const auto vs = random_vectors(100, 3.0, 6);
+  for (std::size_t i = 0; i < qs.size(); ++i) {
+    const Quat sandwich = quat_mul<double>(quat_mul<double>(quat_conj<double>(qs[i]), pure(vs[i])), qs[i]);
+    EXPECT_MATRIX_NEAR(rotate_inverse<double>(qs[i], vs[i]), sandwich.tail<3>(), 1e-14);
+    EXPECT_MATRIX_NEAR(rotate_inverse<double>(qs[i], vs[i]),
+                       rotation_matrix<double>(qs[i]).transpose() * vs[i], 1e-14);
+    EXPECT_MATRIX_NEAR(rotate_inverse<double>(qs[i], rotate<double>(qs[i], vs[i])), vs[i], 1e-14);
+  }
+}
+
 TEST(RotationMatrix, IsOrthonormalWithDeterminantOne) {
   for (const Quat& q : random_unit_quats(50, 5)) {
     const Eigen::Matrix3d c = rotation_matrix<double>(q);
