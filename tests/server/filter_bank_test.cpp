@@ -64,7 +64,8 @@ TEST(FilterBank, BadSamplesStayOnTheirSensor) {
   }
   const auto pelvis = bank.estimate(0, 0);
   const auto thigh = bank.estimate(1, 0);
-  EXPECT_EQ((pelvis.q_SegToF - reference->orientation()).norm(), 0.0);
+  // Bit for bit: the bank's estimate is the filter's orientation made canonical (normalised, w >= 0).
+  EXPECT_EQ((pelvis.q_SegToF - filters::canonical(reference->orientation())).norm(), 0.0);
   EXPECT_EQ(pelvis.rejected, 0u);
   EXPECT_GT(thigh.rejected, 100u);
   EXPECT_EQ(thigh.accepted + thigh.rejected, 400u);
