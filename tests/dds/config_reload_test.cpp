@@ -6,7 +6,6 @@
 #include <chrono>
 #include <fstream>
 #include <functional>
-#include <thread>
 
 #include "ImuSamplePubSubTypes.h"
 #include "ServerStatusPubSubTypes.h"
@@ -30,16 +29,6 @@ void write_config(const std::filesystem::path& path, double gyro_max, double ske
       << "filter: { type: robust_two_stage_ekf, init_time: " << init_time << " }\n"
       << "skeleton:\n  name: actor\n  segments:\n    - { name: pelvis, sensor: s1 }\n"
       << extra;
-}
-
-/// Polls `done` every 20 ms for up to `timeout`.
-bool wait_until(const std::function<bool()>& done, std::chrono::seconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return true;
 }
 
 TEST(ConfigReload, SighupAppliesWhatCanChangeAndNamesWhatNeedsARestart) {
@@ -91,8 +80,7 @@ TEST(ConfigReload, SighupAppliesWhatCanChangeAndNamesWhatNeedsARestart) {
         std::chrono::seconds(15));
   };
   const auto log_has = [&](const std::string& text) {
-    return wait_until([&] { return mocapd.output().find(text) != std::string::npos; },
-                      std::chrono::seconds(15));
+    return wait_for_output(mocapd, text, std::chrono::seconds(15));
   };
 
   ASSERT_TRUE(status_shows([](const auto& s) { return s.accepted() >= 20; })) << mocapd.output();

@@ -183,16 +183,6 @@ inline void stream(ImuWriter& writer, const std::string& id, std::uint32_t first
   }
 }
 
-/// Waits until `probe()` holds, for at most `timeout`.
-inline bool wait_until(const std::function<bool()>& probe, std::chrono::milliseconds timeout) {
-  const auto deadline = Clock::now() + timeout;
-  while (!probe()) {
-    if (Clock::now() >= deadline) return false;
-    std::this_thread::sleep_for(10ms);
-  }
-  return true;
-}
-
 /// Occurrences of `needle` in `text`.
 inline std::size_t count_of(const std::string& text, const std::string& needle) {
   std::size_t n = 0;

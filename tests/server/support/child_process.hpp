@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -95,25 +96,26 @@ class ChildProcess {
   std::optional<int> status_;
 };
 
-/// Waits until `path` exists; false on timeout.
-inline bool wait_for_file(const std::filesystem::path& path, std::chrono::milliseconds timeout) {
+/// Polls `done` every 10 ms until it holds (true) or `timeout` has passed (false): the one way tests wait
+/// for a condition instead of sleeping.
+inline bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!std::filesystem::exists(path)) {
+  while (!done()) {
     if (std::chrono::steady_clock::now() >= deadline) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return true;
 }
 
+/// Waits until `path` exists; false on timeout.
+inline bool wait_for_file(const std::filesystem::path& path, std::chrono::milliseconds timeout) {
+  return wait_until([&] { return std::filesystem::exists(path); }, timeout);
+}
+
 /// Waits until `process`'s output holds `text`; false on timeout.
 inline bool wait_for_output(const ChildProcess& process, const std::string& text,
                             std::chrono::milliseconds timeout = std::chrono::seconds(20)) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (process.output().find(text) == std::string::npos) {
-    if (std::chrono::steady_clock::now() >= deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return true;
+  return wait_until([&] { return process.output().find(text) != std::string::npos; }, timeout);
 }
 
 /// Fast DDS shared-memory files in /dev/shm.
