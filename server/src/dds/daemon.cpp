@@ -101,6 +101,8 @@ Daemon::Daemon(const ServerConfig& config, std::function<void()> on_fatal)
       participant_(config_.domain, daemon_transport(config_), config_.name),
       imu_reader_(participant_.make_filtered_reader<mocap::ImuSamplePubSubType>(
           dds::kImuTopic, imu_reader_qos(config_), SensorFilter::kClassName, sensor_filter_)),
+      imu_batch_reader_(
+          participant_.make_reader<mocap::ImuBatchPubSubType>(dds::kImuBatchTopic, imu_reader_qos(config_))),
       segment_writer_(participant_.make_writer<mocap::SegmentStatePubSubType>(
           dds::kSegmentTopic, config_.topics.segment, &segment_matches_)),
       skeleton_writer_(participant_.make_writer<mocap::SkeletonFramePubSubType>(
@@ -243,6 +245,9 @@ void Daemon::run() {
   auto& data_condition = imu_reader_->get_statuscondition();
   data_condition.set_enabled_statuses(fdds::StatusMask::data_available());
   waitset.attach_condition(data_condition);
+  auto& batch_condition = imu_batch_reader_->get_statuscondition();
+  batch_condition.set_enabled_statuses(fdds::StatusMask::data_available());
+  waitset.attach_condition(batch_condition);
   auto& command_condition = command_reader_->get_statuscondition();
   command_condition.set_enabled_statuses(fdds::StatusMask::data_available());
   waitset.attach_condition(command_condition);
@@ -310,10 +315,25 @@ Daemon::IngestTurn Daemon::ingest_turn(Clock::time_point deadline) {
           ingest(view(wire.sensor_id()), wire.seq(), from_wire(wire));
         },
         chunk);
+    // A batch is taken whole, one message at a time: its samples may fill the chunk and more. A message
+    // counts one sample at least, so that a flood of empty (or invalid) batches still ends the turn.
+    while (taken < chunk) {
+      std::size_t samples = 0;
+      const std::size_t messages = dds::take_available<mocap::ImuBatch>(
+          *imu_batch_reader_,
+          [&](const mocap::ImuBatch& batch, const auto& /*info*/) {
+            samples = batch.samples().size();
+            for (const auto& s : batch.samples()) ingest(view(s.sensor_id()), s.seq(), from_wire(s));
+          },
+          1);
+      if (messages == 0) break;
+      taken += std::max<std::size_t>(samples, 1);
+    }
     if (taken < chunk) taken += ros2_input_.take(on_ros2, chunk - taken);
     turn.taken += taken;
     if (taken < chunk) return turn;  // every reader is empty
-    if (turn.taken == kIngestBatch || Clock::now() >= deadline) {
+    // >=: a batch may take the turn past kIngestBatch; the next chunk is not computed from it.
+    if (turn.taken >= kIngestBatch || Clock::now() >= deadline) {
       turn.bounded = true;
       return turn;
     }
@@ -324,8 +344,8 @@ void Daemon::ingest(std::string_view id, std::uint32_t seq, const filters::ImuSa
   const std::int64_t now = steady_ns();
   const PushResult r = bank_.push(id, seq, sample, now);
   if (!r.segment) {
-    // The reader's filter passes configured sensors only; this is a sample it let through anyway.
-    unknown_.record(id);
+    // mocap/imu's filter passes configured sensors only; an ImuBatch's samples arrive unfiltered.
+    record_unconfigured(unknown_, id);
     return;
   }
   if (!accepted(r.verdict)) {
@@ -474,10 +494,16 @@ void Daemon::publish_status(double period_s) {
   status.invalid_samples(unknown.invalid);
   fdds::SampleLostStatus lost;
   imu_reader_->get_sample_lost_status(lost);
-  status.samples_lost(static_cast<std::uint64_t>(lost.total_count) + ros2_input_.samples_lost());
+  fdds::SampleLostStatus batch_lost;
+  imu_batch_reader_->get_sample_lost_status(batch_lost);
+  status.samples_lost(static_cast<std::uint64_t>(lost.total_count) +
+                      static_cast<std::uint64_t>(batch_lost.total_count) + ros2_input_.samples_lost());
   fdds::SampleRejectedStatus rejected;
   imu_reader_->get_sample_rejected_status(rejected);
-  status.samples_rejected(rejected.total_count);
+  fdds::SampleRejectedStatus batch_rejected;
+  imu_batch_reader_->get_sample_rejected_status(batch_rejected);
+  status.samples_rejected(static_cast<std::uint64_t>(rejected.total_count) +
+                          static_cast<std::uint64_t>(batch_rejected.total_count));
   status.overloaded_turns(overloaded_turns_);
   status.segment_readers(matched_readers(*segment_writer_));
   status.skeleton_readers(matched_readers(*skeleton_writer_));

@@ -65,8 +65,8 @@ class Daemon {
   };
   /// One bounded turn: take()s at most kIngestBatch samples, and none after `deadline` once a chunk is in.
   IngestTurn ingest_turn(Clock::time_point deadline);
-  /// Checks one sample (from mocap/imu or a ROS 2 input), feeds its segment's filter and publishes the new
-  /// estimate.
+  /// Checks one sample (from mocap/imu, an ImuBatch of mocap/imu_batch or a ROS 2 input), feeds its
+  /// segment's filter and publishes the new estimate.
   void ingest(std::string_view sensor_id, std::uint32_t seq, const filters::ImuSample& sample);
   /// Publishes the SkeletonFrame if any segment changed since the last one (or if `force`); feeds the
   /// calibration, if one runs, with the frame's instant. Returns true if the calibration state changed.
@@ -109,6 +109,7 @@ class Daemon {
   MatchedReadersLog skeleton_matches_{dds::kSkeletonTopic};
   dds::Participant participant_;
   eprosima::fastdds::dds::DataReader* imu_reader_;
+  eprosima::fastdds::dds::DataReader* imu_batch_reader_;
   eprosima::fastdds::dds::DataWriter* segment_writer_;
   eprosima::fastdds::dds::DataWriter* skeleton_writer_;
   eprosima::fastdds::dds::DataWriter* status_writer_;

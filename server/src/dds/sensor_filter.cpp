@@ -20,6 +20,14 @@ std::optional<std::string_view> sensor_id_of(const std::uint8_t* data, std::size
   return std::string_view(reinterpret_cast<const char*>(data + kHeader), size - 1);
 }
 
+void record_unconfigured(UnknownSensors& unknown, std::string_view id) {
+  if (const auto problem = name_problem(id, mocap::NAME_LENGTH)) {
+    unknown.record_invalid(id, *problem);
+  } else {
+    unknown.record(id);
+  }
+}
+
 SensorFilter::SensorFilter(const std::vector<std::string>& sensor_ids, UnknownSensors& unknown)
     : sensor_ids_(sensor_ids.begin(), sensor_ids.end()), unknown_(unknown) {}
 
@@ -35,11 +43,7 @@ bool SensorFilter::evaluate(const SerializedPayload& payload, const FilterSample
     unknown_.record_invalid(*id, "does not decode (truncated or not XCDR1)");
     return false;
   }
-  if (const auto problem = name_problem(*id, mocap::NAME_LENGTH)) {
-    unknown_.record_invalid(*id, *problem);
-  } else {
-    unknown_.record(*id);
-  }
+  record_unconfigured(unknown_, *id);
   return false;
 }
 

@@ -27,6 +27,11 @@ namespace mocap::server {
 /// is too short or malformed for one.
 [[nodiscard]] std::optional<std::string_view> sensor_id_of(const std::uint8_t* data, std::size_t length);
 
+/// Counts a sample of `id`, which no actor has, in `unknown`: as an unknown sensor if `id` is a valid name,
+/// as an invalid sample otherwise. The filter's count, and mocapd's for samples that arrive unfiltered (an
+/// ImuBatch's).
+void record_unconfigured(UnknownSensors& unknown, std::string_view id);
+
 class SensorFilter final : public eprosima::fastdds::dds::IContentFilterFactory,
                            public eprosima::fastdds::dds::IContentFilter {
  public:
