@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // mocap-replay: publishes recorded trials (CSV read by column name: the BROAD layout and other common ones,
 // docs/recording.md) as ImuSample, one sensor id per file, merged in time order, at the recorded pace (from
-// the earliest sample), a multiple of it, or as fast as reliable delivery allows.
+// the earliest sample), a multiple of it, or as fast as reliable delivery allows; with --batch, in ImuBatch
+// messages of that many samples each.
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -12,11 +13,12 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
-#include "ImuSamplePubSubTypes.h"
 #include "latency_probe.hpp"
 #include "mocap/clients/dds_client.hpp"
+#include "mocap/clients/imu_publisher.hpp"
 #include "mocap/clients/trial_csv.hpp"
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/topics.hpp"
@@ -86,6 +88,7 @@ struct Options {
     return std::chrono::milliseconds(std::llround(timeout_s * 1000.0));
   }
   bool latency = false;
+  std::size_t batch = 0;  ///< samples per ImuBatch; 0 = one ImuSample per message
 };
 
 struct PassResult {
@@ -104,11 +107,11 @@ PassResult replay_pass(std::vector<Source>& sources, int domain, const mocap::se
   PassResult result;
   result.sent.assign(sources.size(), 0);
   mocap::dds::Participant participant(domain, config.transport, "mocap-replay");
-  auto* writer =
-      participant.make_writer<mocap::ImuSamplePubSubType>(mocap::dds::kImuTopic, config.topics.imu);
-  if (!mocap::dds::wait_for_readers(*writer, options.wait_readers, options.timeout())) {
+  mocap::clients::ImuPublisher publisher(participant, config.topics.imu, "mocap-replay", options.batch);
+  auto& writer = publisher.writer();
+  if (!mocap::dds::wait_for_readers(writer, options.wait_readers, options.timeout())) {
     spdlog::error("{}: no {} reader(s) of {} on domain {} within {} s", label, options.wait_readers,
-                  mocap::dds::kImuTopic, domain, options.timeout_s);
+                  publisher.topic(), domain, options.timeout_s);
     result.exit_code = program::kExitTimeout;
     return result;
   }
@@ -134,6 +137,12 @@ PassResult replay_pass(std::vector<Source>& sources, int domain, const mocap::se
   const auto start = Clock::now();
   std::uint64_t done = 0;
   std::vector<std::uint32_t> seq(sources.size(), 0);
+  const auto give_up = [&] {
+    spdlog::error("{}: {} write attempts failed at sample {}: the readers do not keep up", label,
+                  mocap::dds::kWriteAttempts, done);
+    result.exit_code = program::kExitIncomplete;
+    return result;
+  };
   while (Source* s = next_source(sources)) {
     if (program::stop_requested()) {
       result.interrupted = true;
@@ -148,23 +157,21 @@ PassResult replay_pass(std::vector<Source>& sources, int domain, const mocap::se
     }
     auto wire = mocap::server::to_wire(s->sensor_id, seq[index]++, row.sample);
     if (probe) probe->sending(s->sensor_id, wire.stamp_ns());
-    const auto written =
-        mocap::dds::write_with_retry(*writer, wire, [] { return program::stop_requested(); });
+    const auto written = publisher.send(std::move(wire));
     if (written == mocap::dds::WriteResult::kStopped) {
       result.interrupted = true;
       break;
     }
-    if (written == mocap::dds::WriteResult::kGaveUp) {
-      spdlog::error("{}: {} write attempts failed at sample {}: the readers do not keep up", label,
-                    mocap::dds::kWriteAttempts, done);
-      result.exit_code = program::kExitIncomplete;
-      return result;
-    }
-    ++result.sent[index];
+    if (written == mocap::dds::WriteResult::kGaveUp) return give_up();
+    ++result.sent[index];  // with --batch: once in the batch, which the next send or the flush writes
     progress.update(++done, start);
   }
+  // The last, partial batch is written after a stop signal too: its samples were counted as sent.
+  const auto flushed = publisher.flush();
+  if (flushed == mocap::dds::WriteResult::kStopped) result.interrupted = true;
+  if (flushed == mocap::dds::WriteResult::kGaveUp) return give_up();
   result.send_s = std::chrono::duration<double>(Clock::now() - start).count();
-  const auto acked = writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(options.timeout_s));
+  const auto acked = writer.wait_for_acknowledgments(eprosima::fastrtps::Duration_t(options.timeout_s));
   result.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   if (acked != ReturnCode_t::RETCODE_OK) {
     spdlog::error("{}: not every sample was acknowledged within {} s", label, options.timeout_s);
@@ -195,7 +202,9 @@ void print_latency_row(const char* what, const LatencyStats& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"mocap-replay: publish recorded IMU trials (CSV, columns by name) on mocap/imu"};
+  CLI::App app{
+      "mocap-replay: publish recorded IMU trials (CSV, columns by name) on mocap/imu, or with --batch on "
+      "mocap/imu_batch"};
   program::add_conventions(
       app, "mocap-replay",
       "Exits 0 once every sample was sent and acknowledged (or after SIGINT/SIGTERM/SIGHUP, which stop "
@@ -230,12 +239,20 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   auto* latency = app.add_flag("--latency", options.latency,
                                "also subscribe to mocap/segment and report write -> SegmentState latency");
-  app.add_option("--baseline-domain", baseline_domain,
-                 "with --latency: first replay on this domain, where mocap-relay echoes each sample as a "
-                 "SegmentState (raw Fast DDS round trip, same QoS and transport), then on --domain through "
-                 "mocapd, and print both side by side")
-      ->check(CLI::Range(0, 232))
-      ->needs(latency);
+  auto* baseline_option =
+      app.add_option(
+             "--baseline-domain", baseline_domain,
+             "with --latency: first replay on this domain, where mocap-relay echoes each sample as a "
+             "SegmentState (raw Fast DDS round trip, same QoS and transport), then on --domain through "
+             "mocapd, and print both side by side")
+          ->check(CLI::Range(0, 232))
+          ->needs(latency);
+  // mocap-relay echoes mocap/imu only, so a batched replay has no baseline.
+  app.add_option("--batch", options.batch,
+                 "publish ImuBatch messages of this many samples (1 to 256, in the same order and pace) on "
+                 "mocap/imu_batch instead of one ImuSample per message on mocap/imu")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{mocap::BATCH_LENGTH}))
+      ->excludes(baseline_option);
   if (const auto rc = program::parse_command_line(app, argc, argv)) return *rc;
   mocap::clients::TrialUnits units;
   try {

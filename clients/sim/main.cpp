@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // mocap-sim: a simulated actor wearing one IMU per segment of the YAML's skeleton, published on mocap/imu
-// (body_motion.hpp, imu_simulator.hpp), with the ground truth optionally written to CSV.
+// or, with --batch, as one ImuBatch per tick on mocap/imu_batch (body_motion.hpp, imu_simulator.hpp), with
+// the ground truth optionally written to CSV.
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -13,9 +14,9 @@
 #include <optional>
 #include <thread>
 
-#include "ImuSamplePubSubTypes.h"
 #include "mocap/clients/body_motion.hpp"
 #include "mocap/clients/dds_client.hpp"
+#include "mocap/clients/imu_publisher.hpp"
 #include "mocap/clients/imu_simulator.hpp"
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/topics.hpp"
@@ -69,7 +70,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "mocap-sim: a simulated actor (calibration pose, walking in place, arm raises, squats, a turn; a "
       "one-minute loop) wearing one IMU per segment of the configuration's skeleton, published on "
-      "mocap/imu."};
+      "mocap/imu (or, with --batch, mocap/imu_batch)."};
   program::add_conventions(app, "mocap-sim",
                            "Exits 0 after --duration or SIGINT/SIGTERM/SIGHUP, 4 when no reader matched "
                            "within --timeout, 5 when writes kept failing (the readers do not keep up).");
@@ -87,6 +88,7 @@ int main(int argc, char** argv) {
   double timeout_s = 10.0;
   std::string stop_sensor;
   double stop_after_s = 0.0;
+  bool batch = false;
   app.add_option("--rate", sim.rate_hz, "samples per second per sensor")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 2000.0));
@@ -123,6 +125,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber)
       ->needs(stop_sensor_option);
+  app.add_flag("--batch", batch,
+               "publish one ImuBatch per tick with every sensor's sample (hub mocap-sim) on "
+               "mocap/imu_batch instead of one ImuSample per message on mocap/imu");
   if (const auto rc = program::parse_command_line(app, argc, argv)) return *rc;
   if (no_noise) sim.noise = mc::ImuNoise::none();
 
@@ -169,11 +174,13 @@ int main(int argc, char** argv) {
       std::fprintf(truth.get(), "t,segment,qw,qx,qy,qz,px,py,pz\n");
     }
     mocap::dds::Participant participant(config.domain, config.transport, "mocap-sim");
-    auto* writer =
-        participant.make_writer<mocap::ImuSamplePubSubType>(mocap::dds::kImuTopic, config.topics.imu);
+    // A tick's samples fill one batch (a batch holds BATCH_LENGTH: more sensors take more than one).
+    mc::ImuPublisher publisher(participant, config.topics.imu, "mocap-sim",
+                               batch ? std::size_t{mocap::BATCH_LENGTH} : 0);
+    auto& writer = publisher.writer();
     const auto timeout = std::chrono::milliseconds(static_cast<std::int64_t>(timeout_s * 1000));
-    if (wait_readers > 0 && !mocap::dds::wait_for_readers(*writer, wait_readers, timeout)) {
-      spdlog::error("no {} reader(s) of {} within {} s", wait_readers, mocap::dds::kImuTopic, timeout_s);
+    if (wait_readers > 0 && !mocap::dds::wait_for_readers(writer, wait_readers, timeout)) {
+      spdlog::error("no {} reader(s) of {} within {} s", wait_readers, publisher.topic(), timeout_s);
       return program::kExitTimeout;
     }
     spdlog::info("{} sensors at {} Hz, speed {}, {}, seed {}, heading {} deg{}", sensors.size(), sim.rate_hz,
@@ -205,23 +212,22 @@ int main(int argc, char** argv) {
         stop_logged = true;
         spdlog::info("t = {:.1f} s: sensor {} stops sending (--stop-sensor)", tick.t_s, stop_sensor);
       }
-      for (std::size_t i = 0; i < sensors.size(); ++i) {
+      auto written = mocap::dds::WriteResult::kWritten;
+      for (std::size_t i = 0; i < sensors.size() && written == mocap::dds::WriteResult::kWritten; ++i) {
         if (silence && i == *stopped_sensor) continue;
-        auto wire = mocap::server::to_wire(sensors[i].first, seq[i]++, tick.samples[i]);
-        const auto written =
-            mocap::dds::write_with_retry(*writer, wire, [] { return program::stop_requested(); });
-        if (written == mocap::dds::WriteResult::kStopped) break;
-        if (written == mocap::dds::WriteResult::kGaveUp) {
-          spdlog::error("{} write attempts failed at sample {}: the readers do not keep up",
-                        mocap::dds::kWriteAttempts, sent);
-          return program::kExitIncomplete;
-        }
-        ++sent;
+        written = publisher.send(mocap::server::to_wire(sensors[i].first, seq[i]++, tick.samples[i]));
+        if (written == mocap::dds::WriteResult::kWritten) ++sent;
+      }
+      if (written == mocap::dds::WriteResult::kWritten) written = publisher.flush();
+      if (written == mocap::dds::WriteResult::kGaveUp) {
+        spdlog::error("{} write attempts failed at sample {}: the readers do not keep up",
+                      mocap::dds::kWriteAttempts, sent);
+        return program::kExitIncomplete;
       }
       if (truth) write_truth(truth.get(), tick);
     }
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const auto acked = writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(timeout_s));
+    const auto acked = writer.wait_for_acknowledgments(eprosima::fastrtps::Duration_t(timeout_s));
     if (acked != ReturnCode_t::RETCODE_OK) {
       spdlog::error("sent {} samples in {:.3f} s, NOT all acknowledged within {} s", sent, elapsed,
                     timeout_s);
