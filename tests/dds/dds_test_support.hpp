@@ -28,7 +28,7 @@ namespace mocap::test {
 
 /// Every test gets its own range of 10 domains (base 100 + 10 × index, index 0..11, so 100..219; the
 /// mocap-sim test uses 220..231); the pid picks one inside it so that the same test run by two ctest
-/// processes at once (two build trees) rarely meets itself. Indexes: 0 loopback, 1..6 pipeline, 7
+/// processes at once (two build trees) rarely meets itself. Indexes: 0 loopback, 1..6 and 11 pipeline, 7
 /// partitions, 8 and 10 the calibration topic, 9 reload. Below 100 (elsewhere): ROS 2 10..30,
 /// mocap-web 32..39 and 50..57, the skeleton proof 40..49, reliability and record 50..77, security and the
 /// container 60..74, service 80..89, loadbench 90..99; inside network namespaces of their own: multi-host 70,
@@ -125,11 +125,14 @@ class Chain {
     return *records_.back();
   }
 
-  /// Runs mocap-replay as fast as possible over (sensor id, file) pairs; returns its exit code.
-  std::optional<int> replay(const std::vector<std::pair<std::string, std::filesystem::path>>& sources) {
+  /// Runs mocap-replay as fast as possible over (sensor id, file) pairs, with `options` (e.g. --batch 17)
+  /// besides; returns its exit code.
+  std::optional<int> replay(const std::vector<std::pair<std::string, std::filesystem::path>>& sources,
+                            const std::vector<std::string>& options = {}) {
     std::vector<std::string> argv{
         MOCAP_REPLAY_EXE, "--config", replay_config_.empty() ? config_ : replay_config_, "--domain", domain_,
         "--speed",        "max"};
+    argv.insert(argv.end(), options.begin(), options.end());
     for (const auto& [sensor, file] : sources) {
       argv.push_back("--sensor");
       argv.push_back(sensor);

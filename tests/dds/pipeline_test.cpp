@@ -78,6 +78,35 @@ TEST_F(Pipeline, BroadTrialMatchesOfflineEvaluation) {
   }
 }
 
+// The same trial in ImuBatch messages of 17 samples (the last one shorter) on mocap/imu_batch: every
+// sample goes the way of a mocap/imu one, so the result is the same to 1e-9, and mocapd accepts them all.
+TEST_F(Pipeline, BroadTrialInBatchesMatchesOfflineEvaluation) {
+  ScratchDir dir;
+  const auto trial = broad_dir() / "02_undisturbed_slow_rotation_B.csv";
+  const std::size_t rows = clients::read_trial_csv(trial).rows.size();
+  ASSERT_NE(rows % 17, 0u) << "the trial no longer ends on a partial batch";
+  const int domain = use_domain(11);
+  Chain chain(dir, domain);
+  chain.start_daemon();
+  auto& record = chain.start_record("imu", rows);
+  ASSERT_EQ(chain.replay({{"broad", trial}}, {"--batch", "17"}), 0);
+  ASSERT_EQ(record.wait(std::chrono::seconds(60)), 0) << record.output();
+  const auto status = await_status(
+      domain, chain.config(),
+      [&](const mocap::ServerStatus& s) { return !s.sensors().empty() && s.sensors()[0].accepted() == rows; },
+      std::chrono::seconds(5));
+  ASSERT_TRUE(status.has_value()) << "no ServerStatus received";
+  ASSERT_EQ(status->sensors().size(), 1u);
+  const auto& sensor = status->sensors()[0];
+  EXPECT_EQ(sensor.accepted(), rows);
+  EXPECT_EQ(sensor.rejected_non_finite() + sensor.rejected_out_of_range() + sensor.rejected_stamp_order(),
+            0u);
+  EXPECT_EQ(status->unknown_sensor_samples() + status->invalid_samples(), 0u);
+  EXPECT_EQ(status->samples_lost() + status->samples_rejected(), 0u);
+  chain.stop_daemon();
+  expect_same_orientations(chain.recorded("imu"), evaluate_offline(trial, dir.path()), 1e-9);
+}
+
 // Bad samples on one sensor are counted by reason, never reach its filter and never disturb another
 // sensor; an unknown sensor is counted and logged once.
 TEST_F(Pipeline, BadInputIsRejectedPerSensor) {
