@@ -226,6 +226,37 @@ TEST_F(FaultTable, InvalidUtf8IdAndPoseAreCountedEscapedAndRejected) {
   EXPECT_EQ(invalid_lines, 1u) << "one invalid id is logged a minute, however many turns the 50 take";
 }
 
+// An ImuBatch's samples are not filtered by mocap/imu's content filter: mocapd counts an unknown id and an
+// invalid one of a batch as that filter does, and still ingests the good samples of the same batch.
+TEST_F(FaultTable, BatchWithUnknownAndInvalidIdsCountsThemAndIngestsTheRest) {
+  start(7);
+  auto* writer =
+      participant_->make_writer<mocap::ImuBatchPubSubType>(dds::kImuBatchTopic, config_.topics.imu);
+  ASSERT_TRUE(dds::wait_for_readers(*writer, 1, 15s));
+  mocap::ImuBatch batch;
+  batch.hub("fault-table-hub");
+  constexpr std::uint32_t kRounds = 50;
+  for (std::uint32_t k = 0; k < kRounds; ++k) {
+    const std::int64_t stamp = 1'000'000'000 + k * 10'000'000;
+    for (const char* id : {"imu-01", "ghost", "\xff\xfe-imu\xc3", "imu-02"})
+      batch.samples().push_back(at_rest(id, k, stamp));
+  }
+  ASSERT_TRUE(writer->write(&batch));
+  const auto counted = status_->await(
+      [](const auto& s) {
+        return s.unknown_sensor_samples() == kRounds && s.invalid_samples() == kRounds &&
+               sensor(s, "imu-01") != nullptr && sensor(s, "imu-01")->accepted() == kRounds &&
+               sensor(s, "imu-02") != nullptr && sensor(s, "imu-02")->accepted() == kRounds;
+      },
+      15s);
+  ASSERT_TRUE(counted) << describe(status_->last());
+  EXPECT_EQ(counted->last_unknown_sensor(), "ghost");
+  stop();
+  EXPECT_NE(daemon_->output().find("invalid sensor id '\\xff\\xfe-imu\\xc3' (not UTF-8 at byte 0)"),
+            std::string::npos)
+      << daemon_->output();
+}
+
 // Row 4: more than 256 live unknown sensor ids on mocap/imu (mocapd's reader holds 256 instances). A real
 // sensor that starts afterwards is accepted, because the reader's content filter keeps unknown ids out
 // of its history; the unknown samples and the ids forgotten by the bounded table are counted.

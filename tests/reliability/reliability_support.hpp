@@ -34,9 +34,9 @@ namespace mocap::test {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-/// The reliability tests use domains 50..79 (one per test: 50 + index; the short soak 75, the soak 76,
-/// Cyclone DDS 77), outside the ranges of tests/dds (100..219), the sim chain (220..231), web (32..39), the
-/// skeleton proof (40..49) and the benchmarks (80..99).
+/// The reliability tests use domains 50..79 (one per test: 50 + index, 0..7 the fault table; the short soak
+/// 75, the soak 76, Cyclone DDS 77), outside the ranges of tests/dds (100..219), the sim chain (220..231),
+/// web (32..39), the skeleton proof (40..49) and the benchmarks (80..99).
 inline int reliability_domain(int index) { return 50 + index; }
 
 /// The server's name in every configuration written here.
@@ -138,6 +138,19 @@ inline std::string describe(const std::optional<mocap::ServerStatus>& status) {
   return out;
 }
 
+/// A sample of a sensor at rest, z up, with a magnetometer: what any filter accepts.
+inline mocap::ImuSample at_rest(const std::string& id, std::uint32_t seq, std::int64_t stamp_ns) {
+  mocap::ImuSample s;
+  s.sensor_id(id);
+  s.seq(seq);
+  s.stamp_ns(stamp_ns);
+  s.gyro().x(0.001);
+  s.accel().z(9.81);
+  s.mag().x(20.0);
+  s.mag().z(-40.0);
+  return s;
+}
+
 /// A sensor (or many) written from the test: ImuSample on mocap/imu with whatever id, seq and stamp.
 class ImuWriter {
  public:
@@ -149,16 +162,9 @@ class ImuWriter {
       : writer_(participant.make_writer<mocap::ImuSamplePubSubType>(dds::kImuTopic, qos)) {}
   [[nodiscard]] bool wait_for_daemon() { return dds::wait_for_readers(*writer_, 1, 15s); }
 
-  /// A sensor at rest, z up, with a magnetometer: what any filter accepts.
+  /// at_rest(id, seq, stamp_ns).
   bool send(const std::string& id, std::uint32_t seq, std::int64_t stamp_ns) {
-    mocap::ImuSample s;
-    s.sensor_id(id);
-    s.seq(seq);
-    s.stamp_ns(stamp_ns);
-    s.gyro().x(0.001);
-    s.accel().z(9.81);
-    s.mag().x(20.0);
-    s.mag().z(-40.0);
+    auto s = at_rest(id, seq, stamp_ns);
     return writer_->write(&s);
   }
 
