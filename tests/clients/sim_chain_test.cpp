@@ -67,7 +67,9 @@ TEST(SimulatedActor, FullBodyConfigNamesTheActorsSegments) {
   }
 }
 
-TEST(SimulatedActor, ChainSimToDaemonFollowsTheTruth) {
+/// mocap-sim (with `sim_options` besides) → mocapd: every sample accepted, the estimates within 5° of the
+/// truth.
+void expect_chain_follows_truth(const std::vector<std::string>& sim_options) {
   const auto shm_before = fastdds_shm_files();
   const int domain = sim_domain();
   const auto dir = std::filesystem::temp_directory_path() / ("mocap-sim-chain-" + std::to_string(getpid()));
@@ -93,10 +95,23 @@ TEST(SimulatedActor, ChainSimToDaemonFollowsTheTruth) {
     // and what it writes before then never reaches the reader. Give discovery time to finish both ways.
     std::this_thread::sleep_for(std::chrono::seconds(1));
 
-    ChildProcess sim({MOCAP_SIM_EXE, "--config", config_path, "--domain", std::to_string(domain), "--speed",
-                      "max", "--duration", std::to_string(kDurationS), "--seed", "7", "--heading", "-120",
-                      "--truth", (dir / "truth.csv").string()},
-                     dir / "sim.log");
+    std::vector<std::string> sim_argv{MOCAP_SIM_EXE,
+                                      "--config",
+                                      config_path,
+                                      "--domain",
+                                      std::to_string(domain),
+                                      "--speed",
+                                      "max",
+                                      "--duration",
+                                      std::to_string(kDurationS),
+                                      "--seed",
+                                      "7",
+                                      "--heading",
+                                      "-120",
+                                      "--truth",
+                                      (dir / "truth.csv").string()};
+    sim_argv.insert(sim_argv.end(), sim_options.begin(), sim_options.end());
+    ChildProcess sim(sim_argv, dir / "sim.log");
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
     std::size_t received = 0;
     bool all_accepted = false;
@@ -160,6 +175,11 @@ TEST(SimulatedActor, ChainSimToDaemonFollowsTheTruth) {
   expect_no_shm_leftovers(shm_before, domain);
   if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
 }
+
+TEST(SimulatedActor, ChainSimToDaemonFollowsTheTruth) { expect_chain_follows_truth({}); }
+
+// One ImuBatch per tick on mocap/imu_batch: the same samples, the same result.
+TEST(SimulatedActor, ChainSimInBatchesToDaemonFollowsTheTruth) { expect_chain_follows_truth({"--batch"}); }
 
 }  // namespace
 }  // namespace mocap::test
