@@ -6,8 +6,9 @@
 # report stops the process that made it (halt_on_error, and UBSan does not recover), so the test fails;
 # leaks are reported at exit. Suppressions are only for findings inside uninstrumented system libraries
 # (tests/reliability/sanitizers/, each justified there). Left out, each for a reason: the soaks (under ASan
-# their RSS measures the allocator's quarantine, not mocapd), and mocap_no_alloc_test (not built: it
-# replaces operator new, which ASan owns). Bounded: every test has its ctest timeout.
+# their RSS measures the allocator's quarantine, not mocapd), the two SecureChain tests (below), and
+# mocap_no_alloc_test (not built: it replaces operator new, which ASan owns). Bounded: every test has its
+# ctest timeout.
 # Usage: scripts/sanitize.sh [ctest arguments...], e.g. scripts/sanitize.sh -R FaultTable
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,7 +30,11 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:report_error_type=1:sup
 export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
 start=$(date +%s)
 status=0
-ctest --test-dir "$build" --output-on-failure -j2 -LE 'container|soak' -E '^Soak\.' "$@" ||
+# SecureChain's replay -> mocapd -> recorder with DDS-Security lost the recorder's first samples under ASan
+# (once 68 of 2000, once all 2000 for 60 s) though mocapd had matched it and published them: the likely
+# cause, not proven, is Fast DDS 2.9's exchange of the writer's key material racing the first data in slowed
+# processes; never seen in the normal suite, which runs them (docs/reliability.md, "Sanitizers").
+ctest --test-dir "$build" --output-on-failure -j2 -LE 'container|soak' -E '^(Soak|SecureChain)\.' "$@" ||
   status=$?
 echo "sanitize.sh: ctest under ASan+UBSan took $(($(date +%s) - start)) s, exit $status"
 exit "$status"
