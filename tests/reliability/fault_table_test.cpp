@@ -429,9 +429,17 @@ TEST_F(FaultTable, InputBeyondCapacityKeepsFramesStatusAndCommandsFlowing) {
   std::optional<Clock::time_point> command_sent;
   std::uint64_t frames = 0;
   std::optional<mocap::ServerStatus> last_seen;
-  while (Clock::now() < end_of_flood) {
-    const auto now = Clock::now();
-    if (!command_sent && now >= start_of_flood + kFloodS / 2) {
+  // Woken by a frame or a status (their arrival times are the figures), or when the command is due.
+  auto* status =
+      participant_->make_reader<mocap::ServerStatusPubSubType>(dds::kStatusTopic, config_.topics.status);
+  eprosima::fastdds::dds::WaitSet waitset;
+  for (auto* reader : {skeleton, status}) {
+    reader->get_statuscondition().set_enabled_statuses(eprosima::fastdds::dds::StatusMask::data_available());
+    waitset.attach_condition(reader->get_statuscondition());
+  }
+  const auto command_at = start_of_flood + kFloodS / 2;
+  for (auto now = Clock::now(); now < end_of_flood; now = Clock::now()) {
+    if (!command_sent && now >= command_at) {
       mocap::Command record;
       record.server(kServer);
       record.id(606);
@@ -440,18 +448,22 @@ TEST_F(FaultTable, InputBeyondCapacityKeepsFramesStatusAndCommandsFlowing) {
       commands->write(&record);
       command_sent = now;
     }
+    const auto wake = std::chrono::duration_cast<std::chrono::nanoseconds>(
+        (command_sent ? end_of_flood : std::min(end_of_flood, command_at)) - now);
+    eprosima::fastdds::dds::ConditionSeq active;
+    waitset.wait(active,
+                 eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(wake.count() / 1'000'000'000),
+                                                static_cast<std::uint32_t>(wake.count() % 1'000'000'000)));
+    now = Clock::now();
     const std::size_t new_frames =
         dds::take_available<mocap::SkeletonFrame>(*skeleton, [](const auto&, const auto&) {});
-    const bool new_status = status_
-                                ->await(
-                                    [&](const mocap::ServerStatus& s) {
-                                      if (command_sent && !answered_after && s.last_command_id() == 606)
-                                        answered_after = now - *command_sent;
-                                      last_seen = s;
-                                      return true;
-                                    },
-                                    0ms)
-                                .has_value();
+    bool new_status = false;
+    dds::take_available<mocap::ServerStatus>(*status, [&](const mocap::ServerStatus& s, const auto&) {
+      if (s.server() != kServer) return;
+      if (command_sent && !answered_after && s.last_command_id() == 606) answered_after = now - *command_sent;
+      last_seen = s;
+      new_status = true;
+    });
     if (now >= measure_from) {
       frames += new_frames;
       if (new_frames > 0 && last_frame) longest_frame_gap = std::max(longest_frame_gap, now - *last_frame);
@@ -459,7 +471,6 @@ TEST_F(FaultTable, InputBeyondCapacityKeepsFramesStatusAndCommandsFlowing) {
     }
     if (new_frames > 0) last_frame = now;
     if (new_status) last_status = now;
-    std::this_thread::sleep_for(2ms);
   }
   flooding = false;
   for (auto& t : flood) t.join();
