@@ -87,6 +87,7 @@ int main(int argc, char** argv) {
   int wait_readers = 1;
   double timeout_s = 10.0;
   std::string stop_sensor;
+  std::string actor_name;
   double stop_after_s = 0.0;
   bool batch = false;
   app.add_option("--rate", sim.rate_hz, "samples per second per sensor")
@@ -125,6 +126,8 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber)
       ->needs(stop_sensor_option);
+  app.add_option("--actor", actor_name,
+                 "the configuration's actor to simulate (needed when it has several; one mocap-sim per actor)");
   app.add_flag("--batch", batch,
                "publish one ImuBatch per tick with every sensor's sample (hub mocap-sim) on "
                "mocap/imu_batch instead of one ImuSample per message on mocap/imu");
@@ -142,8 +145,14 @@ int main(int argc, char** argv) {
   }
   mc::BodyMotionParams body_params{
       .heading_rad = heading_deg * std::numbers::pi / 180.0, .lengths = {}, .warmup_s = warmup_s};
+  std::string actor_error;
+  const mocap::server::ActorConfig* actor = mocap::server::find_actor(config, actor_name, actor_error);
+  if (actor == nullptr) {
+    std::fprintf(stderr, "mocap-sim: --actor: %s\n", actor_error.c_str());
+    return program::kExitUsage;
+  }
   std::vector<std::pair<std::string, std::size_t>> sensors;
-  for (const auto& segment : config.skeleton.segments) {
+  for (const auto& segment : actor->skeleton.segments) {
     const auto index = mc::BodyMotion::segment_index(segment.name);
     if (!index) {
       std::fprintf(stderr, "mocap-sim: %s: segment '%s' is not one the simulated actor has (%s, ...)\n",
@@ -175,7 +184,8 @@ int main(int argc, char** argv) {
     }
     mocap::dds::Participant participant(config.domain, config.transport, "mocap-sim");
     // A tick's samples fill one batch (a batch holds BATCH_LENGTH: more sensors take more than one).
-    mc::ImuPublisher publisher(participant, config.topics.imu, "mocap-sim",
+    // The hub is the actor (a suit's hub): two mocap-sims never write the same ImuBatch instance.
+    mc::ImuPublisher publisher(participant, config.topics.imu, actor->skeleton.name,
                                batch ? std::size_t{mocap::BATCH_LENGTH} : 0);
     auto& writer = publisher.writer();
     const auto timeout = std::chrono::milliseconds(static_cast<std::int64_t>(timeout_s * 1000));

@@ -71,20 +71,20 @@ bool is_guid_prefix(std::string_view text) {
 /// YamlReader does the YAML and collects the errors.
 class Loader {
  public:
-  explicit Loader(YamlReader& reader) : reader_(reader) {}
+  explicit Loader(YamlReader& reader) : reader_(&reader) {}
 
   ServerConfig load() {
     ServerConfig config;
-    config.source = reader_.source();
-    if (reader_.has_errors()) return config;  // the document could not be read at all
-    const YAML::Node& root = reader_.root();
+    config.source = reader_->source();
+    if (reader_->has_errors()) return config;  // the document could not be read at all
+    const YAML::Node& root = reader_->root();
     if (!root || root.IsNull()) {
-      reader_.error_at_line(1, "", "empty configuration");
+      reader_->error_at_line(1, "", "empty configuration");
       return config;
     }
-    const auto top = reader_.map(root, "",
+    const auto top = reader_->map(root, "",
                                  {"server", "dds", "topics", "ingest", "earth_frame", "filter", "skeleton",
-                                  "calibration", "security", "ros2"});
+                                  "calibration", "actors", "security", "ros2"});
     if (!top) return config;
     if (const auto m = top->map(
             "server", {"name", "log_level", "skeleton_rate_hz", "status_period_s", "stale_after_s"})) {
@@ -106,14 +106,10 @@ class Loader {
     if (const auto m = top->map("ingest", {"gyro_max", "accel_max", "dt_max_s"}))
       load_ingest(*m, config.ingest);
     if (const YAML::Node* e = top->find("earth_frame")) {
-      if (auto text = reader_.text(*e, "earth_frame")) earth_frame_ = {*text, *e};
+      if (auto text = reader_->text(*e, "earth_frame")) earth_frame_ = {*text, *e};
     }
     config.filter = load_filter(top->find("filter"), "filter", std::nullopt);
-    load_skeleton(*top, config);
-    if (const auto m = top->map("calibration", {"file", "pose", "hold_s", "still_deg", "bend_deg",
-                                                "timeout_s", "poses", "hinges"})) {
-      load_calibration(*m, config);
-    }
+    load_actors(*top, config);
     if (const auto m = top->map("security")) load_security(*m, config);
     if (const auto m = top->map("ros2", {"imu", "magnetic_field"})) load_ros2(*m, config);
     return config;
@@ -176,7 +172,7 @@ class Loader {
     for (const auto& entry : m.entries()) {
       const bool is_file = std::any_of(std::begin(kSecurityFiles), std::end(kSecurityFiles),
                                        [&](const SecurityFile& file) { return entry.key == file.key; });
-      if (!is_file) reader_.error(entry.key_node, m.path(entry.key), "unknown key (known: " + known + ")");
+      if (!is_file) reader_->error(entry.key_node, m.path(entry.key), "unknown key (known: " + known + ")");
     }
     const std::filesystem::path base = std::filesystem::path(c.source).parent_path();
     dds::SecuritySpec security;
@@ -226,7 +222,9 @@ class Loader {
   /// sensor; a magnetometer only for a sensor that has an Imu topic (its samples are paired with them).
   void load_ros2(const YamlMap& m, ServerConfig& c) {
     std::map<std::string, std::string> sensors;  // configured sensor id -> segment
-    for (const auto& seg : c.skeleton.segments) sensors.emplace(seg.sensor, seg.name);
+    for (const auto& actor : c.actors) {
+      for (const auto& seg : actor.skeleton.segments) sensors.emplace(seg.sensor, seg.name);
+    }
     const auto read_topics = [&](const char* key, std::map<std::string, std::string>& out) {
       const auto topics = m.map(key);
       if (!topics) return;
@@ -235,7 +233,7 @@ class Loader {
         const std::string path = topics->path(entry.key);
         bool ok = true;
         if (const auto problem = ros2_topic_problem(entry.key)) {
-          reader_.error(entry.key_node, path, quote_for_error(entry.key) + ": " + *problem);
+          reader_->error(entry.key_node, path, quote_for_error(entry.key) + ": " + *problem);
           ok = false;
         }
         std::string sensor;
@@ -278,7 +276,7 @@ class Loader {
     filters::FilterParams params = base.value_or(*filters::default_params(kDefaultFilter));
     std::optional<YamlMap> m;
     if (node != nullptr && !node->IsNull()) {
-      m = reader_.map(*node, path);
+      m = reader_->map(*node, path);
       if (!m) return params;
     }
     bool fresh = !base.has_value();
@@ -293,33 +291,135 @@ class Loader {
     }
     if (fresh && earth_frame_) {
       if (auto e = filters::set_param(params, "earth_frame", earth_frame_->first)) {
-        reader_.error(earth_frame_->second, "earth_frame", *e);
+        reader_->error(earth_frame_->second, "earth_frame", *e);
       }
     }
     if (!m) return params;
     for (const auto& entry : m->entries()) {
       if (entry.key == "type") continue;
-      if (const auto text = reader_.text(entry.value, m->path(entry.key))) {
+      if (const auto text = reader_->text(entry.value, m->path(entry.key))) {
         if (auto e = filters::set_param(params, entry.key, *text))
-          reader_.error(entry.key_node, m->path(entry.key), *e);
+          reader_->error(entry.key_node, m->path(entry.key), *e);
       }
     }
     for (const auto& pe : filters::validate(params)) m->error(pe.field, pe.message);
     return params;
   }
 
-  void load_skeleton(const YamlMap& top, ServerConfig& c) {
-    const YAML::Node* node = top.find("skeleton");
-    if (node == nullptr) {
-      reader_.error(top.node(), "skeleton", "missing: a skeleton with at least one segment is required");
+  /// One actor: `skeleton` and `calibration` of `m` (the document, an item of `actors:` or an included
+  /// file), whose keys are at `prefix`.
+  void load_actor(const YamlMap& m, const std::string& prefix, const filters::FilterParams& filter,
+                  ActorConfig& actor) {
+    load_skeleton(m, prefix, filter, actor.skeleton);
+    if (const auto cal = m.map("calibration", {"file", "pose", "hold_s", "still_deg", "bend_deg", "timeout_s",
+                                               "poses", "hinges"})) {
+      load_calibration(*cal, actor);
+    }
+  }
+
+  /// `actors:`, a list whose items are an actor (skeleton, calibration) or `include: FILE` (an actor's
+  /// file, relative to this one); without it, the document's own skeleton and calibration are the one actor.
+  void load_actors(const YamlMap& top, ServerConfig& c) {
+    const YAML::Node* list = top.find("actors");
+    if (list == nullptr) {
+      load_actor(top, "", c.filter, c.actors.emplace_back());
       return;
     }
-    const auto m = reader_.map(*node, "skeleton", {"name", "floor", "segments"});
+    for (const char* key : {"skeleton", "calibration"}) {
+      if (top.find(key) != nullptr) top.error(key, "with actors:, each actor has its own (actors[N]." +
+                                                       std::string(key) + ")");
+    }
+    const auto items = reader_->list(*list, "actors");
+    if (!items || items->empty()) {
+      if (items) top.error("actors", "expected a non-empty list of actors");
+      return;
+    }
+    std::vector<YamlMap> maps;  // of each actor, for the checks across actors
+    for (std::size_t i = 0; i < items->size(); ++i) {
+      const std::string prefix = "actors[" + std::to_string(i) + "].";
+      const auto m = reader_->map((*items)[i], prefix.substr(0, prefix.size() - 1),
+                                  {"skeleton", "calibration", "include"});
+      if (!m) continue;
+      maps.push_back(*m);
+      ActorConfig& actor = c.actors.emplace_back();
+      std::string include;
+      if (!m->read("include", include)) {
+        load_actor(*m, prefix, c.filter, actor);
+        continue;
+      }
+      for (const char* key : {"skeleton", "calibration"}) {
+        if (m->find(key) != nullptr) m->error(key, "an included actor has it in its file");
+      }
+      load_included_actor(*m, include, c.filter, actor);
+    }
+    check_across_actors(c, maps);
+  }
+
+  /// An actor's file: its skeleton and calibration, read with this loader (the filter defaults and
+  /// earth_frame of the including file apply); its errors name it. An included file includes nothing.
+  void load_included_actor(const YamlMap& m, const std::string& include, const filters::FilterParams& filter,
+                           ActorConfig& actor) {
+    if (include.empty()) {
+      m.error("include", "expected the path of an actor's file");
+      return;
+    }
+    const std::filesystem::path path = std::filesystem::path(reader_->source()).parent_path() / include;
+    YamlReader included = YamlReader::from_file(path);
+    YamlReader* including = reader_;
+    reader_ = &included;
+    if (!included.has_errors()) {
+      const YAML::Node& root = included.root();
+      if (!root || root.IsNull()) {
+        included.error_at_line(1, "", "empty actor file");
+      } else if (const auto top = included.map(root, "", {"skeleton", "calibration"})) {
+        load_actor(*top, "", filter, actor);
+      }
+    }
+    reader_ = including;
+    for (const auto& error : included.errors()) reader_->add_error(error);
+  }
+
+  /// Names and sensor ids are unique across actors, and so are their calibration files.
+  static void check_across_actors(const ServerConfig& c, const std::vector<YamlMap>& maps) {
+    std::map<std::string, std::string> actor_of_sensor;
+    std::map<std::string, std::string> actor_of_file;
+    std::map<std::string, std::size_t> by_name;
+    for (std::size_t i = 0; i < c.actors.size() && i < maps.size(); ++i) {
+      const ActorConfig& actor = c.actors[i];
+      const std::string& name = actor.skeleton.name;
+      if (auto [it, fresh] = by_name.emplace(name, i); !fresh) {
+        maps[i].error("skeleton", "actor name " + quote_for_error(name) + " is taken by actors[" +
+                                      std::to_string(it->second) + "]");
+      }
+      for (const auto& seg : actor.skeleton.segments) {
+        if (auto [it, fresh] = actor_of_sensor.emplace(seg.sensor, name); !fresh) {
+          maps[i].error("skeleton", "sensor " + quote_for_error(seg.sensor) + " of segment " +
+                                        quote_for_error(seg.name) + " belongs to actor " +
+                                        quote_for_error(it->second) + " already");
+        }
+      }
+      const std::string file = calibration_path(c, actor).lexically_normal().string();
+      if (auto [it, fresh] = actor_of_file.emplace(file, name); !fresh) {
+        maps[i].error("calibration", "calibration file " + quote_for_error(file) +
+                                         " is already the file of actor " + quote_for_error(it->second));
+      }
+    }
+  }
+
+  void load_skeleton(const YamlMap& top, const std::string& prefix, const filters::FilterParams& filter,
+                     SkeletonConfig& skeleton) {
+    const YAML::Node* node = top.find("skeleton");
+    if (node == nullptr) {
+      reader_->error(top.node(), prefix + "skeleton",
+                     "missing: a skeleton with at least one segment is required");
+      return;
+    }
+    const auto m = reader_->map(*node, prefix + "skeleton", {"name", "floor", "segments"});
     if (!m) return;
-    m->read_name("name", c.skeleton.name);
-    m->read("floor", c.skeleton.floor);
+    m->read_name("name", skeleton.name);
+    m->read("floor", skeleton.floor);
     const YAML::Node* segments = m->find("segments");
-    const auto items = segments != nullptr ? reader_.list(*segments, "skeleton.segments") : std::nullopt;
+    const auto items = segments != nullptr ? reader_->list(*segments, m->path("segments")) : std::nullopt;
     if (!items) {
       if (segments == nullptr) m->error("segments", "expected a non-empty list of segments");
       return;
@@ -335,7 +435,7 @@ class Loader {
     std::map<std::string, Eigen::Vector3d> directions;  // given in the file, by segment name
     std::map<std::string, Eigen::Vector3d> offsets;
     for (std::size_t i = 0; i < items->size(); ++i) {
-      const auto s = reader_.map((*items)[i], "skeleton.segments[" + std::to_string(i) + "]",
+      const auto s = reader_->map((*items)[i], m->path("segments") + "[" + std::to_string(i) + "]",
                                  {"name", "sensor", "parent", "length", "direction", "offset", "filter"});
       if (!s) continue;
       SegmentConfig seg;
@@ -347,12 +447,12 @@ class Loader {
       }
       s->read("length", seg.length, Range::closed(0, 100));
       if (const YAML::Node* d = s->find("direction")) {
-        if (auto v = reader_.direction(*d, s->path("direction"))) directions[seg.name] = *v;
+        if (auto v = reader_->direction(*d, s->path("direction"))) directions[seg.name] = *v;
       }
       if (const YAML::Node* o = s->find("offset")) {
-        if (auto v = reader_.vector3(*o, s->path("offset"), Range::closed(-100, 100))) offsets[seg.name] = *v;
+        if (auto v = reader_->vector3(*o, s->path("offset"), Range::closed(-100, 100))) offsets[seg.name] = *v;
       }
-      seg.filter = load_filter(s->find("filter"), s->path("filter"), c.filter);
+      seg.filter = load_filter(s->find("filter"), s->path("filter"), filter);
       if (!seg.name.empty() && !by_name.emplace(seg.name, parsed.size()).second) {
         s->error("name", "duplicate segment name " + quote_for_error(seg.name));
       }
@@ -370,10 +470,10 @@ class Loader {
         maps[i].error("parent", "unknown parent segment " + quote_for_error(parsed[i].parent));
       }
     }
-    c.skeleton.segments = order_parents_first(parsed, maps, by_name);
+    skeleton.segments = order_parents_first(parsed, maps, by_name);
     // Chains continue where and in the direction their parent ends unless the file says otherwise.
     std::map<std::string, const SegmentConfig*> done;
-    for (auto& seg : c.skeleton.segments) {
+    for (auto& seg : skeleton.segments) {
       const auto parent = done.find(seg.parent);
       const SegmentConfig* p = parent != done.end() ? parent->second : nullptr;
       const auto d = directions.find(seg.name);
@@ -386,9 +486,12 @@ class Loader {
     }
   }
 
-  void load_calibration(const YamlMap& m, ServerConfig& c) {
-    CalibrationConfig& cal = c.calibration;
-    m.read("file", cal.file);
+  void load_calibration(const YamlMap& m, ActorConfig& actor) {
+    CalibrationConfig& cal = actor.calibration;
+    // Relative to the file that names it (an actor's file, or the configuration).
+    if (m.read("file", cal.file) && !cal.file.empty() && std::filesystem::path(cal.file).is_relative()) {
+      cal.file = (std::filesystem::path(reader_->source()).parent_path() / cal.file).string();
+    }
     m.read_name("pose", cal.pose);
     m.read("hold_s", cal.hold_s, Range::above(0, 60));
     m.read("still_deg", cal.still_deg, Range::above(0, 90));
@@ -399,21 +502,21 @@ class Loader {
                                " s): the pose must be held before the calibration times out");
     }
     std::map<std::string, const SegmentConfig*> segments;
-    for (const auto& s : c.skeleton.segments) segments.emplace(s.name, &s);
+    for (const auto& s : actor.skeleton.segments) segments.emplace(s.name, &s);
     if (const auto poses = m.map("poses")) {
       for (const auto& pose : poses->entries()) {
         const std::string pose_path = poses->path(pose.key);
         if (pose.key == "npose")
-          reader_.error(pose.key_node, pose_path, "npose is built in: every segment upright");
-        const auto rotations = reader_.map(pose.value, pose_path);
+          reader_->error(pose.key_node, pose_path, "npose is built in: every segment upright");
+        const auto rotations = reader_->map(pose.value, pose_path);
         if (!rotations) continue;
         auto& out = cal.poses[pose.key];
         for (const auto& seg : rotations->entries()) {
           const std::string seg_path = rotations->path(seg.key);
           if (!segments.contains(seg.key)) {
-            reader_.error(seg.key_node, seg_path, "unknown segment " + quote_for_error(seg.key));
+            reader_->error(seg.key_node, seg_path, "unknown segment " + quote_for_error(seg.key));
           }
-          if (auto rpy = reader_.vector3(seg.value, seg_path, Range::closed(-360, 360))) {
+          if (auto rpy = reader_->vector3(seg.value, seg_path, Range::closed(-360, 360))) {
             const Eigen::Vector3d rad = *rpy * (std::numbers::pi / 180.0);
             out[seg.key] = filters::from_euler({rad.x(), rad.y(), rad.z()});
           }
@@ -430,12 +533,12 @@ class Loader {
         const std::string hinge_path = hinges->path(h.key);
         const auto seg = segments.find(h.key);
         if (seg == segments.end()) {
-          reader_.error(h.key_node, hinge_path, "unknown segment " + quote_for_error(h.key));
+          reader_->error(h.key_node, hinge_path, "unknown segment " + quote_for_error(h.key));
         } else if (seg->second->parent.empty()) {
-          reader_.error(h.key_node, hinge_path,
+          reader_->error(h.key_node, hinge_path,
                         "a hinge needs a parent segment; " + quote_for_error(h.key) + " is a root");
         }
-        if (auto axis = reader_.direction(h.value, hinge_path)) cal.hinges.push_back({h.key, *axis});
+        if (auto axis = reader_->direction(h.value, hinge_path)) cal.hinges.push_back({h.key, *axis});
       }
     }
   }
@@ -475,18 +578,15 @@ class Loader {
     return ordered;
   }
 
-  YamlReader& reader_;
+  YamlReader* reader_;  ///< the document's, or an included actor's file's while that is read
   std::optional<std::pair<std::string, YAML::Node>> earth_frame_;  ///< its text and where it stands
 };
 
 }  // namespace
 
-std::filesystem::path calibration_path(const ServerConfig& config) {
-  const std::string& file = config.calibration.file;
-  if (!file.empty()) {
-    const std::filesystem::path p(file);
-    return p.is_absolute() ? p : std::filesystem::path(config.source).parent_path() / p;
-  }
+std::filesystem::path calibration_path(const ServerConfig& config, const ActorConfig& actor) {
+  // The loader made a relative calibration.file relative to its file; one set in code is the process's.
+  if (const std::string& file = actor.calibration.file; !file.empty()) return file;
   std::filesystem::path dir;
   if (const char* state = std::getenv("XDG_STATE_HOME"); state != nullptr && *state != '\0') {
     dir = state;
@@ -495,7 +595,21 @@ std::filesystem::path calibration_path(const ServerConfig& config) {
   } else {
     dir = std::filesystem::temp_directory_path();
   }
-  return dir / "mocapd" / (config.name + ".calibration.yaml");
+  const std::string own = config.actors.size() > 1 ? "." + actor.skeleton.name : "";
+  return dir / "mocapd" / (config.name + own + ".calibration.yaml");
+}
+
+const ActorConfig* find_actor(const ServerConfig& config, std::string_view name, std::string& error) {
+  if (name.empty() && config.actors.size() == 1) return &config.actors.front();
+  for (const auto& actor : config.actors) {
+    if (actor.skeleton.name == name) return &actor;
+  }
+  std::string names;
+  for (const auto& actor : config.actors) names += (names.empty() ? "" : ", ") + actor.skeleton.name;
+  error = name.empty() ? config.source + " has " + std::to_string(config.actors.size()) +
+                             " actors: name one (" + names + ")"
+                       : config.source + " has no actor " + quote_for_error(name) + " (it has " + names + ")";
+  return nullptr;
 }
 
 ServerConfig load_config(const std::filesystem::path& path) {

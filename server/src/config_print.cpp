@@ -90,32 +90,38 @@ std::vector<std::string> describe_config(const ServerConfig& c) {
   add(out, "ingest.accel_max", filters::format_value(c.ingest.accel_max));
   add(out, "ingest.dt_max_s", filters::format_value(c.ingest.dt_max_s));
   add_filter(out, "filter", c.filter);
-  add(out, "skeleton.name", c.skeleton.name);
-  add(out, "skeleton.floor", filters::format_value(c.skeleton.floor));
-  for (const auto& s : c.skeleton.segments) {
-    const std::string path = "skeleton.segments." + s.name;
-    add(out, path + ".sensor", s.sensor);
-    add(out, path + ".parent", s.parent.empty() ? "~" : s.parent);
-    add(out, path + ".length", filters::format_value(s.length));
-    add(out, path + ".direction", vector3(s.direction));
-    add(out, path + ".offset", vector3(s.offset));
-    add_filter(out, path + ".filter", s.filter);
-  }
-  const auto& cal = c.calibration;
-  add(out, "calibration.file", calibration_path(c).string());
-  add(out, "calibration.pose", cal.pose);
-  add(out, "calibration.hold_s", filters::format_value(cal.hold_s));
-  add(out, "calibration.still_deg", filters::format_value(cal.still_deg));
-  add(out, "calibration.bend_deg", filters::format_value(cal.bend_deg));
-  add(out, "calibration.timeout_s", filters::format_value(cal.timeout_s));
-  for (const auto& [pose, segments] : cal.poses) {
-    for (const auto& [segment, q] : segments) {
-      const auto e = filters::to_euler(q);
-      add(out, "calibration.poses." + pose + "." + segment,
-          vector3(Eigen::Vector3d(e.roll, e.pitch, e.yaw) * (180.0 / std::numbers::pi)));
+  // One actor: the keys of a configuration with one skeleton; several: each under actors[N].
+  for (std::size_t i = 0; i < c.actors.size(); ++i) {
+    const ActorConfig& actor = c.actors[i];
+    const std::string prefix = c.actors.size() > 1 ? "actors[" + std::to_string(i) + "]." : "";
+    add(out, prefix + "skeleton.name", actor.skeleton.name);
+    add(out, prefix + "skeleton.floor", filters::format_value(actor.skeleton.floor));
+    for (const auto& s : actor.skeleton.segments) {
+      const std::string path = prefix + "skeleton.segments." + s.name;
+      add(out, path + ".sensor", s.sensor);
+      add(out, path + ".parent", s.parent.empty() ? "~" : s.parent);
+      add(out, path + ".length", filters::format_value(s.length));
+      add(out, path + ".direction", vector3(s.direction));
+      add(out, path + ".offset", vector3(s.offset));
+      add_filter(out, path + ".filter", s.filter);
     }
+    const auto& cal = actor.calibration;
+    const std::string cal_prefix = prefix + "calibration.";
+    add(out, cal_prefix + "file", calibration_path(c, actor).string());
+    add(out, cal_prefix + "pose", cal.pose);
+    add(out, cal_prefix + "hold_s", filters::format_value(cal.hold_s));
+    add(out, cal_prefix + "still_deg", filters::format_value(cal.still_deg));
+    add(out, cal_prefix + "bend_deg", filters::format_value(cal.bend_deg));
+    add(out, cal_prefix + "timeout_s", filters::format_value(cal.timeout_s));
+    for (const auto& [pose, segments] : cal.poses) {
+      for (const auto& [segment, q] : segments) {
+        const auto e = filters::to_euler(q);
+        add(out, cal_prefix + "poses." + pose + "." + segment,
+            vector3(Eigen::Vector3d(e.roll, e.pitch, e.yaw) * (180.0 / std::numbers::pi)));
+      }
+    }
+    for (const auto& h : cal.hinges) add(out, cal_prefix + "hinges." + h.segment, vector3(h.axis));
   }
-  for (const auto& h : cal.hinges) add(out, "calibration.hinges." + h.segment, vector3(h.axis));
   return out;
 }
 

@@ -50,10 +50,14 @@ void take_reloadable(ServerConfig& running, const ServerConfig& loaded) {
   running.log_level = loaded.log_level;
   running.ingest = loaded.ingest;
   running.stale_after_s = loaded.stale_after_s;
-  if (!same_segments(running.skeleton, loaded.skeleton)) return;
+  if (running.actors.size() != loaded.actors.size()) return;
+  for (std::size_t a = 0; a < running.actors.size(); ++a) {
+    if (!same_segments(running.actors[a].skeleton, loaded.actors[a].skeleton)) return;
+  }
   running.filter = loaded.filter;
-  for (std::size_t i = 0; i < running.skeleton.segments.size(); ++i) {
-    running.skeleton.segments[i].filter = loaded.skeleton.segments[i].filter;
+  for (std::size_t a = 0; a < running.actors.size(); ++a) {
+    auto& segments = running.actors[a].skeleton.segments;
+    for (std::size_t i = 0; i < segments.size(); ++i) segments[i].filter = loaded.actors[a].skeleton.segments[i].filter;
   }
 }
 

@@ -23,11 +23,13 @@ const char* to_string(Health health) {
   return "?";
 }
 
-FilterBank::FilterBank(const ServerConfig& config)
-    : model_(config.skeleton),
+FilterBank::FilterBank(const ServerConfig& config, std::size_t actor)
+    : actor_(actor),
+      model_(config.actors.at(actor).skeleton),
       stale_after_ns_(static_cast<std::int64_t>(std::llround(config.stale_after_s * 1e9))) {
-  segments_.reserve(config.skeleton.segments.size());
-  for (const auto& seg : config.skeleton.segments) {
+  const auto& skeleton = config.actors[actor].skeleton;
+  segments_.reserve(skeleton.segments.size());
+  for (const auto& seg : skeleton.segments) {
     by_sensor_.emplace(seg.sensor, segments_.size());
     segments_.push_back(
         {&seg, IngestCheck(config.ingest), seg.filter, filters::make_filter(seg.filter), {}, {}, 0, 0, {}});
@@ -48,7 +50,7 @@ std::vector<std::string> FilterBank::reconfigure(const ServerConfig& config) {
   for (std::size_t i = 0; i < size(); ++i) {
     Slot& slot = segments_[i];
     slot.check.set_config(config.ingest);
-    const filters::FilterParams& params = config.skeleton.segments[i].filter;
+    const filters::FilterParams& params = config.actors.at(actor_).skeleton.segments.at(i).filter;
     if (filters::filter_name(params) == filters::filter_name(slot.params) &&
         filters::list_params(params) == filters::list_params(slot.params)) {
       continue;

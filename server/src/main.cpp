@@ -80,7 +80,15 @@ int main(int argc, char** argv) {
     mocap::server::ServerConfig c = mocap::server::load_config(config_path);
     if (domain) c.domain = *domain;
     if (partition) c.transport.partition = *partition;
-    if (!calibration_file.empty()) c.calibration.file = std::filesystem::absolute(calibration_file).string();
+    if (!calibration_file.empty()) {
+      if (c.actors.size() != 1) {
+        throw mocap::server::ConfigErrors({{config_path, 0, "calibration.file",
+                                            "--calibration-file names one file, and the configuration has " +
+                                                std::to_string(c.actors.size()) +
+                                                " actors: set each actor's calibration.file"}});
+      }
+      c.actors.front().calibration.file = std::filesystem::absolute(calibration_file).string();
+    }
     if (log_level) c.log_level = *log_level;
     return c;
   };
@@ -93,10 +101,12 @@ int main(int argc, char** argv) {
     return program::kExitConfig;
   }
   spdlog::set_level(spdlog::level::from_str(config.log_level));
+  std::size_t segments = 0;
+  for (const auto& actor : config.actors) segments += actor.skeleton.segments.size();
   for (const auto& line : mocap::server::describe_config(config)) spdlog::info("config: {}", line);
   if (check_only) {
-    std::fprintf(stdout, "%s: configuration ok (%zu segments)\n", config_path.c_str(),
-                 config.skeleton.segments.size());
+    std::fprintf(stdout, "%s: configuration ok (%zu segments, %zu actor(s))\n", config_path.c_str(),
+                 segments, config.actors.size());
     return program::kExitOk;
   }
 
@@ -110,8 +120,8 @@ int main(int argc, char** argv) {
     return program::kExitRuntime;
   }
   const std::string running =
-      fmt::format("running: {} segments on domain {} ({})", config.skeleton.segments.size(), config.domain,
-                  mocap::dds::to_string(config.transport.kind));
+      fmt::format("running: {} segments on domain {} ({}), {} actor(s)", segments, config.domain,
+                  mocap::dds::to_string(config.transport.kind), config.actors.size());
   spdlog::info("{}", running);
   mocap::server::ServiceNotify service;
   service.ready(running);

@@ -617,6 +617,10 @@ void YamlReader::error(const YAML::Node& node, const std::string& key, const std
 }
 
 void YamlReader::error_at_line(int line, const std::string& key, const std::string& message) {
+  add_error({source_, line, key, message});
+}
+
+void YamlReader::add_error(ConfigError error) {
   if (errors_.size() >= kYamlMaxErrors) {
     if (!errors_dropped_) {
       errors_.push_back({source_, 0, "",
@@ -625,7 +629,7 @@ void YamlReader::error_at_line(int line, const std::string& key, const std::stri
     errors_dropped_ = true;
     return;
   }
-  errors_.push_back({source_, line, key, message});
+  errors_.push_back(std::move(error));
 }
 
 void YamlReader::throw_errors() {

@@ -61,7 +61,7 @@ skeleton:
 
 TEST(SimulatedActor, FullBodyConfigNamesTheActorsSegments) {
   for (const char* name : {"full_body.yaml", "upper_body.yaml"}) {
-    for (const auto& s : server::load_config(std::string(MOCAP_CONFIG_DIR) + "/" + name).skeleton.segments) {
+    for (const auto& s : server::load_config(std::string(MOCAP_CONFIG_DIR) + "/" + name).actors.front().skeleton.segments) {
       EXPECT_TRUE(clients::BodyMotion::segment_index(s.name).has_value()) << name << ": " << s.name;
     }
   }
@@ -77,7 +77,7 @@ void expect_chain_follows_truth(const std::vector<std::string>& sim_options) {
   std::filesystem::create_directories(dir);
   const std::string config_path = write_config(dir);
   const auto config = server::load_config(config_path);
-  const std::size_t sensors = config.skeleton.segments.size();
+  const std::size_t sensors = config.actors.front().skeleton.segments.size();
   const auto ticks = static_cast<std::size_t>(kDurationS * kRateHz);
   std::map<std::string, std::vector<std::pair<std::int64_t, Quat>>> published;
   std::optional<mocap::ServerStatus> status;

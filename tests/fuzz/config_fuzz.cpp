@@ -28,16 +28,16 @@ void check(const mocap::server::ServerConfig& c) {
             "QoS out of range");
   }
   require(c.ingest.dt_max_s > 0 && c.ingest.dt_max_s <= 60, "dt_max_s out of range");
-  require(c.calibration.timeout_s > c.calibration.hold_s, "timeout_s not above hold_s");
-  require(!c.skeleton.segments.empty(), "a configuration without segments");
+  require(c.actors.front().calibration.timeout_s > c.actors.front().calibration.hold_s, "timeout_s not above hold_s");
+  require(!c.actors.front().skeleton.segments.empty(), "a configuration without segments");
   std::set<std::string> earlier;
-  for (const auto& s : c.skeleton.segments) {
+  for (const auto& s : c.actors.front().skeleton.segments) {
     require(s.parent.empty() || earlier.contains(s.parent), "a parent after its child");
     require(std::abs(s.direction.norm() - 1.0) < 1e-9, "a direction that is not a unit vector");
     require(s.offset.allFinite() && std::isfinite(s.length), "a non-finite offset or length");
     earlier.insert(s.name);
   }
-  for (const auto& h : c.calibration.hinges) require(std::abs(h.axis.norm() - 1.0) < 1e-9, "a hinge axis");
+  for (const auto& h : c.actors.front().calibration.hinges) require(std::abs(h.axis.norm() - 1.0) < 1e-9, "a hinge axis");
 }
 
 }  // namespace

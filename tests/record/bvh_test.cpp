@@ -92,22 +92,22 @@ void expect_three_reproduces_skeleton_model(const server::SkeletonConfig& skelet
 }
 
 TEST(Bvh, ThreeJsFindsEveryJointWhereSkeletonModelPutsItYUp) {
-  expect_three_reproduces_skeleton_model(server::load_config(kConfigDir + "/full_body.yaml").skeleton,
+  expect_three_reproduces_skeleton_model(server::load_config(kConfigDir + "/full_body.yaml").actors.front().skeleton,
                                          UpAxis::kY);
 }
 
 TEST(Bvh, ThreeJsFindsEveryJointWhereSkeletonModelPutsItZUp) {
-  expect_three_reproduces_skeleton_model(server::load_config(kConfigDir + "/full_body.yaml").skeleton,
+  expect_three_reproduces_skeleton_model(server::load_config(kConfigDir + "/full_body.yaml").actors.front().skeleton,
                                          UpAxis::kZ);
 }
 
 TEST(Bvh, UpperBodyToo) {
-  expect_three_reproduces_skeleton_model(server::load_config(kConfigDir + "/upper_body.yaml").skeleton,
+  expect_three_reproduces_skeleton_model(server::load_config(kConfigDir + "/upper_body.yaml").actors.front().skeleton,
                                          UpAxis::kY);
 }
 
 TEST(Bvh, HierarchyOfFullBody) {
-  const auto skeleton = server::load_config(kConfigDir + "/full_body.yaml").skeleton;
+  const auto skeleton = server::load_config(kConfigDir + "/full_body.yaml").actors.front().skeleton;
   const std::string h = BvhLayout(skeleton, UpAxis::kY).hierarchy();
   EXPECT_TRUE(
       h.starts_with("HIERARCHY\nROOT pelvis\n{\n  OFFSET 0.000000 0.000000 0.000000\n  CHANNELS 6 "
@@ -128,7 +128,7 @@ TEST(Bvh, HierarchyOfFullBody) {
 }
 
 TEST(Bvh, ChannelsAreTheJointEulerAnglesInDegrees) {
-  auto skeleton = server::load_config(kConfigDir + "/single_sensor.yaml").skeleton;
+  auto skeleton = server::load_config(kConfigDir + "/single_sensor.yaml").actors.front().skeleton;
   const BvhLayout layout(skeleton, UpAxis::kY);
   Pose p;
   p.root_position = {1.0, 2.0, 3.0};
@@ -138,21 +138,21 @@ TEST(Bvh, ChannelsAreTheJointEulerAnglesInDegrees) {
 }
 
 TEST(Bvh, RefusesWhatABvhCannotHold) {
-  const auto broad = server::load_config(kConfigDir + "/broad_replay.yaml").skeleton;  // two roots
+  const auto broad = server::load_config(kConfigDir + "/broad_replay.yaml").actors.front().skeleton;  // two roots
   EXPECT_THROW(BvhLayout(broad, UpAxis::kY), record::BvhError);
   try {
     BvhLayout layout(broad, UpAxis::kY);
   } catch (const record::BvhError& e) {
     EXPECT_NE(std::string(e.what()).find("2 roots (imu, imu2)"), std::string::npos) << e.what();
   }
-  auto spaced = server::load_config(kConfigDir + "/single_sensor.yaml").skeleton;
+  auto spaced = server::load_config(kConfigDir + "/single_sensor.yaml").actors.front().skeleton;
   spaced.segments[0].name = "left hand";
   EXPECT_THROW(BvhLayout(spaced, UpAxis::kY), record::BvhError);
 }
 
 // What kill -9 leaves: the frames flushed, announced by `Frames:`, and never a torn line.
 TEST(Bvh, FrameCountIsTrueAtEveryFlush) {
-  const auto skeleton = server::load_config(kConfigDir + "/full_body.yaml").skeleton;
+  const auto skeleton = server::load_config(kConfigDir + "/full_body.yaml").actors.front().skeleton;
   const BvhLayout layout(skeleton, UpAxis::kY);
   const auto poses = random_poses(skeleton.segments.size(), 5);
   const auto path = scratch("flushes.bvh");

@@ -354,7 +354,7 @@ TEST(Record, TakeHoldsEveryFrameAndThreeJsFindsMocapdsPositions) {
 
   const auto frames = listener.frames();
   const auto csv = read_skeleton_csv(rig.dir / "takes/walk/actor1.csv");
-  ASSERT_EQ(csv.header.size(), 3 + 22 * config.skeleton.segments.size());
+  ASSERT_EQ(csv.header.size(), 3 + 22 * config.actors.front().skeleton.segments.size());
   EXPECT_EQ(csv.header[3], "pelvis.qw");
   const auto numbers = expect_csv_equals_frames(csv, frames);
   ASSERT_FALSE(numbers.empty());
@@ -366,7 +366,7 @@ TEST(Record, TakeHoldsEveryFrameAndThreeJsFindsMocapdsPositions) {
 
   const auto t0 = first_measured_stamp(csv);
   const auto [compared, worst] =
-      compare_bvh(rig.dir / "takes/walk/actor1.bvh", frames, t0, 60.0, true, config.skeleton);
+      compare_bvh(rig.dir / "takes/walk/actor1.bvh", frames, t0, 60.0, true, config.actors.front().skeleton);
   std::printf("three.js vs mocapd: %zu BVH frames at frame instants of %zu, max %.3g mm\n", compared,
               bvh_frame_count(rig.dir / "takes/walk/actor1.bvh"), worst * 1e3);
   EXPECT_GE(compared, 20u);
@@ -421,7 +421,7 @@ TEST(Record, KillNineLeavesFilesThatPassTheSameChecks) {
   }
   const auto t0 = first_measured_stamp(csv);
   const auto bvh = rig.dir / "takes/cut/actor1.bvh";
-  const auto [compared, worst] = compare_bvh(bvh, frames, t0, 60.0, false, config.skeleton);
+  const auto [compared, worst] = compare_bvh(bvh, frames, t0, 60.0, false, config.actors.front().skeleton);
   std::printf(
       "kill -9: the CSV holds %zu frames, %zu received before the kill are missing (the last %.0f ms); "
       "the BVH %zu frames; three.js vs mocapd: %zu frames compared, max %.3g mm\n",

@@ -127,7 +127,7 @@ TEST(Soak, MOCAP_SOAK_TEST_NAME) {
   const std::string d = std::to_string(domain);
   const std::string config_path = std::string(MOCAP_CONFIG_DIR) + "/full_body.yaml";
   const auto config = server::load_config(config_path);
-  const std::size_t sensors = config.skeleton.segments.size();
+  const std::size_t sensors = config.actors.front().skeleton.segments.size();
   ASSERT_EQ(sensors, 17u);
   const auto calibration = dir.path() / "soak.calibration.yaml";
   auto daemon = start_mocapd(dir.path(), config_path, domain, calibration);

@@ -25,11 +25,11 @@ const std::string kFullBody = std::string(MOCAP_CONFIG_DIR) + "/full_body.yaml";
 /// A frame of every segment of `config`, each calibrated and turned by its own rotation.
 mocap::SkeletonFrame frame_of(const server::ServerConfig& config) {
   mocap::SkeletonFrame frame;
-  frame.actor(config.skeleton.name);
-  for (std::size_t i = 0; i < config.skeleton.segments.size(); ++i) {
+  frame.actor(config.actors.front().skeleton.name);
+  for (std::size_t i = 0; i < config.actors.front().skeleton.segments.size(); ++i) {
     mocap::SegmentState s;
-    s.actor(config.skeleton.name);
-    s.segment(config.skeleton.segments[i].name);
+    s.actor(config.actors.front().skeleton.name);
+    s.segment(config.actors.front().skeleton.segments[i].name);
     const double a = 0.1 * static_cast<double>(i + 1);
     const filters::Quat q = filters::from_euler({a, -0.5 * a, 0.3 * a});
     s.orientation(server::to_wire(q));
@@ -51,7 +51,7 @@ filters::Quat from_ros2(const geometry_msgs::msg::dds_::Quaternion_& q) {
 
 TEST(ActorMessages, FramesTopicsAndBoneEndsFollowTheConfiguration) {
   const auto config = server::load_config(kFullBody);
-  const ros2::ActorMessages m(config);
+  const ros2::ActorMessages m(config, config.actors.front());
   EXPECT_EQ(m.world_frame(), "actor1/world");
   EXPECT_EQ(m.joint_states_topic(), "rt/actor1/joint_states");
   ASSERT_EQ(m.size(), 17U);
@@ -61,7 +61,7 @@ TEST(ActorMessages, FramesTopicsAndBoneEndsFollowTheConfiguration) {
   ASSERT_EQ(bones.transforms_().size(), 17U);
   for (std::size_t i = 0; i < 17; ++i) {
     const auto& t = bones.transforms_()[i];
-    const auto& seg = config.skeleton.segments[i];
+    const auto& seg = config.actors.front().skeleton.segments[i];
     EXPECT_EQ(t.header_().frame_id_(), "actor1/" + seg.name);
     EXPECT_EQ(t.child_frame_id_(), "actor1/" + seg.name + "/end");
     EXPECT_EQ(t.header_().stamp_().sec_(), 5);
@@ -73,7 +73,7 @@ TEST(ActorMessages, FramesTopicsAndBoneEndsFollowTheConfiguration) {
 
 TEST(ActorMessages, TfHoldsCalibratedSegmentsWithOffsetsAndJoints) {
   const auto config = server::load_config(kFullBody);
-  const ros2::ActorMessages m(config);
+  const ros2::ActorMessages m(config, config.actors.front());
   auto frame = frame_of(config);
   frame.segments()[16].calibrated(false);
   frame.segments()[15].health(mocap::SEGMENT_INITIALISING);
@@ -95,7 +95,7 @@ TEST(ActorMessages, TfHoldsCalibratedSegmentsWithOffsetsAndJoints) {
 
 TEST(ActorMessages, JointStateHasThreeNamedAnglesPerSegment) {
   const auto config = server::load_config(kFullBody);
-  const ros2::ActorMessages m(config);
+  const ros2::ActorMessages m(config, config.actors.front());
   const auto frame = frame_of(config);
   ros2::JointState js;
   m.joint_state(frame, server::to_ros2_time(0), js);
@@ -118,7 +118,7 @@ TEST(ActorMessages, JointStateHasThreeNamedAnglesPerSegment) {
 
 TEST(ActorMessages, ImuIsTheSegmentOrientationWithoutRatesOrAccelerations) {
   const auto config = server::load_config(kFullBody);
-  const ros2::ActorMessages m(config);
+  const ros2::ActorMessages m(config, config.actors.front());
   const auto frame = frame_of(config);
   ros2::Imu imu;
   m.imu(frame.segments()[5], 5, server::to_ros2_time(0), imu);
@@ -132,7 +132,7 @@ TEST(ActorMessages, NedSkeletonFrameIsTurnedIntoRep103) {
   auto text = std::string("earth_frame: ned\nskeleton:\n  name: a\n  segments:\n") +
               "    - { name: pelvis, sensor: s1, parent: ~, length: 0.1, offset: [0.1, 0.2, -0.9] }\n";
   const auto config = server::load_config_text(text, "ned.yaml");
-  const ros2::ActorMessages m(config);
+  const ros2::ActorMessages m(config, config.actors.front());
   auto frame = frame_of(config);
   // Upright in NED's F: the segment's z (up) is F's -z.
   frame.segments()[0].orientation(server::to_wire(filters::Quat(0, 1, 0, 0)));
@@ -148,8 +148,8 @@ TEST(ActorMessages, NedSkeletonFrameIsTurnedIntoRep103) {
 
 TEST(ActorMessages, NamesThatCannotBeRos2TopicsAreRefused) {
   auto config = server::load_config(kFullBody);
-  config.skeleton.name = "actor-1";
-  EXPECT_THROW(ros2::ActorMessages{config}, std::invalid_argument);
+  config.actors.front().skeleton.name = "actor-1";
+  EXPECT_THROW((ros2::ActorMessages{config, config.actors.front()}), std::invalid_argument);
 }
 
 TEST(RealtimeStamps, FollowTheEarliestArrivalAndResyncAfterAJumpBack) {

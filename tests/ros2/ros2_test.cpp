@@ -152,7 +152,7 @@ std::filesystem::path identity_calibration(const server::ServerConfig& config,
                                            const std::filesystem::path& out) {
   std::ofstream o(out);
   o << "pose: \"npose\"\nheading_deg: 0\nmountings:\n";
-  for (const auto& s : config.skeleton.segments) o << "  \"" << s.sensor << "\": [1, 0, 0, 0]\n";
+  for (const auto& s : config.actors.front().skeleton.segments) o << "  \"" << s.sensor << "\": [1, 0, 0, 0]\n";
   return out;
 }
 
@@ -202,7 +202,7 @@ TEST(Ros2Topics, CycloneSubscriberDecodesTfJointStatesImuAndLateTfStatic) {
   }
   constexpr int kMessages = 30;
   std::vector<std::string> argv{MOCAP_ROS2_READER_EXE, "live", domain, "actor1", std::to_string(kMessages)};
-  for (const auto& s : config.skeleton.segments) argv.push_back(s.name);
+  for (const auto& s : config.actors.front().skeleton.segments) argv.push_back(s.name);
   std::string live_output;
   ASSERT_EQ(run_cyclone(argv, dir.path() / "reader-live.log", live_output), 0)
       << live_output << bridge.output();
@@ -218,7 +218,7 @@ TEST(Ros2Topics, CycloneSubscriberDecodesTfJointStatesImuAndLateTfStatic) {
 
   std::map<std::string, const server::SegmentConfig*> by_frame;
   std::map<std::string, std::string> parent_frame;
-  for (const auto& s : config.skeleton.segments) {
+  for (const auto& s : config.actors.front().skeleton.segments) {
     by_frame["actor1/" + s.name] = &s;
     parent_frame["actor1/" + s.name] = s.parent.empty() ? "actor1/world" : "actor1/" + s.parent;
   }
@@ -254,7 +254,7 @@ TEST(Ros2Topics, CycloneSubscriberDecodesTfJointStatesImuAndLateTfStatic) {
     ASSERT_EQ(joints.size(), 51U) << "message " << msg;
     const auto tf = tf_by_stamp.find(joints.front()->stamp_ns);
     for (std::size_t i = 0; i < joints.size(); ++i) {
-      const auto& seg = config.skeleton.segments[i / 3];
+      const auto& seg = config.actors.front().skeleton.segments[i / 3];
       EXPECT_EQ(joints[i]->name, seg.name + "_" + ros2::kJointAxes[i % 3]);
       EXPECT_LE(std::abs(joints[i]->position), std::numbers::pi + 1e-12);
       if (tf == tf_by_stamp.end() || i % 3 != 0) continue;

@@ -52,7 +52,7 @@ struct ActorRun {
 /// judges every frame from the calibration's end to kJudgedS after it was asked.
 ActorRun run(const Actor& actor) {
   const ServerConfig config = test::full_body_config();
-  const SkeletonConfig& skeleton = config.skeleton;
+  const SkeletonConfig& skeleton = config.actors.front().skeleton;
   clients::BodyMotionParams body_params{.heading_rad = actor.facing_deg * kDegToRad, .lengths = {}};
   std::vector<std::pair<std::string, std::size_t>> ids;
   for (const auto& seg : skeleton.segments) {
@@ -71,7 +71,7 @@ ActorRun run(const Actor& actor) {
   }
 
   FilterBank bank(config);
-  PoseCalibrator calibrator(skeleton, config.calibration);
+  PoseCalibrator calibrator(skeleton, config.actors.front().calibration);
   const Quat q_EtoF = test::rot_z(-actor.facing_deg * kDegToRad);
   std::vector<std::uint32_t> seq(ids.size(), 0);
   ActorRun result;
@@ -125,7 +125,7 @@ TEST_P(ColdStartCalibration, CalibratedTwoSecondsAfterPowerOnFollowsTheTruthForA
   const Actor actor = GetParam();
   const ActorRun r = run(actor);
   ASSERT_TRUE(r.calibrated_at_s.has_value()) << "calibration not done";
-  const SkeletonConfig& skeleton = test::full_body_config().skeleton;
+  const SkeletonConfig& skeleton = test::full_body_config().actors.front().skeleton;
   double worst_orientation = 0.0, worst_joint = 0.0, worst_position = 0.0;
   std::string worst_segment;
   for (std::size_t i = 0; i < r.errors.size(); ++i) {

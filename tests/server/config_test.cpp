@@ -93,9 +93,9 @@ TEST(ExampleConfigs, AllLoad) {
     SCOPED_TRACE(name);
     ServerConfig c;
     ASSERT_NO_THROW(c = load_config(kExamples / name));
-    EXPECT_FALSE(c.skeleton.segments.empty());
+    EXPECT_FALSE(c.actors.front().skeleton.segments.empty());
   }
-  EXPECT_EQ(load_config(kExamples / "full_body.yaml").skeleton.segments.size(), 17u);
+  EXPECT_EQ(load_config(kExamples / "full_body.yaml").actors.front().skeleton.segments.size(), 17u);
 }
 
 TEST(ConfigValues, OverridesAndDefaults) {
@@ -118,14 +118,14 @@ skeleton:
   EXPECT_EQ(c.topics.imu.depth, 300);
   EXPECT_EQ(c.topics.imu.max_instances, 256);  // default kept
   EXPECT_EQ(c.topics.status.durability, dds::Durability::kTransientLocal);
-  ASSERT_EQ(c.skeleton.segments.size(), 2u);
+  ASSERT_EQ(c.actors.front().skeleton.segments.size(), 2u);
   // parents first
-  EXPECT_EQ(c.skeleton.segments[0].name, "a");
-  EXPECT_EQ(c.skeleton.segments[1].name, "b");
-  const auto& a = std::get<filters::TwoStageEkfParams>(c.skeleton.segments[0].filter);
+  EXPECT_EQ(c.actors.front().skeleton.segments[0].name, "a");
+  EXPECT_EQ(c.actors.front().skeleton.segments[1].name, "b");
+  const auto& a = std::get<filters::TwoStageEkfParams>(c.actors.front().skeleton.segments[0].filter);
   EXPECT_DOUBLE_EQ(a.gyro_noise, 0.02);  // inherited from the top-level filter
   EXPECT_DOUBLE_EQ(a.k_a, 3.0);
-  EXPECT_TRUE(std::holds_alternative<filters::MadgwickParams>(c.skeleton.segments[1].filter));
+  EXPECT_TRUE(std::holds_alternative<filters::MadgwickParams>(c.actors.front().skeleton.segments[1].filter));
 }
 
 TEST(ConfigValues, PartitionAndHotStandby) {
@@ -433,8 +433,8 @@ skeleton:
   EXPECT_EQ(high.topics.imu.depth, 10000);
   EXPECT_EQ(high.topics.imu.max_instances, 100000);
   EXPECT_EQ(high.ingest.accel_max, 10000.0);
-  EXPECT_EQ(high.calibration.timeout_s, 3600.0);
-  EXPECT_EQ(high.skeleton.segments[0].length, 100.0);
+  EXPECT_EQ(high.actors.front().calibration.timeout_s, 3600.0);
+  EXPECT_EQ(high.actors.front().skeleton.segments[0].length, 100.0);
 }
 
 // Tags, anchors and aliases that stay in bounds, quoted numbers and YAML's other spellings are plain
@@ -451,7 +451,7 @@ skeleton:
       "features.yaml");
   EXPECT_EQ(c.skeleton_rate_hz, 30.0);
   EXPECT_EQ(c.status_period_s, 0.25);
-  EXPECT_TRUE(std::holds_alternative<filters::MadgwickParams>(c.skeleton.segments[1].filter));
+  EXPECT_TRUE(std::holds_alternative<filters::MadgwickParams>(c.actors.front().skeleton.segments[1].filter));
 }
 
 using ConfigFile = test::ScratchDirectoryTest;

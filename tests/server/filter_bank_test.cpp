@@ -52,7 +52,7 @@ TEST(FilterBank, RoutesBySensorAndLeavesUnknownIdsAlone) {
 TEST(FilterBank, BadSamplesStayOnTheirSensor) {
   const auto config = two_segments();
   FilterBank bank(config);
-  auto reference = filters::make_filter(config.skeleton.segments[0].filter);
+  auto reference = filters::make_filter(config.actors.front().skeleton.segments[0].filter);
   for (int i = 0; i < 400; ++i) {
     const auto good = moving_sample(i);
     reference->update(good);

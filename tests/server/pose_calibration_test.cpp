@@ -90,7 +90,7 @@ TEST_P(SimulatedActor, RecoversHeadingAndMountingsWhileWalking) {
   const ServerConfig config = test::full_body_config();
   const clients::BodyMotion body({.heading_rad = heading, .lengths = {}});
   std::vector<std::pair<std::string, std::size_t>> ids;
-  for (const auto& seg : config.skeleton.segments) {
+  for (const auto& seg : config.actors.front().skeleton.segments) {
     ids.emplace_back(seg.sensor, *clients::BodyMotion::segment_index(seg.name));
   }
   clients::ImuSimulatorParams sim_params;
@@ -99,9 +99,9 @@ TEST_P(SimulatedActor, RecoversHeadingAndMountingsWhileWalking) {
   std::vector<Quat> mountings;
   for (const auto& s : sim.sensors()) mountings.push_back(s.q_StoSeg);
 
-  PoseCalibrator cal(config.skeleton, config.calibration);
+  PoseCalibrator cal(config.actors.front().skeleton, config.actors.front().calibration);
   EXPECT_EQ(cal.phase(), CalibrationPhase::kNone);
-  const BodyAt truth = [&](double t) { return test::body_truth(body, config.skeleton, t).q_SegToE; };
+  const BodyAt truth = [&](double t) { return test::body_truth(body, config.actors.front().skeleton, t).q_SegToE; };
   const std::int64_t period = 16'666'667;  // 60 Hz
   // Sensors stream from 1 s; nothing happens before start().
   for (const Step& s : drive(cal, truth, mountings, 1.0, 1.49, period))
@@ -119,7 +119,7 @@ TEST_P(SimulatedActor, RecoversHeadingAndMountingsWhileWalking) {
   EXPECT_GT(*done, 5.0);
   EXPECT_EQ(clients::BodyMotion::phase(*done), "walking in place");
   EXPECT_EQ(cal.result().pose, "npose");
-  expect_result(cal, config.skeleton, heading, mountings, 1e-6);
+  expect_result(cal, config.actors.front().skeleton, heading, mountings, 1e-6);
 }
 
 INSTANTIATE_TEST_SUITE_P(Headings, SimulatedActor, ::testing::Values(-170.0, -45.0, 10.0, 135.0));
@@ -147,7 +147,7 @@ ServerConfig full_body_in_tpose() {
   EXPECT_NE(at, std::string::npos);
   text.replace(at, npose.size(), "pose: tpose");
   ServerConfig config = load_config_text(text, "full_body_tpose.yaml");
-  EXPECT_EQ(config.calibration.pose, "tpose");
+  EXPECT_EQ(config.actors.front().calibration.pose, "tpose");
   return config;
 }
 
@@ -156,7 +156,7 @@ class TPose : public ::testing::TestWithParam<double> {};
 TEST_P(TPose, RecoversHeadingAndMountingsFromBentKnees) {
   const double heading = GetParam() * kDegToRad;
   const ServerConfig config = full_body_in_tpose();
-  const auto& skeleton = config.skeleton;
+  const auto& skeleton = config.actors.front().skeleton;
   const std::vector<Quat> pose_B = tpose_body_frame(skeleton);
   const std::size_t shank_l = test::segment_index(skeleton, "shank_l");
   const std::size_t shank_r = test::segment_index(skeleton, "shank_r");
@@ -171,7 +171,7 @@ TEST_P(TPose, RecoversHeadingAndMountingsFromBentKnees) {
     return q;
   };
   const std::vector<Quat> mountings = test::random_unit_quats(skeleton.segments.size(), 31);
-  PoseCalibrator cal(skeleton, config.calibration);
+  PoseCalibrator cal(skeleton, config.actors.front().calibration);
   ASSERT_EQ(cal.start("", ns(0.5)), std::nullopt);
   EXPECT_NE(cal.message().find("tpose"), std::string::npos) << cal.message();
   const auto steps = drive(cal, body, mountings, 0.5, 6.0, 16'666'667);
@@ -223,12 +223,12 @@ TEST(PoseCalibration, StillPoseHeldForHoldSecondsEndsTheHold) {
   const ServerConfig config = leg(false);
   const auto mountings = test::random_unit_quats(3, 41);
   // Control for the test below: no motion, done exactly hold_s after the start.
-  PoseCalibrator cal(config.skeleton, config.calibration);
+  PoseCalibrator cal(config.actors.front().skeleton, config.actors.front().calibration);
   ASSERT_EQ(cal.start("", ns(1.0)), std::nullopt);
   const auto steps = drive(cal, standing(0.7), mountings, 1.0, 4.0, k50Hz);
   EXPECT_NEAR(first_time(steps, CalibrationPhase::kDone).value_or(-1.0), 2.0, 1e-9);
   // A rotation below still_deg (2° < 3°) is still: the window goes on.
-  PoseCalibrator small(config.skeleton, config.calibration);
+  PoseCalibrator small(config.actors.front().skeleton, config.actors.front().calibration);
   ASSERT_EQ(small.start("", ns(1.0)), std::nullopt);
   const auto small_steps = drive(small, standing(0.7, 1.6, 2.0), mountings, 1.0, 4.0, k50Hz);
   EXPECT_NEAR(first_time(small_steps, CalibrationPhase::kDone).value_or(-1.0), 2.0, 1e-9);
@@ -237,7 +237,7 @@ TEST(PoseCalibration, StillPoseHeldForHoldSecondsEndsTheHold) {
 TEST(PoseCalibration, MotionDuringTheHoldRestartsTheWindow) {
   const ServerConfig config = leg(false);
   const auto mountings = test::random_unit_quats(3, 42);
-  PoseCalibrator cal(config.skeleton, config.calibration);
+  PoseCalibrator cal(config.actors.front().skeleton, config.actors.front().calibration);
   ASSERT_EQ(cal.start("", ns(1.0)), std::nullopt);
   // The thigh turns 5° (> still_deg = 3°) at 1.6 s: the hold starts again there and ends at 2.6 s.
   const auto steps = drive(cal, standing(0.7, 1.6, 5.0), mountings, 1.0, 4.0, k50Hz);
@@ -259,7 +259,7 @@ TEST(PoseCalibration, MotionDuringTheHoldRestartsTheWindow) {
 TEST(PoseCalibration, NotReadySensorKeepsItWaitingAndIsNamed) {
   const ServerConfig config = leg(false);
   const auto mountings = test::random_unit_quats(3, 43);
-  PoseCalibrator cal(config.skeleton, config.calibration);
+  PoseCalibrator cal(config.actors.front().skeleton, config.actors.front().calibration);
   ASSERT_EQ(cal.start("", ns(1.0)), std::nullopt);
   // The shank's sensor streams from 3 s only.
   const ReadyAt ready = [](std::size_t i, double t) { return i != 2 || t >= 3.0 - 1e-9; };
@@ -276,7 +276,7 @@ TEST(PoseCalibration, NotReadySensorKeepsItWaitingAndIsNamed) {
 TEST(PoseCalibration, NoBendBeforeTheTimeoutFails) {
   const ServerConfig config = leg(true, 5.0);
   const auto mountings = test::random_unit_quats(3, 44);
-  PoseCalibrator cal(config.skeleton, config.calibration);
+  PoseCalibrator cal(config.actors.front().skeleton, config.actors.front().calibration);
   ASSERT_EQ(cal.start("", ns(10.0)), std::nullopt);
   const auto steps = drive(cal, standing(2.0), mountings, 10.0, 20.0, k50Hz);
   EXPECT_NEAR(first_time(steps, CalibrationPhase::kAwaitBend).value_or(-1.0), 11.0, 1e-9);
@@ -295,7 +295,7 @@ TEST(PoseCalibration, NoBendBeforeTheTimeoutFails) {
 TEST(PoseCalibration, PoseNeverHeldBeforeTheTimeoutFails) {
   const ServerConfig config = leg(true, 2.0);
   const auto mountings = test::random_unit_quats(3, 45);
-  PoseCalibrator cal(config.skeleton, config.calibration);
+  PoseCalibrator cal(config.actors.front().skeleton, config.actors.front().calibration);
   ASSERT_EQ(cal.start("", ns(1.0)), std::nullopt);
   const ReadyAt never_thigh = [](std::size_t i, double) { return i != 1; };
   const auto steps = drive(cal, standing(0.0), mountings, 1.0, 5.0, k50Hz, never_thigh);
@@ -306,7 +306,7 @@ TEST(PoseCalibration, PoseNeverHeldBeforeTheTimeoutFails) {
 
 TEST(PoseCalibration, UnknownPoseIsRefusedNamingTheKnownOnes) {
   const ServerConfig config = test::full_body_config();
-  PoseCalibrator cal(config.skeleton, config.calibration);
+  PoseCalibrator cal(config.actors.front().skeleton, config.actors.front().calibration);
   const auto error = cal.start("splits", 0);
   ASSERT_TRUE(error.has_value());
   EXPECT_NE(error->find("'splits'"), std::string::npos) << *error;
@@ -324,20 +324,20 @@ TEST(PoseCalibration, UnknownPoseIsRefusedNamingTheKnownOnes) {
 // mounting rot_x(β) and every other one rot_z(−α) ⊗ its truth.
 TEST(PoseCalibration, WithoutHingesTheRootSensorsXAxisIsForward) {
   const ServerConfig config = leg(false);
-  ASSERT_TRUE(config.calibration.hinges.empty());
+  ASSERT_TRUE(config.actors.front().calibration.hinges.empty());
   const double psi = 25.0 * kDegToRad;
   const double alpha = 50.0 * kDegToRad;
   const double beta = 70.0 * kDegToRad;
   std::vector<Quat> mountings = test::random_unit_quats(3, 46);
   mountings[0] = test::hamilton(test::rot_z(alpha), test::rot_x(beta));
-  PoseCalibrator cal(config.skeleton, config.calibration);
+  PoseCalibrator cal(config.actors.front().skeleton, config.actors.front().calibration);
   ASSERT_EQ(cal.start("", ns(1.0)), std::nullopt);
   const auto steps = drive(cal, standing(psi), mountings, 1.0, 4.0, k50Hz);
   EXPECT_FALSE(first_time(steps, CalibrationPhase::kAwaitBend).has_value());
   EXPECT_NEAR(first_time(steps, CalibrationPhase::kDone).value_or(-1.0), 2.0, 1e-9);
   std::vector<Quat> expected = {test::rot_x(beta), test::hamilton(test::rot_z(-alpha), mountings[1]),
                                 test::hamilton(test::rot_z(-alpha), mountings[2])};
-  expect_result(cal, config.skeleton, psi + alpha, expected, 1e-9);
+  expect_result(cal, config.actors.front().skeleton, psi + alpha, expected, 1e-9);
 }
 
 }  // namespace

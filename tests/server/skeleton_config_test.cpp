@@ -21,7 +21,7 @@ using test::kDegToRad;
 using test::Quat;
 
 const SegmentConfig& segment(const ServerConfig& c, const std::string& name) {
-  return c.skeleton.segments[test::segment_index(c.skeleton, name)];
+  return c.actors.front().skeleton.segments[test::segment_index(c.actors.front().skeleton, name)];
 }
 
 // A child continues its parent: it starts at the parent's distal end (parent.direction·parent.length in
@@ -51,7 +51,7 @@ TEST(SkeletonConfig, DirectionAndOffsetDefaultsContinueTheParent) {
   EXPECT_MATRIX_NEAR(segment(c, "foot").offset, Eigen::Vector3d(0, 0, 0), 0.0);  // leg's length is 0
   EXPECT_MATRIX_NEAR(segment(c, "toe").direction, Eigen::Vector3d(0, 0, -1), 1e-15);
   EXPECT_MATRIX_NEAR(segment(c, "toe").offset, Eigen::Vector3d(0, 0, -0.1), 1e-15);
-  EXPECT_FALSE(c.skeleton.floor);
+  EXPECT_FALSE(c.actors.front().skeleton.floor);
 }
 
 TEST(SkeletonConfig, DirectionNamesAreTheBodyFrameAxes) {
@@ -61,7 +61,7 @@ TEST(SkeletonConfig, DirectionNamesAreTheBodyFrameAxes) {
   for (const auto& [name, axis] : names) {
     const ServerConfig c = load_config_text(
         "skeleton:\n  segments:\n    - { name: a, sensor: s, direction: " + name + " }\n", name + ".yaml");
-    EXPECT_MATRIX_NEAR(c.skeleton.segments[0].direction, axis, 0.0) << name;
+    EXPECT_MATRIX_NEAR(c.actors.front().skeleton.segments[0].direction, axis, 0.0) << name;
   }
   // Vectors of any length and sign are normalised.
   for (const Eigen::Vector3d& v : {Eigen::Vector3d(0.0, 0.0, 5.0), Eigen::Vector3d(3.0, -4.0, 12.0),
@@ -71,8 +71,8 @@ TEST(SkeletonConfig, DirectionNamesAreTheBodyFrameAxes) {
     text << "skeleton:\n  segments:\n    - { name: a, sensor: s, direction: [" << v.x() << ", " << v.y()
          << ", " << v.z() << "] }\n";
     const ServerConfig c = load_config_text(text.str(), "vector.yaml");
-    EXPECT_NEAR(c.skeleton.segments[0].direction.norm(), 1.0, 1e-15);
-    EXPECT_MATRIX_NEAR(c.skeleton.segments[0].direction, v / v.norm(), 1e-15);
+    EXPECT_NEAR(c.actors.front().skeleton.segments[0].direction.norm(), 1.0, 1e-15);
+    EXPECT_MATRIX_NEAR(c.actors.front().skeleton.segments[0].direction, v / v.norm(), 1e-15);
   }
 }
 
@@ -95,8 +95,8 @@ calibration:
   hinges: { shank: [0, 2, 0], thigh: left }
 )",
                                           "poses.yaml");
-  EXPECT_TRUE(c.skeleton.floor);
-  const CalibrationConfig& cal = c.calibration;
+  EXPECT_TRUE(c.actors.front().skeleton.floor);
+  const CalibrationConfig& cal = c.actors.front().calibration;
   EXPECT_EQ(cal.file, "here.yaml");
   EXPECT_EQ(cal.pose, "lunge");
   EXPECT_EQ(cal.hold_s, 2.5);
@@ -119,15 +119,15 @@ calibration:
 TEST(SkeletonConfig, FullBodyExampleHasTheSimulatorsBones) {
   const ServerConfig c = test::full_body_config();
   const clients::BodyMotion body;
-  for (std::size_t i = 0; i < c.skeleton.segments.size(); ++i) {
-    const SegmentConfig& seg = c.skeleton.segments[i];
+  for (std::size_t i = 0; i < c.actors.front().skeleton.segments.size(); ++i) {
+    const SegmentConfig& seg = c.actors.front().skeleton.segments[i];
     const auto k = clients::BodyMotion::segment_index(seg.name);
     ASSERT_TRUE(k.has_value()) << seg.name;
     EXPECT_MATRIX_NEAR(seg.direction * seg.length, body.bone_Seg(*k), 1e-15) << seg.name;
   }
-  EXPECT_EQ(c.calibration.pose, "npose");
-  EXPECT_EQ(c.calibration.hinges.size(), 4u);
-  EXPECT_TRUE(c.calibration.poses.contains("tpose"));
+  EXPECT_EQ(c.actors.front().calibration.pose, "npose");
+  EXPECT_EQ(c.actors.front().calibration.hinges.size(), 4u);
+  EXPECT_TRUE(c.actors.front().calibration.poses.contains("tpose"));
 }
 
 struct BadCase {

@@ -42,7 +42,7 @@ constexpr std::pair<std::string_view, std::string_view> kChainedJoints[] = {
 
 TEST(SkeletonModel, ForwardKinematicsReproducesTheSimulatorsJoints) {
   const ServerConfig config = test::full_body_config();
-  const SkeletonConfig& skeleton = config.skeleton;
+  const SkeletonConfig& skeleton = config.actors.front().skeleton;
   const SkeletonModel model(skeleton);
   ASSERT_EQ(model.size(), clients::BodyMotion::segment_count());
   const std::size_t pelvis = test::segment_index(skeleton, "pelvis");
@@ -84,13 +84,13 @@ TEST(SkeletonModel, ForwardKinematicsReproducesTheSimulatorsJoints) {
 // simulator's pelvis is there too (it turns about the vertical through it).
 TEST(SkeletonModel, NPoseIsTheConfiguredStandingActor) {
   const ServerConfig config = test::full_body_config();
-  const SkeletonModel model(config.skeleton);
+  const SkeletonModel model(config.actors.front().skeleton);
   const clients::BodyMotion body({.heading_rad = kHeading, .lengths = {}});
-  const test::BodyTruth truth = test::body_truth(body, config.skeleton, 2.0);
+  const test::BodyTruth truth = test::body_truth(body, config.actors.front().skeleton, 2.0);
   std::vector<BonePlacement> bones(model.size());
   model.forward_kinematics(truth.q_SegToE, bones);
   for (std::size_t i = 0; i < model.size(); ++i) {
-    SCOPED_TRACE(config.skeleton.segments[i].name);
+    SCOPED_TRACE(config.actors.front().skeleton.segments[i].name);
     EXPECT_QUAT_NEAR(truth.q_SegToE[i], test::rot_z(kHeading), 1e-12);
     EXPECT_MATRIX_NEAR(bones[i].origin, truth.p_E[i], 1e-9);
   }
@@ -100,16 +100,16 @@ TEST(SkeletonModel, NPoseIsTheConfiguredStandingActor) {
 // joint(i) is the parent → child rotation: q_parent ⊗ joint = q_child; a root's joint is its orientation.
 TEST(SkeletonModel, JointRecomposesTheChildOrientation) {
   const ServerConfig config = test::full_body_config();
-  const SkeletonModel model(config.skeleton);
+  const SkeletonModel model(config.actors.front().skeleton);
   const clients::BodyMotion body({.heading_rad = kHeading, .lengths = {}});
   std::vector<std::vector<Quat>> cases;
   for (const Instant& instant : kInstants) {
-    cases.push_back(test::body_truth(body, config.skeleton, instant.t_s).q_SegToE);
+    cases.push_back(test::body_truth(body, config.actors.front().skeleton, instant.t_s).q_SegToE);
   }
   cases.push_back(test::random_unit_quats(model.size(), 7));
   for (const auto& q : cases) {
     for (std::size_t i = 0; i < model.size(); ++i) {
-      SCOPED_TRACE(config.skeleton.segments[i].name);
+      SCOPED_TRACE(config.actors.front().skeleton.segments[i].name);
       const Quat joint = model.joint(i, q);
       EXPECT_NEAR(joint.norm(), 1.0, 1e-12);
       if (const auto p = model.parent(i)) {
@@ -120,7 +120,7 @@ TEST(SkeletonModel, JointRecomposesTheChildOrientation) {
     }
   }
   // Standing still every joint is the identity and the root's is the heading.
-  const auto npose = test::body_truth(body, config.skeleton, 2.0).q_SegToE;
+  const auto npose = test::body_truth(body, config.actors.front().skeleton, 2.0).q_SegToE;
   for (std::size_t i = 1; i < model.size(); ++i)
     EXPECT_QUAT_NEAR(model.joint(i, npose), Quat(1, 0, 0, 0), 1e-12);
   EXPECT_QUAT_NEAR(model.joint(0, npose), test::rot_z(kHeading), 1e-12);
@@ -133,7 +133,7 @@ ServerConfig full_body_with_floor() {
   EXPECT_NE(at, std::string::npos);
   text.replace(at, off.size(), "floor: true");
   ServerConfig config = load_config_text(text, "full_body_floor.yaml");
-  EXPECT_TRUE(config.skeleton.floor);
+  EXPECT_TRUE(config.actors.front().skeleton.floor);
   return config;
 }
 
@@ -147,13 +147,13 @@ double lowest_z(const std::vector<BonePlacement>& bones) {
 // so the floor shift is −0.08 m and brings them to z = 0.
 TEST(SkeletonModel, FloorPutsTheLowestPointAtZeroInTheNPose) {
   const ServerConfig config = full_body_with_floor();
-  const SkeletonModel model(config.skeleton);
+  const SkeletonModel model(config.actors.front().skeleton);
   const std::vector<Quat> npose(model.size(), test::rot_z(kHeading));
   std::vector<BonePlacement> bones(model.size());
   const double shift = model.forward_kinematics(npose, bones);
   EXPECT_NEAR(shift, -0.08, 1e-12);
   EXPECT_NEAR(lowest_z(bones), 0.0, 1e-12);
-  const std::size_t foot_l = test::segment_index(config.skeleton, "foot_l");
+  const std::size_t foot_l = test::segment_index(config.actors.front().skeleton, "foot_l");
   EXPECT_NEAR(bones[foot_l].end.z(), 0.0, 1e-12);
   EXPECT_NEAR(bones[0].origin.z(), 0.96 - 0.08, 1e-12);
 }
@@ -162,8 +162,8 @@ TEST(SkeletonModel, FloorPutsTheLowestPointAtZeroInTheNPose) {
 TEST(SkeletonModel, FloorShiftsAlongZOnlyAndPlaceAgrees) {
   const ServerConfig with_floor = full_body_with_floor();
   const ServerConfig without_floor = test::full_body_config();
-  const SkeletonModel floored(with_floor.skeleton);
-  const SkeletonModel free(without_floor.skeleton);
+  const SkeletonModel floored(with_floor.actors.front().skeleton);
+  const SkeletonModel free(without_floor.actors.front().skeleton);
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     SCOPED_TRACE(testing::Message() << "seed " << seed);
     const std::vector<Quat> q = test::random_unit_quats(floored.size(), seed);
@@ -175,7 +175,7 @@ TEST(SkeletonModel, FloorShiftsAlongZOnlyAndPlaceAgrees) {
     EXPECT_NEAR(lowest_z(bones), 0.0, 1e-12);
     const Eigen::Vector3d up_shift(0.0, 0.0, shift);
     for (std::size_t i = 0; i < floored.size(); ++i) {
-      SCOPED_TRACE(with_floor.skeleton.segments[i].name);
+      SCOPED_TRACE(with_floor.actors.front().skeleton.segments[i].name);
       EXPECT_MATRIX_NEAR(bones[i].origin, unshifted[i].origin + up_shift, 1e-12);
       EXPECT_MATRIX_NEAR(bones[i].end, unshifted[i].end + up_shift, 1e-12);
       const BonePlacement placed = floored.place(i, q, shift);

@@ -111,10 +111,12 @@ int main(int argc, char** argv) {
     const auto config = dds_options.load();
     if (!segment.empty()) return rec::record_segment(config, segment, out_path, stop);
     if (takes.server.empty()) takes.server = config.name;
-    if (const auto problem = rec::file_name_problem(config.skeleton.name)) {
-      std::fprintf(stderr, "mocap-record: %s: actor '%s' cannot name a file: %s\n", config.source.c_str(),
-                   mocap::server::escaped(config.skeleton.name).c_str(), problem->c_str());
-      return program::kExitConfig;
+    for (const auto& actor : config.actors) {
+      if (const auto problem = rec::file_name_problem(actor.skeleton.name)) {
+        std::fprintf(stderr, "mocap-record: %s: actor '%s' cannot name a file: %s\n", config.source.c_str(),
+                     mocap::server::escaped(actor.skeleton.name).c_str(), problem->c_str());
+        return program::kExitConfig;
+      }
     }
     try {
       return rec::record_takes(config, takes, stop);

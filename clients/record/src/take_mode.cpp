@@ -42,10 +42,10 @@ dds::QosSpec reader_qos(dds::QosSpec topic) {
   return topic;
 }
 
-/// The take being recorded: one ActorRecording per actor of the configuration (today mocapd has one).
+/// The take being recorded: one ActorRecording per actor of the configuration, in its order.
 struct Take {
   std::string name;
-  std::unique_ptr<ActorRecording> actor;
+  std::vector<std::unique_ptr<ActorRecording>> actors;
 };
 
 /// Everything that ends up in the summary and the exit code.
@@ -76,24 +76,37 @@ void print_summary(const std::string& take, const ActorSummary& s, const TakeFil
 
 int record_takes(const server::ServerConfig& config, const TakeOptions& options, const StopRules& stop) {
   const bool follow = options.take.empty();
-  std::optional<BvhLayout> layout;
-  if (options.bvh) layout.emplace(config.skeleton, options.up);
+  std::vector<std::optional<BvhLayout>> layouts(config.actors.size());
+  for (std::size_t i = 0; i < layouts.size() && options.bvh; ++i) layouts[i].emplace(config.actors[i].skeleton, options.up);
   Tally tally;
   std::optional<Take> take;
   const auto open_take = [&](const std::string& name) {
-    const auto files = take_files(options.dir, name, config.skeleton.name);
-    take = Take{name, std::make_unique<ActorRecording>(config.skeleton, layout ? &*layout : nullptr, files,
-                                                       options.fps)};
+    take = Take{name, {}};
+    for (std::size_t i = 0; i < config.actors.size(); ++i) {
+      const auto& skeleton = config.actors[i].skeleton;
+      const auto files = take_files(options.dir, name, skeleton.name);
+      take->actors.push_back(std::make_unique<ActorRecording>(skeleton, layouts[i] ? &*layouts[i] : nullptr, files,
+                                                              options.fps));
+      spdlog::info("take '{}': recording actor '{}' to {}", name, skeleton.name, files.csv.parent_path().string());
+    }
     ++tally.takes;
-    spdlog::info("take '{}': recording actor '{}' to {}", name, config.skeleton.name,
-                 files.csv.parent_path().string());
   };
   const auto close_take = [&] {
     if (!take) return;
-    const auto summary = take->actor->close();
-    print_summary(take->name, summary, take->actor->files(), options.bvh, options.fps);
-    if (!summary.complete()) ++tally.incomplete;
+    bool complete = true;
+    for (const auto& actor : take->actors) {
+      const auto summary = actor->close();
+      print_summary(take->name, summary, actor->files(), options.bvh, options.fps);
+      complete = complete && summary.complete();
+    }
+    if (!complete) ++tally.incomplete;
     take.reset();
+  };
+  const auto actor_index = [&](std::string_view name) -> std::optional<std::size_t> {
+    for (std::size_t i = 0; i < config.actors.size(); ++i) {
+      if (config.actors[i].skeleton.name == name) return i;
+    }
+    return std::nullopt;
   };
   // Files first: an unwritable folder fails before any DDS entity exists.
   if (!follow) open_take(options.take);
@@ -156,17 +169,21 @@ int record_takes(const server::ServerConfig& config, const TakeOptions& options,
       }
       bool counted_out = false;
       dds::take_available<mocap::SkeletonFrame>(*frames, [&](const mocap::SkeletonFrame& f, const auto&) {
-        if (view(f.actor()) != config.skeleton.name) {
+        const auto index = actor_index(view(f.actor()));
+        if (!index) {
           if (tally.other_actors.insert(std::string(view(f.actor()))).second) {
-            spdlog::warn("frames of actor '{}' ignored: the configuration describes '{}'",
-                         escaped(view(f.actor())), config.skeleton.name);
+            spdlog::warn("frames of actor '{}' ignored: the configuration does not describe it",
+                         escaped(view(f.actor())));
           }
           return;
         }
         if (!take || counted_out) return;
-        take->actor->add(f);
+        take->actors[*index]->add(f);
         watch.received();
-        counted_out = stop.count > 0 && take->actor->summary().frames >= stop.count;
+        // --count: every actor has that many frames.
+        counted_out = stop.count > 0 && std::all_of(take->actors.begin(), take->actors.end(), [&](const auto& a) {
+                        return a->summary().frames >= stop.count;
+                      });
       });
       if (stopping) break;
       if (counted_out) {
@@ -183,7 +200,9 @@ int record_takes(const server::ServerConfig& config, const TakeOptions& options,
         why = "idle";
         break;
       }
-      if (take && flush_clock.due()) take->actor->flush();
+      if (take && flush_clock.due()) {
+        for (const auto& actor : take->actors) actor->flush();
+      }
     }
     close_take();
   } catch (const RecordError& e) {

@@ -45,14 +45,14 @@ geometry_msgs::msg::dds_::TransformStamped_ transform(const Time& stamp, const s
 
 }  // namespace
 
-ActorMessages::ActorMessages(const server::ServerConfig& config)
+ActorMessages::ActorMessages(const server::ServerConfig& config, const server::ActorConfig& actor_config)
     // REP-103 from F: nothing for ENU; for NED, 180° about x (w, x, y, z).
     : q_FtoWorld_(earth_frame(config.filter) == filters::EarthFrame::kNed ? filters::Quat(0, 1, 0, 0)
                                                                           : filters::Quat(1, 0, 0, 0)) {
-  const std::string actor = checked_token(config.skeleton.name, "actor");
+  const std::string actor = checked_token(actor_config.skeleton.name, "actor");
   world_frame_ = actor + "/world";
   joint_states_topic_ = server::ros2_dds_topic("/" + actor + "/joint_states");
-  for (const auto& segment : config.skeleton.segments) {
+  for (const auto& segment : actor_config.skeleton.segments) {
     names_.push_back(checked_token(segment.name, "segment"));
     frames_.push_back(actor + "/" + segment.name);
     root_.push_back(segment.parent.empty());

@@ -41,6 +41,7 @@ struct Options {
   double timeout_s = 0.0;
   std::uint64_t count = 0;
   std::string ready_file;
+  std::string actor;  ///< empty: the configuration's only one
 };
 
 /// ROS 2's default QoS (rclcpp::QoS(10)): reliable, volatile, keep_last 10.
@@ -56,8 +57,9 @@ std::int64_t realtime_ns() {
       .count();
 }
 
-int publish(const mocap::server::ServerConfig& config, const Options& options) {
-  const mocap::ros2::ActorMessages messages(config);
+int publish(const mocap::server::ServerConfig& config, const mocap::server::ActorConfig& actor,
+            const Options& options) {
+  const mocap::ros2::ActorMessages messages(config, actor);
   mocap::dds::Participant participant(config.domain, config.transport, "mocap-ros2");
   auto skeleton_qos = config.topics.skeleton;
   skeleton_qos.depth = std::max(skeleton_qos.depth, 64);  // a short stall of this client loses no frame
@@ -75,7 +77,7 @@ int publish(const mocap::server::ServerConfig& config, const Options& options) {
   }
   auto bones = messages.tf_static(mocap::server::to_ros2_time(realtime_ns()));
   if (!tf_static->write(&bones)) throw std::runtime_error("rt/tf_static: write failed");
-  spdlog::info("actor '{}': {} segments; rt/tf_static holds {} bone ends", escaped(config.skeleton.name),
+  spdlog::info("actor '{}': {} segments; rt/tf_static holds {} bone ends", escaped(actor.skeleton.name),
                messages.size(), bones.transforms_().size());
 
   fdds::WaitSet waitset;
@@ -100,7 +102,7 @@ int publish(const mocap::server::ServerConfig& config, const Options& options) {
     waitset.wait(active, eprosima::fastrtps::Duration_t(0, 100'000'000));
     mocap::dds::take_available<mocap::SkeletonFrame>(
         *frames, [&](const mocap::SkeletonFrame& f, const auto&) {
-          if (view(f.actor()) != config.skeleton.name) return;
+          if (view(f.actor()) != actor.skeleton.name) return;
           if (!messages.matches(f)) {
             if (mismatched++ == 0) {
               spdlog::warn("frames of actor '{}' have other segments than {} describes: ignored",
@@ -125,7 +127,7 @@ int publish(const mocap::server::ServerConfig& config, const Options& options) {
     if (options.count > 0 && published >= options.count) break;
     const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     if (published == 0 && options.timeout_s > 0.0 && waited > options.timeout_s) {
-      spdlog::error("no skeleton frame of actor '{}' within {} s", escaped(config.skeleton.name),
+      spdlog::error("no skeleton frame of actor '{}' within {} s", escaped(actor.skeleton.name),
                     options.timeout_s);
       exit_code = program::kExitTimeout;
       break;
@@ -161,13 +163,21 @@ int main(int argc, char** argv) {
   app.add_option("--count", options.count, "stop after publishing this many frames (0 = no limit)");
   app.add_option("--ready-file", options.ready_file,
                  "created once mocapd's skeleton writer is matched (for scripts)");
+  app.add_option("--actor", options.actor,
+                 "the configuration's actor to publish (needed when it has several; one mocap-ros2 per actor)");
   if (const auto rc = program::parse_command_line(app, argc, argv)) return *rc;
   spdlog::set_default_logger(spdlog::stderr_color_mt("mocap-ros2"));
   program::install_stop_signals();
   return mocap::clients::run_client("mocap-ros2", [&] {
     const auto config = dds_options.load();
+    std::string error;
+    const auto* actor = mocap::server::find_actor(config, options.actor, error);
+    if (actor == nullptr) {
+      std::fprintf(stderr, "mocap-ros2: --actor: %s\n", error.c_str());
+      return program::kExitUsage;
+    }
     try {
-      return publish(config, options);
+      return publish(config, *actor, options);
     } catch (const std::invalid_argument& e) {
       std::fprintf(stderr, "mocap-ros2: %s: %s\n", config.source.c_str(), e.what());
       return program::kExitConfig;

@@ -52,14 +52,16 @@ std::int64_t wall_ns() {
 
 std::vector<std::string> sensor_ids(const ServerConfig& config) {
   std::vector<std::string> ids;
-  for (const auto& segment : config.skeleton.segments) ids.push_back(segment.sensor);
+  for (const auto& actor : config.actors) {
+    for (const auto& segment : actor.skeleton.segments) ids.push_back(segment.sensor);
+  }
   return ids;
 }
 
 /// Readers of mocap/imu hold every configured sensor, whatever the configuration's max_instances says.
 dds::QosSpec imu_reader_qos(const ServerConfig& config) {
   dds::QosSpec qos = config.topics.imu;
-  qos.max_instances = std::max(qos.max_instances, static_cast<int>(config.skeleton.segments.size()));
+  qos.max_instances = std::max(qos.max_instances, static_cast<int>(sensor_ids(config).size()));
   return qos;
 }
 
@@ -91,13 +93,23 @@ std::uint32_t matched_readers(fdds::DataWriter& writer) {
 
 }  // namespace
 
+Daemon::Actor::Actor(const ServerConfig& config, std::size_t index)
+    : name(config.actors[index].skeleton.name),
+      bank(config, index),
+      calibrator(config.actors[index].skeleton, config.actors[index].calibration),
+      calibration_path(server::calibration_path(config, config.actors[index])),
+      accepted_at_last_status(bank.size(), 0),
+      rejection_logged(bank.size(), false),
+      last_skeleton(bank.size(), {~std::uint64_t{0}, Health::kInitialising}) {
+  for (std::size_t i = 0; i < bank.size(); ++i) segment_wire.push_back(to_wire(bank.estimate(i, steady_ns()), name));
+  skeleton_wire.actor(name);
+  skeleton_wire.segments() = segment_wire;
+}
+
 Daemon::Daemon(const ServerConfig& config, std::function<void()> on_fatal)
     : config_(config),
       on_fatal_(std::move(on_fatal)),
       sensor_filter_(sensor_ids(config_), unknown_),
-      bank_(config_),
-      calibrator_(config_.skeleton, config_.calibration),
-      calibration_path_(calibration_path(config_)),
       participant_(config_.domain, daemon_transport(config_), config_.name),
       imu_reader_(participant_.make_filtered_reader<mocap::ImuSamplePubSubType>(
           dds::kImuTopic, imu_reader_qos(config_), SensorFilter::kClassName, sensor_filter_)),
@@ -111,84 +123,89 @@ Daemon::Daemon(const ServerConfig& config, std::function<void()> on_fatal)
           participant_.make_writer<mocap::ServerStatusPubSubType>(dds::kStatusTopic, config_.topics.status)),
       command_reader_(
           participant_.make_reader<mocap::CommandPubSubType>(dds::kCommandTopic, config_.topics.command)),
-      ros2_input_(participant_, config_),
-      accepted_at_last_status_(bank_.size(), 0),
-      rejection_logged_(bank_.size(), false),
-      last_skeleton_(bank_.size(), SkeletonMark{~std::uint64_t{0}, Health::kInitialising}) {
-  if (config_.ownership_strength) {
-    calibration_channel_.emplace(participant_, config_.name, config_.skeleton.name,
-                                 *config_.ownership_strength);
+      ros2_input_(participant_, config_) {
+  for (std::size_t i = 0; i < config_.actors.size(); ++i) {
+    Actor& actor = actors_.emplace_back(config_, i);
+    for (const auto& segment : config_.actors[i].skeleton.segments) actor_of_sensor_[segment.sensor] = &actor;
+    if (config_.ownership_strength) {
+      actor.calibration_channel.emplace(participant_, config_.name, actor.name, *config_.ownership_strength);
+    }
+    load_calibration_file(actor);
   }
-  load_calibration_file();
-  for (std::size_t i = 0; i < bank_.size(); ++i) {
-    segment_wire_.push_back(to_wire(bank_.estimate(i, steady_ns()), config_.skeleton.name));
-  }
-  skeleton_wire_.actor(config_.skeleton.name);
-  skeleton_wire_.segments() = segment_wire_;
 }
 
-void Daemon::load_calibration_file() {
+std::string Daemon::whose(const Actor& actor) const {
+  return config_.actors.size() > 1 ? "actor '" + actor.name + "': " : "";
+}
+
+void Daemon::load_calibration_file(Actor& actor) {
+  const std::string prefix = whose(actor);
   try {
-    const auto calibration = load_calibration(calibration_path_);
+    const auto calibration = load_calibration(actor.calibration_path);
     if (!calibration) {
-      calibration_message_ = "not calibrated (no " + calibration_path_.string() + ")";
-      spdlog::info("{}", calibration_message_);
+      actor.calibration_message = "not calibrated (no " + actor.calibration_path.string() + ")";
+      spdlog::info("{}{}", prefix, actor.calibration_message);
       return;
     }
-    bank_.set_calibration(*calibration);
+    actor.bank.set_calibration(*calibration);
     std::size_t applied = 0;
-    for (std::size_t i = 0; i < bank_.size(); ++i) applied += bank_.calibrated(i) ? 1 : 0;
-    calibration_message_ = "loaded " + std::to_string(applied) + " of " + std::to_string(bank_.size()) +
-                           " mountings (" + escaped(calibration->pose) + ") from " +
-                           calibration_path_.string();
-    spdlog::info("{}", calibration_message_);
+    for (std::size_t i = 0; i < actor.bank.size(); ++i) applied += actor.bank.calibrated(i) ? 1 : 0;
+    actor.calibration_message = "loaded " + std::to_string(applied) + " of " + std::to_string(actor.bank.size()) +
+                                " mountings (" + escaped(calibration->pose) + ") from " +
+                                actor.calibration_path.string();
+    spdlog::info("{}{}", prefix, actor.calibration_message);
     // A standby that starts later takes this from the topic's history (transient_local).
-    if (calibration_channel_ && !calibration_channel_->publish(bank_.calibration())) ++publish_failures_;
+    if (actor.calibration_channel && !actor.calibration_channel->publish(actor.bank.calibration()))
+      ++publish_failures_;
   } catch (const ConfigErrors& e) {
     // A broken calibration file must not keep the server down: it runs uncalibrated and says why.
-    for (const auto& error : e.errors()) spdlog::error("{}", error.text());
-    calibration_message_ = "not calibrated: " + e.errors().front().text();
+    for (const auto& error : e.errors()) spdlog::error("{}{}", prefix, error.text());
+    actor.calibration_message = "not calibrated: " + e.errors().front().text();
   }
 }
 
-std::string Daemon::save_calibration_file() {
+std::string Daemon::save_calibration_file(Actor& actor) {
   try {
-    save_calibration(calibration_path_, bank_.calibration());
-    spdlog::info("calibration saved to {}", calibration_path_.string());
+    save_calibration(actor.calibration_path, actor.bank.calibration());
+    spdlog::info("{}calibration saved to {}", whose(actor), actor.calibration_path.string());
     return {};
   } catch (const std::exception& e) {
-    spdlog::error("calibration not saved: {}", e.what());
+    spdlog::error("{}calibration not saved: {}", whose(actor), e.what());
     return e.what();
   }
 }
 
-std::string Daemon::apply_calibration(const Calibration& calibration) {
-  bank_.set_calibration(calibration);
-  if (calibration_channel_ && !calibration_channel_->publish(bank_.calibration())) ++publish_failures_;
-  return save_calibration_file();
+std::string Daemon::apply_calibration(Actor& actor, const Calibration& calibration) {
+  actor.bank.set_calibration(calibration);
+  if (actor.calibration_channel && !actor.calibration_channel->publish(actor.bank.calibration()))
+    ++publish_failures_;
+  return save_calibration_file(actor);
 }
 
 bool Daemon::adopt_calibrations() {
-  if (!calibration_channel_) return false;
-  std::vector<std::string> problems;
-  const auto received = calibration_channel_->take(problems);
-  for (const auto& problem : problems) spdlog::warn("{}", problem);
-  for (const auto& stronger : received) {
-    if (calibrator_.active()) adopted_during_calibration_ = true;
-    const std::string error = apply_calibration(stronger.calibration);
-    calibration_message_ = "calibration of " + stronger.server + " (strength " +
-                           std::to_string(stronger.strength) + ", " + escaped(stronger.calibration.pose) +
-                           ") adopted" + (error.empty() ? "" : "; not saved: " + error);
-    spdlog::info("{}", calibration_message_);
+  bool any = false;
+  for (Actor& actor : actors_) {
+    if (!actor.calibration_channel) continue;
+    std::vector<std::string> problems;
+    const auto received = actor.calibration_channel->take(problems);
+    for (const auto& problem : problems) spdlog::warn("{}{}", whose(actor), problem);
+    for (const auto& stronger : received) {
+      if (actor.calibrator.active()) actor.adopted_during_calibration = true;
+      const std::string error = apply_calibration(actor, stronger.calibration);
+      actor.calibration_message = "calibration of " + stronger.server + " (strength " +
+                                  std::to_string(stronger.strength) + ", " + escaped(stronger.calibration.pose) +
+                                  ") adopted" + (error.empty() ? "" : "; not saved: " + error);
+      spdlog::info("{}{}", whose(actor), actor.calibration_message);
+    }
+    any = any || !received.empty();
   }
-  return !received.empty();
+  return any;
 }
 
-CalibrationPhase Daemon::calibration_phase() const {
-  if (calibrator_.phase() != CalibrationPhase::kNone && calibrator_.phase() != CalibrationPhase::kDone) {
-    return calibrator_.phase();
-  }
-  return bank_.all_calibrated() ? CalibrationPhase::kDone : CalibrationPhase::kNone;
+CalibrationPhase Daemon::calibration_phase(const Actor& actor) {
+  const CalibrationPhase phase = actor.calibrator.phase();
+  if (phase != CalibrationPhase::kNone && phase != CalibrationPhase::kDone) return phase;
+  return actor.bank.all_calibrated() ? CalibrationPhase::kDone : CalibrationPhase::kNone;
 }
 
 Daemon::~Daemon() { stop(); }
@@ -234,9 +251,12 @@ void Daemon::apply_reload() {
     reload_ready_.set_trigger_value(false);
   }
   if (!loaded) return;
-  take_reloadable(config_, *loaded);  // in place: bank_ keeps pointing at config_'s segments
-  for (const std::string& segment : bank_.reconfigure(config_)) {
-    spdlog::info("reload: segment {}: new filter parameters, its filter starts again", escaped(segment));
+  take_reloadable(config_, *loaded);  // in place: the banks keep pointing at config_'s segments
+  for (Actor& actor : actors_) {
+    for (const std::string& segment : actor.bank.reconfigure(config_)) {
+      spdlog::info("reload: {}segment {}: new filter parameters, its filter starts again", whose(actor),
+                   escaped(segment));
+    }
   }
 }
 
@@ -252,8 +272,9 @@ void Daemon::run() {
   command_condition.set_enabled_statuses(fdds::StatusMask::data_available());
   waitset.attach_condition(command_condition);
   ros2_input_.attach(waitset);
-  if (calibration_channel_) {
-    auto& condition = calibration_channel_->reader().get_statuscondition();
+  for (Actor& actor : actors_) {
+    if (!actor.calibration_channel) continue;
+    auto& condition = actor.calibration_channel->reader().get_statuscondition();
     condition.set_enabled_statuses(fdds::StatusMask::data_available());
     waitset.attach_condition(condition);
   }
@@ -280,7 +301,7 @@ void Daemon::run() {
     log_news();
     const auto now = Clock::now();
     if (now >= next_skeleton) {
-      status_changed = publish_skeleton(steady_ns(), false) || status_changed;
+      status_changed = publish_skeletons(steady_ns(), false) || status_changed;
       next_skeleton = now + skeleton_period;
     }
     if (now >= next_status || status_changed) {
@@ -293,14 +314,16 @@ void Daemon::run() {
   std::size_t drained = 0;
   while (const std::size_t n = ingest_turn(Clock::time_point::max()).taken) drained += n;
   log_news();
-  publish_skeleton(steady_ns(), true);
+  publish_skeletons(steady_ns(), true);
   publish_status(std::chrono::duration<double>(Clock::now() - last_status).count());
   spdlog::info("drained {} samples at exit; {} publish failures", drained, publish_failures_);
   for (auto* writer : {segment_writer_, skeleton_writer_, status_writer_}) {
     writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   }
-  if (calibration_channel_)
-    calibration_channel_->writer().wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  for (Actor& actor : actors_) {
+    if (actor.calibration_channel)
+      actor.calibration_channel->writer().wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  }
 }
 
 Daemon::IngestTurn Daemon::ingest_turn(Clock::time_point deadline) {
@@ -341,18 +364,21 @@ Daemon::IngestTurn Daemon::ingest_turn(Clock::time_point deadline) {
 }
 
 void Daemon::ingest(std::string_view id, std::uint32_t seq, const filters::ImuSample& sample) {
-  const std::int64_t now = steady_ns();
-  const PushResult r = bank_.push(id, seq, sample, now);
-  if (!r.segment) {
+  const auto owner = actor_of_sensor_.find(id);
+  if (owner == actor_of_sensor_.end()) {
     // mocap/imu's filter passes configured sensors only; an ImuBatch's samples arrive unfiltered.
     record_unconfigured(unknown_, id);
     return;
   }
+  Actor& actor = *owner->second;
+  const std::int64_t now = steady_ns();
+  const PushResult r = actor.bank.push(id, seq, sample, now);
+  const std::size_t segment = *r.segment;  // the actor has the sensor
   if (!accepted(r.verdict)) {
-    const auto level = rejection_logged_[*r.segment] ? spdlog::level::debug : spdlog::level::warn;
-    rejection_logged_[*r.segment] = true;
+    const auto level = actor.rejection_logged[segment] ? spdlog::level::debug : spdlog::level::warn;
+    actor.rejection_logged[segment] = true;
     spdlog::log(level, "sensor '{}': sample rejected ({}): {}", escaped(id), to_string(r.verdict),
-                bank_.ingest(*r.segment).last_error());
+                actor.bank.ingest(segment).last_error());
     return;
   }
   if (r.verdict == Verdict::kAcceptedAfterGap) {
@@ -364,8 +390,8 @@ void Daemon::ingest(std::string_view id, std::uint32_t seq, const filters::ImuSa
         "filter restarted",
         escaped(id), kResyncRun);
   }
-  mocap::SegmentState& state = segment_wire_[*r.segment];
-  fill_wire(state, bank_.estimate(*r.segment, now));
+  mocap::SegmentState& state = actor.segment_wire[segment];
+  fill_wire(state, actor.bank.estimate(segment, now));
   if (!segment_writer_->write(&state)) ++publish_failures_;
 }
 
@@ -402,10 +428,19 @@ bool Daemon::handle_commands() {
   return any;
 }
 
+std::vector<Daemon::Actor*> Daemon::addressed(std::string_view name) {
+  std::vector<Actor*> out;
+  for (Actor& actor : actors_) {
+    if (name.empty() || actor.name == name) out.push_back(&actor);
+  }
+  return out;
+}
+
 std::string Daemon::execute(const mocap::Command& command) {
-  const std::string_view actor(command.actor().c_str(), command.actor().size());
+  const std::string_view name(command.actor().c_str(), command.actor().size());
   const std::string_view argument(command.argument().c_str(), command.argument().size());
-  if (!actor.empty() && actor != config_.skeleton.name) return "rejected: no actor '" + escaped(actor) + "'";
+  const std::vector<Actor*> targets = addressed(name);
+  if (targets.empty()) return "rejected: no actor '" + escaped(name) + "'";
   if (!argument.empty()) {
     if (const auto problem = name_problem(argument, mocap::NAME_LENGTH)) {
       return "rejected: argument '" + escaped(argument) + "': " + *problem;
@@ -413,18 +448,30 @@ std::string Daemon::execute(const mocap::Command& command) {
   }
   switch (command.kind()) {
     case mocap::COMMAND_CALIBRATE_POSE: {
-      bank_.frame(steady_ns());
-      if (const auto error = calibrator_.start(argument, bank_.frame_stamp_ns()))
-        return "rejected: " + *error;
+      std::string rejected;
+      for (Actor& actor : actors_) actor.in_calibration_command = false;
+      for (Actor* actor : targets) {
+        actor->bank.frame(steady_ns());
+        if (const auto error = actor->calibrator.start(argument, actor->bank.frame_stamp_ns())) {
+          rejected += (rejected.empty() ? "" : "; ") + whose(*actor) + *error;
+          continue;
+        }
+        actor->in_calibration_command = true;
+        actor->calibration_outcome.reset();
+        actor->adopted_during_calibration = false;
+      }
       calibration_command_id_ = command.id();
-      adopted_during_calibration_ = false;
-      return "accepted";
+      return rejected.empty() ? "accepted" : "rejected: " + rejected;
     }
     case mocap::COMMAND_RESET_HEADING: {
-      bank_.reset_heading();
-      const Calibration turned = bank_.calibration();  // a copy: apply_calibration sets the bank's own
-      const std::string error = apply_calibration(turned);
-      return error.empty() ? "done" : "not saved: " + error;
+      std::string not_saved;
+      for (Actor* actor : targets) {
+        actor->bank.reset_heading();
+        const Calibration turned = actor->bank.calibration();  // a copy: apply_calibration sets the bank's own
+        if (const std::string error = apply_calibration(*actor, turned); !error.empty())
+          not_saved += (not_saved.empty() ? "" : "; ") + whose(*actor) + error;
+      }
+      return not_saved.empty() ? "done" : "not saved: " + not_saved;
     }
     case mocap::COMMAND_RECORD_START:
       if (argument.empty()) return "rejected: a take needs a name";
@@ -439,47 +486,77 @@ std::string Daemon::execute(const mocap::Command& command) {
   return "rejected: unknown command kind " + std::to_string(static_cast<int>(command.kind()));
 }
 
-bool Daemon::publish_skeleton(std::int64_t now_ns, bool force) {
-  const auto frame_estimates = bank_.frame(now_ns);
+bool Daemon::observe_calibration(Actor& actor) {
+  if (!actor.calibrator.active()) return false;
+  PoseCalibrator& calibrator = actor.calibrator;
+  const bool changed = calibrator.observe(actor.bank.frame_stamp_ns(), actor.bank.frame_sensors());
+  const bool finished = changed && !calibrator.active();
+  if (finished && calibrator.phase() == CalibrationPhase::kDone && actor.adopted_during_calibration) {
+    // Both daemons of a pair calibrated: the stronger one's result is the pair's, and is in force.
+    spdlog::info("{}{}; the stronger daemon's calibration, adopted meanwhile, stays in force", whose(actor),
+                 calibrator.message());
+    actor.calibration_outcome = "done (the stronger daemon's)";
+  } else if (finished && calibrator.phase() == CalibrationPhase::kDone) {
+    actor.calibration_message = calibrator.message();
+    const std::string error = apply_calibration(actor, calibrator.result());
+    spdlog::info("{}{}: heading {:.1f} deg", whose(actor), calibrator.message(),
+                 calibrator.result().heading_rad * 180.0 / std::numbers::pi);
+    actor.calibration_outcome = error.empty() ? "done" : "not saved: " + error;
+  } else if (finished) {
+    spdlog::warn("{}calibration failed: {}", whose(actor), calibrator.message());
+    actor.calibration_outcome = "failed: " + calibrator.message();
+  } else if (changed) {
+    spdlog::info("{}calibration: {}", whose(actor), calibrator.message());
+  }
+  return changed;
+}
+
+void Daemon::report_calibration_command() {
+  if (last_command_id_ != calibration_command_id_) return;  // a later command's result stands
+  std::vector<const Actor*> addressed;
+  for (const Actor& actor : actors_) {
+    if (!actor.in_calibration_command) continue;
+    if (!actor.calibration_outcome) return;  // still calibrating
+    addressed.push_back(&actor);
+  }
+  if (addressed.empty()) return;
+  if (addressed.size() == 1) {
+    last_command_result_ = *addressed.front()->calibration_outcome;
+  } else {
+    // The worst outcome leads (mocap-command's exit code reads it), then each actor's.
+    const auto any = [&](std::string_view start) {
+      return std::any_of(addressed.begin(), addressed.end(),
+                         [&](const Actor* a) { return a->calibration_outcome->starts_with(start); });
+    };
+    std::string each;
+    for (const Actor* a : addressed) each += (each.empty() ? "" : "; ") + whose(*a) + *a->calibration_outcome;
+    last_command_result_ = any("failed") ? "failed: " + each : any("not saved") ? "not saved: " + each : "done";
+  }
+  for (Actor& actor : actors_) actor.in_calibration_command = false;  // reported once
+}
+
+bool Daemon::publish_skeletons(std::int64_t now_ns, bool force) {
   bool calibration_changed = false;
-  if (calibrator_.active()) {
-    calibration_changed = calibrator_.observe(bank_.frame_stamp_ns(), bank_.frame_sensors());
-    const bool finished = calibration_changed && !calibrator_.active();
-    if (finished && calibrator_.phase() == CalibrationPhase::kDone && adopted_during_calibration_) {
-      // Both daemons of a pair calibrated: the stronger one's result is the pair's, and is in force.
-      spdlog::info("{}; the stronger daemon's calibration, adopted meanwhile, stays in force",
-                   calibrator_.message());
-      if (last_command_id_ == calibration_command_id_) last_command_result_ = "done (the stronger daemon's)";
-    } else if (finished && calibrator_.phase() == CalibrationPhase::kDone) {
-      calibration_message_ = calibrator_.message();
-      const std::string error = apply_calibration(calibrator_.result());
-      spdlog::info("{}: heading {:.1f} deg", calibrator_.message(),
-                   calibrator_.result().heading_rad * 180.0 / std::numbers::pi);
-      if (last_command_id_ == calibration_command_id_) {
-        last_command_result_ = error.empty() ? "done" : "not saved: " + error;
-      }
-    } else if (finished) {
-      spdlog::warn("calibration failed: {}", calibrator_.message());
-      if (last_command_id_ == calibration_command_id_)
-        last_command_result_ = "failed: " + calibrator_.message();
-    } else if (calibration_changed) {
-      spdlog::info("calibration: {}", calibrator_.message());
+  for (Actor& actor : actors_) {
+    const auto frame_estimates = actor.bank.frame(now_ns);
+    const bool changed_here = observe_calibration(actor);
+    calibration_changed = calibration_changed || changed_here;
+    // An unchanged skeleton is not sent again: a late joiner gets the last one from TRANSIENT_LOCAL.
+    bool changed = force || changed_here;
+    for (std::size_t i = 0; i < actor.bank.size(); ++i) {
+      const std::pair<std::uint64_t, Health> mark{frame_estimates[i].accepted + frame_estimates[i].rejected,
+                                                  frame_estimates[i].health};
+      changed = changed || mark != actor.last_skeleton[i];
+      actor.last_skeleton[i] = mark;
     }
+    if (!changed) continue;
+    mocap::SkeletonFrame& wire = actor.skeleton_wire;
+    for (std::size_t i = 0; i < frame_estimates.size(); ++i) fill_wire(wire.segments()[i], frame_estimates[i]);
+    wire.stamp_ns(actor.bank.frame_stamp_ns());
+    wire.frame(wire.frame() + 1);
+    if (!skeleton_writer_->write(&wire)) ++publish_failures_;
   }
-  // An unchanged skeleton is not sent again: a late joiner gets the last one from TRANSIENT_LOCAL.
-  bool changed = force || calibration_changed;
-  for (std::size_t i = 0; i < bank_.size(); ++i) {
-    const SkeletonMark mark{frame_estimates[i].accepted + frame_estimates[i].rejected,
-                            frame_estimates[i].health};
-    changed = changed || mark != last_skeleton_[i];
-    last_skeleton_[i] = mark;
-  }
-  if (!changed) return calibration_changed;
-  for (std::size_t i = 0; i < frame_estimates.size(); ++i)
-    fill_wire(skeleton_wire_.segments()[i], frame_estimates[i]);
-  skeleton_wire_.stamp_ns(bank_.frame_stamp_ns());
-  skeleton_wire_.frame(skeleton_wire_.frame() + 1);
-  if (!skeleton_writer_->write(&skeleton_wire_)) ++publish_failures_;
+  if (calibration_changed) report_calibration_command();
   return calibration_changed;
 }
 
@@ -507,25 +584,30 @@ void Daemon::publish_status(double period_s) {
   status.overloaded_turns(overloaded_turns_);
   status.segment_readers(matched_readers(*segment_writer_));
   status.skeleton_readers(matched_readers(*skeleton_writer_));
-  mocap::ActorStatus actor;
-  actor.actor(config_.skeleton.name);
-  actor.calibration(to_wire(calibration_phase()));
-  actor.calibration_message(calibrator_.active() || calibrator_.phase() == CalibrationPhase::kFailed
-                                ? calibrator_.message()
-                                : calibration_message_);
-  status.actors().push_back(actor);
+  for (const Actor& actor : actors_) {
+    mocap::ActorStatus wire;
+    wire.actor(actor.name);
+    wire.calibration(to_wire(calibration_phase(actor)));
+    const bool calibrating = actor.calibrator.active() || actor.calibrator.phase() == CalibrationPhase::kFailed;
+    wire.calibration_message(calibrating ? actor.calibrator.message() : actor.calibration_message);
+    status.actors().push_back(wire);
+  }
   status.last_command_id(last_command_id_);
   status.last_command_result(last_command_result_);
   status.recording(recording_);
   status.take(take_);
   const std::int64_t now = steady_ns();
-  for (std::size_t i = 0; i < bank_.size(); ++i) {
-    const auto accepted_now = bank_.ingest(i).counters().accepted;
-    const double rate =
-        period_s > 0.0 ? static_cast<double>(accepted_now - accepted_at_last_status_[i]) / period_s : 0.0;
-    accepted_at_last_status_[i] = accepted_now;
-    status.sensors().push_back(to_wire(bank_.segment(i), config_.skeleton.name, bank_.ingest(i),
-                                       bank_.diagnostics(i), rate, bank_.stale(i, now), bank_.calibrated(i)));
+  for (Actor& actor : actors_) {
+    const FilterBank& bank = actor.bank;
+    for (std::size_t i = 0; i < bank.size(); ++i) {
+      const auto accepted_now = bank.ingest(i).counters().accepted;
+      const double rate = period_s > 0.0
+                              ? static_cast<double>(accepted_now - actor.accepted_at_last_status[i]) / period_s
+                              : 0.0;
+      actor.accepted_at_last_status[i] = accepted_now;
+      status.sensors().push_back(to_wire(bank.segment(i), actor.name, bank.ingest(i), bank.diagnostics(i), rate,
+                                         bank.stale(i, now), bank.calibrated(i)));
+    }
   }
   if (!status_writer_->write(&status)) ++publish_failures_;
 }

@@ -10,6 +10,7 @@
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -68,9 +69,10 @@ class Daemon {
   /// Checks one sample (from mocap/imu, an ImuBatch of mocap/imu_batch or a ROS 2 input), feeds its
   /// segment's filter and publishes the new estimate.
   void ingest(std::string_view sensor_id, std::uint32_t seq, const filters::ImuSample& sample);
-  /// Publishes the SkeletonFrame if any segment changed since the last one (or if `force`); feeds the
-  /// calibration, if one runs, with the frame's instant. Returns true if the calibration state changed.
-  bool publish_skeleton(std::int64_t now_ns, bool force);
+  /// Publishes each actor's SkeletonFrame if any of its segments changed since its last one (or if
+  /// `force`); feeds the calibrations that run with their frame's instant. Returns true if the state of a
+  /// calibration changed.
+  bool publish_skeletons(std::int64_t now_ns, bool force);
   void publish_status(double period_s);
   /// take()s and acts on every command addressed to this server; returns true if any was.
   bool handle_commands();
@@ -80,27 +82,58 @@ class Daemon {
   void log_news();
   /// Applies a configuration reload() handed over, if any.
   void apply_reload();
-  void load_calibration_file();
-  /// Puts `calibration` in force, saves it and publishes it to the standby daemons (if any); the save's
-  /// error text, or empty when it was written.
-  std::string apply_calibration(const Calibration& calibration);
+  /// What an actor has: its segments' filters, its pose calibration and the wire messages of its
+  /// segments (kept from sample to sample with their names set: the hot path copies no string).
+  struct Actor {
+    /// Actor number `index` of `config`, which outlives it.
+    Actor(const ServerConfig& config, std::size_t index);
+    const std::string& name;  ///< its skeleton.name
+    FilterBank bank;
+    PoseCalibrator calibrator;
+    std::filesystem::path calibration_path;
+    std::string calibration_message;  ///< when no calibration runs: what is in force
+    /// With dds.ownership_strength only (a hot-standby pair).
+    std::optional<CalibrationChannel> calibration_channel;
+    /// A stronger daemon's calibration was adopted while this one's own ran: its result is not used.
+    bool adopted_during_calibration = false;
+    /// Addressed by the calibration command calibration_command_id_; its outcome once its calibration ended.
+    bool in_calibration_command = false;
+    std::optional<std::string> calibration_outcome;
+    std::vector<std::uint64_t> accepted_at_last_status;
+    std::vector<bool> rejection_logged;
+    /// What the last SkeletonFrame said per segment: samples judged, health.
+    std::vector<std::pair<std::uint64_t, Health>> last_skeleton;
+    std::vector<mocap::SegmentState> segment_wire;
+    mocap::SkeletonFrame skeleton_wire;
+  };
+
+  /// "actor 'NAME': " in a daemon of several actors, before what a line or a result says of one; empty
+  /// in a daemon of one, whose lines and results are those of before actors.
+  [[nodiscard]] std::string whose(const Actor& actor) const;
+  void load_calibration_file(Actor& actor);
+  /// Puts `calibration` in force for `actor`, saves it and publishes it to the standby daemons (if any); the
+  /// save's error text, or empty when it was written.
+  std::string apply_calibration(Actor& actor, const Calibration& calibration);
   /// Adopts the calibrations of stronger daemons that arrived (hot standby); returns true if one was.
   bool adopt_calibrations();
   /// Saves the calibration in force; the error text, or empty when it was written.
-  std::string save_calibration_file();
-  [[nodiscard]] CalibrationPhase calibration_phase() const;
+  std::string save_calibration_file(Actor& actor);
+  [[nodiscard]] static CalibrationPhase calibration_phase(const Actor& actor);
+  /// Feeds `actor`'s running calibration with its last frame; returns true if its state changed.
+  bool observe_calibration(Actor& actor);
+  /// The result of the calibration command once every actor it addressed has ended its calibration.
+  void report_calibration_command();
+  /// The actors a command addresses: the one named, or every one for an empty name; empty if none is
+  /// called so.
+  std::vector<Actor*> addressed(std::string_view actor);
 
-  ServerConfig config_;  // owned: bank_ points into it
+  ServerConfig config_;  // owned: the actors' banks point into it
   std::function<void()> on_fatal_;
   UnknownSensors unknown_;
   SensorFilter sensor_filter_;  // outlives participant_, whose reader uses it
-  FilterBank bank_;
-  PoseCalibrator calibrator_;
-  std::filesystem::path calibration_path_;
-  std::string calibration_message_;  ///< when no calibration runs: what is in force
   std::uint32_t last_command_id_ = 0;
   std::string last_command_result_;
-  std::uint32_t calibration_command_id_ = 0;  ///< the command whose calibration runs or ran last
+  std::uint32_t calibration_command_id_ = 0;  ///< the command whose calibrations run or ran last
   /// (writer, id) of recent commands: a command sent again (mocap-command retries) is acted on once.
   std::deque<std::pair<std::string, std::uint32_t>> recent_commands_;
   bool recording_ = false;
@@ -115,26 +148,17 @@ class Daemon {
   eprosima::fastdds::dds::DataWriter* status_writer_;
   eprosima::fastdds::dds::DataReader* command_reader_;
   Ros2Input ros2_input_;
-  /// With dds.ownership_strength only (a hot-standby pair).
-  std::optional<CalibrationChannel> calibration_channel_;
-  /// A stronger daemon's calibration was adopted while this one's own ran: its result is not used.
-  bool adopted_during_calibration_ = false;
+  std::deque<Actor> actors_;  // a deque: an Actor is neither copied nor moved
+  /// Sensor id → its actor, for routing a sample.
+  std::map<std::string, Actor*, std::less<>> actor_of_sensor_;
   eprosima::fastdds::dds::GuardCondition drain_and_exit_;
   eprosima::fastdds::dds::GuardCondition reload_ready_;
   std::mutex reload_mutex_;
   std::optional<ServerConfig> pending_reload_;  ///< guarded by reload_mutex_
   std::thread ingest_;
   std::atomic<bool> failed_{false};
-  std::vector<std::uint64_t> accepted_at_last_status_;
-  std::vector<bool> rejection_logged_;
   std::uint64_t publish_failures_ = 0;
   std::uint64_t overloaded_turns_ = 0;
-  /// What the last SkeletonFrame said per segment: samples judged, health.
-  using SkeletonMark = std::pair<std::uint64_t, Health>;
-  std::vector<SkeletonMark> last_skeleton_;
-  /// Wire messages kept from sample to sample with their names set: the hot path copies no string.
-  std::vector<mocap::SegmentState> segment_wire_;
-  mocap::SkeletonFrame skeleton_wire_;
 };
 
 }  // namespace mocap::server

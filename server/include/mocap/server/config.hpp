@@ -9,6 +9,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mocap/dds/qos_spec.hpp"
@@ -58,6 +59,12 @@ struct CalibrationConfig {
   std::vector<HingeConfig> hinges;
 };
 
+/// One subject: a skeleton and its pose calibration (docs/skeleton.md, "Several actors").
+struct ActorConfig {
+  SkeletonConfig skeleton;  ///< skeleton.name is the actor's name, unique in the daemon
+  CalibrationConfig calibration;
+};
+
 /// Limits of the per-sensor ingest checks (ingest.hpp).
 struct IngestConfig {
   double gyro_max = 40.0;    ///< rad/s; a larger |component| is rejected as out of range
@@ -102,8 +109,9 @@ struct ServerConfig {
   Ros2InputConfig ros2;
   IngestConfig ingest;
   filters::FilterParams filter;  ///< default filter of every segment
-  SkeletonConfig skeleton;
-  CalibrationConfig calibration;
+  /// `actors:` (each inline or an included file), or the top-level `skeleton:` and `calibration:` as one
+  /// actor; never empty in a loaded configuration. Sensor ids are unique across actors.
+  std::vector<ActorConfig> actors;
   double skeleton_rate_hz = 60.0;  ///< SkeletonFrame publication rate
   double status_period_s = 1.0;    ///< ServerStatus publication period
   double stale_after_s = 0.5;      ///< a segment without accepted samples for this long is stale
@@ -129,8 +137,14 @@ class ConfigErrors : public std::runtime_error {
   std::vector<ConfigError> errors_;
 };
 
-/// The calibration file of `config`: its calibration.file resolved, or the per-user default.
-std::filesystem::path calibration_path(const ServerConfig& config);
+/// The calibration file of `actor` of `config`: its calibration.file resolved, or the per-user default,
+/// <server.name>.calibration.yaml for a daemon of one actor and <server.name>.<actor>.calibration.yaml for
+/// one of several.
+std::filesystem::path calibration_path(const ServerConfig& config, const ActorConfig& actor);
+
+/// The actor called `name` in `config`; an empty name chooses the only one of a configuration with one
+/// actor. nullptr when there is none, with `error` saying why and what there is.
+const ActorConfig* find_actor(const ServerConfig& config, std::string_view name, std::string& error);
 
 /// Reads and validates a configuration file; throws ConfigErrors.
 ServerConfig load_config(const std::filesystem::path& path);

@@ -51,7 +51,8 @@ struct PushResult {
 
 class FilterBank {
  public:
-  explicit FilterBank(const ServerConfig& config);
+  /// The bank of `config`'s actor number `actor`; `config` outlives it (its segments are pointed to).
+  explicit FilterBank(const ServerConfig& config, std::size_t actor = 0);
 
   /// Checks one sample of `sensor_id` and, if accepted, updates that segment's filter only.
   /// `now_ns` is the receiving clock (steady): staleness, and telling a silence from a clock jump.
@@ -87,7 +88,7 @@ class FilterBank {
   [[nodiscard]] bool all_calibrated() const;
 
   /// Takes what a configuration reload may change (config_reload.hpp) from `config`, which has this
-  /// bank's segments: ingest limits, stale_after_s, and each segment's filter parameters. A segment whose
+  /// bank's actor and segments: ingest limits, stale_after_s, and each segment's filter parameters. A segment whose
   /// parameters changed gets a new filter, which initialises from its next sample; the others keep
   /// theirs. Returns the names of the segments restarted.
   std::vector<std::string> reconfigure(const ServerConfig& config);
@@ -126,6 +127,7 @@ class FilterBank {
   [[nodiscard]] filters::Quat to_skeleton(std::size_t index, const filters::Quat& q_StoE) const;
   void fill(SegmentEstimate& e, std::size_t index, std::int64_t now_ns) const;
 
+  std::size_t actor_;  ///< its index in the configuration's actors
   SkeletonModel model_;
   std::vector<Slot> segments_;
   std::map<std::string, std::size_t, std::less<>> by_sensor_;

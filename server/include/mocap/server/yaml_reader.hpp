@@ -183,6 +183,8 @@ class YamlReader {
   void error(const YAML::Node& node, const std::string& key, const std::string& message);
   /// Records an error at a 1-based line.
   void error_at_line(int line, const std::string& key, const std::string& message);
+  /// Records an error found elsewhere (an included file's), as it is.
+  void add_error(ConfigError error);
   [[nodiscard]] bool has_errors() const { return !errors_.empty(); }
   [[nodiscard]] const std::vector<ConfigError>& errors() const { return errors_; }
   /// Throws ConfigErrors with every error recorded, if there is any.

@@ -38,8 +38,9 @@ inline constexpr const char* kJointAxes[] = {"flexion", "abduction", "rotation"}
 
 class ActorMessages {
  public:
-  /// Throws std::invalid_argument when the actor or a segment cannot be part of a ROS 2 topic name.
-  explicit ActorMessages(const server::ServerConfig& config);
+  /// The messages of `actor` of `config` (its earth frame). Throws std::invalid_argument when the actor or a
+  /// segment cannot be part of a ROS 2 topic name.
+  ActorMessages(const server::ServerConfig& config, const server::ActorConfig& actor);
 
   [[nodiscard]] const std::string& world_frame() const { return world_frame_; }
   [[nodiscard]] const std::string& frame(std::size_t segment) const { return frames_[segment]; }
