@@ -44,4 +44,15 @@ if(MOCAP_BUILD_SERVER)
     MOCAP_SIM_EXE="$<TARGET_FILE:mocap-sim>"
     MOCAP_COMMAND_EXE="$<TARGET_FILE:mocap-command>")
   add_dependencies(mocap_skeleton_proof_test mocapd mocap-sim mocap-command)
+
+  # Two actors in one mocapd, each calibrated and turned on its own (label "dds").
+  mocap_add_test(mocap_two_actors_test dds SOURCES two_actors_test.cpp
+    LIBS mocap::clients_dds mocap::clients_common mocap::dds mocap::server_core)
+  target_include_directories(mocap_two_actors_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/server/support)
+  target_compile_definitions(mocap_two_actors_test PRIVATE
+    MOCAP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+    MOCAPD_EXE="$<TARGET_FILE:mocapd>"
+    MOCAP_SIM_EXE="$<TARGET_FILE:mocap-sim>"
+    MOCAP_COMMAND_EXE="$<TARGET_FILE:mocap-command>")
+  add_dependencies(mocap_two_actors_test mocapd mocap-sim mocap-command)
 endif()

@@ -1,0 +1,236 @@
+// SPDX-License-Identifier: MIT
+// Label "dds": two actors in one mocapd (config/two_actors.yaml: a full body and an upper body, each from
+// its own file), each played by its own mocap-sim, over SHM. Calibrating one leaves the other's mountings
+// untouched, a heading reset addressed to one turns only that one, each actor's frames carry its own
+// segments, and a command for an actor the daemon does not have is refused.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+
+#include "SegmentStatePubSubTypes.h"
+#include "ServerStatusPubSubTypes.h"
+#include "child_process.hpp"
+#include "mocap/dds/participant.hpp"
+#include "mocap/dds/take.hpp"
+#include "mocap/dds/topics.hpp"
+#include "mocap/filters/quaternion.hpp"
+#include "mocap/server/calibration_file.hpp"
+#include "mocap/server/config.hpp"
+
+namespace mocap::test {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+
+const std::filesystem::path kConfigDir = MOCAP_CONFIG_DIR;
+
+/// Apart from every other test's range (the lowest ids are free: ROS 2's start at 10).
+int two_actors_domain() { return 1 + static_cast<int>(getpid() % 9); }
+
+std::string file_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// The example configuration and its actors' files, copied to `dir` so that the test's domain and state
+/// folder stay its own.
+std::filesystem::path copy_config(const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir / "actors");
+  for (const char* file : {"two_actors.yaml", "actors/actor1.yaml", "actors/actor2.yaml"}) {
+    std::filesystem::copy_file(kConfigDir / file, dir / file);
+  }
+  return dir / "two_actors.yaml";
+}
+
+/// What the test sees of mocapd: its latest status and each actor's latest frame.
+class Listener {
+ public:
+  Listener(int domain, const dds::TransportSpec& transport)
+      : participant_(domain, transport, "two-actors-test"),
+        status_(participant_.make_reader<mocap::ServerStatusPubSubType>(
+            dds::kStatusTopic, {.reliability = dds::Reliability::kReliable,
+                                .durability = dds::Durability::kTransientLocal})),
+        frames_(participant_.make_reader<mocap::SkeletonFramePubSubType>(
+            dds::kSkeletonTopic, {.reliability = dds::Reliability::kReliable,
+                                  .depth = 4,
+                                  .durability = dds::Durability::kTransientLocal})) {
+    for (auto* reader : {status_, frames_}) {
+      reader->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
+      waitset_.attach_condition(reader->get_statuscondition());
+    }
+  }
+
+  /// Takes what arrived, waiting up to 100 ms for something; until `done` holds or `timeout` passed.
+  bool until(const std::function<bool()>& done, std::chrono::seconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (true) {
+      dds::take_available<mocap::ServerStatus>(*status_, [&](const mocap::ServerStatus& s, const auto&) {
+        if (s.server() == "mocapd") status = s;
+      });
+      dds::take_available<mocap::SkeletonFrame>(
+          *frames_, [&](const mocap::SkeletonFrame& f, const auto&) { frames[f.actor().to_string()] = f; });
+      if (done()) return true;
+      if (std::chrono::steady_clock::now() >= deadline) return false;
+      fdds::ConditionSeq active;
+      waitset_.wait(active, eprosima::fastrtps::Duration_t(0, 100'000'000));
+    }
+  }
+
+  /// The calibration state of `actor` in the latest status; nullopt when the status does not name it.
+  [[nodiscard]] std::optional<mocap::CalibrationState> calibration(const std::string& actor) const {
+    if (!status) return std::nullopt;
+    for (const auto& a : status->actors()) {
+      if (a.actor() == actor) return a.calibration();
+    }
+    return std::nullopt;
+  }
+
+  /// Every segment of `actor`'s latest frame calibrated (false without a frame).
+  [[nodiscard]] bool all_calibrated(const std::string& actor) const {
+    const auto f = frames.find(actor);
+    if (f == frames.end() || f->second.segments().empty()) return false;
+    for (const auto& s : f->second.segments()) {
+      if (!s.calibrated()) return false;
+    }
+    return true;
+  }
+
+  std::optional<mocap::ServerStatus> status;
+  std::map<std::string, mocap::SkeletonFrame> frames;
+
+ private:
+  dds::Participant participant_;
+  fdds::DataReader* status_;
+  fdds::DataReader* frames_;
+  fdds::WaitSet waitset_;
+};
+
+class TwoActors : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("mocap-two-actors-" + std::to_string(getpid()));
+    std::filesystem::remove_all(dir_);
+    config_ = copy_config(dir_);
+    // mocapd's default calibration files: <state>/mocapd/mocapd.<actor>.calibration.yaml.
+    const char* state = std::getenv("XDG_STATE_HOME");
+    if (state != nullptr) saved_state_ = state;
+    setenv("XDG_STATE_HOME", (dir_ / "state").c_str(), 1);
+  }
+  void TearDown() override {
+    if (saved_state_) {
+      setenv("XDG_STATE_HOME", saved_state_->c_str(), 1);
+    } else {
+      unsetenv("XDG_STATE_HOME");
+    }
+    std::filesystem::remove_all(dir_);
+  }
+
+  [[nodiscard]] std::filesystem::path calibration_file(const std::string& actor) const {
+    return dir_ / "state" / "mocapd" / ("mocapd." + actor + ".calibration.yaml");
+  }
+
+  ChildProcess run(const std::string& exe, std::vector<std::string> args, const std::string& log) const {
+    std::vector<std::string> argv{exe, "--config", config_.string(), "--domain", std::to_string(domain_)};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return ChildProcess(argv, dir_ / log);
+  }
+
+  std::filesystem::path dir_;
+  std::filesystem::path config_;
+  int domain_ = two_actors_domain();
+  std::optional<std::string> saved_state_;
+};
+
+TEST_F(TwoActors, EachIsCalibratedAndTurnedOnItsOwn) {
+  // actor2 starts calibrated from its file (mountings of its own, heading 0.3 rad); actor1 does not.
+  server::Calibration actor2_calibration{"npose", 0.3, {}};
+  for (int i = 1; i <= 11; ++i) {
+    actor2_calibration.mountings[(i < 10 ? "a2-imu-0" : "a2-imu-") + std::to_string(i)] =
+        filters::Quat(std::cos(0.01 * i), 0.0, std::sin(0.01 * i), 0.0);
+  }
+  server::save_calibration(calibration_file("actor2"), actor2_calibration);
+  const std::string actor2_before = file_bytes(calibration_file("actor2"));
+
+  Listener listener(domain_, server::load_config(config_).transport);
+  ChildProcess mocapd = run(MOCAPD_EXE, {}, "mocapd.log");
+  ASSERT_TRUE(wait_for_output(mocapd, "running: 28 segments")) << mocapd.output();
+  // Each actor its own sim, seed and facing; at twice real time, standing still for 2 s first.
+  ChildProcess sim1 = run(MOCAP_SIM_EXE,
+                          {"--actor", "actor1", "--speed", "2", "--warmup", "2", "--seed", "5", "--heading", "70"},
+                          "sim1.log");
+  ChildProcess sim2 = run(MOCAP_SIM_EXE,
+                          {"--actor", "actor2", "--speed", "2", "--warmup", "2", "--seed", "6", "--heading", "-20"},
+                          "sim2.log");
+
+  // Both actors stream, each with its own segments; only actor2 is calibrated.
+  ASSERT_TRUE(listener.until(
+      [&] {
+        return listener.frames.size() == 2 && listener.calibration("actor1") == mocap::CALIBRATION_NONE &&
+               listener.calibration("actor2") == mocap::CALIBRATION_DONE && listener.all_calibrated("actor2");
+      },
+      std::chrono::seconds(30)))
+      << mocapd.output();
+  EXPECT_EQ(listener.frames.at("actor1").segments().size(), 17u);
+  EXPECT_EQ(listener.frames.at("actor2").segments().size(), 11u);
+  EXPECT_EQ(listener.frames.at("actor2").segments()[0].sensor_id(), "a2-imu-01");
+  EXPECT_FALSE(listener.all_calibrated("actor1"));
+  EXPECT_FALSE(std::filesystem::exists(calibration_file("actor1")));
+
+  // Calibrating actor1 (its sim holds the N-pose, then walks): actor1 done, actor2's file untouched.
+  ChildProcess calibrate = run(MOCAP_COMMAND_EXE, {"--actor", "actor1", "--timeout", "60", "calibrate"},
+                               "calibrate.log");
+  std::optional<int> calibrated;
+  ASSERT_TRUE(listener.until([&] { return (calibrated = calibrate.wait(std::chrono::milliseconds(0))).has_value(); },
+                             std::chrono::seconds(70)))
+      << mocapd.output();
+  ASSERT_EQ(*calibrated, 0) << calibrate.output() << mocapd.output();
+  ASSERT_TRUE(listener.until([&] { return listener.all_calibrated("actor1"); }, std::chrono::seconds(10)));
+  EXPECT_EQ(listener.calibration("actor1"), mocap::CALIBRATION_DONE);
+  EXPECT_EQ(listener.calibration("actor2"), mocap::CALIBRATION_DONE);
+  ASSERT_TRUE(std::filesystem::exists(calibration_file("actor1")));
+  EXPECT_EQ(file_bytes(calibration_file("actor2")), actor2_before) << "calibrating actor1 changed actor2's";
+  const std::string actor1_calibrated = file_bytes(calibration_file("actor1"));
+
+  // A heading reset of actor2 turns actor2 only: its heading changes, its mountings and actor1's file stay.
+  ChildProcess reset = run(MOCAP_COMMAND_EXE, {"--actor", "actor2", "reset-heading"}, "reset.log");
+  std::optional<int> reset_done;
+  ASSERT_TRUE(listener.until([&] { return (reset_done = reset.wait(std::chrono::milliseconds(0))).has_value(); },
+                             std::chrono::seconds(30)));
+  EXPECT_EQ(*reset_done, 0) << reset.output();
+  const auto actor2_after = server::load_calibration(calibration_file("actor2"));
+  ASSERT_TRUE(actor2_after.has_value());
+  EXPECT_GT(std::abs(actor2_after->heading_rad - actor2_calibration.heading_rad), 1e-6);
+  EXPECT_EQ(actor2_after->mountings.size(), actor2_calibration.mountings.size());
+  for (const auto& [sensor, q] : actor2_calibration.mountings) {
+    EXPECT_LT(filters::angle_between(actor2_after->mountings.at(sensor), q), 1e-9) << sensor;
+  }
+  EXPECT_EQ(file_bytes(calibration_file("actor1")), actor1_calibrated) << "a reset of actor2 changed actor1's";
+
+  // An actor the daemon does not have: refused (exit 6), nothing changes.
+  ChildProcess nobody = run(MOCAP_COMMAND_EXE, {"--actor", "actor3", "reset-heading"}, "nobody.log");
+  std::optional<int> refused;
+  ASSERT_TRUE(listener.until([&] { return (refused = nobody.wait(std::chrono::milliseconds(0))).has_value(); },
+                             std::chrono::seconds(30)));
+  EXPECT_EQ(*refused, 6) << nobody.output();
+  EXPECT_NE(nobody.output().find("no actor 'actor3'"), std::string::npos) << nobody.output();
+  EXPECT_EQ(file_bytes(calibration_file("actor1")), actor1_calibrated);
+
+  sim1.signal(SIGTERM);
+  sim2.signal(SIGTERM);
+  EXPECT_TRUE(sim1.wait(std::chrono::seconds(15)).has_value());
+  EXPECT_TRUE(sim2.wait(std::chrono::seconds(15)).has_value());
+  mocapd.signal(SIGTERM);
+  EXPECT_EQ(mocapd.wait(std::chrono::seconds(15)), 0) << mocapd.output();
+}
+
+}  // namespace
+}  // namespace mocap::test
