@@ -19,11 +19,13 @@ namespace {
 using P = RobustTwoStageEkfParams;
 
 constexpr auto kFields = [] {
-  constexpr std::array<ParamField<P>, 22> extra{{
+  constexpr std::array<ParamField<P>, 23> extra{{
       {"decoupling", "literal (eqs. 21/26) or geometric (earth-frame rotations)", &P::decoupling},
       {"exact_transition", "closed-form exp(dt/2 Omega) instead of first order", &P::exact_transition},
       {"gyro_scale_noise", "relative gyro error: Q grows with the rate (1)", &P::gyro_scale_noise},
       {"gyro_delay", "the gyro lags the interval its reading ends (s): extrapolated over", &P::gyro_delay},
+      {"rotation_compensation", "accelerometer and magnetometer turned back half the sample's gyro turn",
+       &P::rotation_compensation},
       {"gyro_bias_noise", "bias random walk (rad/s/sqrt(s)); 0 freezes the bias", &P::gyro_bias_noise},
       {"initial_bias_sigma", "bias sigma after initialisation (rad/s)", &P::initial_bias_sigma},
       {"init_time", "start-up phase: raw accelerometer, bias held (s); 0 = none", &P::init_time},
@@ -80,6 +82,14 @@ void track(MagFieldReference& ref, double norm, double dip, double alpha) {
   ref.dip += alpha * (dip - ref.dip);
 }
 
+/// v turned by the small rotation vector phi (half a sample's gyro turn, a few degrees at most): Rodrigues'
+/// formula to second order, without the sine and cosine of the exact form; its error, |phi|³/6, is 1.1e-5
+/// rad at 0.04 rad (half the turn of 8 rad/s at 100 Hz).
+Eigen::Vector3d turned(const Eigen::Vector3d& v, const Eigen::Vector3d& phi) {
+  const Eigen::Vector3d phi_v = phi.cross(v);
+  return v + phi_v + 0.5 * phi.cross(phi_v);
+}
+
 /// A q column by column: Eigen's matrix-vector product is a call GCC does not inline at -O2, and it lies
 /// on the path from one sample's attitude to the next.
 Quat transitioned(const Eigen::Matrix4d& a, const Quat& q) {
@@ -97,6 +107,7 @@ RobustTwoStageEkfParams RobustTwoStageEkfParams::paper() {
   p.initial_bias_sigma = 0.0;
   p.init_time = 0.0;
   p.accel_filter_tau = 0.0;
+  p.rotation_compensation = false;
   p.accel_gate = 0.0;
   p.rest_detection = false;
   p.mag_rejection = false;
@@ -145,7 +156,11 @@ void RobustTwoStageEkf::update(const ImuSample& sample) {
                                                                          (sample.gyr_S - state_.last_gyr_S))
                                     : sample.gyr_S;
   state_.last_gyr_S = sample.gyr_S;
-  predict(gyr_S, step.dt);
+  const Eigen::Vector3d w = gyr_S - state_.gyr_bias_S;
+  // The rotation vector that takes the stamp's sensor frame back to the instant the gyro reading stands
+  // for (rotation_compensation): half of the turn the predict integrates.
+  const Eigen::Vector3d half_turn_S = (-0.5 * step.dt) * w;
+  predict(w, step.dt);
   const bool accel = has_accel(sample);
   if (params_.rest_detection && accel) {
     diag_.at_rest = rest_detector_.update(state_.rest, sample.gyr_S, sample.acc_S, step.dt);
@@ -155,10 +170,13 @@ void RobustTwoStageEkf::update(const ImuSample& sample) {
     state_.started =
         diag_.at_rest || stamp_difference_s(sample.stamp_ns, state_.init_stamp_ns) >= params_.init_time;
   }
-  if (accel) correct_accel(sample.acc_S, step.dt);
+  const bool compensate = params_.rotation_compensation;
+  if (accel) correct_accel(compensate ? turned(sample.acc_S, half_turn_S) : sample.acc_S, step.dt);
   if (params_.use_mag && sample.has_mag()) {
     const double norm = sample.mag_S.norm();
-    const Eigen::Vector3d m_S = (1.0 / norm) * sample.mag_S;
+    // Turned before it is scaled to unit length, so that the turn does not wait for the norm's division.
+    const Eigen::Vector3d m_S =
+        (1.0 / norm) * (compensate ? turned(sample.mag_S, half_turn_S) : Eigen::Vector3d(sample.mag_S));
     const Eigen::Vector3d b_E = rotate(state_.q_StoE, m_S);
     // A sparse magnetometer (20 Hz beside a 100 Hz gyro) is timed by its own samples.
     const double dt_mag =
@@ -193,9 +211,8 @@ void RobustTwoStageEkf::initialise(const ImuSample& sample) {
   state_.started = params_.init_time <= 0.0;
 }
 
-void RobustTwoStageEkf::predict(const Eigen::Vector3d& gyr_S, double dt) {
+void RobustTwoStageEkf::predict(const Eigen::Vector3d& w, double dt) {
   Quat& q = state_.q_StoE;
-  const Eigen::Vector3d w = gyr_S - state_.gyr_bias_S;
   const Eigen::Matrix4d a = params_.exact_transition ? transition_exact(w, dt) : transition(w, dt);
   const Eigen::Matrix<double, 4, 3> g = (0.5 * dt) * xi_matrix(q);  // ∂(A q)/∂ω = −∂(A q)/∂b
   const double gyro_variance =  // eq. 15, with the rate-proportional error added

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // What RobustTwoStageEkf adds to the two-stage EKF, each addition checked against simulated truth and
 // against the filter with it switched off: the gyro bias estimate, rest detection, the inertial-frame
-// accelerometer low-pass, the acceleration gate, magnetic disturbance rejection and recovery, 6D use.
+// accelerometer low-pass, the acceleration gate, magnetic disturbance rejection and recovery, the gyro lag
+// and rotation compensation, 6D use.
 // Then what every filter must do (decoupled stages, convergence, unit norm, snapshots), and paper()
 // against TwoStageEkf.
 #include "mocap/filters/robust_two_stage_ekf.hpp"
@@ -579,6 +580,52 @@ TEST(RobustTwoStageEkfGyro, DelayCompensatesAGyroThatLags) {
   std::cout << "gyro lagging one sample: RMS error " << ignored / kDeg << " deg, with gyro_delay one sample "
             << compensated / kDeg << " deg\n";
   EXPECT_LT(compensated, 0.5 * ignored);
+}
+
+// rotation_compensation: a sensor spinning at 2 rad/s about an oblique earth axis whose accelerometer and
+// magnetometer are read at the instant its gyro reading stands for, the middle of the interval the reading
+// turns over, as one IMU samples all its sensors. Measured against the orientation at the stamp, the
+// readings are half a sample's turn late: errors of ω·dt/2 (0.57° at 100 Hz), in tilt from the horizontal
+// part of the spin (accelerometer), in heading from its vertical part (magnetometer), which turning them
+// back by half the sample's rotation removes.
+TEST(RobustTwoStageEkfGyro, RotationCompensationMeasuresReadingsAtTheGyroReadingsInstant) {
+  constexpr double kRate = 2.0;  // rad/s
+  test::MotionSpec spec;
+  spec.trajectory = [](double t) {
+    return Quat(quat_mul<double>(quat_from_rotation_vector(kRate * t * Eigen::Vector3d(0.8, 0.0, 0.6)),
+                                 test::check_truth()));
+  };
+  spec.duration_s = 40.0;
+  spec.start_stamp_ns = 0;
+  test::SimulatedTrace trace = test::simulate(spec);
+  const Eigen::Vector3d m_E = spec.mag_norm * test::magnetic_field_E(spec.frame, spec.dip_rad);
+  const double dt = 1.0 / kRateHz;
+  for (std::size_t i = 1; i < trace.samples.size(); ++i) {
+    ImuSample& s = trace.samples[i];
+    const Quat mid = quat_mul<double>(trace.truth[i - 1], quat_from_rotation_vector(0.5 * dt * s.gyr_S));
+    const Eigen::Matrix3d c_mid = rotation_matrix<double>(mid);
+    s.acc_S = c_mid.transpose() * (kStandardGravity * up_axis(spec.frame));
+    s.mag_S = c_mid.transpose() * m_E;
+  }
+  const auto rms = [&](bool compensate, auto error) {
+    RobustTwoStageEkfParams p;
+    p.rotation_compensation = compensate;
+    RobustTwoStageEkf ekf(p);
+    return test::error_stats(test::run_filter(ekf, trace.samples), trace.truth, at(20.0), trace.truth.size(),
+                             error)
+        .rms;
+  };
+  const double tilt_late = rms(false, test::inclination_error);
+  const double tilt = rms(true, test::inclination_error);
+  const double heading_late = rms(false, test::heading_error);
+  const double heading = rms(true, test::heading_error);
+  std::cout << "spinning at 2 rad/s, readings at the gyro reading's instant: tilt RMS " << tilt_late / kDeg
+            << " deg at the stamp, " << tilt / kDeg << " deg compensated; heading " << heading_late / kDeg
+            << " and " << heading / kDeg << " deg\n";
+  EXPECT_GT(tilt_late, 0.3 * kDeg);
+  EXPECT_LT(tilt, 0.1 * tilt_late);
+  EXPECT_GT(heading_late, 0.2 * kDeg);
+  EXPECT_LT(heading, 0.1 * heading_late);
 }
 
 TwoStageEkfParams two_stage_params(const RobustTwoStageEkfParams& robust) {

@@ -39,6 +39,14 @@ struct RobustTwoStageEkfParams : EkfNoiseParams {
   /// against the stamps): the predict extrapolates the rate over it from the last two readings. 0: each
   /// reading is the mean rate over the interval before its stamp (eq. 13).
   double gyro_delay = 0.0;
+  /// Rotation compensation (strapdown's ½ Δθ × Δv term): the accelerometer and magnetometer readings are
+  /// turned back by half the sample's gyro turn before they are used. The predict turns by each gyro
+  /// reading over the interval before its stamp, so the orientation at the stamp is half a turn past the
+  /// instant an IMU, sampling all its sensors alike, took the other readings at: the interval's middle if
+  /// readings are means over it, and, if they are values at the stamp, the same, since then the reading
+  /// integrated up to the stamp is the one of half a sample later. Used at the stamp's orientation instead,
+  /// they are half a turn late, which during fast turns rectifies linear acceleration into tilt.
+  bool rotation_compensation = true;
   double gyro_bias_noise = 6e-5;  ///< σ_b, bias random walk (rad/s/√s); 0 with initial_bias_sigma 0: off
   double initial_bias_sigma = 0.01;  ///< σ of the bias after initialisation (rad/s)
   /// Longest start-up phase, s after the first sample (VQF's and Fusion's initialisation phase); it ends
@@ -128,7 +136,8 @@ class RobustTwoStageEkf {
 
  private:
   void initialise(const ImuSample& sample);
-  void predict(const Eigen::Vector3d& gyr_S, double dt);
+  /// Propagates by the bias-corrected rate w (rad/s) over dt.
+  void predict(const Eigen::Vector3d& w, double dt);
   Eigen::Vector3d filtered_accel(const Eigen::Vector3d& acc_S, double dt);
   void correct_rest();
   void correct_accel(const Eigen::Vector3d& acc_S, double dt);
