@@ -55,14 +55,15 @@ ABLATIONS = [
      {"gyro_bias_noise": "0", "initial_bias_sigma": "0"}),
     ("rest_detection=false", {"rest_detection": "false"}),
     ("accel_filter_tau=0 (raw accel)", {"accel_filter_tau": "0"}),
+    ("rotation_compensation=false (readings at the stamp's orientation)", {"rotation_compensation": "false"}),
     ("mag_rejection=false", {"mag_rejection": "false"}),
     ("scalar_heading=false (paper's 3-vector stage 2)", {"scalar_heading": "false"}),
     ("decoupling=literal", {"decoupling": "literal"}),
     ("use_mag=false (6D: only inclination meaningful)", {"use_mag": "false"}),
     ("all off (= paper())", {"exact_transition": "false", "gyro_scale_noise": "0", "gyro_bias_noise": "0",
                              "initial_bias_sigma": "0", "init_time": "0", "accel_filter_tau": "0",
-                             "accel_gate": "0", "rest_detection": "false", "mag_rejection": "false",
-                             "scalar_heading": "false"}),
+                             "rotation_compensation": "false", "accel_gate": "0", "rest_detection": "false",
+                             "mag_rejection": "false", "scalar_heading": "false"}),
 ]
 
 # The lag of BROAD's gyro behind its optical reference, as far as a sweep of gyro_delay over these trials finds it
