@@ -26,9 +26,9 @@ namespace fs = std::filesystem;
 // The default filter's mean RMSEs (deg) over the 12 trials as the docs claim them (docs/accuracy.md,
 // "robust_two_stage_ekf, defaults"; these since issue 14), from `mocap-eval ../shared/data/broad/*.csv`.
 // The margins allow for compilers and libm; a real regression costs more.
-constexpr double kClaimedMeanTotalDeg = 1.845;
-constexpr double kClaimedMeanHeadingDeg = 1.608;
-constexpr double kClaimedMeanInclinationDeg = 0.733;
+constexpr double kClaimedMeanTotalDeg = 1.808;
+constexpr double kClaimedMeanHeadingDeg = 1.595;
+constexpr double kClaimedMeanInclinationDeg = 0.690;
 constexpr double kTotalMarginDeg = 0.02;
 constexpr double kHeadingMarginDeg = 0.02;
 constexpr double kInclinationMarginDeg = 0.01;
