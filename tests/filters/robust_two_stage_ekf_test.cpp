@@ -5,6 +5,11 @@
 // and rotation compensation, 6D use.
 // Then what every filter must do (decoupled stages, convergence, unit norm, snapshots), and paper()
 // against TwoStageEkf.
+// The simulator's gyro reads the mean rate over the interval before each stamp while its accelerometer and
+// magnetometer read the stamp's instant, so for its traces the default rotation_compensation turns them half
+// a sample's turn too far: the figures measured here are those of a filter whose readings are dt/2 apart
+// (against 0.1-0.2° without the compensation, up to 1.8° of heading after 10-20 s of magnetometer rejection
+// in motion, from the bias that timing teaches). Its own test feeds readings of one instant.
 #include "mocap/filters/robust_two_stage_ekf.hpp"
 
 #include <gtest/gtest.h>
@@ -153,11 +158,11 @@ TEST(RobustTwoStageEkfBias, InMotionTheEstimateAgreesWithItsCovarianceOnRawAccel
 
 // KNOWN FILTER PROBLEM (smaller since the start-up phase, still open): with the default accel_filter_tau
 // = 2 the bias estimate in motion is further from the truth than its σ says. Measured after 20 s: error
-// (0.0014, 0.0029, 0.0008) rad/s against σ (0.0010, 0.0009, 0.0012), i.e. up to 3.1 σ, norm 0.0033 (the
-// true bias is 0.027; before the start-up phase held the bias in the first seconds: 6-13 σ, norm
-// 0.0186); with tau = 0 it is 0.0004 within 1 σ (the test above). Stage 1 treats the low-passed
-// accelerometer as a white measurement of the current tilt, but the low-pass lags gravity's drift in the
-// frame I (propagated with the biased gyro) by seconds, so the bias feedback sees old, correlated
+// (0.0024, 0.0028, 0.0016) rad/s against σ (0.0010, 0.0009, 0.0012), i.e. up to 3.0 σ, norm 0.0040 (0.0033
+// without rotation compensation; the true bias is 0.027; before the start-up phase held the bias in the first
+// seconds: 6-13 σ, norm 0.0186); with tau = 0 it is 0.0004 within 1 σ (the test above). Stage 1 treats the
+// low-passed accelerometer as a white measurement of the current tilt, but the low-pass lags gravity's drift
+// in the frame I (propagated with the biased gyro) by seconds, so the bias feedback sees old, correlated
 // residuals. Rest detection hides it where the sensor rests.
 TEST(RobustTwoStageEkfBias, DISABLED_InMotionTheEstimateAgreesWithItsCovarianceWithTheDefaultLowPass) {
   const auto [sigmas, norm] = motion_only_bias_error({});
@@ -178,7 +183,7 @@ TEST(RobustTwoStageEkfBias, EstimatedBiasKeepsTheHeadingWhileTheMagnetometerIsAb
   const double ignored = heading_error_after_mag_loss(without_bias_estimation());
   std::cout << "heading error after 30 s without magnetometer: bias estimated " << estimated / kDeg
             << " deg, bias ignored " << ignored / kDeg << " deg, ratio " << ignored / estimated << "\n";
-  EXPECT_GT(ignored, 4.0 * estimated);  // measured 409 (8.9 before the rest detector low-passed the gyro)
+  EXPECT_GT(ignored, 4.0 * estimated);  // measured 718 (8.9 before the rest detector low-passed the gyro)
 }
 
 TEST(RobustTwoStageEkfRest, StaticSensorIsAtRestFromRestTimeOn) {
@@ -242,8 +247,8 @@ double tilt_error_under_oscillation(const OscillationCase& c, double accel_filte
   return test::error_stats(out, trace.truth, at(20.0), at(35.0), test::inclination_error).rms;
 }
 
-// Measured tilt RMS, raw vs low-passed (deg): back and forth 4.15 vs 0.36 at 0.5 Hz, 2.14 vs 0.14 at
-// 1 Hz; drifting off 4.62 vs 1.64 and 2.40 vs 0.82. A drifting sensor's acceleration has a mean over the
+// Measured tilt RMS, raw vs low-passed (deg): back and forth 4.21 vs 0.38 at 0.5 Hz, 2.17 vs 0.17 at
+// 1 Hz; drifting off 4.68 vs 1.62 and 2.44 vs 0.79. A drifting sensor's acceleration has a mean over the
 // filter's seconds-long window (its velocity), which no low-pass can tell from gravity.
 TEST(RobustTwoStageEkfAccelLowPass, KeepsTheTiltUnderOscillatingAcceleration) {
   constexpr double kBackAndForth = std::numbers::pi / 2.0;
@@ -277,9 +282,9 @@ TEST(RobustTwoStageEkfMag, RejectsADisturbanceAndKeepsTheHeading) {
             << heading_max(rejecting, 20.0, 30.0) / kDeg << " deg, trusting "
             << heading_max(trusted, 20.0, 30.0) / kDeg << " deg; after it, rejecting "
             << heading_max(rejecting, 30.0, 50.0) / kDeg << " deg\n";
-  EXPECT_LT(heading_max(rejecting, 20.0, 30.0), 2.0 * kDeg);  // measured 0.10
-  EXPECT_GT(heading_max(trusted, 20.0, 30.0), 10.0 * kDeg);   // measured 16.7
-  EXPECT_LT(heading_max(rejecting, 30.0, 50.0), 2.0 * kDeg);  // measured 0.16
+  EXPECT_LT(heading_max(rejecting, 20.0, 30.0), 2.0 * kDeg);  // measured 1.04
+  EXPECT_GT(heading_max(trusted, 20.0, 30.0), 10.0 * kDeg);   // measured 17.5
+  EXPECT_LT(heading_max(rejecting, 30.0, 50.0), 2.0 * kDeg);  // measured 1.02
   for (std::size_t i = 1; i < rejecting.diag.size(); ++i) {
     const bool disturbed = i >= at(20.0) && i < at(30.0);
     ASSERT_EQ(rejecting.diag[i].mag_rejected, disturbed) << "t = " << time_of(i);
@@ -315,7 +320,7 @@ TEST(RobustTwoStageEkfMag, AcceptsANewSteadyFieldAfterTheRecoveryTimeWithoutAHea
   std::cout << "heading error before acceptance " << before / kDeg << " deg, max after " << after / kDeg
             << " deg, largest change per sample around it " << largest_step / kDeg << " deg\n";
   EXPECT_LT(largest_step, 0.05 * kDeg);  // measured 0.010
-  EXPECT_LT(after, 2.0 * kDeg);          // measured 0.15
+  EXPECT_LT(after, 2.0 * kDeg);          // measured 1.75
 }
 
 TEST(RobustTwoStageEkfAccelGate, SkipsStageOneUnderStrongAccelerationUntilTheRecoveryTime) {
@@ -347,7 +352,7 @@ TEST(RobustTwoStageEkfAccelGate, SkipsStageOneUnderStrongAccelerationUntilTheRec
   };
   std::cout << "tilt error when the gate reopens: gated " << tilt_at(gated, reopen - 0.05) / kDeg
             << " deg, without gate " << tilt_at(open, reopen - 0.05) / kDeg << " deg\n";
-  EXPECT_LT(tilt_at(gated, reopen - 0.05), 0.1 * tilt_at(open, reopen - 0.05));  // measured 0.08 vs 9.7
+  EXPECT_LT(tilt_at(gated, reopen - 0.05), 0.1 * tilt_at(open, reopen - 0.05));  // measured 0.17 vs 9.5
 }
 
 /// A state from the middle of a noisy run, so that P has bias cross-covariances.
@@ -451,7 +456,7 @@ TEST(RobustTwoStageEkf6D, HeadingDriftIsBoundedByTheBiasError) {
   std::cout << "6D heading drift over 20 s of motion: bias estimated " << drift(estimated) / kDeg
             << " deg (integral of the bias error " << bias_error_integral / kDeg << " deg), bias ignored "
             << drift(ignored) / kDeg << " deg\n";
-  // Measured: 0.18° against an integral of 0.31°; bias ignored 12.9° (before the rest detector low-passed
+  // Measured: 0.27° against an integral of 0.40°; bias ignored 12.9° (before the rest detector low-passed
   // the gyro, the first rest left the bias 0.011 rad/s off and the drift was 8.5°).
   EXPECT_LE(drift(estimated), bias_error_integral + 0.5 * kDeg);
   EXPECT_LT(drift(estimated), 0.1 * drift(ignored));
