@@ -42,10 +42,10 @@ struct RobustTwoStageEkfParams : EkfNoiseParams {
   /// Rotation compensation (strapdown's ½ Δθ × Δv term): the accelerometer and magnetometer readings are
   /// turned back by half the sample's gyro turn before they are used. The predict turns by each gyro
   /// reading over the interval before its stamp, so the orientation at the stamp is half a turn past the
-  /// instant an IMU, sampling all its sensors alike, took the other readings at: the interval's middle if
-  /// readings are means over it, and, if they are values at the stamp, the same, since then the reading
-  /// integrated up to the stamp is the one of half a sample later. Used at the stamp's orientation instead,
-  /// they are half a turn late, which during fast turns rectifies linear acceleration into tilt.
+  /// interval's middle, which is where readings that are means (or increments) over the interval stand, as
+  /// an IMU that averages or integrates internally delivers them. Used at the stamp's orientation instead,
+  /// they are half a turn late, which during fast turns rectifies linear acceleration into tilt. For
+  /// readings taken at the stamp's instant (the project's simulators) it is half a turn off: false there.
   bool rotation_compensation = true;
   double gyro_bias_noise = 6e-5;  ///< σ_b, bias random walk (rad/s/√s); 0 with initial_bias_sigma 0: off
   double initial_bias_sigma = 0.01;  ///< σ of the bias after initialisation (rad/s)
