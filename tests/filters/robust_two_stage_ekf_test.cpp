@@ -1,9 +1,15 @@
 // SPDX-License-Identifier: MIT
 // What RobustTwoStageEkf adds to the two-stage EKF, each addition checked against simulated truth and
 // against the filter with it switched off: the gyro bias estimate, rest detection, the inertial-frame
-// accelerometer low-pass, the acceleration gate, magnetic disturbance rejection and recovery, 6D use.
+// accelerometer low-pass, the acceleration gate, magnetic disturbance rejection and recovery, the gyro lag
+// and rotation compensation, 6D use.
 // Then what every filter must do (decoupled stages, convergence, unit norm, snapshots), and paper()
 // against TwoStageEkf.
+// The simulator's gyro reads the mean rate over the interval before each stamp while its accelerometer and
+// magnetometer read the stamp's instant, so for its traces the default rotation_compensation turns them half
+// a sample's turn too far: the figures measured here are those of a filter whose readings are dt/2 apart
+// (against 0.1-0.2° without the compensation, up to 1.8° of heading after 10-20 s of magnetometer rejection
+// in motion, from the bias that timing teaches). Its own test feeds readings of one instant.
 #include "mocap/filters/robust_two_stage_ekf.hpp"
 
 #include <gtest/gtest.h>
@@ -152,11 +158,11 @@ TEST(RobustTwoStageEkfBias, InMotionTheEstimateAgreesWithItsCovarianceOnRawAccel
 
 // KNOWN FILTER PROBLEM (smaller since the start-up phase, still open): with the default accel_filter_tau
 // = 2 the bias estimate in motion is further from the truth than its σ says. Measured after 20 s: error
-// (0.0014, 0.0029, 0.0008) rad/s against σ (0.0010, 0.0009, 0.0012), i.e. up to 3.1 σ, norm 0.0033 (the
-// true bias is 0.027; before the start-up phase held the bias in the first seconds: 6-13 σ, norm
-// 0.0186); with tau = 0 it is 0.0004 within 1 σ (the test above). Stage 1 treats the low-passed
-// accelerometer as a white measurement of the current tilt, but the low-pass lags gravity's drift in the
-// frame I (propagated with the biased gyro) by seconds, so the bias feedback sees old, correlated
+// (0.0024, 0.0028, 0.0016) rad/s against σ (0.0010, 0.0009, 0.0012), i.e. up to 3.0 σ, norm 0.0040 (0.0033
+// without rotation compensation; the true bias is 0.027; before the start-up phase held the bias in the first
+// seconds: 6-13 σ, norm 0.0186); with tau = 0 it is 0.0004 within 1 σ (the test above). Stage 1 treats the
+// low-passed accelerometer as a white measurement of the current tilt, but the low-pass lags gravity's drift
+// in the frame I (propagated with the biased gyro) by seconds, so the bias feedback sees old, correlated
 // residuals. Rest detection hides it where the sensor rests.
 TEST(RobustTwoStageEkfBias, DISABLED_InMotionTheEstimateAgreesWithItsCovarianceWithTheDefaultLowPass) {
   const auto [sigmas, norm] = motion_only_bias_error({});
@@ -177,7 +183,7 @@ TEST(RobustTwoStageEkfBias, EstimatedBiasKeepsTheHeadingWhileTheMagnetometerIsAb
   const double ignored = heading_error_after_mag_loss(without_bias_estimation());
   std::cout << "heading error after 30 s without magnetometer: bias estimated " << estimated / kDeg
             << " deg, bias ignored " << ignored / kDeg << " deg, ratio " << ignored / estimated << "\n";
-  EXPECT_GT(ignored, 4.0 * estimated);  // measured 409 (8.9 before the rest detector low-passed the gyro)
+  EXPECT_GT(ignored, 4.0 * estimated);  // measured 718 (8.9 before the rest detector low-passed the gyro)
 }
 
 TEST(RobustTwoStageEkfRest, StaticSensorIsAtRestFromRestTimeOn) {
@@ -241,8 +247,8 @@ double tilt_error_under_oscillation(const OscillationCase& c, double accel_filte
   return test::error_stats(out, trace.truth, at(20.0), at(35.0), test::inclination_error).rms;
 }
 
-// Measured tilt RMS, raw vs low-passed (deg): back and forth 4.15 vs 0.36 at 0.5 Hz, 2.14 vs 0.14 at
-// 1 Hz; drifting off 4.62 vs 1.64 and 2.40 vs 0.82. A drifting sensor's acceleration has a mean over the
+// Measured tilt RMS, raw vs low-passed (deg): back and forth 4.21 vs 0.38 at 0.5 Hz, 2.17 vs 0.17 at
+// 1 Hz; drifting off 4.68 vs 1.62 and 2.44 vs 0.79. A drifting sensor's acceleration has a mean over the
 // filter's seconds-long window (its velocity), which no low-pass can tell from gravity.
 TEST(RobustTwoStageEkfAccelLowPass, KeepsTheTiltUnderOscillatingAcceleration) {
   constexpr double kBackAndForth = std::numbers::pi / 2.0;
@@ -276,9 +282,9 @@ TEST(RobustTwoStageEkfMag, RejectsADisturbanceAndKeepsTheHeading) {
             << heading_max(rejecting, 20.0, 30.0) / kDeg << " deg, trusting "
             << heading_max(trusted, 20.0, 30.0) / kDeg << " deg; after it, rejecting "
             << heading_max(rejecting, 30.0, 50.0) / kDeg << " deg\n";
-  EXPECT_LT(heading_max(rejecting, 20.0, 30.0), 2.0 * kDeg);  // measured 0.10
-  EXPECT_GT(heading_max(trusted, 20.0, 30.0), 10.0 * kDeg);   // measured 16.7
-  EXPECT_LT(heading_max(rejecting, 30.0, 50.0), 2.0 * kDeg);  // measured 0.16
+  EXPECT_LT(heading_max(rejecting, 20.0, 30.0), 2.0 * kDeg);  // measured 1.04
+  EXPECT_GT(heading_max(trusted, 20.0, 30.0), 10.0 * kDeg);   // measured 17.5
+  EXPECT_LT(heading_max(rejecting, 30.0, 50.0), 2.0 * kDeg);  // measured 1.02
   for (std::size_t i = 1; i < rejecting.diag.size(); ++i) {
     const bool disturbed = i >= at(20.0) && i < at(30.0);
     ASSERT_EQ(rejecting.diag[i].mag_rejected, disturbed) << "t = " << time_of(i);
@@ -314,7 +320,7 @@ TEST(RobustTwoStageEkfMag, AcceptsANewSteadyFieldAfterTheRecoveryTimeWithoutAHea
   std::cout << "heading error before acceptance " << before / kDeg << " deg, max after " << after / kDeg
             << " deg, largest change per sample around it " << largest_step / kDeg << " deg\n";
   EXPECT_LT(largest_step, 0.05 * kDeg);  // measured 0.010
-  EXPECT_LT(after, 2.0 * kDeg);          // measured 0.15
+  EXPECT_LT(after, 2.0 * kDeg);          // measured 1.75
 }
 
 TEST(RobustTwoStageEkfAccelGate, SkipsStageOneUnderStrongAccelerationUntilTheRecoveryTime) {
@@ -346,7 +352,7 @@ TEST(RobustTwoStageEkfAccelGate, SkipsStageOneUnderStrongAccelerationUntilTheRec
   };
   std::cout << "tilt error when the gate reopens: gated " << tilt_at(gated, reopen - 0.05) / kDeg
             << " deg, without gate " << tilt_at(open, reopen - 0.05) / kDeg << " deg\n";
-  EXPECT_LT(tilt_at(gated, reopen - 0.05), 0.1 * tilt_at(open, reopen - 0.05));  // measured 0.08 vs 9.7
+  EXPECT_LT(tilt_at(gated, reopen - 0.05), 0.1 * tilt_at(open, reopen - 0.05));  // measured 0.17 vs 9.5
 }
 
 /// A state from the middle of a noisy run, so that P has bias cross-covariances.
@@ -450,7 +456,7 @@ TEST(RobustTwoStageEkf6D, HeadingDriftIsBoundedByTheBiasError) {
   std::cout << "6D heading drift over 20 s of motion: bias estimated " << drift(estimated) / kDeg
             << " deg (integral of the bias error " << bias_error_integral / kDeg << " deg), bias ignored "
             << drift(ignored) / kDeg << " deg\n";
-  // Measured: 0.18° against an integral of 0.31°; bias ignored 12.9° (before the rest detector low-passed
+  // Measured: 0.27° against an integral of 0.40°; bias ignored 12.9° (before the rest detector low-passed
   // the gyro, the first rest left the bias 0.011 rad/s off and the drift was 8.5°).
   EXPECT_LE(drift(estimated), bias_error_integral + 0.5 * kDeg);
   EXPECT_LT(drift(estimated), 0.1 * drift(ignored));
@@ -579,6 +585,52 @@ TEST(RobustTwoStageEkfGyro, DelayCompensatesAGyroThatLags) {
   std::cout << "gyro lagging one sample: RMS error " << ignored / kDeg << " deg, with gyro_delay one sample "
             << compensated / kDeg << " deg\n";
   EXPECT_LT(compensated, 0.5 * ignored);
+}
+
+// rotation_compensation: a sensor spinning at 2 rad/s about an oblique earth axis whose accelerometer and
+// magnetometer are read at the instant its gyro reading stands for, the middle of the interval the reading
+// turns over, as one IMU samples all its sensors. Measured against the orientation at the stamp, the
+// readings are half a sample's turn late: errors of ω·dt/2 (0.57° at 100 Hz), in tilt from the horizontal
+// part of the spin (accelerometer), in heading from its vertical part (magnetometer), which turning them
+// back by half the sample's rotation removes.
+TEST(RobustTwoStageEkfGyro, RotationCompensationMeasuresReadingsAtTheGyroReadingsInstant) {
+  constexpr double kRate = 2.0;  // rad/s
+  test::MotionSpec spec;
+  spec.trajectory = [](double t) {
+    return Quat(quat_mul<double>(quat_from_rotation_vector(kRate * t * Eigen::Vector3d(0.8, 0.0, 0.6)),
+                                 test::check_truth()));
+  };
+  spec.duration_s = 40.0;
+  spec.start_stamp_ns = 0;
+  test::SimulatedTrace trace = test::simulate(spec);
+  const Eigen::Vector3d m_E = spec.mag_norm * test::magnetic_field_E(spec.frame, spec.dip_rad);
+  const double dt = 1.0 / kRateHz;
+  for (std::size_t i = 1; i < trace.samples.size(); ++i) {
+    ImuSample& s = trace.samples[i];
+    const Quat mid = quat_mul<double>(trace.truth[i - 1], quat_from_rotation_vector(0.5 * dt * s.gyr_S));
+    const Eigen::Matrix3d c_mid = rotation_matrix<double>(mid);
+    s.acc_S = c_mid.transpose() * (kStandardGravity * up_axis(spec.frame));
+    s.mag_S = c_mid.transpose() * m_E;
+  }
+  const auto rms = [&](bool compensate, auto error) {
+    RobustTwoStageEkfParams p;
+    p.rotation_compensation = compensate;
+    RobustTwoStageEkf ekf(p);
+    return test::error_stats(test::run_filter(ekf, trace.samples), trace.truth, at(20.0), trace.truth.size(),
+                             error)
+        .rms;
+  };
+  const double tilt_late = rms(false, test::inclination_error);
+  const double tilt = rms(true, test::inclination_error);
+  const double heading_late = rms(false, test::heading_error);
+  const double heading = rms(true, test::heading_error);
+  std::cout << "spinning at 2 rad/s, readings at the gyro reading's instant: tilt RMS " << tilt_late / kDeg
+            << " deg at the stamp, " << tilt / kDeg << " deg compensated; heading " << heading_late / kDeg
+            << " and " << heading / kDeg << " deg\n";
+  EXPECT_GT(tilt_late, 0.3 * kDeg);
+  EXPECT_LT(tilt, 0.1 * tilt_late);
+  EXPECT_GT(heading_late, 0.2 * kDeg);
+  EXPECT_LT(heading, 0.1 * heading_late);
 }
 
 TwoStageEkfParams two_stage_params(const RobustTwoStageEkfParams& robust) {
