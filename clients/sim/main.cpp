@@ -126,8 +126,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber)
       ->needs(stop_sensor_option);
-  app.add_option("--actor", actor_name,
-                 "the configuration's actor to simulate (needed when it has several; one mocap-sim per actor)");
+  app.add_option(
+      "--actor", actor_name,
+      "the configuration's actor to simulate (needed when it has several; one mocap-sim per actor)");
   app.add_flag("--batch", batch,
                "publish one ImuBatch per tick with every sensor's sample (hub mocap-sim) on "
                "mocap/imu_batch instead of one ImuSample per message on mocap/imu");

@@ -83,8 +83,8 @@ class Loader {
       return config;
     }
     const auto top = reader_->map(root, "",
-                                 {"server", "dds", "topics", "ingest", "earth_frame", "filter", "skeleton",
-                                  "calibration", "actors", "security", "ros2"});
+                                  {"server", "dds", "topics", "ingest", "earth_frame", "filter", "skeleton",
+                                   "calibration", "actors", "security", "ros2"});
     if (!top) return config;
     if (const auto m = top->map(
             "server", {"name", "log_level", "skeleton_rate_hz", "status_period_s", "stale_after_s"})) {
@@ -94,12 +94,13 @@ class Loader {
                                         "ownership_strength", "liveliness_lease_s"})) {
       load_dds(*m, config);
     }
-    if (const auto m = top->map("topics", {"imu", "segment", "skeleton", "status", "command", "ros2_imu"})) {
+    if (const auto m =
+            top->map("topics", {"imu", "segment", "segments", "skeleton", "status", "command", "ros2_imu"})) {
       load_topics(*m, config.topics);
     }
     // The outputs a standby duplicates; status stays SHARED (each daemon's own, keyed by server.name),
     // and so do the inputs and commands, which every daemon of a pair must receive.
-    for (dds::QosSpec* output : {&config.topics.segment, &config.topics.skeleton}) {
+    for (dds::QosSpec* output : {&config.topics.segment, &config.topics.segments, &config.topics.skeleton}) {
       output->ownership_strength = config.ownership_strength;
       output->liveliness_lease_s = config.liveliness_lease_s;
     }
@@ -212,6 +213,7 @@ class Loader {
   static void load_topics(const YamlMap& m, TopicsConfig& t) {
     load_qos(m, "imu", t.imu);
     load_qos(m, "segment", t.segment);
+    load_qos(m, "segments", t.segments);
     load_qos(m, "skeleton", t.skeleton);
     load_qos(m, "status", t.status);
     load_qos(m, "command", t.command);
@@ -326,8 +328,8 @@ class Loader {
       return;
     }
     for (const char* key : {"skeleton", "calibration"}) {
-      if (top.find(key) != nullptr) top.error(key, "with actors:, each actor has its own (actors[N]." +
-                                                       std::string(key) + ")");
+      if (top.find(key) != nullptr)
+        top.error(key, "with actors:, each actor has its own (actors[N]." + std::string(key) + ")");
     }
     const auto items = reader_->list(*list, "actors");
     if (!items || items->empty()) {
@@ -414,10 +416,12 @@ class Loader {
                      "missing: a skeleton with at least one segment is required");
       return;
     }
-    const auto m = reader_->map(*node, prefix + "skeleton", {"name", "floor", "segments"});
+    const auto m =
+        reader_->map(*node, prefix + "skeleton", {"name", "floor", "segment_per_sample", "segments"});
     if (!m) return;
     m->read_name("name", skeleton.name);
     m->read("floor", skeleton.floor);
+    m->read("segment_per_sample", skeleton.segment_per_sample);
     const YAML::Node* segments = m->find("segments");
     const auto items = segments != nullptr ? reader_->list(*segments, m->path("segments")) : std::nullopt;
     if (!items) {
@@ -436,7 +440,7 @@ class Loader {
     std::map<std::string, Eigen::Vector3d> offsets;
     for (std::size_t i = 0; i < items->size(); ++i) {
       const auto s = reader_->map((*items)[i], m->path("segments") + "[" + std::to_string(i) + "]",
-                                 {"name", "sensor", "parent", "length", "direction", "offset", "filter"});
+                                  {"name", "sensor", "parent", "length", "direction", "offset", "filter"});
       if (!s) continue;
       SegmentConfig seg;
       s->require({"name", "sensor"});
@@ -450,7 +454,8 @@ class Loader {
         if (auto v = reader_->direction(*d, s->path("direction"))) directions[seg.name] = *v;
       }
       if (const YAML::Node* o = s->find("offset")) {
-        if (auto v = reader_->vector3(*o, s->path("offset"), Range::closed(-100, 100))) offsets[seg.name] = *v;
+        if (auto v = reader_->vector3(*o, s->path("offset"), Range::closed(-100, 100)))
+          offsets[seg.name] = *v;
       }
       seg.filter = load_filter(s->find("filter"), s->path("filter"), filter);
       if (!seg.name.empty() && !by_name.emplace(seg.name, parsed.size()).second) {
@@ -536,7 +541,7 @@ class Loader {
           reader_->error(h.key_node, hinge_path, "unknown segment " + quote_for_error(h.key));
         } else if (seg->second->parent.empty()) {
           reader_->error(h.key_node, hinge_path,
-                        "a hinge needs a parent segment; " + quote_for_error(h.key) + " is a root");
+                         "a hinge needs a parent segment; " + quote_for_error(h.key) + " is a root");
         }
         if (auto axis = reader_->direction(h.value, hinge_path)) cal.hinges.push_back({h.key, *axis});
       }

@@ -80,6 +80,7 @@ std::vector<std::string> describe_config(const ServerConfig& c) {
   }
   add_qos(out, "topics.imu", c.topics.imu);
   add_qos(out, "topics.segment", c.topics.segment);
+  add_qos(out, "topics.segments", c.topics.segments);
   add_qos(out, "topics.skeleton", c.topics.skeleton);
   add_qos(out, "topics.status", c.topics.status);
   add_qos(out, "topics.command", c.topics.command);
@@ -96,6 +97,8 @@ std::vector<std::string> describe_config(const ServerConfig& c) {
     const std::string prefix = c.actors.size() > 1 ? "actors[" + std::to_string(i) + "]." : "";
     add(out, prefix + "skeleton.name", actor.skeleton.name);
     add(out, prefix + "skeleton.floor", filters::format_value(actor.skeleton.floor));
+    add(out, prefix + "skeleton.segment_per_sample",
+        filters::format_value(actor.skeleton.segment_per_sample));
     for (const auto& s : actor.skeleton.segments) {
       const std::string path = prefix + "skeleton.segments." + s.name;
       add(out, path + ".sensor", s.sensor);

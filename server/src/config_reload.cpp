@@ -57,7 +57,8 @@ void take_reloadable(ServerConfig& running, const ServerConfig& loaded) {
   running.filter = loaded.filter;
   for (std::size_t a = 0; a < running.actors.size(); ++a) {
     auto& segments = running.actors[a].skeleton.segments;
-    for (std::size_t i = 0; i < segments.size(); ++i) segments[i].filter = loaded.actors[a].skeleton.segments[i].filter;
+    for (std::size_t i = 0; i < segments.size(); ++i)
+      segments[i].filter = loaded.actors[a].skeleton.segments[i].filter;
   }
 }
 

@@ -82,10 +82,10 @@ int main(int argc, char** argv) {
     if (partition) c.transport.partition = *partition;
     if (!calibration_file.empty()) {
       if (c.actors.size() != 1) {
-        throw mocap::server::ConfigErrors({{config_path, 0, "calibration.file",
-                                            "--calibration-file names one file, and the configuration has " +
-                                                std::to_string(c.actors.size()) +
-                                                " actors: set each actor's calibration.file"}});
+        throw mocap::server::ConfigErrors(
+            {{config_path, 0, "calibration.file",
+              "--calibration-file names one file, and the configuration has " +
+                  std::to_string(c.actors.size()) + " actors: set each actor's calibration.file"}});
       }
       c.actors.front().calibration.file = std::filesystem::absolute(calibration_file).string();
     }
@@ -105,8 +105,8 @@ int main(int argc, char** argv) {
   for (const auto& actor : config.actors) segments += actor.skeleton.segments.size();
   for (const auto& line : mocap::server::describe_config(config)) spdlog::info("config: {}", line);
   if (check_only) {
-    std::fprintf(stdout, "%s: configuration ok (%zu segments, %zu actor(s))\n", config_path.c_str(),
-                 segments, config.actors.size());
+    std::fprintf(stdout, "%s: configuration ok (%zu segments, %zu actor(s))\n", config_path.c_str(), segments,
+                 config.actors.size());
     return program::kExitOk;
   }
 

@@ -61,7 +61,8 @@ skeleton:
 
 TEST(SimulatedActor, FullBodyConfigNamesTheActorsSegments) {
   for (const char* name : {"full_body.yaml", "upper_body.yaml"}) {
-    for (const auto& s : server::load_config(std::string(MOCAP_CONFIG_DIR) + "/" + name).actors.front().skeleton.segments) {
+    const auto config = server::load_config(std::string(MOCAP_CONFIG_DIR) + "/" + name);
+    for (const auto& s : config.actors.front().skeleton.segments) {
       EXPECT_TRUE(clients::BodyMotion::segment_index(s.name).has_value()) << name << ": " << s.name;
     }
   }

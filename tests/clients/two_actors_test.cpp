@@ -6,11 +6,13 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fstream>
 #include <map>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -42,28 +44,36 @@ std::string file_bytes(const std::filesystem::path& path) {
 }
 
 /// The example configuration and its actors' files, copied to `dir` so that the test's domain and state
-/// folder stay its own.
+/// folder stay its own; actor2 publishes no estimate per sample (skeleton.segment_per_sample: false).
 std::filesystem::path copy_config(const std::filesystem::path& dir) {
   std::filesystem::create_directories(dir / "actors");
-  for (const char* file : {"two_actors.yaml", "actors/actor1.yaml", "actors/actor2.yaml"}) {
+  for (const char* file : {"two_actors.yaml", "actors/actor1.yaml"}) {
     std::filesystem::copy_file(kConfigDir / file, dir / file);
   }
+  std::string actor2 = file_bytes(kConfigDir / "actors/actor2.yaml");
+  const std::string name = "  name: actor2\n";
+  actor2.insert(actor2.find(name) + name.size(), "  segment_per_sample: false\n");
+  std::ofstream(dir / "actors/actor2.yaml") << actor2;
   return dir / "two_actors.yaml";
 }
 
-/// What the test sees of mocapd: its latest status and each actor's latest frame.
+/// What the test sees of mocapd: its latest status, each actor's latest frame, which actors' estimates came
+/// per sample, and each actor's segment batches.
 class Listener {
  public:
   Listener(int domain, const dds::TransportSpec& transport)
       : participant_(domain, transport, "two-actors-test"),
         status_(participant_.make_reader<mocap::ServerStatusPubSubType>(
-            dds::kStatusTopic, {.reliability = dds::Reliability::kReliable,
-                                .durability = dds::Durability::kTransientLocal})),
+            dds::kStatusTopic,
+            {.reliability = dds::Reliability::kReliable, .durability = dds::Durability::kTransientLocal})),
         frames_(participant_.make_reader<mocap::SkeletonFramePubSubType>(
             dds::kSkeletonTopic, {.reliability = dds::Reliability::kReliable,
                                   .depth = 4,
-                                  .durability = dds::Durability::kTransientLocal})) {
-    for (auto* reader : {status_, frames_}) {
+                                  .durability = dds::Durability::kTransientLocal})),
+        segment_(participant_.make_reader<mocap::SegmentStatePubSubType>(dds::kSegmentTopic, {})),
+        segments_(
+            participant_.make_reader<mocap::SegmentBatchPubSubType>(dds::kSegmentBatchTopic, {.depth = 8})) {
+    for (auto* reader : {status_, frames_, segment_, segments_}) {
       reader->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
       waitset_.attach_condition(reader->get_statuscondition());
     }
@@ -78,6 +88,15 @@ class Listener {
       });
       dds::take_available<mocap::SkeletonFrame>(
           *frames_, [&](const mocap::SkeletonFrame& f, const auto&) { frames[f.actor().to_string()] = f; });
+      dds::take_available<mocap::SegmentState>(
+          *segment_, [&](const mocap::SegmentState& e, const auto&) { ++per_sample[e.actor().to_string()]; });
+      dds::take_available<mocap::SegmentBatch>(*segments_, [&](const mocap::SegmentBatch& b, const auto&) {
+        Batches& mine = batches[b.actor().to_string()];
+        ++mine.received;
+        mine.last = b.batch();
+        for (const auto& e : b.segments()) mine.segments.insert(e.segment().to_string());
+        mine.largest = std::max(mine.largest, b.segments().size());
+      });
       if (done()) return true;
       if (std::chrono::steady_clock::now() >= deadline) return false;
       fdds::ConditionSeq active;
@@ -106,11 +125,21 @@ class Listener {
 
   std::optional<mocap::ServerStatus> status;
   std::map<std::string, mocap::SkeletonFrame> frames;
+  std::map<std::string, std::uint64_t> per_sample;  ///< SegmentStates received, by actor
+  struct Batches {
+    std::uint64_t received = 0;
+    std::uint64_t last = 0;  ///< SegmentBatch.batch of the latest
+    std::size_t largest = 0;
+    std::set<std::string> segments;
+  };
+  std::map<std::string, Batches> batches;
 
  private:
   dds::Participant participant_;
   fdds::DataReader* status_;
   fdds::DataReader* frames_;
+  fdds::DataReader* segment_;
+  fdds::DataReader* segments_;
   fdds::WaitSet waitset_;
 };
 
@@ -164,12 +193,12 @@ TEST_F(TwoActors, EachIsCalibratedAndTurnedOnItsOwn) {
   ChildProcess mocapd = run(MOCAPD_EXE, {}, "mocapd.log");
   ASSERT_TRUE(wait_for_output(mocapd, "running: 28 segments")) << mocapd.output();
   // Each actor its own sim, seed and facing; at twice real time, standing still for 2 s first.
-  ChildProcess sim1 = run(MOCAP_SIM_EXE,
-                          {"--actor", "actor1", "--speed", "2", "--warmup", "2", "--seed", "5", "--heading", "70"},
-                          "sim1.log");
-  ChildProcess sim2 = run(MOCAP_SIM_EXE,
-                          {"--actor", "actor2", "--speed", "2", "--warmup", "2", "--seed", "6", "--heading", "-20"},
-                          "sim2.log");
+  ChildProcess sim1 = run(
+      MOCAP_SIM_EXE, {"--actor", "actor1", "--speed", "2", "--warmup", "2", "--seed", "5", "--heading", "70"},
+      "sim1.log");
+  ChildProcess sim2 = run(
+      MOCAP_SIM_EXE,
+      {"--actor", "actor2", "--speed", "2", "--warmup", "2", "--seed", "6", "--heading", "-20"}, "sim2.log");
 
   // Both actors stream, each with its own segments; only actor2 is calibrated.
   ASSERT_TRUE(listener.until(
@@ -184,13 +213,31 @@ TEST_F(TwoActors, EachIsCalibratedAndTurnedOnItsOwn) {
   EXPECT_EQ(listener.frames.at("actor2").segments()[0].sensor_id(), "a2-imu-01");
   EXPECT_FALSE(listener.all_calibrated("actor1"));
   EXPECT_FALSE(std::filesystem::exists(calibration_file("actor1")));
+  // Estimates per sample of actor1 only (actor2 has segment_per_sample: false); both actors' batches, one per
+  // ingest turn, of the actor's own segments.
+  ASSERT_TRUE(listener.until(
+      [&] {
+        // More than one batch each: one per ingest turn, not one in all.
+        return listener.batches["actor1"].segments.size() == 17 &&
+               listener.batches["actor2"].segments.size() == 11 && listener.batches["actor1"].received > 1 &&
+               listener.batches["actor2"].received > 1 && listener.per_sample["actor1"] > 0;
+      },
+      std::chrono::seconds(20)));
+  EXPECT_GT(listener.per_sample["actor1"], 0u);
+  EXPECT_EQ(listener.per_sample.count("actor2"), 0u);
+  for (const auto& [actor, count] : std::map<std::string, std::size_t>{{"actor1", 17}, {"actor2", 11}}) {
+    const auto& mine = listener.batches[actor];
+    EXPECT_EQ(mine.segments.size(), count) << actor;
+    EXPECT_LE(mine.largest, count) << actor;
+  }
 
   // Calibrating actor1 (its sim holds the N-pose, then walks): actor1 done, actor2's file untouched.
-  ChildProcess calibrate = run(MOCAP_COMMAND_EXE, {"--actor", "actor1", "--timeout", "60", "calibrate"},
-                               "calibrate.log");
+  ChildProcess calibrate =
+      run(MOCAP_COMMAND_EXE, {"--actor", "actor1", "--timeout", "60", "calibrate"}, "calibrate.log");
   std::optional<int> calibrated;
-  ASSERT_TRUE(listener.until([&] { return (calibrated = calibrate.wait(std::chrono::milliseconds(0))).has_value(); },
-                             std::chrono::seconds(70)))
+  ASSERT_TRUE(
+      listener.until([&] { return (calibrated = calibrate.wait(std::chrono::milliseconds(0))).has_value(); },
+                     std::chrono::seconds(70)))
       << mocapd.output();
   ASSERT_EQ(*calibrated, 0) << calibrate.output() << mocapd.output();
   ASSERT_TRUE(listener.until([&] { return listener.all_calibrated("actor1"); }, std::chrono::seconds(10)));
@@ -203,8 +250,9 @@ TEST_F(TwoActors, EachIsCalibratedAndTurnedOnItsOwn) {
   // A heading reset of actor2 turns actor2 only: its heading changes, its mountings and actor1's file stay.
   ChildProcess reset = run(MOCAP_COMMAND_EXE, {"--actor", "actor2", "reset-heading"}, "reset.log");
   std::optional<int> reset_done;
-  ASSERT_TRUE(listener.until([&] { return (reset_done = reset.wait(std::chrono::milliseconds(0))).has_value(); },
-                             std::chrono::seconds(30)));
+  ASSERT_TRUE(
+      listener.until([&] { return (reset_done = reset.wait(std::chrono::milliseconds(0))).has_value(); },
+                     std::chrono::seconds(30)));
   EXPECT_EQ(*reset_done, 0) << reset.output();
   const auto actor2_after = server::load_calibration(calibration_file("actor2"));
   ASSERT_TRUE(actor2_after.has_value());
@@ -213,13 +261,15 @@ TEST_F(TwoActors, EachIsCalibratedAndTurnedOnItsOwn) {
   for (const auto& [sensor, q] : actor2_calibration.mountings) {
     EXPECT_LT(filters::angle_between(actor2_after->mountings.at(sensor), q), 1e-9) << sensor;
   }
-  EXPECT_EQ(file_bytes(calibration_file("actor1")), actor1_calibrated) << "a reset of actor2 changed actor1's";
+  EXPECT_EQ(file_bytes(calibration_file("actor1")), actor1_calibrated)
+      << "a reset of actor2 changed actor1's";
 
   // An actor the daemon does not have: refused (exit 6), nothing changes.
   ChildProcess nobody = run(MOCAP_COMMAND_EXE, {"--actor", "actor3", "reset-heading"}, "nobody.log");
   std::optional<int> refused;
-  ASSERT_TRUE(listener.until([&] { return (refused = nobody.wait(std::chrono::milliseconds(0))).has_value(); },
-                             std::chrono::seconds(30)));
+  ASSERT_TRUE(
+      listener.until([&] { return (refused = nobody.wait(std::chrono::milliseconds(0))).has_value(); },
+                     std::chrono::seconds(30)));
   EXPECT_EQ(*refused, 6) << nobody.output();
   EXPECT_NE(nobody.output().find("no actor 'actor3'"), std::string::npos) << nobody.output();
   EXPECT_EQ(file_bytes(calibration_file("actor1")), actor1_calibrated);

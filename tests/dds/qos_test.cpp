@@ -69,7 +69,8 @@ TEST(Qos, LiveTopicsAreBestEffortKeepLast) {
   EXPECT_EQ(r.reliability().kind, fdds::BEST_EFFORT_RELIABILITY_QOS);
   EXPECT_EQ(r.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
   EXPECT_EQ(r.history().depth, 8);  // shallow: Fast DDS scans it per insertion
-  EXPECT_GT(r.resource_limits().max_instances, static_cast<int32_t>(config.actors.front().skeleton.segments.size()));
+  EXPECT_GT(r.resource_limits().max_instances,
+            static_cast<int32_t>(config.actors.front().skeleton.segments.size()));
 }
 
 // Hot standby: the outputs a pair duplicates are EXCLUSIVE with the writer's strength and an AUTOMATIC

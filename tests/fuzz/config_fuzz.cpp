@@ -28,7 +28,8 @@ void check(const mocap::server::ServerConfig& c) {
             "QoS out of range");
   }
   require(c.ingest.dt_max_s > 0 && c.ingest.dt_max_s <= 60, "dt_max_s out of range");
-  require(c.actors.front().calibration.timeout_s > c.actors.front().calibration.hold_s, "timeout_s not above hold_s");
+  require(c.actors.front().calibration.timeout_s > c.actors.front().calibration.hold_s,
+          "timeout_s not above hold_s");
   require(!c.actors.front().skeleton.segments.empty(), "a configuration without segments");
   std::set<std::string> earlier;
   for (const auto& s : c.actors.front().skeleton.segments) {
@@ -37,7 +38,8 @@ void check(const mocap::server::ServerConfig& c) {
     require(s.offset.allFinite() && std::isfinite(s.length), "a non-finite offset or length");
     earlier.insert(s.name);
   }
-  for (const auto& h : c.actors.front().calibration.hinges) require(std::abs(h.axis.norm() - 1.0) < 1e-9, "a hinge axis");
+  for (const auto& h : c.actors.front().calibration.hinges)
+    require(std::abs(h.axis.norm() - 1.0) < 1e-9, "a hinge axis");
 }
 
 }  // namespace

@@ -92,18 +92,18 @@ void expect_three_reproduces_skeleton_model(const server::SkeletonConfig& skelet
 }
 
 TEST(Bvh, ThreeJsFindsEveryJointWhereSkeletonModelPutsItYUp) {
-  expect_three_reproduces_skeleton_model(server::load_config(kConfigDir + "/full_body.yaml").actors.front().skeleton,
-                                         UpAxis::kY);
+  expect_three_reproduces_skeleton_model(
+      server::load_config(kConfigDir + "/full_body.yaml").actors.front().skeleton, UpAxis::kY);
 }
 
 TEST(Bvh, ThreeJsFindsEveryJointWhereSkeletonModelPutsItZUp) {
-  expect_three_reproduces_skeleton_model(server::load_config(kConfigDir + "/full_body.yaml").actors.front().skeleton,
-                                         UpAxis::kZ);
+  expect_three_reproduces_skeleton_model(
+      server::load_config(kConfigDir + "/full_body.yaml").actors.front().skeleton, UpAxis::kZ);
 }
 
 TEST(Bvh, UpperBodyToo) {
-  expect_three_reproduces_skeleton_model(server::load_config(kConfigDir + "/upper_body.yaml").actors.front().skeleton,
-                                         UpAxis::kY);
+  expect_three_reproduces_skeleton_model(
+      server::load_config(kConfigDir + "/upper_body.yaml").actors.front().skeleton, UpAxis::kY);
 }
 
 TEST(Bvh, HierarchyOfFullBody) {
@@ -138,7 +138,8 @@ TEST(Bvh, ChannelsAreTheJointEulerAnglesInDegrees) {
 }
 
 TEST(Bvh, RefusesWhatABvhCannotHold) {
-  const auto broad = server::load_config(kConfigDir + "/broad_replay.yaml").actors.front().skeleton;  // two roots
+  const auto broad =
+      server::load_config(kConfigDir + "/broad_replay.yaml").actors.front().skeleton;  // two roots
   EXPECT_THROW(BvhLayout(broad, UpAxis::kY), record::BvhError);
   try {
     BvhLayout layout(broad, UpAxis::kY);

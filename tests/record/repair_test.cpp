@@ -51,7 +51,8 @@ TEST(Repair, CsvLosesOnlyItsTornLastLine) {
 }
 
 TEST(Repair, BvhCountsTheWholeFramesItHoldsAndThreeJsReadsThemAll) {
-  const auto skeleton = server::load_config(std::string(MOCAP_CONFIG_DIR) + "/full_body.yaml").actors.front().skeleton;
+  const auto skeleton =
+      server::load_config(std::string(MOCAP_CONFIG_DIR) + "/full_body.yaml").actors.front().skeleton;
   const record::BvhLayout layout(skeleton, record::UpAxis::kY);
   const auto path = scratch("torn.bvh");
   {

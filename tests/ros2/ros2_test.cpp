@@ -152,7 +152,8 @@ std::filesystem::path identity_calibration(const server::ServerConfig& config,
                                            const std::filesystem::path& out) {
   std::ofstream o(out);
   o << "pose: \"npose\"\nheading_deg: 0\nmountings:\n";
-  for (const auto& s : config.actors.front().skeleton.segments) o << "  \"" << s.sensor << "\": [1, 0, 0, 0]\n";
+  for (const auto& s : config.actors.front().skeleton.segments)
+    o << "  \"" << s.sensor << "\": [1, 0, 0, 0]\n";
   return out;
 }
 

@@ -56,7 +56,8 @@ TEST_F(ActorsConfig, InlineActorsEachHaveTheirSkeletonCalibrationAndFile) {
   // The top-level filter is every actor's default; a segment's override is its own.
   EXPECT_EQ(filters::list_params(c.actors[0].skeleton.segments[0].filter), filters::list_params(c.filter));
   const auto bobs = filters::list_params(c.actors[1].skeleton.segments[0].filter);
-  EXPECT_NE(std::find(bobs.begin(), bobs.end(), std::pair<std::string, std::string>{"init_time", "1"}), bobs.end());
+  EXPECT_NE(std::find(bobs.begin(), bobs.end(), std::pair<std::string, std::string>{"init_time", "1"}),
+            bobs.end());
   // Several actors: one calibration file each, named after the actor.
   EXPECT_EQ(calibration_path(c, c.actors[0]).filename(), "studio.alice.calibration.yaml");
   EXPECT_EQ(calibration_path(c, c.actors[1]).filename(), "studio.bob.calibration.yaml");
@@ -69,8 +70,8 @@ TEST_F(ActorsConfig, InlineActorsEachHaveTheirSkeletonCalibrationAndFile) {
 }
 
 TEST_F(ActorsConfig, OneSkeletonIsOneActorWithTheFileOfBefore) {
-  const ServerConfig c = load_config_text("server: { name: solo }\nskeleton: { segments: [{ name: p, sensor: s }] }\n",
-                                          "solo.yaml");
+  const ServerConfig c = load_config_text(
+      "server: { name: solo }\nskeleton: { segments: [{ name: p, sensor: s }] }\n", "solo.yaml");
   ASSERT_EQ(c.actors.size(), 1u);
   EXPECT_EQ(c.actors[0].skeleton.name, "actor");
   EXPECT_EQ(calibration_path(c, c.actors[0]).filename(), "solo.calibration.yaml");
@@ -99,7 +100,8 @@ calibration: { file: alice.cal.yaml, hold_s: 2 }
 }
 
 TEST_F(ActorsConfig, AnIncludedFilesMistakesNameItsLines) {
-  const auto alice = write("alice.yaml", "skeleton:\n  name: alice\n  segments: [{ name: pelvis }]\nactors: []\n");
+  const auto alice =
+      write("alice.yaml", "skeleton:\n  name: alice\n  segments: [{ name: pelvis }]\nactors: []\n");
   const auto top = write("studio.yaml", "actors:\n  - include: alice.yaml\n  - include: nobody.yaml\n");
   const auto errors = errors_of([&] { load_config(top); });
   EXPECT_TRUE(has_error(errors, alice.string(), 3, "skeleton.segments[0].sensor", "missing"));
@@ -120,7 +122,8 @@ TEST_F(ActorsConfig, NamesSensorsAndFilesAreUniqueAcrossActors) {
 )",
                      "dup.yaml");
   });
-  EXPECT_TRUE(has_error(errors, "dup.yaml", 4, "actors[1].skeleton", "actor name 'alice' is taken by actors[0]"));
+  EXPECT_TRUE(
+      has_error(errors, "dup.yaml", 4, "actors[1].skeleton", "actor name 'alice' is taken by actors[0]"));
   EXPECT_TRUE(has_error(errors, "dup.yaml", 5, "actors[2].skeleton",
                         "sensor 's1' of segment 'p' belongs to actor 'alice' already"));
   EXPECT_TRUE(has_error(errors, "dup.yaml", 6, "actors[2].calibration",
@@ -129,9 +132,10 @@ TEST_F(ActorsConfig, NamesSensorsAndFilesAreUniqueAcrossActors) {
 
 TEST_F(ActorsConfig, ActorsExcludeTheTopLevelSkeletonAndNeedOne) {
   const auto both = errors_of([] {
-    load_config_text("skeleton: { segments: [{ name: p, sensor: s }] }\ncalibration: {}\nactors:\n"
-                     "  - skeleton: { segments: [{ name: p, sensor: t }] }\n",
-                     "both.yaml");
+    load_config_text(
+        "skeleton: { segments: [{ name: p, sensor: s }] }\ncalibration: {}\nactors:\n"
+        "  - skeleton: { segments: [{ name: p, sensor: t }] }\n",
+        "both.yaml");
   });
   EXPECT_TRUE(has_error(both, "both.yaml", 1, "skeleton", "each actor has its own"));
   EXPECT_TRUE(has_error(both, "both.yaml", 2, "calibration", "each actor has its own"));

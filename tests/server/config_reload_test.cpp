@@ -45,7 +45,8 @@ TEST(PlanReload, FiltersOfAnotherSegmentListNeedARestart) {
   auto loaded = config("name: a", "    - { name: pelvis, sensor: s1, filter: { type: madgwick } }\n");
   const auto plan = plan_reload(running, loaded);
   EXPECT_TRUE(plan.applied.empty());
-  EXPECT_EQ(filters::filter_name(plan.config.actors.front().skeleton.segments[0].filter), "robust_two_stage_ekf");
+  EXPECT_EQ(filters::filter_name(plan.config.actors.front().skeleton.segments[0].filter),
+            "robust_two_stage_ekf");
   EXPECT_TRUE(has(plan.need_restart,
                   "skeleton.segments.pelvis.filter.type = madgwick (running robust_two_stage_ekf)"));
   EXPECT_TRUE(has(plan.need_restart, "skeleton.segments.thigh.sensor absent"));

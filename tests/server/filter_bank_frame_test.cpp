@@ -24,6 +24,7 @@ using test::Quat;
 ServerConfig two_segments() {
   return load_config_text(R"(
 server: { stale_after_s: 0.5 }
+filter: { rotation_compensation: false }  # exact_sample's readings are the stamp's instant's
 skeleton:
   segments:
     - { name: pelvis, sensor: A }

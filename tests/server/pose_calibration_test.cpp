@@ -101,7 +101,9 @@ TEST_P(SimulatedActor, RecoversHeadingAndMountingsWhileWalking) {
 
   PoseCalibrator cal(config.actors.front().skeleton, config.actors.front().calibration);
   EXPECT_EQ(cal.phase(), CalibrationPhase::kNone);
-  const BodyAt truth = [&](double t) { return test::body_truth(body, config.actors.front().skeleton, t).q_SegToE; };
+  const BodyAt truth = [&](double t) {
+    return test::body_truth(body, config.actors.front().skeleton, t).q_SegToE;
+  };
   const std::int64_t period = 16'666'667;  // 60 Hz
   // Sensors stream from 1 s; nothing happens before start().
   for (const Step& s : drive(cal, truth, mountings, 1.0, 1.49, period))

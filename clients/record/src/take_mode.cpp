@@ -77,7 +77,8 @@ void print_summary(const std::string& take, const ActorSummary& s, const TakeFil
 int record_takes(const server::ServerConfig& config, const TakeOptions& options, const StopRules& stop) {
   const bool follow = options.take.empty();
   std::vector<std::optional<BvhLayout>> layouts(config.actors.size());
-  for (std::size_t i = 0; i < layouts.size() && options.bvh; ++i) layouts[i].emplace(config.actors[i].skeleton, options.up);
+  for (std::size_t i = 0; i < layouts.size() && options.bvh; ++i)
+    layouts[i].emplace(config.actors[i].skeleton, options.up);
   Tally tally;
   std::optional<Take> take;
   const auto open_take = [&](const std::string& name) {
@@ -85,9 +86,10 @@ int record_takes(const server::ServerConfig& config, const TakeOptions& options,
     for (std::size_t i = 0; i < config.actors.size(); ++i) {
       const auto& skeleton = config.actors[i].skeleton;
       const auto files = take_files(options.dir, name, skeleton.name);
-      take->actors.push_back(std::make_unique<ActorRecording>(skeleton, layouts[i] ? &*layouts[i] : nullptr, files,
-                                                              options.fps));
-      spdlog::info("take '{}': recording actor '{}' to {}", name, skeleton.name, files.csv.parent_path().string());
+      take->actors.push_back(std::make_unique<ActorRecording>(skeleton, layouts[i] ? &*layouts[i] : nullptr,
+                                                              files, options.fps));
+      spdlog::info("take '{}': recording actor '{}' to {}", name, skeleton.name,
+                   files.csv.parent_path().string());
     }
     ++tally.takes;
   };
@@ -181,9 +183,9 @@ int record_takes(const server::ServerConfig& config, const TakeOptions& options,
         take->actors[*index]->add(f);
         watch.received();
         // --count: every actor has that many frames.
-        counted_out = stop.count > 0 && std::all_of(take->actors.begin(), take->actors.end(), [&](const auto& a) {
-                        return a->summary().frames >= stop.count;
-                      });
+        counted_out =
+            stop.count > 0 && std::all_of(take->actors.begin(), take->actors.end(),
+                                          [&](const auto& a) { return a->summary().frames >= stop.count; });
       });
       if (stopping) break;
       if (counted_out) {

@@ -163,8 +163,9 @@ int main(int argc, char** argv) {
   app.add_option("--count", options.count, "stop after publishing this many frames (0 = no limit)");
   app.add_option("--ready-file", options.ready_file,
                  "created once mocapd's skeleton writer is matched (for scripts)");
-  app.add_option("--actor", options.actor,
-                 "the configuration's actor to publish (needed when it has several; one mocap-ros2 per actor)");
+  app.add_option(
+      "--actor", options.actor,
+      "the configuration's actor to publish (needed when it has several; one mocap-ros2 per actor)");
   if (const auto rc = program::parse_command_line(app, argc, argv)) return *rc;
   spdlog::set_default_logger(spdlog::stderr_color_mt("mocap-ros2"));
   program::install_stop_signals();

@@ -100,10 +100,16 @@ Daemon::Actor::Actor(const ServerConfig& config, std::size_t index)
       calibration_path(server::calibration_path(config, config.actors[index])),
       accepted_at_last_status(bank.size(), 0),
       rejection_logged(bank.size(), false),
-      last_skeleton(bank.size(), {~std::uint64_t{0}, Health::kInitialising}) {
-  for (std::size_t i = 0; i < bank.size(); ++i) segment_wire.push_back(to_wire(bank.estimate(i, steady_ns()), name));
+      last_skeleton(bank.size(), {~std::uint64_t{0}, Health::kInitialising}),
+      in_changed(bank.size(), false),
+      segment_per_sample(config.actors[index].skeleton.segment_per_sample) {
+  for (std::size_t i = 0; i < bank.size(); ++i)
+    segment_wire.push_back(to_wire(bank.estimate(i, steady_ns()), name));
   skeleton_wire.actor(name);
   skeleton_wire.segments() = segment_wire;
+  batch_wire.actor(name);
+  changed.reserve(bank.size());
+  batch_wire.segments().reserve(bank.size());  // a batch's copies allocate nothing after this
 }
 
 Daemon::Daemon(const ServerConfig& config, std::function<void()> on_fatal)
@@ -117,6 +123,8 @@ Daemon::Daemon(const ServerConfig& config, std::function<void()> on_fatal)
           participant_.make_reader<mocap::ImuBatchPubSubType>(dds::kImuBatchTopic, imu_reader_qos(config_))),
       segment_writer_(participant_.make_writer<mocap::SegmentStatePubSubType>(
           dds::kSegmentTopic, config_.topics.segment, &segment_matches_)),
+      segment_batch_writer_(participant_.make_writer<mocap::SegmentBatchPubSubType>(
+          dds::kSegmentBatchTopic, config_.topics.segments, &segment_batch_matches_)),
       skeleton_writer_(participant_.make_writer<mocap::SkeletonFramePubSubType>(
           dds::kSkeletonTopic, config_.topics.skeleton, &skeleton_matches_)),
       status_writer_(
@@ -150,9 +158,9 @@ void Daemon::load_calibration_file(Actor& actor) {
     actor.bank.set_calibration(*calibration);
     std::size_t applied = 0;
     for (std::size_t i = 0; i < actor.bank.size(); ++i) applied += actor.bank.calibrated(i) ? 1 : 0;
-    actor.calibration_message = "loaded " + std::to_string(applied) + " of " + std::to_string(actor.bank.size()) +
-                                " mountings (" + escaped(calibration->pose) + ") from " +
-                                actor.calibration_path.string();
+    actor.calibration_message = "loaded " + std::to_string(applied) + " of " +
+                                std::to_string(actor.bank.size()) + " mountings (" +
+                                escaped(calibration->pose) + ") from " + actor.calibration_path.string();
     spdlog::info("{}{}", prefix, actor.calibration_message);
     // A standby that starts later takes this from the topic's history (transient_local).
     if (actor.calibration_channel && !actor.calibration_channel->publish(actor.bank.calibration()))
@@ -192,9 +200,9 @@ bool Daemon::adopt_calibrations() {
     for (const auto& stronger : received) {
       if (actor.calibrator.active()) actor.adopted_during_calibration = true;
       const std::string error = apply_calibration(actor, stronger.calibration);
-      actor.calibration_message = "calibration of " + stronger.server + " (strength " +
-                                  std::to_string(stronger.strength) + ", " + escaped(stronger.calibration.pose) +
-                                  ") adopted" + (error.empty() ? "" : "; not saved: " + error);
+      actor.calibration_message =
+          "calibration of " + stronger.server + " (strength " + std::to_string(stronger.strength) + ", " +
+          escaped(stronger.calibration.pose) + ") adopted" + (error.empty() ? "" : "; not saved: " + error);
       spdlog::info("{}{}", whose(actor), actor.calibration_message);
     }
     any = any || !received.empty();
@@ -296,6 +304,7 @@ void Daemon::run() {
                                     0, std::min<std::int64_t>(wait.count(), 999'999'999)))));
     apply_reload();
     if (ingest_turn(std::min(next_skeleton, next_status)).bounded) ++overloaded_turns_;
+    publish_segment_batches();
     bool status_changed = handle_commands();
     status_changed = adopt_calibrations() || status_changed;
     log_news();
@@ -312,12 +321,15 @@ void Daemon::run() {
   }
   // Whatever the readers hold when stop arrives is still processed and published.
   std::size_t drained = 0;
-  while (const std::size_t n = ingest_turn(Clock::time_point::max()).taken) drained += n;
+  while (const std::size_t n = ingest_turn(Clock::time_point::max()).taken) {
+    drained += n;
+    publish_segment_batches();
+  }
   log_news();
   publish_skeletons(steady_ns(), true);
   publish_status(std::chrono::duration<double>(Clock::now() - last_status).count());
   spdlog::info("drained {} samples at exit; {} publish failures", drained, publish_failures_);
-  for (auto* writer : {segment_writer_, skeleton_writer_, status_writer_}) {
+  for (auto* writer : {segment_writer_, segment_batch_writer_, skeleton_writer_, status_writer_}) {
     writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   }
   for (Actor& actor : actors_) {
@@ -392,7 +404,11 @@ void Daemon::ingest(std::string_view id, std::uint32_t seq, const filters::ImuSa
   }
   mocap::SegmentState& state = actor.segment_wire[segment];
   fill_wire(state, actor.bank.estimate(segment, now));
-  if (!segment_writer_->write(&state)) ++publish_failures_;
+  if (!actor.in_changed[segment]) {
+    actor.in_changed[segment] = true;
+    actor.changed.push_back(segment);
+  }
+  if (actor.segment_per_sample && !segment_writer_->write(&state)) ++publish_failures_;
 }
 
 void Daemon::log_news() {
@@ -467,7 +483,8 @@ std::string Daemon::execute(const mocap::Command& command) {
       std::string not_saved;
       for (Actor* actor : targets) {
         actor->bank.reset_heading();
-        const Calibration turned = actor->bank.calibration();  // a copy: apply_calibration sets the bank's own
+        const Calibration turned =
+            actor->bank.calibration();  // a copy: apply_calibration sets the bank's own
         if (const std::string error = apply_calibration(*actor, turned); !error.empty())
           not_saved += (not_saved.empty() ? "" : "; ") + whose(*actor) + error;
       }
@@ -530,9 +547,26 @@ void Daemon::report_calibration_command() {
     };
     std::string each;
     for (const Actor* a : addressed) each += (each.empty() ? "" : "; ") + whose(*a) + *a->calibration_outcome;
-    last_command_result_ = any("failed") ? "failed: " + each : any("not saved") ? "not saved: " + each : "done";
+    last_command_result_ = any("failed")      ? "failed: " + each
+                           : any("not saved") ? "not saved: " + each
+                                              : "done";
   }
   for (Actor& actor : actors_) actor.in_calibration_command = false;  // reported once
+}
+
+void Daemon::publish_segment_batches() {
+  for (Actor& actor : actors_) {
+    if (actor.changed.empty()) continue;
+    auto& segments = actor.batch_wire.segments();
+    segments.clear();
+    for (const std::size_t i : actor.changed) {
+      segments.push_back(actor.segment_wire[i]);
+      actor.in_changed[i] = false;
+    }
+    actor.changed.clear();
+    actor.batch_wire.batch(actor.batch_wire.batch() + 1);
+    if (!segment_batch_writer_->write(&actor.batch_wire)) ++publish_failures_;
+  }
 }
 
 bool Daemon::publish_skeletons(std::int64_t now_ns, bool force) {
@@ -551,7 +585,8 @@ bool Daemon::publish_skeletons(std::int64_t now_ns, bool force) {
     }
     if (!changed) continue;
     mocap::SkeletonFrame& wire = actor.skeleton_wire;
-    for (std::size_t i = 0; i < frame_estimates.size(); ++i) fill_wire(wire.segments()[i], frame_estimates[i]);
+    for (std::size_t i = 0; i < frame_estimates.size(); ++i)
+      fill_wire(wire.segments()[i], frame_estimates[i]);
     wire.stamp_ns(actor.bank.frame_stamp_ns());
     wire.frame(wire.frame() + 1);
     if (!skeleton_writer_->write(&wire)) ++publish_failures_;
@@ -583,12 +618,14 @@ void Daemon::publish_status(double period_s) {
                           static_cast<std::uint64_t>(batch_rejected.total_count));
   status.overloaded_turns(overloaded_turns_);
   status.segment_readers(matched_readers(*segment_writer_));
+  status.segment_batch_readers(matched_readers(*segment_batch_writer_));
   status.skeleton_readers(matched_readers(*skeleton_writer_));
   for (const Actor& actor : actors_) {
     mocap::ActorStatus wire;
     wire.actor(actor.name);
     wire.calibration(to_wire(calibration_phase(actor)));
-    const bool calibrating = actor.calibrator.active() || actor.calibrator.phase() == CalibrationPhase::kFailed;
+    const bool calibrating =
+        actor.calibrator.active() || actor.calibrator.phase() == CalibrationPhase::kFailed;
     wire.calibration_message(calibrating ? actor.calibrator.message() : actor.calibration_message);
     status.actors().push_back(wire);
   }
@@ -601,12 +638,12 @@ void Daemon::publish_status(double period_s) {
     const FilterBank& bank = actor.bank;
     for (std::size_t i = 0; i < bank.size(); ++i) {
       const auto accepted_now = bank.ingest(i).counters().accepted;
-      const double rate = period_s > 0.0
-                              ? static_cast<double>(accepted_now - actor.accepted_at_last_status[i]) / period_s
-                              : 0.0;
+      const double rate =
+          period_s > 0.0 ? static_cast<double>(accepted_now - actor.accepted_at_last_status[i]) / period_s
+                         : 0.0;
       actor.accepted_at_last_status[i] = accepted_now;
-      status.sensors().push_back(to_wire(bank.segment(i), actor.name, bank.ingest(i), bank.diagnostics(i), rate,
-                                         bank.stale(i, now), bank.calibrated(i)));
+      status.sensors().push_back(to_wire(bank.segment(i), actor.name, bank.ingest(i), bank.diagnostics(i),
+                                         rate, bank.stale(i, now), bank.calibrated(i)));
     }
   }
   if (!status_writer_->write(&status)) ++publish_failures_;

@@ -73,6 +73,8 @@ class Daemon {
   /// `force`); feeds the calibrations that run with their frame's instant. Returns true if the state of a
   /// calibration changed.
   bool publish_skeletons(std::int64_t now_ns, bool force);
+  /// Publishes each actor's SegmentBatch of the segments that changed since the last one, if any did.
+  void publish_segment_batches();
   void publish_status(double period_s);
   /// take()s and acts on every command addressed to this server; returns true if any was.
   bool handle_commands();
@@ -105,6 +107,11 @@ class Daemon {
     std::vector<std::pair<std::uint64_t, Health>> last_skeleton;
     std::vector<mocap::SegmentState> segment_wire;
     mocap::SkeletonFrame skeleton_wire;
+    /// The segments whose estimate changed in this ingest turn, in the order they did, for its batch.
+    std::vector<std::size_t> changed;
+    std::vector<bool> in_changed;
+    mocap::SegmentBatch batch_wire;
+    bool segment_per_sample;
   };
 
   /// "actor 'NAME': " in a daemon of several actors, before what a line or a result says of one; empty
@@ -139,11 +146,13 @@ class Daemon {
   bool recording_ = false;
   std::string take_;
   MatchedReadersLog segment_matches_{dds::kSegmentTopic};  // outlive participant_'s writers
+  MatchedReadersLog segment_batch_matches_{dds::kSegmentBatchTopic};
   MatchedReadersLog skeleton_matches_{dds::kSkeletonTopic};
   dds::Participant participant_;
   eprosima::fastdds::dds::DataReader* imu_reader_;
   eprosima::fastdds::dds::DataReader* imu_batch_reader_;
   eprosima::fastdds::dds::DataWriter* segment_writer_;
+  eprosima::fastdds::dds::DataWriter* segment_batch_writer_;
   eprosima::fastdds::dds::DataWriter* skeleton_writer_;
   eprosima::fastdds::dds::DataWriter* status_writer_;
   eprosima::fastdds::dds::DataReader* command_reader_;

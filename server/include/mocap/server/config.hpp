@@ -35,6 +35,9 @@ struct SkeletonConfig {
   std::string name = "actor";
   std::vector<SegmentConfig> segments;  ///< parents come before their children
   bool floor = false;                   ///< shift frames vertically so the lowest bone point is at z = 0
+  /// Each accepted sample's estimate on mocap/v2/segment; false (large deployments): the actor's estimates
+  /// go out once per ingest turn on mocap/v2/segments and in its frames only.
+  bool segment_per_sample = true;
 };
 
 /// A segment whose joint to its parent bends one way about one axis (a knee, an elbow); the calibration
@@ -77,6 +80,8 @@ struct TopicsConfig {
   /// (docs/performance.md).
   dds::QosSpec imu{.depth = 8};
   dds::QosSpec segment{};
+  /// mocap/v2/segments: one SegmentBatch per actor and ingest turn.
+  dds::QosSpec segments{};
   dds::QosSpec skeleton{.reliability = dds::Reliability::kReliable,
                         .durability = dds::Durability::kTransientLocal};
   dds::QosSpec status{.reliability = dds::Reliability::kReliable,

@@ -88,8 +88,8 @@ class FilterBank {
   [[nodiscard]] bool all_calibrated() const;
 
   /// Takes what a configuration reload may change (config_reload.hpp) from `config`, which has this
-  /// bank's actor and segments: ingest limits, stale_after_s, and each segment's filter parameters. A segment whose
-  /// parameters changed gets a new filter, which initialises from its next sample; the others keep
+  /// bank's actor and segments: ingest limits, stale_after_s, and each segment's filter parameters. A segment
+  /// whose parameters changed gets a new filter, which initialises from its next sample; the others keep
   /// theirs. Returns the names of the segments restarted.
   std::vector<std::string> reconfigure(const ServerConfig& config);
 
