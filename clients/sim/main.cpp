@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// mocap-sim: a simulated actor wearing one IMU per segment of the YAML's skeleton, published on mocap/imu
-// or, with --batch, as one ImuBatch per tick on mocap/imu_batch (body_motion.hpp, imu_simulator.hpp), with
-// the ground truth optionally written to CSV.
+// mocap-sim: a simulated actor wearing one IMU per segment of the YAML's skeleton, published as a suit's hub
+// does, one ImuBatch per tick on mocap/imu_batch, or with --per-sample on mocap/imu (body_motion.hpp,
+// imu_simulator.hpp), with the ground truth optionally written to CSV.
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "mocap-sim: a simulated actor (calibration pose, walking in place, arm raises, squats, a turn; a "
       "one-minute loop) wearing one IMU per segment of the configuration's skeleton, published on "
-      "mocap/imu (or, with --batch, mocap/imu_batch)."};
+      "mocap/imu_batch as a suit's hub does (or, with --per-sample, mocap/imu)."};
   program::add_conventions(app, "mocap-sim",
                            "Exits 0 after --duration or SIGINT/SIGTERM/SIGHUP, 4 when no reader matched "
                            "within --timeout, 5 when writes kept failing (the readers do not keep up).");
@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
   std::string stop_sensor;
   std::string actor_name;
   double stop_after_s = 0.0;
-  bool batch = false;
+  bool per_sample = false;
   app.add_option("--rate", sim.rate_hz, "samples per second per sensor")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 2000.0));
@@ -129,9 +129,9 @@ int main(int argc, char** argv) {
   app.add_option(
       "--actor", actor_name,
       "the configuration's actor to simulate (needed when it has several; one mocap-sim per actor)");
-  app.add_flag("--batch", batch,
-               "publish one ImuBatch per tick with every sensor's sample (hub mocap-sim) on "
-               "mocap/imu_batch instead of one ImuSample per message on mocap/imu");
+  app.add_flag("--per-sample", per_sample,
+               "publish one ImuSample per message on mocap/imu instead of one ImuBatch per tick with every "
+               "sensor's sample (hub: the actor's name) on mocap/imu_batch");
   if (const auto rc = program::parse_command_line(app, argc, argv)) return *rc;
   if (no_noise) sim.noise = mc::ImuNoise::none();
 
@@ -187,7 +187,7 @@ int main(int argc, char** argv) {
     // A tick's samples fill one batch (a batch holds BATCH_LENGTH: more sensors take more than one).
     // The hub is the actor (a suit's hub): two mocap-sims never write the same ImuBatch instance.
     mc::ImuPublisher publisher(participant, config.topics.imu, actor->skeleton.name,
-                               batch ? std::size_t{mocap::BATCH_LENGTH} : 0);
+                               per_sample ? 0 : std::size_t{mocap::BATCH_LENGTH});
     auto& writer = publisher.writer();
     const auto timeout = std::chrono::milliseconds(static_cast<std::int64_t>(timeout_s * 1000));
     if (wait_readers > 0 && !mocap::dds::wait_for_readers(writer, wait_readers, timeout)) {

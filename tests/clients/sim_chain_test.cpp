@@ -177,10 +177,11 @@ void expect_chain_follows_truth(const std::vector<std::string>& sim_options) {
   if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
 }
 
-TEST(SimulatedActor, ChainSimToDaemonFollowsTheTruth) { expect_chain_follows_truth({}); }
+// mocap-sim's default: one ImuBatch per tick on mocap/imu_batch, as a suit's hub sends.
+TEST(SimulatedActor, ChainSimInBatchesToDaemonFollowsTheTruth) { expect_chain_follows_truth({}); }
 
-// One ImuBatch per tick on mocap/imu_batch: the same samples, the same result.
-TEST(SimulatedActor, ChainSimInBatchesToDaemonFollowsTheTruth) { expect_chain_follows_truth({"--batch"}); }
+// One ImuSample per message on mocap/imu: the same samples, the same result.
+TEST(SimulatedActor, ChainSimPerSampleToDaemonFollowsTheTruth) { expect_chain_follows_truth({"--per-sample"}); }
 
 }  // namespace
 }  // namespace mocap::test
