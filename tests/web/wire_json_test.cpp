@@ -148,6 +148,52 @@ TEST(WireJson, MalformedCommandsAreRefusedWithAReason) {
   }
 }
 
+// Issue 15: the page addresses one actor, or every actor with no actor (absent, null or empty).
+TEST(WireJson, ACommandAddressesAnActorOrEveryActor) {
+  std::string error;
+  auto c = parse_command(R"({"type":"command","command":"reset_heading","actor":"actor2"})", error);
+  ASSERT_TRUE(c) << error;
+  EXPECT_EQ(c->kind, mocap::COMMAND_RESET_HEADING);
+  EXPECT_EQ(c->actor, "actor2");
+  c = parse_command(R"({"type":"command","command":"calibrate","argument":"npose","actor":"Ärger 2"})",
+                    error);
+  ASSERT_TRUE(c) << error;
+  EXPECT_EQ(c->argument, "npose");
+  EXPECT_EQ(c->actor, "Ärger 2") << "any name mocapd could have; it refuses one it does not have";
+  const std::string longest(mocap::NAME_LENGTH - 1, 'a');
+  c = parse_command(R"({"type":"command","command":"calibrate","actor":")" + longest + "\"}", error);
+  ASSERT_TRUE(c) << error;
+  EXPECT_EQ(c->actor, longest);
+  for (const char* every : {R"({"type":"command","command":"calibrate"})",
+                            R"({"type":"command","command":"calibrate","actor":null})",
+                            R"({"type":"command","command":"calibrate","actor":""})"}) {
+    c = parse_command(every, error);
+    ASSERT_TRUE(c) << every << " -> " << error;
+    EXPECT_EQ(c->actor, "") << every;
+  }
+}
+
+TEST(WireJson, AnActorThatIsNoNameIsRefusedWithAReason) {
+  const std::string too_long(mocap::NAME_LENGTH, 'a');
+  const std::pair<std::string, const char*> cases[] = {
+      {R"({"type":"command","command":"calibrate","actor":")" + too_long + "\"}", "longer than 63 bytes"},
+      {R"({"type":"command","command":"calibrate","actor":"a\u001b[31m"})", "control character"},
+      {R"({"type":"command","command":"calibrate","actor":"a\nb"})", "control character"},
+      {"{\"type\":\"command\",\"command\":\"calibrate\",\"actor\":\"\xff\"}", "JSON"},
+      {R"({"type":"command","command":"calibrate","actor":3})", "actor must be a string"},
+      {R"({"type":"command","command":"calibrate","actor":["actor1"]})", "actor must be a string"},
+      {R"({"type":"command","command":"calibrate","actor":{"actor":"actor1"}})", "actor must be a string"},
+  };
+  for (const auto& [text, reason] : cases) {
+    std::string error;
+    std::optional<CommandRequest> request;
+    EXPECT_NO_THROW(request = parse_command(text, error)) << text;
+    EXPECT_FALSE(request) << text;
+    EXPECT_NE(error.find(reason), std::string::npos) << text << " -> " << error;
+    EXPECT_EQ(error.find('\x1b'), std::string::npos) << "the reason quotes the name escaped: " << error;
+  }
+}
+
 // Issue 12: a field of the wrong JSON type threw nlohmann's type_error out of the I/O thread.
 TEST(WireJson, FieldsOfTheWrongTypeAreRefusedNotThrown) {
   const std::pair<const char*, const char*> cases[] = {

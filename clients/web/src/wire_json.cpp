@@ -112,7 +112,8 @@ json status_json(const mocap::ServerStatus& status) {
                       {"calibration", mocap::server::to_string(a.calibration())},
                       {"calibration_message", text(a.calibration_message())}});
   }
-  // The page shows one actor: the first one's calibration at the top level.
+  // The first actor's calibration at the top level too, as before several actors: what a page or script of
+  // one actor reads.
   const json first = actors.empty() ? json{{"calibration", "none"}, {"calibration_message", ""}} : actors[0];
   return {{"type", "status"},
           {"server", text(status.server())},
@@ -173,6 +174,22 @@ std::optional<CommandRequest> parse_command(const std::string& text, std::string
       return std::nullopt;
     }
     if (request.kind == mocap::COMMAND_CALIBRATE_POSE) request.argument = argument->get<std::string>();
+  }
+  // Any name the daemon could have (mocapd answers one it does not have with "rejected: no actor ...").
+  const auto actor = message.find("actor");
+  if (actor != message.end() && !actor->is_null()) {
+    if (!actor->is_string()) {
+      error = "actor must be a string: an actor's name, or empty for every actor";
+      return std::nullopt;
+    }
+    const auto& actor_name = actor->get_ref<const std::string&>();
+    if (!actor_name.empty()) {
+      if (const auto problem = mocap::server::name_problem(actor_name, mocap::server::kNameLength)) {
+        error = "actor '" + mocap::server::escaped(actor_name, mocap::server::kNameLength) + "': " + *problem;
+        return std::nullopt;
+      }
+    }
+    request.actor = actor_name;
   }
   return request;
 }

@@ -31,10 +31,12 @@ namespace mocap::web {
 /// {"type":"command_error","message":reason}: the reply to a browser message that was refused.
 [[nodiscard]] std::string command_error(std::string_view reason);
 
-/// A command the page asked for: {"type":"command","command":"calibrate"|"reset_heading","argument":"npose"}.
+/// A command the page asked for: {"type":"command","command":"calibrate"|"reset_heading","argument":"npose",
+/// "actor":"actor1"}.
 struct CommandRequest {
   mocap::CommandKind kind = mocap::COMMAND_CALIBRATE_POSE;
   std::string argument;  ///< calibrate: a pose name ("npose", "tpose"; empty: the daemon's configured pose)
+  std::string actor;     ///< the actor addressed (Command.actor): a valid name, or empty for every actor
 };
 /// The request in `text`, or nullopt with `error` saying what is wrong with it. Never throws: `text` is
 /// whatever a browser sent.
