@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // mocap-web: a live 3D view of mocapd's skeleton in the browser. Subscribes to mocap/skeleton and
 // mocap/status, serves the page (web_server.hpp) and streams both to it over a WebSocket, at most
-// --max-rate frames per second; the page's calibrate and reset-heading buttons publish mocap/command. Who
+// --max-rate frames per second of each actor; the page's calibrate and reset-heading buttons publish
+// mocap/command, for the actor chosen on the page or every actor. Who
 // may connect: access.hpp (Host allow-list, Origin, token); what a browser may send: web_server.hpp.
 #include <arpa/inet.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -10,10 +11,13 @@
 #include <chrono>
 #include <cstdio>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <random>
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "CommandPubSubTypes.h"
@@ -49,10 +53,14 @@ class Bridge {
         hello_(std::move(hello)),
         next_id_(std::random_device{}() & 0xffffff) {}
 
-  /// The latest messages of each kind, which a browser gets as soon as it connects.
+  /// The latest messages of each kind (a frame per actor), which a browser gets as soon as it connects.
   void remember(const std::string& type, std::string text) {
     const std::scoped_lock lock(mutex_);
-    (type == "frame" ? frame_ : type == "status" ? status_ : link_) = std::move(text);
+    (type == "status" ? status_ : link_) = std::move(text);
+  }
+  void remember_frame(const std::string& actor, std::string text) {
+    const std::scoped_lock lock(mutex_);
+    frames_[actor] = std::move(text);
   }
   /// The daemon commands go to: the latest status's server, unless that name is not a valid one (no mocapd
   /// has it: its configuration is checked), which is then named in the refusal instead.
@@ -65,9 +73,10 @@ class Bridge {
   [[nodiscard]] std::vector<std::string> welcome() const {
     const std::scoped_lock lock(mutex_);
     std::vector<std::string> out{hello_};
-    for (const auto* text : {&status_, &link_, &frame_}) {
+    for (const auto* text : {&status_, &link_}) {
       if (!text->empty()) out.push_back(*text);
     }
+    for (const auto& [actor, text] : frames_) out.push_back(text);
     return out;
   }
 
@@ -99,13 +108,18 @@ class Bridge {
     }
     command.kind(request->kind);
     command.argument(request->argument);
+    command.actor(request->actor);
     if (!command_writer_.write(&command)) return mocap::web::command_error("writing mocap/command failed");
-    spdlog::info("command {} {}{} sent to {}", command.id(), mocap::web::command_name(request->kind),
-                 request->argument.empty() ? "" : " " + request->argument, shown_server);
+    // Shown like every name from the network (parse_command() checked that it is one).
+    const std::string shown_actor = mocap::server::escaped(request->actor, mocap::server::kNameLength);
+    spdlog::info("command {} {}{} sent to {}, {}", command.id(), mocap::web::command_name(request->kind),
+                 request->argument.empty() ? "" : " " + request->argument, shown_server,
+                 shown_actor.empty() ? "every actor" : "actor " + shown_actor);
     return mocap::web::message_text({{"type", "command_sent"},
                                      {"id", command.id()},
                                      {"command", mocap::web::command_name(request->kind)},
                                      {"argument", request->argument},
+                                     {"actor", shown_actor},
                                      {"server", shown_server}});
   }
 
@@ -113,7 +127,8 @@ class Bridge {
   fdds::DataWriter& command_writer_;
   mutable std::mutex mutex_;
   std::string hello_;
-  std::string frame_, status_, link_;
+  std::string status_, link_;
+  std::map<std::string, std::string> frames_;  // actor → its latest frame message
   std::string server_;        // as on the wire, to address the daemon (if server_problem_ is nullopt)
   std::string shown_server_;  // escaped, to show
   std::optional<std::string> server_problem_;
@@ -172,7 +187,8 @@ int main(int argc, char** argv) {
   app.add_option("--max-clients", max_clients, "browsers connected at once; one more gets HTTP 503")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
-  app.add_option("--max-rate", max_rate_hz, "skeleton frames per second to the browsers, at most")
+  app.add_option("--max-rate", max_rate_hz,
+                 "skeleton frames per second of each actor to the browsers, at most")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 1000.0));
   app.add_option("--root", root, "directory of the page (made by the build)")
@@ -259,14 +275,17 @@ int main(int argc, char** argv) {
         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / max_rate_hz));
     auto next_frame_at = Clock::now();
     auto next_link_at = Clock::now();
-    mocap::SkeletonFrame latest;
-    bool frame_pending = false;
+    // Each actor's newest frame not yet sent, so that --max-rate holds per actor and no actor's frames
+    // crowd out another's. Bounded: a stray writer of made-up actors cannot grow it past ACTORS_LENGTH.
+    std::map<std::string, mocap::SkeletonFrame> pending_frames;
+    std::set<std::string> actors_shown;
+    bool too_many_actors_logged = false;
     std::uint64_t frames_in = 0;
     std::uint64_t frames_out = 0;
     while (!program::stop_requested()) {
       auto now = Clock::now();
       auto wait = std::chrono::milliseconds(50);
-      if (frame_pending) {
+      if (!pending_frames.empty()) {
         wait =
             std::min(wait, std::chrono::ceil<std::chrono::milliseconds>(std::max(next_frame_at - now, {})));
       }
@@ -275,9 +294,18 @@ int main(int argc, char** argv) {
                    eprosima::fastrtps::Duration_t(0, static_cast<std::uint32_t>(wait.count() * 1'000'000)));
       mocap::dds::take_available<mocap::SkeletonFrame>(
           *skeleton_reader, [&](const mocap::SkeletonFrame& frame, const auto& /*info*/) {
-            latest = frame;
-            frame_pending = true;
             ++frames_in;
+            const std::string actor(mocap::server::view(frame.actor()));
+            if (!actors_shown.contains(actor) && actors_shown.size() >= mocap::ACTORS_LENGTH) {
+              if (!std::exchange(too_many_actors_logged, true)) {
+                spdlog::warn(
+                    "frames of more than {} actors: those of actor '{}' and any further one are not shown",
+                    mocap::ACTORS_LENGTH, mocap::server::escaped(actor, mocap::server::kNameLength));
+              }
+              return;
+            }
+            actors_shown.insert(actor);
+            pending_frames.insert_or_assign(actor, frame);
           });
       mocap::dds::take_available<mocap::ServerStatus>(
           *status_reader, [&](const mocap::ServerStatus& status, const auto& /*info*/) {
@@ -288,12 +316,14 @@ int main(int argc, char** argv) {
             web->broadcast(std::move(text));
           });
       now = Clock::now();
-      if (frame_pending && now >= next_frame_at) {
-        auto text = mocap::web::message_text(mocap::web::frame_json(latest, frames_in));
-        bridge.remember("frame", text);
-        web->broadcast(std::move(text));
-        frame_pending = false;
-        ++frames_out;
+      if (!pending_frames.empty() && now >= next_frame_at) {
+        for (const auto& [actor, frame] : pending_frames) {
+          auto text = mocap::web::message_text(mocap::web::frame_json(frame, frames_in));
+          bridge.remember_frame(actor, text);
+          web->broadcast(std::move(text));
+          ++frames_out;
+        }
+        pending_frames.clear();
         // Keep the average at --max-rate even though frames arrive at the daemon's own pace.
         next_frame_at = std::max(next_frame_at + period, now - period);
       }
