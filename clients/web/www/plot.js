@@ -7,19 +7,24 @@ export class JointPlot {
   constructor(canvas, legend) {
     this.canvas = canvas;
     this.legend = legend;
-    this.samples = []; // { t (s, page clock), angles: { segment: [roll, pitch, yaw] (rad) } }
+    this.samples = []; // { t (s, page clock), angles: { line: [roll, pitch, yaw] (rad) } }
   }
 
-  /** Records a frame's joint angles at page time t (s). */
-  push(t, frame) {
-    const angles = Object.create(null); // segment names come from the network: "__proto__" is just a name
-    for (const s of frame.segments) angles[s.segment] = s.joint_euler;
+  /**
+   * Records joint angles at page time t (s): `angles` maps a line's key to [roll, pitch, yaw] (rad), made
+   * with Object.create(null) (its keys hold names from the network: "__proto__" is just a name). One
+   * actor's frame: the other actors' lines are not in it.
+   */
+  push(t, angles) {
     this.samples.push({ t, angles });
     while (this.samples.length && this.samples[0].t < t - KEEP_S) this.samples.shift();
   }
 
-  /** Draws `component` (0 roll, 1 pitch, 2 yaw) of each segment in `names` over the last `windowS` s. */
-  draw(names, component, windowS, now) {
+  /**
+   * Draws `component` (0 roll, 1 pitch, 2 yaw) of each line in `names` over the last `windowS` s, named in
+   * the legend by `labelOf(name)`.
+   */
+  draw(names, component, windowS, now, labelOf) {
     const c = this.canvas;
     const w = (c.width = c.clientWidth * devicePixelRatio);
     const h = (c.height = c.clientHeight * devicePixelRatio);
@@ -62,7 +67,8 @@ export class JointPlot {
       let pen = false;
       for (const s of visible) {
         const a = s.angles[n];
-        if (!a || !Number.isFinite(a[component])) {
+        if (!a) continue; // another actor's frame
+        if (!Number.isFinite(a[component])) {
           pen = false;
           continue;
         }
@@ -78,7 +84,7 @@ export class JointPlot {
       ...names.map((n, i) => {
         const span = document.createElement('span');
         span.style.color = PALETTE[i % PALETTE.length];
-        span.textContent = n;
+        span.textContent = labelOf(n);
         return span;
       }));
   }

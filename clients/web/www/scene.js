@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The 3D view: one bone per segment from its origin (proximal joint) to its distal end, both from the
 // daemon's forward kinematics in the skeleton frame (z up, metres), with the segment's axes at its origin
-// and a colour for its sensor's state.
+// and a colour for its sensor's state. Every actor of the daemon where the skeleton frame puts it; with
+// several, each actor's joints in its own colour.
 // No import map (mocap-web's Content-Security-Policy allows no inline script): the served copies by path.
 import * as THREE from './vendor/three/three.module.js';
 import { OrbitControls } from './vendor/three/addons/controls/OrbitControls.js';
@@ -13,6 +14,10 @@ const COLOURS = {
   rejecting: 0xffa726,
 };
 const Y_AXIS = new THREE.Vector3(0, 1, 0);
+// Actors whose roots are this close when first seen stand in one another (each daemon actor's root has
+// its own offset in its configuration, often the same): the later one is drawn ACTOR_SPACING_M beside.
+const OVERLAP_M = 0.5;
+const ACTOR_SPACING_M = 1.0;
 
 export class SkeletonScene {
   /** Throws when the browser has no WebGL. */
@@ -43,8 +48,7 @@ export class SkeletonScene {
 
     this.boneGeometry = new THREE.CylinderGeometry(0.018, 0.018, 1, 12); // along y, height 1: scaled per bone
     this.jointGeometry = new THREE.SphereGeometry(0.028, 16, 12);
-    this.bones = new Map(); // segment → { bone, joint, axes, material }
-    this.layoutFallback = false;
+    this.actors = new Map(); // actor → { index, root (as sent), shift (added to draw it), segments: Map segment → { bone, joint, axes, material, jointMaterial } }
 
     new ResizeObserver(() => this.resize()).observe(container);
     this.resize();
@@ -64,34 +68,67 @@ export class SkeletonScene {
     this.camera.updateProjectionMatrix();
   }
 
-  bonesFor(name) {
-    let b = this.bones.get(name);
+  actorFor(name) {
+    let a = this.actors.get(name);
+    if (!a) {
+      a = { index: this.actors.size, root: null, shift: new THREE.Vector3(), segments: new Map() };
+      this.actors.set(name, a);
+    }
+    return a;
+  }
+
+  /**
+   * Where `actor`, first seen with its root at `root`, is drawn: as sent, or beside actors it stands in.
+   * The view then turns to the middle of every actor's root, as far as they reach on the floor.
+   */
+  place(actor, root) {
+    actor.root = root.clone();
+    const placed = [...this.actors.values()].filter((a) => a.root);
+    if (placed.some((a) => a !== actor && a.root.distanceTo(root) < OVERLAP_M)) {
+      actor.shift.set(0, -ACTOR_SPACING_M * actor.index, 0);
+    }
+    const middle = new THREE.Vector3();
+    for (const a of placed) middle.add(a.root.clone().add(a.shift));
+    middle.divideScalar(placed.length);
+    const move = new THREE.Vector3(middle.x - this.controls.target.x, middle.y - this.controls.target.y, 0);
+    this.controls.target.add(move);
+    this.camera.position.add(move);
+  }
+
+  bonesFor(actor, name) {
+    let b = actor.segments.get(name);
     if (b) return b;
     const material = new THREE.MeshStandardMaterial({ color: COLOURS.initialising, roughness: 0.6 });
+    const jointMaterial = new THREE.MeshStandardMaterial({ color: COLOURS.initialising, roughness: 0.6 });
     b = {
       material,
+      jointMaterial,
       bone: new THREE.Mesh(this.boneGeometry, material),
-      joint: new THREE.Mesh(this.jointGeometry, material),
+      joint: new THREE.Mesh(this.jointGeometry, jointMaterial),
       axes: new THREE.AxesHelper(0.12),
     };
     this.scene.add(b.bone, b.joint, b.axes);
-    this.bones.set(name, b);
+    actor.segments.set(name, b);
     return b;
   }
 
   /**
-   * Shows one frame. `look(segment)` gives the state to colour it by: ok, initialising, stale, rejecting.
+   * Shows one actor's frame. `look(segment)` gives the state to colour it by: ok, initialising, stale,
+   * rejecting; `actorColour` (a CSS colour, or null) colours its joints, else they take the bone's colour.
    * Returns true when the frame has positions (false: mocapd sends no forward kinematics, so the axes are
-   * laid out in a row instead).
+   * laid out in a row instead, a row per actor).
    */
-  update(frame, look) {
+  update(frame, look, actorColour = null) {
     const segments = frame.segments;
+    const actor = this.actorFor(frame.actor);
     const hasPositions = segments.some(
       (s) => s.position.some((v) => v !== 0) || s.end.some((v) => v !== 0));
+    if (hasPositions && !actor.root) this.place(actor, new THREE.Vector3(...segments[0].position));
     segments.forEach((s, i) => {
-      const b = this.bonesFor(s.segment);
-      const p = hasPositions ? new THREE.Vector3(...s.position) : new THREE.Vector3(0, (i - segments.length / 2) * 0.22, 1);
-      const e = new THREE.Vector3(...s.end);
+      const b = this.bonesFor(actor, s.segment);
+      const p = hasPositions ? new THREE.Vector3(...s.position).add(actor.shift)
+        : new THREE.Vector3(0, (i - segments.length / 2) * 0.22, 1 + 0.3 * actor.index);
+      const e = new THREE.Vector3(...s.end).add(actor.shift);
       const dir = e.clone().sub(p);
       const length = dir.length();
       b.bone.visible = hasPositions && length > 1e-6;
@@ -106,9 +143,25 @@ export class SkeletonScene {
       b.axes.quaternion.set(x, y, z, w).normalize();
       const colour = COLOURS[look(s)] ?? COLOURS.initialising;
       b.material.color.setHex(colour);
+      if (actorColour) b.jointMaterial.color.set(actorColour);
+      else b.jointMaterial.color.setHex(colour);
       const stale = look(s) === 'stale';
       b.joint.scale.setScalar(stale ? 1.8 : 1);
     });
     return hasPositions;
+  }
+
+  /** What is drawn of each actor: visible bones, where its root is drawn, how far it was moved, joints' colour. */
+  drawn() {
+    return [...this.actors].map(([name, a]) => {
+      const first = a.segments.values().next().value;
+      return {
+        actor: name,
+        bones: [...a.segments.values()].filter((b) => b.bone.visible).length,
+        root: first ? first.joint.position.toArray() : null,
+        shift: a.shift.toArray(),
+        jointColour: first ? `#${first.jointMaterial.color.getHexString()}` : null,
+      };
+    });
   }
 }
