@@ -1,6 +1,6 @@
 # Label "dds": mocap-web over HTTP/WebSocket (http_test.mjs; who may connect: access_test.mjs; a hostile
-# status: hostile_status_test.mjs) and in Debian's Chromium driven by playwright-core (viewer_test.mjs),
-# with real mocapd and mocap-sim processes. playwright-core comes from
+# status: hostile_status_test.mjs) and in Debian's Chromium driven by playwright-core (viewer_test.mjs; a
+# daemon of two actors: actors_test.mjs), with real mocapd and mocap-sim processes. playwright-core comes from
 # the npm registry at build time (npm ci of the committed lock into the build tree); it never downloads a
 # browser. Output: build-dir/tests/web/out/viewer (logs, mocap-web.png) and out/http.
 find_program(MOCAP_NODE node)
@@ -25,17 +25,20 @@ set(test_env
   MOCAP_WEB_HOSTILE_STATUS=$<TARGET_FILE:mocap_web_hostile_status>
   MOCAP_WEB_PAGE_INDEX=${MOCAP_WEB_PAGE_DIR}/index.html
   MOCAP_CONFIG=${PROJECT_SOURCE_DIR}/config/full_body.yaml
+  MOCAP_CONFIG_DIR=${PROJECT_SOURCE_DIR}/config
   MOCAP_WEB_NODE_MODULES=${npm_dir}/node_modules
   CHROMIUM=${MOCAP_CHROMIUM}
   MOCAP_WEB_TEST_OUT=${out})
 add_test(NAME WebServer.Http COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/http_test.mjs)
 add_test(NAME WebViewer.Browser COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.mjs)
+add_test(NAME WebViewer.Actors COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/actors_test.mjs)
 add_test(NAME WebServer.Access COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/access_test.mjs)
 add_test(NAME WebServer.HostileStatus COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/hostile_status_test.mjs)
 set_tests_properties(WebServer.Http PROPERTIES LABELS dds TIMEOUT 60 ENVIRONMENT "${test_env}")
 set_tests_properties(WebServer.Access WebServer.HostileStatus PROPERTIES LABELS dds TIMEOUT 60
                      ENVIRONMENT "${test_env}")
 set_tests_properties(WebViewer.Browser PROPERTIES LABELS dds TIMEOUT 150 ENVIRONMENT "${test_env}")
+set_tests_properties(WebViewer.Actors PROPERTIES LABELS dds TIMEOUT 90 ENVIRONMENT "${test_env}")
 
 # The JSON contract with the page, without DDS traffic or a browser.
 mocap_add_test(mocap_web_json_tests clients SOURCES wire_json_test.cpp LIBS mocap_web_json)
