@@ -6,7 +6,8 @@
 // table has a group of rows per actor under its name, that each actor has its calibration badge, that
 // Reset heading for the actor chosen in the selector reaches mocapd as Command.actor (only that actor's
 // calibration file is written), and that a command for an actor the daemon does not have, or for a name
-// that is no name, comes back refused and the page says so. Saves mocap-web-actors.png.
+// that is no name, comes back refused and the page says so, and that "all actors" addresses each one. Saves
+// mocap-web-actors.png.
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -156,6 +157,17 @@ await main(async () => {
   check(refusal.error && refusal.text.startsWith("actor '<img"), `mocap-web refuses it: "${refusal.text}"`);
   const after = await viewerState(() => ({ commands: mocapViewer.commands.length, images: document.images.length }));
   check(after.commands === sentBefore && after.images === 0, 'no command was sent and the markup stayed text');
+
+  // "all actors": the command goes with an empty actor, and mocapd turns each of them.
+  await until(() => viewerState(() => document.getElementById('command-actor').options.length === 3), 5000,
+    'the next status to redraw the selector without the made-up actors');
+  await page.selectOption('#command-actor', '');
+  const sentSoFar = await viewerState(() => mocapViewer.commands.length);
+  await page.click('#reset-heading');
+  const every = await until(() => viewerState((n) => mocapViewer.commands.slice(n).find((c) => c.result !== null), sentSoFar),
+    10000, 'the daemon to answer reset heading of every actor');
+  check(every.actor === '' && every.result === 'done', `reset heading of all actors (command ${every.id}, actor "${every.actor}"): ${every.result}`);
+  check(fs.existsSync(calibrationFile('actor1')), 'now actor1\'s calibration file is written too');
 
   check(pageErrors.length === 0, `no errors in the page (${pageErrors.join('; ')})`);
   await context.close();
