@@ -192,7 +192,6 @@ function onFrame(f) {
   state.lastFrame = f;
   state.lastFrames[f.actor] = f;
   state.lastFrameAt = t;
-  const colour = actorColour(f.actor);
   for (const s of f.segments) {
     const key = rowKey(f.actor, s.segment);
     const row = state.segments[key] ?? (state.segments[key] = { rejectedAt: -1e9 });
@@ -206,11 +205,12 @@ function onFrame(f) {
     sensor.rejecting = t - row.rejectedAt < REJECTING_S;
   }
   if (scene) {
-    state.hasPositions = scene.update(f, look, severalActors() ? colour : null);
+    state.hasPositions = scene.update(f, look,
+      { index: actorIndex(f.actor), jointColour: severalActors() ? actorColour(f.actor) : null });
     const moved = scene.drawn().filter((a) => a.shift.some((v) => v !== 0)).map((a) => a.actor);
     $('scene-note').textContent = !state.hasPositions && f.segments.length
       ? 'mocapd sends no positions (no forward kinematics): segment axes shown in a row'
-      : moved.length ? `drawn ${moved.length === 1 ? 'beside the others' : 'side by side'}, as they stand in one another in the skeleton frame: ${moved.join(', ')}` : '';
+      : moved.length ? `moved aside, as in the skeleton frame they stand where another actor stands: ${moved.join(', ')}` : '';
   }
   if (plotDefaultsFrom === null && FIRST_PLOTTED.some((n) => f.segments.some((s) => s.segment === n))) {
     plotDefaultsFrom = f.actor;

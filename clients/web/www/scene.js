@@ -15,7 +15,8 @@ const COLOURS = {
 };
 const Y_AXIS = new THREE.Vector3(0, 1, 0);
 // Actors whose roots are this close when first seen stand in one another (each daemon actor's root has
-// its own offset in its configuration, often the same): the later one is drawn ACTOR_SPACING_M beside.
+// its own offset in its configuration, often the same): the later one is drawn a multiple of
+// ACTOR_SPACING_M to the side, the first free place.
 const OVERLAP_M = 0.5;
 const ACTOR_SPACING_M = 1.0;
 
@@ -68,25 +69,27 @@ export class SkeletonScene {
     this.camera.updateProjectionMatrix();
   }
 
-  actorFor(name) {
+  actorFor(name, index) {
     let a = this.actors.get(name);
     if (!a) {
-      a = { index: this.actors.size, root: null, shift: new THREE.Vector3(), segments: new Map() };
+      a = { index, root: null, shift: new THREE.Vector3(), segments: new Map() };
       this.actors.set(name, a);
     }
     return a;
   }
 
   /**
-   * Where `actor`, first seen with its root at `root`, is drawn: as sent, or beside actors it stands in.
-   * The view then turns to the middle of every actor's root, as far as they reach on the floor.
+   * Where `actor`, first seen with its root at `root`, is drawn: as sent, or beside actors it would stand
+   * in. The view then turns to the middle of every actor's root, as far as they reach on the floor.
    */
   place(actor, root) {
+    const others = [...this.actors.values()].filter((a) => a.root).map((a) => a.root.clone().add(a.shift));
+    const aside = (k) => new THREE.Vector3(0, -ACTOR_SPACING_M * k, 0);
+    let k = 0;
+    while (others.some((p) => p.distanceTo(root.clone().add(aside(k))) < OVERLAP_M)) k += 1;
+    actor.shift.copy(aside(k));
     actor.root = root.clone();
     const placed = [...this.actors.values()].filter((a) => a.root);
-    if (placed.some((a) => a !== actor && a.root.distanceTo(root) < OVERLAP_M)) {
-      actor.shift.set(0, -ACTOR_SPACING_M * actor.index, 0);
-    }
     const middle = new THREE.Vector3();
     for (const a of placed) middle.add(a.root.clone().add(a.shift));
     middle.divideScalar(placed.length);
@@ -114,13 +117,14 @@ export class SkeletonScene {
 
   /**
    * Shows one actor's frame. `look(segment)` gives the state to colour it by: ok, initialising, stale,
-   * rejecting; `actorColour` (a CSS colour, or null) colours its joints, else they take the bone's colour.
-   * Returns true when the frame has positions (false: mocapd sends no forward kinematics, so the axes are
-   * laid out in a row instead, a row per actor).
+   * rejecting; `index` is the actor's place among the actors (the page's order, not the frames'), where it
+   * goes when it must be moved; `jointColour` (a CSS colour, or null) colours its joints, else they take the
+   * bone's colour. Returns true when the frame has positions (false: mocapd sends no forward kinematics, so
+   * the axes are laid out in a row instead, a row per actor).
    */
-  update(frame, look, actorColour = null) {
+  update(frame, look, { index = 0, jointColour = null } = {}) {
     const segments = frame.segments;
-    const actor = this.actorFor(frame.actor);
+    const actor = this.actorFor(frame.actor, index);
     const hasPositions = segments.some(
       (s) => s.position.some((v) => v !== 0) || s.end.some((v) => v !== 0));
     if (hasPositions && !actor.root) this.place(actor, new THREE.Vector3(...segments[0].position));
@@ -143,7 +147,7 @@ export class SkeletonScene {
       b.axes.quaternion.set(x, y, z, w).normalize();
       const colour = COLOURS[look(s)] ?? COLOURS.initialising;
       b.material.color.setHex(colour);
-      if (actorColour) b.jointMaterial.color.set(actorColour);
+      if (jointColour) b.jointMaterial.color.set(jointColour);
       else b.jointMaterial.color.setHex(colour);
       const stale = look(s) === 'stale';
       b.joint.scale.setScalar(stale ? 1.8 : 1);
@@ -151,9 +155,12 @@ export class SkeletonScene {
     return hasPositions;
   }
 
-  /** What is drawn of each actor: visible bones, where its root is drawn, how far it was moved, joints' colour. */
+  /**
+   * What is drawn of each actor, in the page's order: visible bones, where its root is drawn, how far it was
+   * moved, its joints' colour.
+   */
   drawn() {
-    return [...this.actors].map(([name, a]) => {
+    return [...this.actors].sort(([, a], [, b]) => a.index - b.index).map(([name, a]) => {
       const first = a.segments.values().next().value;
       return {
         actor: name,
