@@ -32,13 +32,15 @@ set(test_env
 add_test(NAME WebServer.Http COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/http_test.mjs)
 add_test(NAME WebViewer.Browser COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.mjs)
 add_test(NAME WebViewer.Actors COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/actors_test.mjs)
+# The same with actor names a page could trip over ("__proto__", HTML markup), which mocapd accepts.
+add_test(NAME WebViewer.ActorsHostileNames COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/actors_test.mjs hostile-names)
 add_test(NAME WebServer.Access COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/access_test.mjs)
 add_test(NAME WebServer.HostileStatus COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/hostile_status_test.mjs)
 set_tests_properties(WebServer.Http PROPERTIES LABELS dds TIMEOUT 60 ENVIRONMENT "${test_env}")
 set_tests_properties(WebServer.Access WebServer.HostileStatus PROPERTIES LABELS dds TIMEOUT 60
                      ENVIRONMENT "${test_env}")
 set_tests_properties(WebViewer.Browser PROPERTIES LABELS dds TIMEOUT 150 ENVIRONMENT "${test_env}")
-set_tests_properties(WebViewer.Actors PROPERTIES LABELS dds TIMEOUT 90 ENVIRONMENT "${test_env}")
+set_tests_properties(WebViewer.Actors WebViewer.ActorsHostileNames PROPERTIES LABELS dds TIMEOUT 90 ENVIRONMENT "${test_env}")
 
 # The JSON contract with the page, without DDS traffic or a browser.
 mocap_add_test(mocap_web_json_tests clients SOURCES wire_json_test.cpp LIBS mocap_web_json)

@@ -7,21 +7,30 @@
 // Reset heading for the actor chosen in the selector reaches mocapd as Command.actor (only that actor's
 // calibration file is written), and that a command for an actor the daemon does not have, or for a name
 // that is no name, comes back refused and the page says so, and that "all actors" addresses each one. Saves
-// mocap-web-actors.png.
+// mocap-web-actors.png. With the argument `hostile-names` the two actors are renamed in the copied
+// configuration to names a page could trip over but mocapd accepts ("__proto__" and HTML markup), and
+// everything above must hold for them too: they reach the page as text and key nothing with a prototype.
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { check, env, launchChromium, main, Proc, shmFilesOf, unused, until } from './support.mjs';
+import { check, env, launchChromium, main, Proc, shmFilesOf, TestFailure, unused, until } from './support.mjs';
 
 const mocapd = env('MOCAPD');
 const sim = env('MOCAP_SIM');
 const web = env('MOCAP_WEB');
 const configDir = env('MOCAP_CONFIG_DIR');
-const outDir = path.join(env('MOCAP_WEB_TEST_OUT'), 'actors'); // logs (and screenshot) of this run only
-// Fast DDS allows domains 0..232 only; 70..73 are this test's (32..39 the viewer and HTTP tests', 50..57
-// the hostile-status and access tests', 60..69 tests/deploy's).
-const domain = Number(process.env.MOCAP_WEB_TEST_DOMAIN ?? 70 + (process.pid % 4));
-const segmentsOf = { actor1: 17, actor2: 11 };
+const hostileNames = process.argv[2] === 'hostile-names';
+// The logs (and screenshot) of this run only.
+const outDir = path.join(env('MOCAP_WEB_TEST_OUT'), hostileNames ? 'actors-hostile-names' : 'actors');
+// Fast DDS allows domains 0..232 only, and the other tests take nearly all of them (1..30, 32..89 and
+// 92..231; 50..79 many at once): 90 is this test's, 91 its hostile-names run's. A partition of this run's
+// own keeps two build trees that run it at once apart.
+const domain = Number(process.env.MOCAP_WEB_TEST_DOMAIN ?? (hostileNames ? 91 : 90));
+const partition = `mocap-web-actors-${process.pid}`;
+// [name, segments] of each actor, in the configuration's order (arrays: "__proto__" is no key here either).
+const actors = [[hostileNames ? '__proto__' : 'actor1', 17], [hostileNames ? '<img src=x onerror=alert(1)>"\'&amp;' : 'actor2', 11]];
+const [first, second] = actors.map(([name]) => name);
+const noActor = 'actor3';
 
 await main(async () => {
   fs.rmSync(outDir, { recursive: true, force: true });
@@ -29,55 +38,71 @@ await main(async () => {
   const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'mocap-web-actors-'));
   // The example configuration and its actors' files, copied so that the actors' files resolve next to it.
   fs.mkdirSync(path.join(tmp, 'actors'));
-  for (const file of ['two_actors.yaml', 'actors/actor1.yaml', 'actors/actor2.yaml']) {
-    fs.copyFileSync(path.join(configDir, file), path.join(tmp, file));
-  }
+  fs.copyFileSync(path.join(configDir, 'two_actors.yaml'), path.join(tmp, 'two_actors.yaml'));
+  actors.forEach(([name], i) => {
+    const file = `actors/actor${i + 1}.yaml`;
+    const yaml = fs.readFileSync(path.join(configDir, file), 'utf8');
+    check(yaml.includes(`  name: actor${i + 1}\n`), `${file} names its actor actor${i + 1}`);
+    // JSON's string is YAML's double-quoted scalar.
+    fs.writeFileSync(path.join(tmp, file), yaml.replace(`  name: actor${i + 1}\n`, `  name: ${JSON.stringify(name)}\n`));
+  });
   // A fresh state directory: mocapd's default calibration files, <state>/mocapd/mocapd.<actor>.calibration.yaml.
   const state = path.join(tmp, 'state');
   const calibrationFile = (actor) => path.join(state, 'mocapd', `mocapd.${actor}.calibration.yaml`);
   const shmBefore = new Set(shmFilesOf(domain));
-  const dds = ['--config', path.join(tmp, 'two_actors.yaml'), '--domain', String(domain)];
+  const dds = ['--config', path.join(tmp, 'two_actors.yaml'), '--domain', String(domain), '--partition', partition];
 
   const daemon = new Proc('mocapd', mocapd, dds, { outDir, extraEnv: { XDG_STATE_HOME: state } });
   await daemon.waitFor(/running: 28 segments/, 20000);
   const viewer = new Proc('mocap-web', web, [...dds, '--port', '0'], { outDir });
   const url = (await viewer.waitFor(/mocap-web: (http:\/\/127\.0\.0\.1:\d+\/)/, 20000))[1];
-  console.log(`viewer at ${url}, DDS domain ${domain}`);
-  const sims = Object.keys(segmentsOf).map((actor) =>
-    new Proc(`mocap-sim-${actor}`, sim, [...dds, '--actor', actor, '--speed', 'realtime'], { outDir }));
+  console.log(`viewer at ${url}, DDS domain ${domain}, partition ${partition}`);
+  const sims = actors.map(([name], i) =>
+    new Proc(`mocap-sim-${i + 1}`, sim, [...dds, '--actor', name, '--speed', 'realtime'], { outDir }));
 
   const context = await launchChromium(path.join(tmp, 'chromium-profile'));
   const page = context.pages()[0] ?? (await context.newPage());
   const pageErrors = [];
   page.on('pageerror', (e) => pageErrors.push(String(e)));
   page.on('console', (m) => m.type() === 'error' && pageErrors.push(m.text()));
+  page.on('dialog', (d) => {
+    pageErrors.push(`a dialog opened: ${d.message()}`);
+    d.dismiss();
+  });
   const viewerState = (fn, arg) => page.evaluate(fn, arg);
   await page.goto(url);
 
   // Both actors' frames, each with its own segments, and both in the status.
   const counted = await until(() => viewerState((expected) => {
-    const perActor = Object.create(null);
-    for (const s of Object.values(mocapViewer.segments)) perActor[s.actor] = (perActor[s.actor] ?? 0) + 1;
-    const actors = mocapViewer.actors.map((a) => a.actor);
-    const complete = Object.entries(expected).every(([a, n]) => perActor[a] === n) && actors.length === 2;
-    return complete ? { perActor: { ...perActor }, actors } : null;
-  }, segmentsOf), 20000, 'frames of both actors, 17 and 11 segments, and a status naming both');
-  check(counted.actors.join() === 'actor1,actor2', `the status names both actors (${counted.actors.join(', ')})`);
+    const segments = Object.values(mocapViewer.segments);
+    const perActor = expected.map(([name]) => [name, segments.filter((s) => s.actor === name).length]);
+    const named = mocapViewer.actors.map((a) => a.actor);
+    const complete = expected.every(([, n], i) => perActor[i][1] === n) && named.length === 2;
+    return complete ? { perActor, named } : null;
+  }, actors), 20000, 'frames of both actors, 17 and 11 segments, and a status naming both');
+  check(counted.named[0] === first && counted.named[1] === second, `the status names both actors (${counted.named.join(', ')})`);
   check(true, `the page has every segment of each actor (${JSON.stringify(counted.perActor)})`);
 
   // The 3D view: each actor's bones, where the skeleton frame puts them (both roots at the same offset in
   // two_actors.yaml: drawn side by side), each actor's joints in a colour of its own.
-  const drawn = await until(() => viewerState((expected) => {
-    const skeletons = mocapViewer.skeletons();
-    return skeletons.length === 2 && skeletons.every((s) => s.bones === expected[s.actor]) ? skeletons : null;
-  }, segmentsOf), 10000, 'both skeletons in the 3D view with a bone per segment');
+  // Each frame draws one actor: the first frame of each may come before the page knew of the other. The
+  // page orders actors as it learnt of them, which is the status's order only if a status came first.
+  let skeletons = [];
+  const drawn = await until(async () => {
+    skeletons = await viewerState(() => mocapViewer.skeletons());
+    const ofActor = actors.map(([name, bones]) => skeletons.find((s) => s.actor === name && s.bones === bones));
+    return skeletons.length === 2 && ofActor.every(Boolean) && ofActor[0].jointColour !== ofActor[1].jointColour
+      ? ofActor : null;
+  }, 10000, 'both skeletons in the 3D view with a bone per segment, in two colours').catch((e) => {
+    throw new TestFailure(`${e.message}; drawn: ${JSON.stringify(skeletons)}`);
+  });
   const [one, two] = drawn;
-  check(one.actor === 'actor1' && two.actor === 'actor2', `the scene draws ${one.actor} (${one.bones} bones) and ${two.actor} (${two.bones} bones)`);
+  check(true, `the scene draws ${one.actor} (${one.bones} bones) and ${two.actor} (${two.bones} bones), joints in ${one.jointColour} and ${two.jointColour}`);
   const apart = Math.hypot(...one.root.map((v, i) => v - two.root[i]));
-  check(apart > 0.5, `they stand apart: roots ${apart.toFixed(2)} m from one another (${two.actor} moved by ${JSON.stringify(two.shift)})`);
-  check(one.jointColour !== two.jointColour, `each actor in its colour (${one.jointColour}, ${two.jointColour})`);
+  const moved = drawn.find((s) => s.shift.some((v) => v !== 0));
+  check(apart > 0.5 && moved, `they stand apart: roots ${apart.toFixed(2)} m from one another (${moved?.actor} moved by ${JSON.stringify(moved?.shift)})`);
   const note = await viewerState(() => document.getElementById('scene-note').textContent);
-  check(note.includes('actor2'), `the scene says which actor is drawn beside the others: "${note}"`);
+  check(note.endsWith(`: ${moved.actor}`), `the scene says which actor it moved aside: "${note}"`);
 
   // The table: a group per actor, headed by its visible name, a row per segment; a badge per actor.
   await until(() => viewerState(() => document.querySelectorAll('#segments tr[data-segment]').length === 28), 5000,
@@ -92,33 +117,35 @@ await main(async () => {
       rowsOfOthers: [...body.querySelectorAll('tr[data-segment]')].filter((tr) => tr.dataset.actor !== body.dataset.actor).length,
     };
   }));
-  check(table.length === 2 && table.every((g) => g.rows === segmentsOf[g.actor] && g.rowsOfOthers === 0),
+  check(table.length === 2 && actors.every(([name, rows]) => table.some((g) => g.actor === name && g.rows === rows)) &&
+    table.every((g) => g.rowsOfOthers === 0),
     `the table groups its rows by actor: ${table.map((g) => `${g.actor} ${g.rows}`).join(', ')}`);
   check(table.every((g) => g.headingShown && g.heading === g.actor), `each group is headed by its actor's name (${table.map((g) => g.heading).join(', ')})`);
   const badges = await viewerState(() => [...document.querySelectorAll('#actors .badge')].map((b) => b.textContent));
-  check(badges.length === 2 && badges[0] === 'actor1: none' && badges[1] === 'actor2: none', `a calibration badge per actor (${badges.join('; ')})`);
+  check(badges.length === 2 && badges[0] === `${first}: none` && badges[1] === `${second}: none`, `a calibration badge per actor (${badges.join('; ')})`);
   const choice = await viewerState(() => {
     const select = document.getElementById('command-actor');
-    return { hidden: select.hidden, options: [...select.options].map((o) => `${o.value}=${o.textContent}`) };
+    return { hidden: select.hidden, options: [...select.options].map((o) => [o.value, o.textContent]) };
   });
-  check(!choice.hidden && choice.options.join() === '=all actors,actor1=actor1,actor2=actor2',
-    `the buttons' actor selector offers ${choice.options.join(', ')}`);
+  const offered = JSON.stringify(choice.options);
+  check(!choice.hidden && offered === JSON.stringify([['', 'all actors'], [first, first], [second, second]]),
+    `the buttons' actor selector offers ${offered}`);
 
-  // Reset heading of actor2 alone: mocapd gets Command.actor 'actor2' and writes actor2's file only.
-  check(!fs.existsSync(calibrationFile('actor1')) && !fs.existsSync(calibrationFile('actor2')), 'no calibration file before');
+  // Reset heading of the second actor alone: mocapd gets it as Command.actor and writes its file only.
+  check(!fs.existsSync(calibrationFile(first)) && !fs.existsSync(calibrationFile(second)), 'no calibration file before');
   await until(() => viewerState(() => mocapViewer.link?.command_readers > 0), 10000, 'mocapd to read mocap/command');
-  await page.selectOption('#command-actor', 'actor2');
+  await page.selectOption('#command-actor', second);
   await page.click('#reset-heading');
   const reset = await until(() => viewerState(() => mocapViewer.commands.find((c) => c.command === 'reset_heading' && c.result !== null)),
     10000, 'the daemon to answer reset heading');
-  check(reset.actor === 'actor2' && reset.result === 'done', `reset heading of ${reset.actor} (command ${reset.id}): ${reset.result}`);
+  check(reset.actor === second && reset.result === 'done', `reset heading of ${reset.actor} (command ${reset.id}): ${reset.result}`);
   const logged = await daemon.waitFor(new RegExp(`command ${reset.id} \\(1\\) from writer \\S+: (.*)`), 5000);
   check(logged[1] === 'done', `mocapd logs it: ${logged[0]}`);
   const status = await until(() => viewerState((id) => (mocapViewer.status.last_command_id === id ? mocapViewer.status : null), reset.id),
     5000, 'the status to carry the command');
   check(status.last_command_result === 'done', `ServerStatus.last_command_result of command ${reset.id}: ${status.last_command_result}`);
-  check(fs.existsSync(calibrationFile('actor2')), `actor2's calibration file is written (${calibrationFile('actor2')})`);
-  check(!fs.existsSync(calibrationFile('actor1')), 'actor1\'s is not');
+  check(fs.existsSync(calibrationFile(second)), `${second}'s calibration file is written (${calibrationFile(second)})`);
+  check(!fs.existsSync(calibrationFile(first)), `${first}'s is not`);
   await page.screenshot({ path: path.join(outDir, 'mocap-web-actors.png') });
   console.log(`screenshot: ${path.join(outDir, 'mocap-web-actors.png')}`);
 
@@ -138,14 +165,14 @@ await main(async () => {
     select.value = actor;
     document.getElementById('reset-heading').click();
   }, name);
-  await chooseAndReset('actor3');
-  const refused = await until(() => viewerState(() => mocapViewer.commands.find((c) => c.actor === 'actor3' && c.result !== null)),
-    10000, 'the daemon to answer the command for actor3');
-  check(refused.result === "rejected: no actor 'actor3'", `a command for actor3 comes back ${refused.result}`);
-  const shown = await until(async () => { const m = await message(); return m.text.includes("no actor 'actor3'") ? m : null; },
+  await chooseAndReset(noActor);
+  const refused = await until(() => viewerState((name) => mocapViewer.commands.find((c) => c.actor === name && c.result !== null), noActor),
+    10000, `the daemon to answer the command for ${noActor}`);
+  check(refused.result === `rejected: no actor '${noActor}'`, `a command for ${noActor} comes back ${refused.result}`);
+  const shown = await until(async () => { const m = await message(); return m.text.includes(`no actor '${noActor}'`) ? m : null; },
     5000, 'the page to show the refusal');
   check(shown.error, `the page shows it as an error: "${shown.text}"`);
-  check(!fs.existsSync(calibrationFile('actor1')), 'actor1\'s calibration file is still not written');
+  check(!fs.existsSync(calibrationFile(first)), `${first}'s calibration file is still not written`);
 
   // A name that is no name (longer than the wire's bound, with markup): mocap-web refuses it, nothing is
   // sent, and the page shows the reason as text.
@@ -167,8 +194,10 @@ await main(async () => {
   const every = await until(() => viewerState((n) => mocapViewer.commands.slice(n).find((c) => c.result !== null), sentSoFar),
     10000, 'the daemon to answer reset heading of every actor');
   check(every.actor === '' && every.result === 'done', `reset heading of all actors (command ${every.id}, actor "${every.actor}"): ${every.result}`);
-  check(fs.existsSync(calibrationFile('actor1')), 'now actor1\'s calibration file is written too');
+  check(fs.existsSync(calibrationFile(first)), `now ${first}'s calibration file is written too`);
 
+  const images = await viewerState(() => document.images.length);
+  check(images === 0, `every name stayed text: no image in the document (${images})`);
   check(pageErrors.length === 0, `no errors in the page (${pageErrors.join('; ')})`);
   await context.close();
   const codes = { sims: await Promise.all(sims.map((p) => p.stop())), web: await viewer.stop(), mocapd: await daemon.stop() };
