@@ -80,7 +80,7 @@ export class SkeletonScene {
 
   /**
    * Where `actor`, first seen with its root at `root`, is drawn: as sent, or beside actors it would stand
-   * in. The view then turns to the middle of every actor's root, as far as they reach on the floor.
+   * in. The view then turns to the middle of every actor's root, along the floor (x and y only).
    */
   place(actor, root) {
     const others = [...this.actors.values()].filter((a) => a.root).map((a) => a.root.clone().add(a.shift));
@@ -117,9 +117,9 @@ export class SkeletonScene {
 
   /**
    * Shows one actor's frame. `look(segment)` gives the state to colour it by: ok, initialising, stale,
-   * rejecting; `index` is the actor's place among the actors (the page's order, not the frames'), where it
-   * goes when it must be moved; `jointColour` (a CSS colour, or null) colours its joints, else they take the
-   * bone's colour. Returns true when the frame has positions (false: mocapd sends no forward kinematics, so
+   * rejecting; `index` is the actor's place among the actors (the page's order, not the frames'): the order
+   * of drawn() and, without positions, the height of its row; `jointColour` (a CSS colour, or null) colours
+   * its joints, else they take the bone's colour. Returns true when the frame has positions (false: mocapd sends no forward kinematics, so
    * the axes are laid out in a row instead, a row per actor).
    */
   update(frame, look, { index = 0, jointColour = null } = {}) {
