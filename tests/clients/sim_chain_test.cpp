@@ -181,7 +181,9 @@ void expect_chain_follows_truth(const std::vector<std::string>& sim_options) {
 TEST(SimulatedActor, ChainSimInBatchesToDaemonFollowsTheTruth) { expect_chain_follows_truth({}); }
 
 // One ImuSample per message on mocap/imu: the same samples, the same result.
-TEST(SimulatedActor, ChainSimPerSampleToDaemonFollowsTheTruth) { expect_chain_follows_truth({"--per-sample"}); }
+TEST(SimulatedActor, ChainSimPerSampleToDaemonFollowsTheTruth) {
+  expect_chain_follows_truth({"--per-sample"});
+}
 
 }  // namespace
 }  // namespace mocap::test
