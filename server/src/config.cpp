@@ -336,6 +336,11 @@ class Loader {
       if (items) top.error("actors", "expected a non-empty list of actors");
       return;
     }
+    if (items->size() > kMaxActors) {
+      top.error("actors", std::to_string(items->size()) + " actors: a daemon has at most " +
+                              std::to_string(kMaxActors) + " (what a ServerStatus carries)");
+      return;
+    }
     std::vector<YamlMap> maps;  // of each actor, for the checks across actors
     for (std::size_t i = 0; i < items->size(); ++i) {
       const std::string prefix = "actors[" + std::to_string(i) + "].";
@@ -381,8 +386,16 @@ class Loader {
     for (const auto& error : included.errors()) reader_->add_error(error);
   }
 
-  /// Names and sensor ids are unique across actors, and so are their calibration files.
+  /// Names and sensor ids are unique across actors, and so are their calibration files; the sensors of all
+  /// fit one ServerStatus.
   static void check_across_actors(const ServerConfig& c, const std::vector<YamlMap>& maps) {
+    std::size_t sensors = 0;
+    for (const auto& actor : c.actors) sensors += actor.skeleton.segments.size();
+    if (sensors > kMaxSensors && !maps.empty()) {
+      maps.back().error("skeleton", std::to_string(sensors) +
+                                        " sensors in all actors: a daemon has at most " +
+                                        std::to_string(kMaxSensors) + " (what a ServerStatus carries)");
+    }
     std::map<std::string, std::string> actor_of_sensor;
     std::map<std::string, std::string> actor_of_file;
     std::map<std::string, std::size_t> by_name;
@@ -430,6 +443,11 @@ class Loader {
     }
     if (items->empty()) {
       m->error("segments", "expected a non-empty list of segments");
+      return;
+    }
+    if (items->size() > kMaxSegmentsPerActor) {
+      m->error("segments", std::to_string(items->size()) + " segments: an actor has at most " +
+                               std::to_string(kMaxSegmentsPerActor) + " (what a SkeletonFrame carries)");
       return;
     }
     std::vector<SegmentConfig> parsed;

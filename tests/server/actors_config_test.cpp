@@ -145,6 +145,36 @@ TEST_F(ActorsConfig, ActorsExcludeTheTopLevelSkeletonAndNeedOne) {
   EXPECT_TRUE(has_error(missing, "none.yaml", 2, "actors[0].skeleton", "missing"));
 }
 
+// What a SkeletonFrame and a ServerStatus carry bounds what a configuration may hold: refused at load, not
+// failed writes later.
+TEST_F(ActorsConfig, NoMoreActorsSegmentsOrSensorsThanTheWireCarries) {
+  std::string segments = "skeleton:\n  segments:\n";
+  for (std::size_t i = 0; i <= kMaxSegmentsPerActor; ++i) {
+    segments += "    - { name: s" + std::to_string(i) + ", sensor: i" + std::to_string(i) + " }\n";
+  }
+  EXPECT_TRUE(has_error(errors_of([&] { load_config_text(segments, "long.yaml"); }), "long.yaml", 3,
+                        "skeleton.segments", "129 segments: an actor has at most 128"));
+  std::string actors = "actors:\n";
+  for (std::size_t i = 0; i <= kMaxActors; ++i) {
+    const std::string n = std::to_string(i);
+    actors += "  - skeleton: { name: a" + n + ", segments: [{ name: p, sensor: s" + n + " }] }\n";
+  }
+  EXPECT_TRUE(has_error(errors_of([&] { load_config_text(actors, "crowd.yaml"); }), "crowd.yaml", 2, "actors",
+                        "33 actors: a daemon has at most 32"));
+  std::string sensors = "actors:\n";
+  for (std::size_t a = 0; a < 9; ++a) {
+    sensors += "  - skeleton:\n      name: a" + std::to_string(a) + "\n      segments:\n";
+    for (std::size_t i = 0; i < 120; ++i) {
+      const std::string id = std::to_string(a) + "-" + std::to_string(i);
+      sensors += "        - { name: s" + std::to_string(i) + ", sensor: i" + id + " }\n";
+    }
+  }
+  const auto many = errors_of([&] { load_config_text(sensors, "many.yaml"); });
+  ASSERT_EQ(many.size(), 1u);
+  EXPECT_NE(many[0].text().find("1080 sensors in all actors: a daemon has at most 1024"), std::string::npos)
+      << many[0].text();
+}
+
 TEST_F(ActorsConfig, ThePrintoutNamesEachActorsKeys) {
   const ServerConfig c = load_config_text(kTwoInline, "two.yaml");
   const auto lines = describe_config(c);

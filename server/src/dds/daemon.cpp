@@ -26,6 +26,10 @@ namespace mocap::server {
 
 namespace fdds = eprosima::fastdds::dds;
 
+static_assert(kMaxActors == mocap::ACTORS_LENGTH && kMaxSegmentsPerActor == mocap::SEGMENTS_LENGTH &&
+                  kMaxSensors == mocap::SENSORS_LENGTH,
+              "config.hpp's bounds are the wire's");
+
 namespace {
 
 /// Samples per ingest turn at most: at 1 kHz × 17 sensors, about 0.1 s of input.

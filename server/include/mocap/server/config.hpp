@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -16,6 +17,13 @@
 #include "mocap/filters/orientation_filter.hpp"
 
 namespace mocap::server {
+
+/// What the wire can carry (idl/mocap: ACTORS_LENGTH actors in a ServerStatus, SEGMENTS_LENGTH segments in a
+/// SkeletonFrame or SegmentBatch, SENSORS_LENGTH sensors in a ServerStatus); the daemon static_asserts that
+/// they agree, and the loader refuses a configuration beyond them instead of mocapd failing every write.
+inline constexpr std::size_t kMaxActors = 32;
+inline constexpr std::size_t kMaxSegmentsPerActor = 128;
+inline constexpr std::size_t kMaxSensors = 1024;
 
 /// Segment frames are the subject's body frame in the N-pose (x forward, y left, z up): docs/skeleton.md.
 struct SegmentConfig {
