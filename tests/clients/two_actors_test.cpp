@@ -104,6 +104,13 @@ class Listener {
     }
   }
 
+  /// Listens until `process` exits: its exit code, or nullopt when it is still running after `timeout`.
+  std::optional<int> until_exit(ChildProcess& process, std::chrono::seconds timeout) {
+    std::optional<int> code;
+    until([&] { return (code = process.wait(std::chrono::milliseconds(0))).has_value(); }, timeout);
+    return code;
+  }
+
   /// The calibration state of `actor` in the latest status; nullopt when the status does not name it.
   [[nodiscard]] std::optional<mocap::CalibrationState> calibration(const std::string& actor) const {
     if (!status) return std::nullopt;
@@ -234,11 +241,8 @@ TEST_F(TwoActors, EachIsCalibratedAndTurnedOnItsOwn) {
   // Calibrating actor1 (its sim holds the N-pose, then walks): actor1 done, actor2's file untouched.
   ChildProcess calibrate =
       run(MOCAP_COMMAND_EXE, {"--actor", "actor1", "--timeout", "60", "calibrate"}, "calibrate.log");
-  std::optional<int> calibrated;
-  ASSERT_TRUE(
-      listener.until([&] { return (calibrated = calibrate.wait(std::chrono::milliseconds(0))).has_value(); },
-                     std::chrono::seconds(70)))
-      << mocapd.output();
+  const std::optional<int> calibrated = listener.until_exit(calibrate, std::chrono::seconds(70));
+  ASSERT_TRUE(calibrated.has_value()) << calibrate.output() << mocapd.output();
   ASSERT_EQ(*calibrated, 0) << calibrate.output() << mocapd.output();
   ASSERT_TRUE(listener.until([&] { return listener.all_calibrated("actor1"); }, std::chrono::seconds(10)));
   EXPECT_EQ(listener.calibration("actor1"), mocap::CALIBRATION_DONE);
@@ -249,10 +253,8 @@ TEST_F(TwoActors, EachIsCalibratedAndTurnedOnItsOwn) {
 
   // A heading reset of actor2 turns actor2 only: its heading changes, its mountings and actor1's file stay.
   ChildProcess reset = run(MOCAP_COMMAND_EXE, {"--actor", "actor2", "reset-heading"}, "reset.log");
-  std::optional<int> reset_done;
-  ASSERT_TRUE(
-      listener.until([&] { return (reset_done = reset.wait(std::chrono::milliseconds(0))).has_value(); },
-                     std::chrono::seconds(30)));
+  const std::optional<int> reset_done = listener.until_exit(reset, std::chrono::seconds(30));
+  ASSERT_TRUE(reset_done.has_value()) << reset.output() << mocapd.output();
   EXPECT_EQ(*reset_done, 0) << reset.output();
   const auto actor2_after = server::load_calibration(calibration_file("actor2"));
   ASSERT_TRUE(actor2_after.has_value());
@@ -266,10 +268,8 @@ TEST_F(TwoActors, EachIsCalibratedAndTurnedOnItsOwn) {
 
   // An actor the daemon does not have: refused (exit 6), nothing changes.
   ChildProcess nobody = run(MOCAP_COMMAND_EXE, {"--actor", "actor3", "reset-heading"}, "nobody.log");
-  std::optional<int> refused;
-  ASSERT_TRUE(
-      listener.until([&] { return (refused = nobody.wait(std::chrono::milliseconds(0))).has_value(); },
-                     std::chrono::seconds(30)));
+  const std::optional<int> refused = listener.until_exit(nobody, std::chrono::seconds(30));
+  ASSERT_TRUE(refused.has_value()) << nobody.output() << mocapd.output();
   EXPECT_EQ(*refused, 6) << nobody.output();
   EXPECT_NE(nobody.output().find("no actor 'actor3'"), std::string::npos) << nobody.output();
   EXPECT_EQ(file_bytes(calibration_file("actor1")), actor1_calibrated);
