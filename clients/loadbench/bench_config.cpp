@@ -50,32 +50,32 @@ std::optional<std::size_t> sensor_index(const Volume& v, std::string_view id) {
   return (*actor - 1) * static_cast<std::size_t>(v.sensors) + (*sensor - 1);
 }
 
-std::string config_yaml(const Volume& v, const std::string& transport, int domain, int depth,
+std::string actor_name(std::size_t actor) { return "a" + std::to_string(actor + 1); }
+
+std::string config_yaml(const Volume& v, const std::string& transport, int domain, int depth, bool batch,
                         const dds::SecuritySpec& security) {
   const std::size_t instances = std::max<std::size_t>(v.total(), 10);
   std::ostringstream y;
   y << "# SPDX-License-Identifier: MIT\n"
-    << "# Written by mocap-bench --write-config: " << v.actors << " actor(s) x " << v.sensors
-    << " sensors, one skeleton.\n"
+    << "# Written by mocap-bench --write-config: " << v.actors << " actor(s) x " << v.sensors << " sensors"
+    << (batch ? ", batched output only" : "") << ".\n"
     << "dds: { domain: " << domain << ", transport: " << transport << " }\n"
     << "# Everything else is mocapd's default (config.hpp); only the live topics' depth and keys differ.\n"
     << "topics:\n"
     << "  imu:      { depth: " << depth << ", max_instances: " << instances << " }\n"
     << "  segment:  { depth: " << depth << ", max_instances: " << instances << " }\n"
-    << "skeleton:\n"
-    << "  name: bench\n"
-    << "  segments:\n";
+    << "  segments: { depth: " << depth << ", max_instances: " << std::max(v.actors, 10) << " }\n"
+    << "actors:\n";
   const auto s = static_cast<std::size_t>(v.sensors);
   for (std::size_t i = 0; i < v.total(); ++i) {
-    const std::size_t actor_root = i / s * s;
-    const char* parent = "~";
-    std::string parent_name;
-    if (i != 0) {
-      parent_name = segment_name(v, i == actor_root ? 0 : actor_root);
-      parent = parent_name.c_str();
+    if (i % s == 0) {
+      y << "  - skeleton:\n"
+        << "      name: " << actor_name(i / s) << "\n"
+        << (batch ? "      segment_per_sample: false\n" : "") << "      segments:\n";
     }
-    y << "    - { name: " << segment_name(v, i) << ", sensor: " << sensor_id(v, i) << ", parent: " << parent
-      << ", length: 0.2 }\n";
+    const std::string parent = i % s == 0 ? "~" : segment_name(v, i / s * s);
+    y << "        - { name: " << segment_name(v, i) << ", sensor: " << sensor_id(v, i)
+      << ", parent: " << parent << ", length: 0.2 }\n";
   }
   if (security.enabled) {
     y << "security:\n";

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // The synthetic capture volume of mocap-bench: A actors × S sensors, their sensor ids and segment names,
-// and the mocapd configuration that hosts them all in one skeleton.
+// and the mocapd configuration that hosts them, one actor (skeleton) each.
 #pragma once
 
 #include <cstddef>
@@ -25,12 +25,17 @@ struct Volume {
 /// The index of a sensor id made by sensor_id(), without allocating; nullopt for anything else.
 [[nodiscard]] std::optional<std::size_t> sensor_index(const Volume& v, std::string_view id);
 
-/// A mocapd YAML configuration for the volume: every segment a child of its actor's first segment, the
-/// actors' first segments children of a1_s01 (one tree), mocapd's default QoS and filter except keep_last
-/// `depth` per key on mocap/imu and mocap/segment (so that a reader late by a few periods loses nothing)
-/// and max_instances above the number of sensors; with `security` enabled, its files (absolute paths) as
-/// the `security:` section, so that every process of the run has that identity.
+/// `a3`, the actor (skeleton name, and the hub of its ImuBatch messages) of 0-based actor 2.
+[[nodiscard]] std::string actor_name(std::size_t actor);
+
+/// A mocapd YAML configuration for the volume: one actor per `actors:` item, each its own skeleton of
+/// S segments (every segment a child of the actor's first), mocapd's default QoS and filter except
+/// keep_last `depth` per key on mocap/imu, mocap/v2/segment and mocap/v2/segments (so that a reader late
+/// by a few periods loses nothing) and max_instances above the number of keys; with `batch`, every actor
+/// has `segment_per_sample: false` (its estimates only on mocap/v2/segments); with `security` enabled,
+/// its files (absolute paths) as the `security:` section, so that every process of the run has that
+/// identity.
 [[nodiscard]] std::string config_yaml(const Volume& v, const std::string& transport, int domain, int depth,
-                                      const dds::SecuritySpec& security = {});
+                                      bool batch, const dds::SecuritySpec& security = {});
 
 }  // namespace mocap::clients::loadbench

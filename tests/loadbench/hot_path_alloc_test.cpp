@@ -1,18 +1,22 @@
 // SPDX-License-Identifier: MIT
 // mocapd's per-sample path must not touch the heap: the ingest checks, FilterBank::push of accepted
 // samples and the estimate it publishes, for one actor (17 segments) and ten (170), and fill_wire() of an
-// estimate into the SegmentState the daemon keeps per segment and writes. Counted with an interposed malloc
-// (counting_malloc.hpp).
+// estimate into the SegmentState the daemon keeps per segment and writes; the same from ImuBatch messages
+// (from_wire() of each sample) to the SegmentBatch of each actor's changed segments. Counted with an
+// interposed malloc (counting_malloc.hpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <memory>
 #include <string>
 
 #include "bench_config.hpp"
 #include "counting_malloc.hpp"
 #include "dds/conversions.hpp"
 #include "mocap/server/config.hpp"
+#include "mocap/server/dds/wire.hpp"
 #include "mocap/server/filter_bank.hpp"
 #include "mocap/server/ingest.hpp"
 
@@ -35,7 +39,7 @@ filters::ImuSample sample_at(std::size_t i, std::int64_t k) {
 }
 
 server::ServerConfig volume_config(const Volume& v) {
-  return server::load_config_text(clients::loadbench::config_yaml(v, "shm", 0, 32), "generated");
+  return server::load_config_text(clients::loadbench::config_yaml(v, "shm", 0, 32, false), "generated");
 }
 
 TEST(HotPathAllocations, CountingMallocSeesAllocations) {
@@ -67,42 +71,119 @@ TEST(HotPathAllocations, IngestCheckAcceptsWithoutAllocating) {
   EXPECT_EQ(n, 0);
 }
 
-/// push() + estimate() + fill_wire() of every sensor for `ticks` ticks after a warm-up of 3 s, as the daemon
-/// does (one SegmentState kept per segment): allocations.
-long bank_allocations(const Volume& v, std::int64_t ticks) {
-  const auto config = volume_config(v);
-  server::FilterBank bank(config);
+/// What the daemon keeps per actor for the hot path: its FilterBank, one SegmentState per segment, the
+/// segments changed in this turn and the SegmentBatch they are copied into.
+class Actors {
+ public:
+  explicit Actors(const server::ServerConfig& config) : config_(config), actors_(config_.actors.size()) {
+    for (std::size_t a = 0; a < actors_.size(); ++a) {
+      Actor& actor = actors_[a];
+      actor.bank = std::make_unique<server::FilterBank>(config_, a);
+      for (std::size_t i = 0; i < actor.bank->size(); ++i)
+        actor.wire.push_back(server::to_wire(actor.bank->estimate(i, 0), config_.actors[a].skeleton.name));
+      actor.changed.reserve(actor.bank->size());
+      actor.batch.segments().reserve(actor.bank->size());
+    }
+  }
+
+  /// push() + estimate() + fill_wire() of one sample of actor `a`; false if it was not accepted whole.
+  bool ingest(std::size_t a, std::string_view id, std::uint32_t seq, const filters::ImuSample& s,
+              std::int64_t now) {
+    Actor& actor = actors_[a];
+    const auto r = actor.bank->push(id, seq, s, now);
+    if (!r.segment || !server::accepted(r.verdict)) return false;
+    mocap::SegmentState& state = actor.wire[*r.segment];
+    server::fill_wire(state, actor.bank->estimate(*r.segment, now));
+    if (std::find(actor.changed.begin(), actor.changed.end(), *r.segment) == actor.changed.end())
+      actor.changed.push_back(*r.segment);
+    return state.stamp_ns() == s.stamp_ns;
+  }
+
+  /// The end of an ingest turn: every actor's changed segments copied into its SegmentBatch.
+  void fill_batches() {
+    for (Actor& actor : actors_) {
+      actor.batch.segments().clear();
+      for (const std::size_t i : actor.changed) actor.batch.segments().push_back(actor.wire[i]);
+      actor.changed.clear();
+    }
+  }
+
+ private:
+  struct Actor {
+    std::unique_ptr<server::FilterBank> bank;
+    std::vector<mocap::SegmentState> wire;
+    std::vector<std::size_t> changed;
+    mocap::SegmentBatch batch;
+  };
+  server::ServerConfig config_;
+  std::vector<Actor> actors_;
+};
+
+/// Every sensor's sample of each tick, one at a time, for `ticks` ticks after a warm-up of 3 s: the
+/// allocations of push() + estimate() + fill_wire().
+long per_sample_allocations(const Volume& v, std::int64_t ticks) {
+  Actors actors(volume_config(v));
   std::vector<std::string> ids;
   for (std::size_t i = 0; i < v.total(); ++i) ids.push_back(clients::loadbench::sensor_id(v, i));
-  std::vector<mocap::SegmentState> wire;
-  for (std::size_t i = 0; i < bank.size(); ++i) wire.push_back(server::to_wire(bank.estimate(i, 0), "actor"));
   std::size_t rejected = 0;
-  const auto feed = [&](std::int64_t from, std::int64_t to, bool publish) {
+  const auto feed = [&](std::int64_t from, std::int64_t to) {
     for (std::int64_t k = from; k < to; ++k) {
-      const std::int64_t now = k * kPeriodNs;
       for (std::size_t i = 0; i < ids.size(); ++i) {
-        const auto r = bank.push(ids[i], static_cast<std::uint32_t>(k), sample_at(i, k), now);
-        if (!r.segment || !server::accepted(r.verdict)) {
+        const std::size_t a = i / static_cast<std::size_t>(v.sensors);
+        if (!actors.ingest(a, ids[i], static_cast<std::uint32_t>(k), sample_at(i, k), k * kPeriodNs))
           ++rejected;
-          continue;
-        }
-        if (publish) {
-          mocap::SegmentState& state = wire[*r.segment];
-          server::fill_wire(state, bank.estimate(*r.segment, now));
-          if (state.stamp_ns() != sample_at(i, k).stamp_ns) ++rejected;
-        }
       }
     }
   };
-  feed(0, 3000, true);
-  const long n = allocations_in([&] { feed(3000, 3000 + ticks, true); });
+  feed(0, 3000);
+  const long n = allocations_in([&] { feed(3000, 3000 + ticks); });
   EXPECT_EQ(rejected, 0U);
   return n;
 }
 
-TEST(HotPathAllocations, FilterBankPushOneActor) { EXPECT_EQ(bank_allocations({1, 17}, 1000), 0); }
+/// The same samples as each actor's ImuBatch per tick, as mocapd reads mocap/imu_batch: from_wire() of
+/// each, the same ingest, and per tick (one batch per actor: a turn) the SegmentBatches filled.
+long batched_allocations(const Volume& v, std::int64_t ticks) {
+  Actors actors(volume_config(v));
+  const auto sensors = static_cast<std::size_t>(v.sensors);
+  std::vector<mocap::ImuBatch> wire(static_cast<std::size_t>(v.actors));
+  for (std::size_t i = 0; i < v.total(); ++i) {
+    wire[i / sensors].samples().emplace_back().sensor_id(clients::loadbench::sensor_id(v, i));
+  }
+  std::size_t rejected = 0;
+  const auto feed = [&](std::int64_t from, std::int64_t to) {
+    for (std::int64_t k = from; k < to; ++k) {
+      for (std::size_t a = 0; a < wire.size(); ++a) {
+        for (std::size_t j = 0; j < sensors; ++j) {
+          const filters::ImuSample s = sample_at(a * sensors + j, k);
+          mocap::ImuSample& w = wire[a].samples()[j];
+          w.seq(static_cast<std::uint32_t>(k));
+          w.stamp_ns(s.stamp_ns);
+          w.gyro(server::to_wire(s.gyr_S));
+          w.accel(server::to_wire(s.acc_S));
+          w.mag(server::to_wire(s.mag_S));
+        }
+        for (const auto& w : wire[a].samples()) {
+          if (!actors.ingest(a, server::view(w.sensor_id()), w.seq(), server::from_wire(w), k * kPeriodNs))
+            ++rejected;
+        }
+      }
+      actors.fill_batches();
+    }
+  };
+  feed(0, 3000);
+  const long n = allocations_in([&] { feed(3000, 3000 + ticks); });
+  EXPECT_EQ(rejected, 0U);
+  return n;
+}
 
-TEST(HotPathAllocations, FilterBankPushTenActors) { EXPECT_EQ(bank_allocations({10, 17}, 200), 0); }
+TEST(HotPathAllocations, FilterBankPushOneActor) { EXPECT_EQ(per_sample_allocations({1, 17}, 1000), 0); }
+
+TEST(HotPathAllocations, FilterBankPushTenActors) { EXPECT_EQ(per_sample_allocations({10, 17}, 200), 0); }
+
+TEST(HotPathAllocations, ImuBatchesToSegmentBatchesTenActors) {
+  EXPECT_EQ(batched_allocations({10, 17}, 200), 0);
+}
 
 /// fill_wire() leaves the names alone (they are set once, when the daemon makes the message), so a sample
 /// costs no allocation whatever the length of its segment name and sensor id.
