@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
 // mocap-bench: load generator and probe in one. Publishes A actors × S sensors at R Hz for T seconds on
-// mocap/imu, receives mocap/segment, and measures write → SegmentState latency, output rate and drops
-// (per sensor, by sequence number), first through mocap-relay (raw Fast DDS, no filter) and then through
-// mocapd, on the same transport, in the same run. Prints a table and one JSON line. docs/performance.md.
+// mocap/imu (or, with --batch, one ImuBatch per actor and tick on mocap/imu_batch), receives
+// mocap/v2/segment (mocap/v2/segments), and measures write → SegmentState latency, output rate and drops
+// (per sensor, by sequence number), first through mocap-relay (raw Fast DDS, no filter, batched the same
+// way) and then through mocapd, on the same transport, in the same run. Prints a table and one JSON line.
+// docs/performance.md.
 #include <spdlog/spdlog.h>
 #include <stdlib.h>
 #include <unistd.h>
@@ -23,6 +25,7 @@
 
 namespace {
 
+using mocap::clients::loadbench::Counting;
 using mocap::clients::loadbench::LoadPass;
 using mocap::clients::loadbench::PassOptions;
 using mocap::clients::loadbench::PassResult;
@@ -62,12 +65,18 @@ nlohmann::json to_json(const PassResult& r, bool secure) {
   nlohmann::json j = {{"path", r.path},
                       {"security", secure},
                       {"round", r.round},
+                      {"batch", r.batch},
+                      {"counted_by", r.counting == Counting::kReplies ? "replies" : "daemon_counters"},
                       {"sent", r.sent},
                       {"written", r.written},
                       {"warmup_s", r.warmup_s},
                       {"received", r.received},
+                      {"messages", r.messages},
                       {"lost", r.lost},
+                      {"rejected", r.rejected},
                       {"sequence_gaps", r.sequence_gaps},
+                      {"max_reply_gap", r.max_reply_gap},
+                      {"actors_complete", r.actors_complete},
                       {"out_of_order", r.out_of_order},
                       {"write_failures", r.write_failures},
                       {"p50_us", r.latency.p50_us},
@@ -87,8 +96,15 @@ nlohmann::json to_json(const PassResult& r, bool secure) {
                       {"rss_kb_end", r.rss_kb_end},
                       {"rss_kb_min", r.rss_kb_min},
                       {"rss_kb_max", r.rss_kb_max}};
-  j["daemon_accepted"] = r.daemon_accepted ? nlohmann::json(*r.daemon_accepted) : nlohmann::json();
-  j["daemon_input_gaps"] = r.daemon_input_gaps ? nlohmann::json(*r.daemon_input_gaps) : nlohmann::json();
+  const auto optional = [](const std::optional<std::uint64_t>& v) {
+    return v ? nlohmann::json(*v) : nlohmann::json();
+  };
+  j["daemon_input_gaps"] = optional(r.daemon_input_gaps);
+  j["daemon_rejected"] = optional(r.daemon_rejected);
+  j["daemon_samples_lost"] = optional(r.daemon_samples_lost);
+  j["daemon_samples_rejected"] = optional(r.daemon_samples_rejected);
+  j["daemon_overloaded_turns"] = optional(r.daemon_overloaded_turns);
+  j["daemon_accepted"] = optional(r.daemon_accepted);
   j["exit_code"] = r.exit_code ? nlohmann::json(*r.exit_code) : nlohmann::json();
   return j;
 }
@@ -134,12 +150,13 @@ nlohmann::json path_summary(const std::vector<Run>& runs, const std::string& pat
 }
 
 void print_row(const PassResult& r, bool secure) {
-  std::printf("%-7s %3s %5d %9llu %9llu %7llu %7llu %8.0f %8.0f %9.0f %9.0f %8.2f %8.1f %8.0f\n",
-              r.path.c_str(), secure ? "on" : "off", r.round, static_cast<unsigned long long>(r.sent),
-              static_cast<unsigned long long>(r.received), static_cast<unsigned long long>(r.lost),
-              static_cast<unsigned long long>(r.sequence_gaps), r.latency.p50_us, r.latency.p99_us,
-              r.latency.max_us, r.output_rate_hz, r.cpu_us_per_sample,
-              static_cast<double>(r.rss_kb_end) / 1024.0, r.send_lag_p99_us);
+  std::printf("%-7s %3s %5d %-7s %9llu %9llu %7llu %7llu %8.0f %8.0f %9.0f %9.0f %8.2f %8.1f %8.0f %8zu\n",
+              r.path.c_str(), secure ? "on" : "off", r.round,
+              r.counting == Counting::kReplies ? "replies" : "daemon",
+              static_cast<unsigned long long>(r.sent), static_cast<unsigned long long>(r.received),
+              static_cast<unsigned long long>(r.lost), static_cast<unsigned long long>(r.sequence_gaps),
+              r.latency.p50_us, r.latency.p99_us, r.latency.max_us, r.output_rate_hz, r.cpu_us_per_sample,
+              static_cast<double>(r.rss_kb_end) / 1024.0, r.send_lag_p99_us, r.actors_complete);
 }
 
 /// One pass against a fresh process (or, with --external, one already running on the domain).
@@ -155,6 +172,7 @@ int run_pass(const Options& o, const std::string& path, int round, const Variant
     const std::string exe = daemon ? o.mocapd : o.relay;
     std::vector<std::string> argv{exe, "--config", variant.file, "--domain", std::to_string(domain)};
     if (daemon) argv.insert(argv.end(), {"--log-level", "warn"});
+    if (!daemon && o.pass.batch) argv.emplace_back("--batch");
     process = std::make_unique<Spawned>(argv, o.log_dir + "/" + log + ".log");
   }
   LoadPass pass(config, o.pass, daemon);
@@ -215,6 +233,9 @@ int main(int argc, char** argv) {
                  "(each pass without, then with security) [on with a security: section, else off]")
       ->check(CLI::IsMember({"off", "on", "both"}));
   app.add_option("--repeat", o.repeat, "rounds; medians over them in the summary")->check(CLI::Range(1, 20));
+  app.add_flag("--batch", o.pass.batch,
+               "one ImuBatch per actor and tick in (mocap/imu_batch), SegmentBatches out (mocap/v2/segments; "
+               "mocapd with segment_per_sample: false, mocap-relay --batch: one SegmentState per sample)");
   app.add_option("--depth", o.depth, "keep_last depth of mocap/imu and mocap/segment in the configuration")
       ->check(CLI::Range(1, 1000));
   app.add_option("--mocapd", o.mocapd, "mocapd executable")->check(CLI::ExistingFile);
@@ -260,7 +281,7 @@ int main(int argc, char** argv) {
   spdlog::set_level(spdlog::level::warn);
   const auto& v = o.pass.volume;
   const auto yaml = [&](bool secure) {
-    return mocap::clients::loadbench::config_yaml(v, o.transport, o.domain, o.depth,
+    return mocap::clients::loadbench::config_yaml(v, o.transport, o.domain, o.depth, o.pass.batch,
                                                   secure ? security : mocap::dds::SecuritySpec{});
   };
   if (!write_config.empty()) {
@@ -289,13 +310,13 @@ int main(int argc, char** argv) {
     const double load_start = mocap::clients::loadbench::load_average();
     std::printf(
         "mocap-bench: %d actor(s) x %d sensors x %.0f Hz = %.0f samples/s, %.1f s (+%.1f s warm-up) per "
-        "pass, %s, security %s, load %.2f, logs %s\n",
+        "pass, %s, %s, security %s, load %.2f, logs %s\n",
         v.actors, v.sensors, o.pass.rate_hz, static_cast<double>(v.total()) * o.pass.rate_hz,
-        o.pass.duration_s, o.pass.warmup_s, o.transport.c_str(), o.security.c_str(), load_start,
-        o.log_dir.c_str());
-    std::printf("%-7s %3s %5s %9s %9s %7s %7s %8s %8s %9s %9s %8s %8s %8s\n", "path", "sec", "round", "sent",
-                "received", "lost", "gaps", "p50_us", "p99_us", "max_us", "out/s", "cpu_us", "rss_MB",
-                "lag_p99");
+        o.pass.duration_s, o.pass.warmup_s, o.pass.batch ? "batched" : "per sample", o.transport.c_str(),
+        o.security.c_str(), load_start, o.log_dir.c_str());
+    std::printf("%-7s %3s %5s %-7s %9s %9s %7s %7s %8s %8s %9s %9s %8s %8s %8s %8s\n", "path", "sec", "round",
+                "counted", "sent", "received", "lost", "gaps", "p50_us", "p99_us", "max_us", "out/s",
+                "cpu_us", "rss_MB", "lag_p99", "complete");
     std::fflush(stdout);
     std::vector<Run> runs;
     for (int round = 1; round <= o.repeat && !program::stop_requested(); ++round) {
@@ -320,10 +341,20 @@ int main(int argc, char** argv) {
       summary["relay_secure"] = path_summary(runs, "relay", true);
       summary["mocapd_secure"] = path_summary(runs, "mocapd", true);
     }
+    // Zero drops: nothing lost by the passes' own counts, and nothing that mocapd's readers lost or
+    // refused or its ingest checks rejected either.
     std::uint64_t lost = 0;
-    for (const auto& [r, secure] : runs) lost += r.lost;
+    std::uint64_t daemon_refused = 0;
+    bool complete = true;
+    for (const auto& [r, secure] : runs) {
+      lost += r.lost;
+      daemon_refused += r.daemon_samples_lost.value_or(0) + r.daemon_samples_rejected.value_or(0) +
+                        r.daemon_rejected.value_or(0);
+      complete = complete && r.actors_complete == static_cast<std::size_t>(v.actors);
+    }
     summary["lost"] = lost;
-    summary["zero_drops"] = lost == 0;
+    summary["zero_drops"] = lost == 0 && daemon_refused == 0;
+    summary["complete"] = complete;
     if (!summary["relay"].is_null() && !summary["mocapd"].is_null()) {
       const double relay_p99 = summary["relay"]["p99_us"];
       const double relay_p50 = summary["relay"]["p50_us"];
@@ -365,6 +396,7 @@ int main(int argc, char** argv) {
                           {"actors", v.actors},
                           {"sensors", v.sensors},
                           {"rate_hz", o.pass.rate_hz},
+                          {"batch", o.pass.batch},
                           {"offered_hz", static_cast<double>(v.total()) * o.pass.rate_hz},
                           {"duration_s", o.pass.duration_s},
                           {"warmup_s", o.pass.warmup_s},

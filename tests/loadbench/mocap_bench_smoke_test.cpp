@@ -111,6 +111,60 @@ TEST(MocapBench, TrivialLoadThroughRelayAndMocapdIsConsistent) {
   EXPECT_GT(static_cast<double>(j["summary"]["p99_ratio"]), 0.0);
 }
 
+// --batch (domains 80-83): one ImuBatch per actor and tick in,
+// SegmentBatches out. The relay answers every sample (counted by reply); mocapd's batches hold each
+// segment's newest estimate of a turn, so its losses come from the filters' counters, and its own status
+// must show nothing lost, refused or rejected.
+TEST(MocapBench, BatchedLoadThroughRelayAndMocapdIsConsistent) {
+  const int domain = 80 + 2 * static_cast<int>(getpid() % 2);
+  const auto r = run_bench(
+      {"--batch", "--actors", "2", "--sensors", "3", "--rate", "100", "--duration", "2", "--warmup", "0.5",
+       "--depth", "100", "--domain", std::to_string(domain), "--baseline-domain", std::to_string(domain + 1)},
+      "batch");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = last_json_line(r.output);
+  EXPECT_EQ(j["batch"], true);
+  ASSERT_EQ(j["runs"].size(), 2U) << r.output;
+  const auto& relay = j["runs"][0];
+  const auto& daemon = j["runs"][1];
+  EXPECT_EQ(relay["path"], "relay");
+  EXPECT_EQ(relay["counted_by"], "replies");
+  EXPECT_EQ(daemon["path"], "mocapd");
+  EXPECT_EQ(daemon["counted_by"], "daemon_counters");
+  for (const auto& run : j["runs"]) {
+    EXPECT_EQ(run["batch"], true) << run;
+    EXPECT_EQ(run["sent"], 2U * 3U * 200U) << run;
+    EXPECT_EQ(run["lost"], 0) << run;
+    EXPECT_EQ(run["rejected"], 0) << run;
+    EXPECT_EQ(run["write_failures"], 0) << run;
+    EXPECT_EQ(run["actors_complete"], 2) << run;  // every sensor's last sample came back
+    const std::uint64_t received = run["received"];
+    const std::uint64_t messages = run["messages"];
+    EXPECT_GT(received, 0U) << run;
+    EXPECT_LE(received, static_cast<std::uint64_t>(run["sent"])) << run;
+    EXPECT_GT(messages, 0U) << run;
+    EXPECT_LE(messages, received) << run;  // a SegmentBatch holds one segment at least
+    EXPECT_GE(run["max_reply_gap"], 1) << run;
+    EXPECT_LE(static_cast<double>(run["p50_us"]), static_cast<double>(run["p99_us"])) << run;
+    EXPECT_GT(static_cast<double>(run["max_us"]), 0.0) << run;
+    EXPECT_EQ(run["exit_code"], 0) << run;
+  }
+  // The relay's batches answer every sample: all of them come back, one message per actor and tick.
+  EXPECT_EQ(relay["received"], relay["sent"]) << relay;
+  EXPECT_EQ(relay["sequence_gaps"], 0) << relay;
+  EXPECT_EQ(relay["max_reply_gap"], 1) << relay;
+  EXPECT_EQ(relay["messages"], 2U * 200U) << relay;
+  // mocapd's status: every sample reached the filters; its readers lost and refused no message.
+  EXPECT_EQ(daemon["daemon_input_gaps"], 0) << daemon;
+  EXPECT_EQ(daemon["daemon_samples_lost"], 0) << daemon;
+  EXPECT_EQ(daemon["daemon_samples_rejected"], 0) << daemon;
+  EXPECT_EQ(daemon["daemon_rejected"], 0) << daemon;
+  EXPECT_GE(daemon["daemon_accepted"], 2U * 3U * 200U) << daemon;
+  EXPECT_LE(daemon["daemon_accepted"], daemon["written"]) << daemon;
+  EXPECT_EQ(j["summary"]["zero_drops"], true);
+  EXPECT_EQ(j["summary"]["complete"], true);
+}
+
 /// A configuration over UDP with the bench identity of the test PKI (tests/security/CMakeLists.txt).
 std::filesystem::path secure_bench_config() {
   const auto file =
