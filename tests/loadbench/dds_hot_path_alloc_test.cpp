@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The DDS calls of mocapd's per-sample path, counted on the calling thread with an interposed malloc:
-// a sensor's write(ImuSample), the daemon's loaned take(), its write(SegmentState), and a viewer's take().
+// a sensor's write(ImuSample), the daemon's loaned take(), its write(SegmentState), and a viewer's take();
+// and of its batched path: write(ImuBatch), take(), write(SegmentBatch), take().
 // Three participants in one process, so Fast DDS delivers intraprocess, synchronously, on this thread:
 // the shared-memory transport's own receive threads are not in the count (heaptrack on the real mocapd
 // covers them: docs/performance.md).
@@ -9,6 +10,7 @@
 
 #include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <type_traits>
 
 #include "ImuSamplePubSubTypes.h"
 #include "SegmentStatePubSubTypes.h"
@@ -32,17 +34,31 @@ struct Counts {
   int incomplete = 0;     ///< rounds in which not every sample went through
 };
 
+// Made outside the template below: g++ 12 fails on these initializers inside it (an internal error).
+dds::QosSpec test_qos() { return {.depth = 32}; }
+dds::TransportSpec default_transport() { return {}; }
+
 /// `rounds` rounds of: each sensor writes a sample, the daemon takes them in one loaned batch and writes
-/// one SegmentState each, the viewer takes those (after `warmup` uncounted rounds).
+/// one SegmentState each, the viewer takes those (after `warmup` uncounted rounds). With `kBatched`, as
+/// mocapd's batched path: the hub writes one ImuBatch of every sensor's sample, the daemon takes it and
+/// writes one SegmentBatch with a SegmentState per sample, the viewer takes that.
+template <bool kBatched>
 Counts dds_round_allocations(int domain, int warmup, int rounds) {
-  dds::QosSpec qos{.depth = 32};
-  dds::Participant sensor(domain, dds::TransportSpec{}, "alloc-sensor");
-  dds::Participant daemon(domain, dds::TransportSpec{}, "alloc-daemon");
-  dds::Participant viewer(domain, dds::TransportSpec{}, "alloc-viewer");
-  auto* imu_writer = sensor.make_writer<mocap::ImuSamplePubSubType>(dds::kImuTopic, qos);
-  auto* imu_reader = daemon.make_reader<mocap::ImuSamplePubSubType>(dds::kImuTopic, qos);
-  auto* seg_writer = daemon.make_writer<mocap::SegmentStatePubSubType>(dds::kSegmentTopic, qos);
-  auto* seg_reader = viewer.make_reader<mocap::SegmentStatePubSubType>(dds::kSegmentTopic, qos);
+  using InType = std::conditional_t<kBatched, mocap::ImuBatchPubSubType, mocap::ImuSamplePubSubType>;
+  using OutType = std::conditional_t<kBatched, mocap::SegmentBatchPubSubType, mocap::SegmentStatePubSubType>;
+  using In = std::conditional_t<kBatched, mocap::ImuBatch, mocap::ImuSample>;
+  using Out = std::conditional_t<kBatched, mocap::SegmentBatch, mocap::SegmentState>;
+  const dds::QosSpec qos = test_qos();
+  const dds::TransportSpec transport = default_transport();
+  dds::Participant sensor(domain, transport, "alloc-sensor");
+  dds::Participant daemon(domain, transport, "alloc-daemon");
+  dds::Participant viewer(domain, transport, "alloc-viewer");
+  const char* in_topic = kBatched ? dds::kImuBatchTopic : dds::kImuTopic;
+  const char* out_topic = kBatched ? dds::kSegmentBatchTopic : dds::kSegmentTopic;
+  auto* imu_writer = sensor.make_writer<InType>(in_topic, qos);
+  auto* imu_reader = daemon.make_reader<InType>(in_topic, qos);
+  auto* seg_writer = daemon.make_writer<OutType>(out_topic, qos);
+  auto* seg_reader = viewer.make_reader<OutType>(out_topic, qos);
   Counts c;
   if (!dds::wait_for_readers(*imu_writer, 1, std::chrono::seconds(5)) ||
       !dds::wait_for_readers(*seg_writer, 1, std::chrono::seconds(5)) ||
@@ -51,13 +67,19 @@ Counts dds_round_allocations(int domain, int warmup, int rounds) {
     ADD_FAILURE() << "no match";
     return c;
   }
-  std::vector<mocap::ImuSample> samples(kSensors);
+  mocap::ImuBatch hub;
+  hub.hub("a1");
+  std::vector<mocap::ImuSample>& samples = hub.samples();
+  samples.resize(kSensors);
   std::vector<mocap::SegmentState> states(kSensors);
   for (int i = 0; i < kSensors; ++i) {
     samples[static_cast<std::size_t>(i)].sensor_id("a1-imu-" + std::to_string(10 + i));
     states[static_cast<std::size_t>(i)].segment("a1_s" + std::to_string(10 + i));
     states[static_cast<std::size_t>(i)].sensor_id(samples[static_cast<std::size_t>(i)].sensor_id());
   }
+  mocap::SegmentBatch out_batch;  // the daemon's, filled again per batch
+  out_batch.actor("a1");
+  out_batch.segments().reserve(kSensors);
   const auto write = [&](fdds::DataWriter* writer, void* sample) {
     c.write_allocs += allocations_in([&] { writer->write(sample); });
     ++c.writes;
@@ -74,24 +96,41 @@ Counts dds_round_allocations(int domain, int warmup, int rounds) {
     for (auto& s : samples) {
       s.seq(static_cast<std::uint32_t>(k));
       s.stamp_ns(1'000'000 * static_cast<std::int64_t>(k + 1));
-      write(imu_writer, &s);
+      if constexpr (!kBatched) write(imu_writer, &s);
     }
+    if constexpr (kBatched) write(imu_writer, &hub);
     int taken = 0;
-    fdds::LoanableSequence<mocap::ImuSample> in;
+    fdds::LoanableSequence<In> in;
     fdds::SampleInfoSeq in_infos;
     while (take(imu_reader, in, in_infos)) {
       for (fdds::LoanableCollection::size_type i = 0; i < in.length(); ++i) {
-        auto& state = states[static_cast<std::size_t>(taken++ % kSensors)];
-        state.stamp_ns(in[i].stamp_ns());
-        write(seg_writer, &state);
+        if constexpr (kBatched) {
+          out_batch.segments().clear();
+          for (const auto& sample : in[i].samples()) {
+            auto& state = states[static_cast<std::size_t>(taken++ % kSensors)];
+            state.stamp_ns(sample.stamp_ns());
+            out_batch.segments().push_back(state);
+          }
+          write(seg_writer, &out_batch);
+        } else {
+          auto& state = states[static_cast<std::size_t>(taken++ % kSensors)];
+          state.stamp_ns(in[i].stamp_ns());
+          write(seg_writer, &state);
+        }
       }
       give_back(imu_reader, in, in_infos);
     }
     int viewed = 0;
-    fdds::LoanableSequence<mocap::SegmentState> out;
+    fdds::LoanableSequence<Out> out;
     fdds::SampleInfoSeq out_infos;
     while (take(seg_reader, out, out_infos)) {
-      viewed += out.length();
+      for (fdds::LoanableCollection::size_type i = 0; i < out.length(); ++i) {
+        if constexpr (kBatched) {
+          viewed += static_cast<int>(out[i].segments().size());
+        } else {
+          ++viewed;
+        }
+      }
       give_back(seg_reader, out, out_infos);
     }
     if (taken != kSensors || viewed != kSensors) ++c.incomplete;
@@ -105,20 +144,32 @@ Counts dds_round_allocations(int domain, int warmup, int rounds) {
   return c;
 }
 
-// Loaned take() never allocates; Fast DDS 2.9's write() does, once per call on this intraprocess path
-// (on the shared-memory path more, in the transport: docs/performance.md). The test pins both, so that a
-// change in either direction is noticed.
-TEST(DdsHotPathAllocations, LoanedTakeIsFreeAndWriteAllocatesAtMostOnce) {
-  const int domain = 92 + static_cast<int>(getpid() % 2);
-  const Counts c = dds_round_allocations(domain, 200, 1000);
+/// The assertions of both paths: `messages_per_round` writes each way per round.
+void expect_free_take_and_bounded_write(const Counts& c, int messages_per_round, int rounds) {
   EXPECT_EQ(c.incomplete, 0) << "rounds in which not every sample went through";
-  EXPECT_EQ(c.writes, 2 * kSensors * 1000);
-  RecordProperty("write_allocations", std::to_string(c.write_allocs));
+  EXPECT_EQ(c.writes, 2L * messages_per_round * rounds);
+  ::testing::Test::RecordProperty("write_allocations", std::to_string(c.write_allocs));
   std::printf("%ld write() calls: %ld allocations; take()/return_loan(): %ld; test code: %ld\n", c.writes,
               c.write_allocs, c.take_allocs, c.other_allocs);
   EXPECT_EQ(c.take_allocs, 0);
   EXPECT_EQ(c.other_allocs, 0);
   EXPECT_LE(c.write_allocs, c.writes);
+}
+
+// Loaned take() never allocates; Fast DDS 2.9's write() does, once per call on this intraprocess path
+// (on the shared-memory path more, in the transport: docs/performance.md). The test pins both, so that a
+// change in either direction is noticed.
+TEST(DdsHotPathAllocations, LoanedTakeIsFreeAndWriteAllocatesAtMostOnce) {
+  const int domain = 92 + static_cast<int>(getpid() % 2);
+  expect_free_take_and_bounded_write(dds_round_allocations<false>(domain, 200, 1000), kSensors, 1000);
+}
+
+// The batched path: one ImuBatch of 17 samples in, one SegmentBatch out. The take of the batch and the
+// copies into the reserved SegmentBatch allocate nothing (Name is a fixed_string), so per sample Fast
+// DDS's write() allocates at most 1/17 as often as on the per-sample path.
+TEST(DdsHotPathAllocations, BatchedLoanedTakeIsFreeAndWriteAllocatesAtMostOncePerBatch) {
+  const int domain = 92 + static_cast<int>(getpid() % 2);
+  expect_free_take_and_bounded_write(dds_round_allocations<true>(domain, 200, 1000), 1, 1000);
 }
 
 }  // namespace
