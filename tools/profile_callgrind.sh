@@ -1,20 +1,22 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # Instructions per sample in mocapd, split into the filter (FilterBank::push: ingest checks + filter
-# update), the publication glue (estimate, to_wire) and DDS (everything else: take, write, serialisation,
+# update), the publication glue (estimate, fill_wire, the SegmentBatch copies) and DDS (everything else: take, write, serialisation,
 # the transport's threads), from callgrind runs of mocapd and of mocap-relay (DDS only) under the same
 # small load from mocap-bench (callgrind is ~50x slower, so the load is small and some samples may be
-# lost; the figures are per sample actually processed). docs/performance.md.
-#   tools/profile_callgrind.sh [BUILD_DIR] [SENSORS] [RATE_HZ] [SECONDS] [DOMAIN]
+# lost; the figures are per sample actually processed). BATCH 1: mocap-bench --batch (one ImuBatch per tick
+# in, SegmentBatches out; mocap-relay --batch). docs/performance.md.
+#   tools/profile_callgrind.sh [BUILD_DIR] [SENSORS] [RATE_HZ] [SECONDS] [DOMAIN] [BATCH]
 set -euo pipefail
 build=${1:-build-bench}
 sensors=${2:-17}
 rate=${3:-50}
 seconds=${4:-10}
 domain=${5:-90}
+batch=$([ "${6:-0}" = 1 ] && echo --batch || true)
 out=$(mktemp -d /tmp/mocap-callgrind-XXXXXX)
 bench="$build/clients/loadbench/mocap-bench"
-"$bench" --write-config "$out/bench.yaml" --actors 1 --sensors "$sensors" --domain "$domain" >/dev/null
+"$bench" --write-config "$out/bench.yaml" --actors 1 --sensors "$sensors" --domain "$domain" $batch >/dev/null
 
 # run NAME EXE...: EXE under callgrind, driven by mocap-bench; prints the JSON line to $out/NAME.json
 run() {
@@ -27,12 +29,12 @@ run() {
   local path=$([ "$name" = mocapd ] && echo mocapd || echo relay)
   local dom=$([ "$name" = mocapd ] && echo "--domain $domain" || echo "--baseline-domain $domain --domain $((domain + 1))")
   "$bench" --external --paths "$path" $dom --actors 1 --sensors "$sensors" --rate "$rate" --duration "$seconds" \
-    --warmup 2 --timeout 60 --drain 5 | tail -1 >"$out/$name.json"
+    --warmup 2 --timeout 60 --drain 5 $batch | tail -1 >"$out/$name.json"
   kill -INT $pid
   wait $pid || true
 }
 run mocapd "$build/server/mocapd" --log-level warn
-run relay "$build/clients/replay/mocap-relay"
+run relay "$build/clients/replay/mocap-relay" $batch
 for name in mocapd relay; do
   callgrind_annotate --inclusive=yes --threshold=100 "$out/$name.callgrind" >"$out/$name.annotate" 2>/dev/null || true
 done
@@ -61,11 +63,12 @@ samples = d["runs"][0]["daemon_accepted"] or 1
 relay_samples = max(r["runs"][0]["received"], 1)
 push = find(rows, r"mocap::server::FilterBank::push\(")
 estimate = find(rows, r"mocap::server::FilterBank::estimate\(")
-to_wire = find(rows, r"mocap::server::to_wire\(mocap::server::SegmentEstimate")
+to_wire = find(rows, r"mocap::server::fill_wire\(")
 write = find(rows, r"eprosima::fastdds::dds::DataWriter::write\(void\*\)")
 take = find(rows, r"eprosima::fastdds::dds::DataReader::take\(")
 receive = find(rows, r"eprosima::fastrtps::rtps::ReceiverResource::OnDataReceived\(")
-skeleton = find(rows, r"mocap::server::Daemon::publish_skeleton\(")
+skeleton = find(rows, r"mocap::server::Daemon::publish_skeletons?\(")
+batches = find(rows, r"mocap::server::Daemon::publish_segment_batches\(")
 status = find(rows, r"mocap::server::Daemon::publish_status\(")
 update = find(rows, r"mocap::filters::\w+::update\(mocap::filters::ImuSample const&\)")
 startup = find(rows, r"^\S*main\.cpp:main$")
@@ -84,11 +87,12 @@ print(f"{'mocapd, whole process (all threads)':44s} {t / samples:10.0f}")
 print(f"{'  of it startup (main thread: config, entities)':44s} {startup / samples:10.0f}")
 print(f"{'  FilterBank::push (ingest + filter)':44s} {push / samples:10.0f}")
 print(f"{'    of it the filter update':44s} {update / samples:10.0f}")
-print(f"{'  FilterBank::estimate + to_wire':44s} {(estimate + to_wire) / samples:10.0f}")
+print(f"{'  FilterBank::estimate + fill_wire':44s} {(estimate + to_wire) / samples:10.0f}")
 print(f"{'  DataWriter::write (SegmentState)':44s} {write / samples:10.0f}")
-print(f"{'  DataReader::take (ImuSample batches)':44s} {take / samples:10.0f}")
+print(f"{'  DataReader::take (ImuSample/ImuBatch)':44s} {take / samples:10.0f}")
 print(f"{'  SHM receive thread (ReceiverResource)':44s} {receive / samples:10.0f}")
 print(f"{'  SkeletonFrame (60 Hz) + ServerStatus (1 Hz)':44s} {(skeleton + status) / samples:10.0f}")
+print(f"{'  publish_segment_batches (incl. its write)':44s} {batches / samples:10.0f}")
 rest = t - startup - push - estimate - to_wire - write - take - receive - skeleton - status
 print(f"{'  rest: WaitSet, event/discovery threads':44s} {rest / samples:10.0f}")
 dds = write + take + receive + rest

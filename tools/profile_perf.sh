@@ -3,8 +3,8 @@
 # Where mocapd's CPU goes under load: perf samples (cpu-clock: this machine kind has no hardware
 # counters) of a running mocapd while mocap-bench drives it, grouped into DDS (Fast DDS, Fast CDR, the
 # generated types, the kernel, libc), filter (mocap::filters) and daemon (mocap::server, the rest of
-# mocapd). docs/performance.md.
-#   tools/profile_perf.sh [BUILD_DIR] [ACTORS] [SENSORS] [RATE_HZ] [SECONDS] [DOMAIN] [DEPTH]
+# mocapd). BATCH 1: mocap-bench --batch (ImuBatch in, SegmentBatch out). docs/performance.md.
+#   tools/profile_perf.sh [BUILD_DIR] [ACTORS] [SENSORS] [RATE_HZ] [SECONDS] [DOMAIN] [DEPTH] [BATCH]
 set -euo pipefail
 build=${1:-build-bench}
 actors=${2:-10}
@@ -13,9 +13,10 @@ rate=${4:-1000}
 seconds=${5:-20}
 domain=${6:-90}
 depth=${7:-8}  # keep_last depth of mocap/imu and mocap/segment
+batch=$([ "${8:-0}" = 1 ] && echo --batch || true)
 out=$(mktemp -d /tmp/mocap-profile-XXXXXX)
 "$build/clients/loadbench/mocap-bench" --write-config "$out/bench.yaml" --actors "$actors" --sensors "$sensors" \
-  --domain "$domain" --depth "$depth" >/dev/null
+  --domain "$domain" --depth "$depth" $batch >/dev/null
 "$build/server/mocapd" --config "$out/bench.yaml" --log-level warn 2>"$out/mocapd.log" &
 daemon=$!
 trap 'kill -INT $daemon 2>/dev/null || true' EXIT
@@ -23,7 +24,7 @@ sleep 0.5
 perf record -e cpu-clock -F 1999 -p "$daemon" -o "$out/perf.data" 2>"$out/perf.log" &
 perf_pid=$!
 "$build/clients/loadbench/mocap-bench" --external --paths mocapd --domain "$domain" --actors "$actors" \
-  --sensors "$sensors" --rate "$rate" --duration "$seconds" --target-pid "$daemon" | tee "$out/bench.txt"
+  --sensors "$sensors" --rate "$rate" --duration "$seconds" --target-pid "$daemon" $batch | tee "$out/bench.txt"
 kill -INT $perf_pid
 wait $perf_pid || true
 kill -INT $daemon
@@ -44,7 +45,7 @@ for line in open(sys.argv[1]):
     if dso == "mocapd":
         if "mocap::filters" in sym or "Eigen" in sym:
             g = "filter"
-        elif "PubSubType" in sym or "eprosima" in sym or re.search(r"mocap::(ImuSample|SegmentState|Skeleton|Server|Sensor|Vector3|Quaternion|Euler)", sym):
+        elif "PubSubType" in sym or "eprosima" in sym or re.search(r"mocap::(ImuSample|ImuBatch|SegmentState|SegmentBatch|Skeleton|Server|Sensor|Vector3|Quaternion|Euler)", sym):
             g = "dds"
         else:
             g = "daemon"
