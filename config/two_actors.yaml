@@ -8,6 +8,7 @@ dds:
   transport: shm          # same host; use udp (loopback whitelist) or discovery_server to leave it
 topics:                   # live sensors: newest sample wins, nothing is retransmitted
   imu:      { reliability: best_effort, history: keep_last, depth: 8 }
+  imu_batch: { reliability: best_effort, history: keep_last, depth: 32 }   # one batch per hub and tick
   segment:  { reliability: best_effort, history: keep_last, depth: 1 }
   skeleton: { reliability: reliable, history: keep_last, depth: 1, durability: transient_local }
   status:   { reliability: reliable, history: keep_last, depth: 1, durability: transient_local }

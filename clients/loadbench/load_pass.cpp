@@ -67,10 +67,10 @@ LoadPass::LoadPass(const server::ServerConfig& config, const PassOptions& option
       measured_ticks_(std::max<std::int64_t>(1, std::llround(options.duration_s * options.rate_hz))),
       warm_ticks_(max_warm_ticks_),
       participant_(config.domain, config.transport, "mocap-bench"),
-      writer_(
-          options.batch
-              ? participant_.make_writer<mocap::ImuBatchPubSubType>(dds::kImuBatchTopic, config.topics.imu)
-              : participant_.make_writer<mocap::ImuSamplePubSubType>(dds::kImuTopic, config.topics.imu)),
+      writer_(options.batch
+                  ? participant_.make_writer<mocap::ImuBatchPubSubType>(dds::kImuBatchTopic,
+                                                                        config.topics.imu_batch)
+                  : participant_.make_writer<mocap::ImuSamplePubSubType>(dds::kImuTopic, config.topics.imu)),
       reader_(options.batch ? participant_.make_reader<mocap::SegmentBatchPubSubType>(dds::kSegmentBatchTopic,
                                                                                       config.topics.segments)
                             : participant_.make_reader<mocap::SegmentStatePubSubType>(dds::kSegmentTopic,

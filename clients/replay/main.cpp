@@ -107,7 +107,9 @@ PassResult replay_pass(std::vector<Source>& sources, int domain, const mocap::se
   PassResult result;
   result.sent.assign(sources.size(), 0);
   mocap::dds::Participant participant(domain, config.transport, "mocap-replay");
-  mocap::clients::ImuPublisher publisher(participant, config.topics.imu, "mocap-replay", options.batch);
+  mocap::clients::ImuPublisher publisher(participant,
+                                         options.batch > 0 ? config.topics.imu_batch : config.topics.imu,
+                                         "mocap-replay", options.batch);
   auto& writer = publisher.writer();
   if (!mocap::dds::wait_for_readers(writer, options.wait_readers, options.timeout())) {
     spdlog::error("{}: no {} reader(s) of {} on domain {} within {} s", label, options.wait_readers,
@@ -270,12 +272,13 @@ int main(int argc, char** argv) {
   program::install_stop_signals();
   return mocap::clients::run_client("mocap-replay", [&] {
     const auto config = dds_options.load();
-    const auto& imu = config.topics.imu;
+    const auto& imu = options.batch > 0 ? config.topics.imu_batch : config.topics.imu;
     if (options.speed == 0.0 && (imu.reliability != mocap::dds::Reliability::kReliable ||
                                  imu.history != mocap::dds::History::kKeepAll)) {
       spdlog::error(
-          "--speed max needs reliable keep_all on topics.imu, or samples are lost "
-          "(config/broad_replay.yaml has it)");
+          "--speed max needs reliable keep_all on topics.{}, or samples are lost "
+          "(config/broad_replay.yaml has it)",
+          options.batch > 0 ? "imu_batch" : "imu");
       return program::kExitConfig;
     }
     std::vector<Source> sources;

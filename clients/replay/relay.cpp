@@ -49,8 +49,8 @@ int main(int argc, char** argv) {
     const auto stop = [] { return program::stop_requested(); };
     eprosima::fastdds::dds::DataWriter* writer = nullptr;
     if (batch) {
-      auto* reader =
-          participant.make_reader<mocap::ImuBatchPubSubType>(mocap::dds::kImuBatchTopic, config.topics.imu);
+      auto* reader = participant.make_reader<mocap::ImuBatchPubSubType>(mocap::dds::kImuBatchTopic,
+                                                                        config.topics.imu_batch);
       writer = participant.make_writer<mocap::SegmentBatchPubSubType>(mocap::dds::kSegmentBatchTopic,
                                                                       config.topics.segments);
       mocap::SegmentBatch out;

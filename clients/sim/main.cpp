@@ -186,8 +186,8 @@ int main(int argc, char** argv) {
     mocap::dds::Participant participant(config.domain, config.transport, "mocap-sim");
     // A tick's samples fill one batch (a batch holds BATCH_LENGTH: more sensors take more than one).
     // The hub is the actor (a suit's hub): two mocap-sims never write the same ImuBatch instance.
-    mc::ImuPublisher publisher(participant, config.topics.imu, actor->skeleton.name,
-                               per_sample ? 0 : std::size_t{mocap::BATCH_LENGTH});
+    mc::ImuPublisher publisher(participant, per_sample ? config.topics.imu : config.topics.imu_batch,
+                               actor->skeleton.name, per_sample ? 0 : std::size_t{mocap::BATCH_LENGTH});
     auto& writer = publisher.writer();
     const auto timeout = std::chrono::milliseconds(static_cast<std::int64_t>(timeout_s * 1000));
     if (wait_readers > 0 && !mocap::dds::wait_for_readers(writer, wait_readers, timeout)) {

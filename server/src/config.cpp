@@ -94,8 +94,8 @@ class Loader {
                                         "ownership_strength", "liveliness_lease_s"})) {
       load_dds(*m, config);
     }
-    if (const auto m =
-            top->map("topics", {"imu", "segment", "segments", "skeleton", "status", "command", "ros2_imu"})) {
+    if (const auto m = top->map("topics", {"imu", "imu_batch", "segment", "segments", "skeleton", "status",
+                                           "command", "ros2_imu"})) {
       load_topics(*m, config.topics);
     }
     // The outputs a standby duplicates; status stays SHARED (each daemon's own, keyed by server.name),
@@ -212,6 +212,8 @@ class Loader {
 
   static void load_topics(const YamlMap& m, TopicsConfig& t) {
     load_qos(m, "imu", t.imu);
+    t.imu_batch = t.imu;  // what imu_batch does not set is imu's
+    load_qos(m, "imu_batch", t.imu_batch);
     load_qos(m, "segment", t.segment);
     load_qos(m, "segments", t.segments);
     load_qos(m, "skeleton", t.skeleton);

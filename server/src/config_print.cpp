@@ -79,6 +79,7 @@ std::vector<std::string> describe_config(const ServerConfig& c) {
     add(out, "security", "off");
   }
   add_qos(out, "topics.imu", c.topics.imu);
+  add_qos(out, "topics.imu_batch", c.topics.imu_batch);
   add_qos(out, "topics.segment", c.topics.segment);
   add_qos(out, "topics.segments", c.topics.segments);
   add_qos(out, "topics.skeleton", c.topics.skeleton);

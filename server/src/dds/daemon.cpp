@@ -63,8 +63,7 @@ std::vector<std::string> sensor_ids(const ServerConfig& config) {
 }
 
 /// Readers of mocap/imu hold every configured sensor, whatever the configuration's max_instances says.
-dds::QosSpec imu_reader_qos(const ServerConfig& config) {
-  dds::QosSpec qos = config.topics.imu;
+dds::QosSpec imu_reader_qos(const ServerConfig& config, dds::QosSpec qos) {
   qos.max_instances = std::max(qos.max_instances, static_cast<int>(sensor_ids(config).size()));
   return qos;
 }
@@ -122,9 +121,10 @@ Daemon::Daemon(const ServerConfig& config, std::function<void()> on_fatal)
       sensor_filter_(sensor_ids(config_), unknown_),
       participant_(config_.domain, daemon_transport(config_), config_.name),
       imu_reader_(participant_.make_filtered_reader<mocap::ImuSamplePubSubType>(
-          dds::kImuTopic, imu_reader_qos(config_), SensorFilter::kClassName, sensor_filter_)),
+          dds::kImuTopic, imu_reader_qos(config_, config_.topics.imu), SensorFilter::kClassName,
+          sensor_filter_)),
       imu_batch_reader_(
-          participant_.make_reader<mocap::ImuBatchPubSubType>(dds::kImuBatchTopic, imu_reader_qos(config_))),
+          participant_.make_reader<mocap::ImuBatchPubSubType>(dds::kImuBatchTopic, config_.topics.imu_batch)),
       segment_writer_(participant_.make_writer<mocap::SegmentStatePubSubType>(
           dds::kSegmentTopic, config_.topics.segment, &segment_matches_)),
       segment_batch_writer_(participant_.make_writer<mocap::SegmentBatchPubSubType>(

@@ -87,6 +87,9 @@ struct TopicsConfig {
   /// Fast DDS 2.9 scans a keep_last history linearly on every insertion: keep it shallow
   /// (docs/performance.md).
   dds::QosSpec imu{.depth = 8};
+  /// mocap/imu_batch: `imu`'s values unless the file sets its own. A keep_last depth counts batches per hub
+  /// (8 batches of a 1 kHz hub are 8 ms), so a live configuration wants it deeper than imu's.
+  dds::QosSpec imu_batch{.depth = 8};
   dds::QosSpec segment{};
   /// mocap/v2/segments: one SegmentBatch per actor and ingest turn.
   dds::QosSpec segments{};
