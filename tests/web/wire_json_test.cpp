@@ -130,6 +130,20 @@ TEST(WireJson, CommandsThePageMaySend) {
   EXPECT_STREQ(command_name(mocap::COMMAND_RESET_HEADING), "reset_heading");
 }
 
+/// Each command text of `cases` is refused, without an exception, with a reason that contains the case's
+/// second part and quotes no name raw (no escape character).
+template <class Text, std::size_t N>
+void expect_refused(const std::pair<Text, const char*> (&cases)[N]) {
+  for (const auto& [text, reason] : cases) {
+    std::string error;
+    std::optional<CommandRequest> request;
+    EXPECT_NO_THROW(request = parse_command(text, error)) << text;
+    EXPECT_FALSE(request) << text;
+    EXPECT_NE(error.find(reason), std::string::npos) << text << " -> " << error;
+    EXPECT_EQ(error.find('\x1b'), std::string::npos) << "the reason quotes the name escaped: " << error;
+  }
+}
+
 TEST(WireJson, MalformedCommandsAreRefusedWithAReason) {
   const std::pair<const char*, const char*> cases[] = {
       {"not json", "JSON"},
@@ -184,14 +198,7 @@ TEST(WireJson, AnActorThatIsNoNameIsRefusedWithAReason) {
       {R"({"type":"command","command":"calibrate","actor":["actor1"]})", "actor must be a string"},
       {R"({"type":"command","command":"calibrate","actor":{"actor":"actor1"}})", "actor must be a string"},
   };
-  for (const auto& [text, reason] : cases) {
-    std::string error;
-    std::optional<CommandRequest> request;
-    EXPECT_NO_THROW(request = parse_command(text, error)) << text;
-    EXPECT_FALSE(request) << text;
-    EXPECT_NE(error.find(reason), std::string::npos) << text << " -> " << error;
-    EXPECT_EQ(error.find('\x1b'), std::string::npos) << "the reason quotes the name escaped: " << error;
-  }
+  expect_refused(cases);
 }
 
 // Issue 12: a field of the wrong JSON type threw nlohmann's type_error out of the I/O thread.
@@ -208,13 +215,7 @@ TEST(WireJson, FieldsOfTheWrongTypeAreRefusedNotThrown) {
       {R"({"type":"command","command":"calibrate","argument":{"x":1}})", "pose name"},
       {R"({"type":"command","command":"calibrate","argument":["npose"]})", "pose name"},
   };
-  for (const auto& [text, reason] : cases) {
-    std::string error;
-    std::optional<CommandRequest> request;
-    EXPECT_NO_THROW(request = parse_command(text, error)) << text;
-    EXPECT_FALSE(request) << text;
-    EXPECT_NE(error.find(reason), std::string::npos) << text << " -> " << error;
-  }
+  expect_refused(cases);
 }
 
 // Issue 12: raw bytes in a name threw type_error.316 when the status was encoded. Every name and text a
