@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <fstream>
 
 #include "mocap/clients/trial_csv.hpp"
@@ -183,10 +184,12 @@ TEST(ProcessFaults, SensorThatStopsIsStaleAndAcceptedAgainAtOnce) {
     EXPECT_LE(stale_after, config.stale_after_s + 1.0);
     EXPECT_EQ(sensor(*stale, "imu-01")->accepted(), 100u);
 
-    // Back after about 1.5 s, its stamps as far on: the first sample is accepted.
+    // Back after the silence, its stamps as far on, and at least a step past ingest.dt_max_s (the silence can
+    // be a little shorter: stale may be seen from stale_after_s - 0.05 s): the first sample is accepted.
     const auto silent_ns =
         std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - stopped).count();
-    const std::int64_t back = 1'000'000'000 + 99 * kStep + silent_ns;
+    const auto dt_max_ns = static_cast<std::int64_t>(std::llround(config.ingest.dt_max_s * 1e9));
+    const std::int64_t back = 1'000'000'000 + 99 * kStep + std::max(silent_ns, dt_max_ns + kStep);
     imu.send("imu-01", 100, back);
     const auto again =
         status.await([](const auto& s) { return sensor(s, "imu-01")->accepted() == 101; }, 10s);
