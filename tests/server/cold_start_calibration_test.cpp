@@ -125,7 +125,8 @@ TEST_P(ColdStartCalibration, CalibratedTwoSecondsAfterPowerOnFollowsTheTruthForA
   const Actor actor = GetParam();
   const ActorRun r = run(actor);
   ASSERT_TRUE(r.calibrated_at_s.has_value()) << "calibration not done";
-  const SkeletonConfig& skeleton = test::full_body_config().actors.front().skeleton;
+  const ServerConfig config = test::full_body_config();
+  const SkeletonConfig& skeleton = config.actors.front().skeleton;
   double worst_orientation = 0.0, worst_joint = 0.0, worst_position = 0.0;
   std::string worst_segment;
   for (std::size_t i = 0; i < r.errors.size(); ++i) {
