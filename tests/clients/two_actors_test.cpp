@@ -230,12 +230,13 @@ TEST_F(TwoActors, EachIsCalibratedAndTurnedOnItsOwn) {
                listener.batches["actor2"].received > 1 && listener.per_sample["actor1"] > 0;
       },
       std::chrono::seconds(20)));
-  EXPECT_GT(listener.per_sample["actor1"], 0u);
   EXPECT_EQ(listener.per_sample.count("actor2"), 0u);
-  for (const auto& [actor, count] : std::map<std::string, std::size_t>{{"actor1", 17}, {"actor2", 11}}) {
-    const auto& mine = listener.batches[actor];
-    EXPECT_EQ(mine.segments.size(), count) << actor;
-    EXPECT_LE(mine.largest, count) << actor;
+  for (const auto& actor : server::load_config(config_).actors) {
+    const auto& mine = listener.batches[actor.skeleton.name];
+    std::set<std::string> own;  // the batches carry the actor's own segments, and each once
+    for (const auto& segment : actor.skeleton.segments) own.insert(segment.name);
+    EXPECT_EQ(mine.segments, own) << actor.skeleton.name;
+    EXPECT_LE(mine.largest, own.size()) << actor.skeleton.name;
   }
 
   // Calibrating actor1 (its sim holds the N-pose, then walks): actor1 done, actor2's file untouched.
