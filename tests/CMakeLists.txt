@@ -5,6 +5,8 @@ include(GoogleTest)
 set(MOCAP_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 set(MOCAP_BROAD_DIR_DEFAULT "${PROJECT_SOURCE_DIR}/../shared/data/broad")
 
+include(test_domains.cmake)
+
 # Under the sanitizers (scripts/sanitize.sh) everything runs several times slower: every test's timeout,
 # and the bounds a test puts on the pace of processes (not on a property such as a failover), grow by this.
 if(MOCAP_SANITIZE)
@@ -20,7 +22,8 @@ function(mocap_add_test name label)
   cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main mocap::warnings)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/tests/support)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/tests/support
+                             ${MOCAP_TEST_DOMAINS_INCLUDE_DIR})
   target_compile_definitions(${name} PRIVATE
     MOCAP_TEST_DATA_DIR="${MOCAP_TEST_DATA_DIR}"
     MOCAP_BROAD_DIR_DEFAULT="${MOCAP_BROAD_DIR_DEFAULT}")

@@ -19,6 +19,7 @@
 #include "mocap/filters/quaternion.hpp"
 #include "mocap/server/config.hpp"
 #include "mocap/server/dds/wire.hpp"
+#include "mocap_test_domains.hpp"
 #include "sim_truth.hpp"
 
 namespace mocap::test {
@@ -31,8 +32,7 @@ constexpr double kRateHz = 100.0;
 constexpr double kDurationS = 12.0;                    // the calibration pose and 7 s of walking in place
 constexpr std::int64_t kStartStampNs = 1'000'000'000;  // ImuSimulatorParams::start_stamp_ns
 
-/// Outside tests/dds's range (100..219) and the measurement script's 201.
-int sim_domain() { return 220 + static_cast<int>(getpid() % 12); }
+int sim_domain() { return kSimChainDomains.at(0); }
 
 /// Four segments of config/full_body.yaml with reliable keep_all imu and segment topics, so that nothing
 /// may be lost, on `domain`.

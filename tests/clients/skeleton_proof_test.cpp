@@ -30,6 +30,7 @@
 #include "mocap/filters/euler.hpp"
 #include "mocap/filters/quaternion.hpp"
 #include "mocap/server/config.hpp"
+#include "mocap_test_domains.hpp"
 #include "sim_truth.hpp"
 
 namespace mocap::test {
@@ -54,9 +55,7 @@ constexpr double kScriptS = clients::BodyMotion::kLoopSeconds;
 constexpr double kStillS = clients::BodyMotion::kCalibrationSeconds;
 constexpr double kPace = 2.0;  // mocap-sim --speed
 
-/// Apart from tests/dds (100..219), mocap-sim's chain test (220..231), mocap-web's tests (32..39) and
-/// mocap-bench's (80..99).
-int proof_domain() { return 40 + static_cast<int>(getpid() % 10); }
+int proof_domain() { return kSkeletonProofDomains.at(0); }
 
 /// config/full_body.yaml with reliable keep_all mocap/imu and mocap/segment: on a loaded machine (the
 /// test command runs two tests at once on two cores) nothing may be lost, so every run judges the

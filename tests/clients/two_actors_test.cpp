@@ -25,6 +25,7 @@
 #include "mocap/filters/quaternion.hpp"
 #include "mocap/server/calibration_file.hpp"
 #include "mocap/server/config.hpp"
+#include "mocap_test_domains.hpp"
 
 namespace mocap::test {
 namespace {
@@ -33,8 +34,7 @@ namespace fdds = eprosima::fastdds::dds;
 
 const std::filesystem::path kConfigDir = MOCAP_CONFIG_DIR;
 
-/// Apart from every other test's range (the lowest ids are free: ROS 2's start at 10).
-int two_actors_domain() { return 1 + static_cast<int>(getpid() % 9); }
+int two_actors_domain() { return kTwoActorsDomains.at(0); }
 
 std::string file_bytes(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);

@@ -12,9 +12,9 @@
 namespace mocap::test {
 namespace {
 
-/// The range of test_domain(8), 180..189, split in three so that ctest may run this file's in-process tests
-/// side by side (each counts its readers and samples exactly): test `index` 0..2 gets 180 + 3 × index + 0..2.
-int channel_domain(int index) { return 180 + 3 * index + static_cast<int>(getpid() % 3); }
+/// One domain per in-process test (`index` 0..2), so that ctest may run them side by side (each counts its
+/// readers and samples exactly).
+int channel_domain(int index) { return kCalibrationTopicDomains.at(index); }
 
 server::Calibration calibration(double heading_rad, double turn_rad) {
   server::Calibration c;

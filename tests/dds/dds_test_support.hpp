@@ -22,18 +22,13 @@
 #include "mocap/clients/trial_csv.hpp"
 #include "mocap/dds/topics.hpp"
 #include "mocap/server/config.hpp"
+#include "mocap_test_domains.hpp"
 #include "required_data.hpp"
 
 namespace mocap::test {
 
-/// Every test gets its own range of 10 domains (base 100 + 10 × index, index 0..11, so 100..219; the
-/// mocap-sim test uses 220..231); the pid picks one inside it so that the same test run by two ctest
-/// processes at once (two build trees) rarely meets itself. Indexes: 0 loopback, 1..6 and 11 pipeline, 7
-/// partitions, 8 and 10 the calibration topic, 9 reload. Below 100 (elsewhere): ROS 2 10..30,
-/// mocap-web 32..39 and 50..57, the skeleton proof 40..49, reliability and record 50..77, security and the
-/// container 60..74, service 80..89, loadbench 90..99; inside network namespaces of their own: multi-host 70,
-/// hot standby 71.
-inline int test_domain(int index) { return 100 + 10 * index + static_cast<int>(getpid() % 10); }
+/// The domain of tests/dds test `index` (tests/test_domains.cmake lists the indexes).
+inline int test_domain(int index) { return kDdsDomains.at(index); }
 
 /// A fresh scratch directory, removed when the test passes (kept for reading when it fails).
 class ScratchDir {

@@ -31,4 +31,6 @@ add_dependencies(mocap_deploy_tests mocapd mocap-replay mocap-record mocap-echo 
 
 add_test(NAME deploy.container COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/container_test.sh ${CMAKE_BINARY_DIR})
 # Exit 77: no Docker engine can be started here (never under CI=true, where that fails the test).
-set_tests_properties(deploy.container PROPERTIES LABELS container TIMEOUT 3000 SKIP_RETURN_CODE 77)
+mocap_test_domain(container_domain kContainerDomains 0)
+set_tests_properties(deploy.container PROPERTIES LABELS container TIMEOUT 3000 SKIP_RETURN_CODE 77
+                     ENVIRONMENT MOCAP_TEST_DOMAIN=${container_domain})

@@ -13,6 +13,7 @@ usage: tests/deploy/container_test.sh BUILD_DIR
 BUILD_DIR holds the host's mocap-sim and mocap-echo. The debootstrap tarball and the engine's layers are kept
 in $MOCAP_DEPLOY_CACHE (default BUILD_DIR/deploy-cache) for the next run; the container, the image built
 here, the engine and its sockets are removed at the end, also on failure.
+MOCAP_TEST_DOMAIN is its DDS domain (ctest sets it from tests/test_domains.cmake).
 Exit codes: 0 passed, 1 failed, 77 skipped (no Docker engine can be started here; never under CI=true).
 EOF
 }
@@ -23,6 +24,7 @@ esac
 build=$(cd "$1" && pwd)
 root=$(cd "$(dirname "$0")/../.." && pwd)
 cache=${MOCAP_DEPLOY_CACHE:-$build/deploy-cache}
+domain=${MOCAP_TEST_DOMAIN:?is not set (ctest sets it from tests/test_domains.cmake)}
 
 unavailable() {
   if [ "${CI-}" = true ]; then
@@ -113,8 +115,7 @@ build_s=$(elapsed_since "$build_start")
 size_mb=$(($(docker image inspect -f '{{.Size}}' "$image") / 1000000))
 
 # The host's clients and the container's mocapd share one file: the 17-segment actor over UDP on loopback,
-# on a domain of this test's own (60-69).
-domain=$((60 + $$ % 10))
+# on the test's own domain.
 config=$tmp/mocapd.yaml
 sed -e "s/^  domain: 0$/  domain: $domain/" -e 's/^  transport: shm .*/  transport: udp/' \
   "$root/config/full_body.yaml" >"$config"

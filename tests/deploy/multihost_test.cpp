@@ -12,15 +12,15 @@
 #include <sstream>
 
 #include "dds_test_support.hpp"
+#include "mocap_test_domains.hpp"
 #include "network_lab.hpp"
 
 namespace mocap::test {
 namespace {
 
-const int kDomain = 70;  // alone in the lab's namespaces: no other test can see it
-/// The reference chain of test `index` (0, 1) on the machine's own shared memory: domains 50..54 and
-/// 55..59, so that the two tests (and two build trees) running at once rarely meet.
-int one_host_domain(int index) { return 50 + 5 * index + static_cast<int>(getpid() % 5); }
+const int kDomain = kLabDomains.at(0);  // in the lab's namespaces: no other test can see it
+/// The reference chain of test `index` (0, 1) on the machine's own shared memory.
+int one_host_domain(int index) { return kOneHostDomains.at(index); }
 
 std::string file_text(const std::filesystem::path& path) {
   std::ifstream in(path);

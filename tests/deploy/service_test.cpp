@@ -12,6 +12,7 @@
 #include <regex>
 
 #include "dds_test_support.hpp"
+#include "mocap_test_domains.hpp"
 
 namespace mocap::test {
 namespace {
@@ -80,7 +81,7 @@ std::unique_ptr<ChildProcess> start_notifying_mocapd(const ScratchDir& dir, cons
 TEST(ServiceNotify, ReadyWatchdogAndStopping) {
   ScratchDir dir;
   NotifySocket socket(dir.path() / "notify.sock");
-  const int domain = 80 + static_cast<int>(getpid() % 10);
+  const int domain = kServiceDomains.at(0);
   const auto before = fastdds_shm_files();
   const auto watchdog = std::chrono::milliseconds(1000);
   auto daemon = start_notifying_mocapd(dir, socket, watchdog, domain);

@@ -21,12 +21,13 @@
 
 #include "dds_test_support.hpp"
 #include "mocap/server/calibration_file.hpp"
+#include "mocap_test_domains.hpp"
 #include "network_lab.hpp"
 
 namespace mocap::test {
 namespace {
 
-constexpr int kDomain = 71;  // inside this test's own namespaces (the multi-host tests use 70 in theirs)
+const int kDomain = kLabDomains.at(1);  // inside this test's own namespaces
 constexpr const char* kLeaseS = "0.1";
 // The targets: a gap of at most twice the lease, "e.g. 300 ms" (with leases of 0.1-0.15 s), and
 // less than 1 degree of jump on every segment. The gap is judged against 300 ms; the figure printed says

@@ -8,13 +8,13 @@ if(NOT MOCAP_SANITIZE)
     SOURCES hot_path_alloc_test.cpp
     LIBS mocap::server_dds mocap_loadbench)
   target_include_directories(mocap_hot_path_alloc_tests PRIVATE ${MOCAP_SERVER_PRIVATE_INCLUDE})
-  # DDS (domains 92-93): write/take of ImuSample and SegmentState, in process.
+  # DDS (kHotPathAllocDomains): write/take of ImuSample and SegmentState, in process.
   mocap_add_test(mocap_dds_hot_path_alloc_tests dds
     SOURCES dds_hot_path_alloc_test.cpp
     LIBS mocap::dds mocap::idl)
 endif()
-# mocap-bench as a process against mocap-relay and mocapd (domains 96-99, with --batch 80-83; with
-# --security, 94-95 and the test PKI of tests/security).
+# mocap-bench as a process against mocap-relay and mocapd (kBenchDomains; with --security, the test PKI of
+# tests/security).
 mocap_add_test(mocap_bench_tests dds
   SOURCES mocap_bench_smoke_test.cpp
   LIBS nlohmann_json::nlohmann_json)

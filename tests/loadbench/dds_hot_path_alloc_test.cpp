@@ -17,6 +17,7 @@
 #include "counting_malloc.hpp"
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/topics.hpp"
+#include "mocap_test_domains.hpp"
 
 namespace mocap::test {
 namespace {
@@ -160,7 +161,7 @@ void expect_free_take_and_bounded_write(const Counts& c, int messages_per_round,
 // (on the shared-memory path more, in the transport: docs/performance.md). The test pins both, so that a
 // change in either direction is noticed.
 TEST(DdsHotPathAllocations, LoanedTakeIsFreeAndWriteAllocatesAtMostOnce) {
-  const int domain = 92 + static_cast<int>(getpid() % 2);
+  const int domain = kHotPathAllocDomains.at(0);
   expect_free_take_and_bounded_write(dds_round_allocations<false>(domain, 200, 1000), kSensors, 1000);
 }
 
@@ -168,7 +169,7 @@ TEST(DdsHotPathAllocations, LoanedTakeIsFreeAndWriteAllocatesAtMostOnce) {
 // copies into the reserved SegmentBatch allocate nothing (Name is a fixed_string), so per sample Fast
 // DDS's write() allocates at most 1/17 as often as on the per-sample path.
 TEST(DdsHotPathAllocations, BatchedLoanedTakeIsFreeAndWriteAllocatesAtMostOncePerBatch) {
-  const int domain = 92 + static_cast<int>(getpid() % 2);
+  const int domain = kHotPathAllocDomains.at(1);
   expect_free_take_and_bounded_write(dds_round_allocations<true>(domain, 200, 1000), 1, 1000);
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "child_process.hpp"
+#include "mocap_test_domains.hpp"
 
 namespace mocap::test {
 namespace {
@@ -63,7 +64,7 @@ TEST(MocapBench, WritesAConfigurationMocapdAccepts) {
 }
 
 TEST(MocapBench, TrivialLoadThroughRelayAndMocapdIsConsistent) {
-  const int domain = 96 + 2 * static_cast<int>(getpid() % 2);
+  const int domain = kBenchDomains.at(0);  // and the relay's at(1)
   const auto r = run_bench(
       {"--actors", "2", "--sensors", "3", "--rate", "100", "--duration", "2", "--warmup", "0.5", "--depth",
        "100", "--domain", std::to_string(domain), "--baseline-domain", std::to_string(domain + 1)},
@@ -111,12 +112,12 @@ TEST(MocapBench, TrivialLoadThroughRelayAndMocapdIsConsistent) {
   EXPECT_GT(static_cast<double>(j["summary"]["p99_ratio"]), 0.0);
 }
 
-// --batch (domains 80-83): one ImuBatch per actor and tick in,
+// --batch: one ImuBatch per actor and tick in,
 // SegmentBatches out. The relay answers every sample (counted by reply); mocapd's batches hold each
 // segment's newest estimate of a turn, so its losses come from the filters' counters, and its own status
 // must show nothing lost, refused or rejected.
 TEST(MocapBench, BatchedLoadThroughRelayAndMocapdIsConsistent) {
-  const int domain = 80 + 2 * static_cast<int>(getpid() % 2);
+  const int domain = kBenchDomains.at(2);  // and the relay's at(3)
   const auto r = run_bench(
       {"--batch", "--actors", "2", "--sensors", "3", "--rate", "100", "--duration", "2", "--warmup", "0.5",
        "--depth", "100", "--domain", std::to_string(domain), "--baseline-domain", std::to_string(domain + 1)},
@@ -187,11 +188,11 @@ TEST(MocapBench, SecurityNeedsASecuritySection) {
       << r.output;
 }
 
-// --security both (domains 94-95): each pass without, then with DDS-Security, the second with the identity
+// --security both: each pass without, then with DDS-Security, the second with the identity
 // of the configuration for every process; both variants summarised and compared.
 TEST(MocapBench, SecurityBothMeasuresEachPassWithoutThenWith) {
   const auto config = secure_bench_config();
-  const int domain = 94 + static_cast<int>(getpid() % 2);
+  const int domain = kBenchDomains.at(4);
   const auto r = run_bench({"--config",   config.string(),
                             "--security", "both",
                             "--paths",    "mocapd",

@@ -1,6 +1,5 @@
 # mocap-record: its pieces without DDS (label "clients"), and takes recorded between real processes (label
-# "dds", domains 50..69: apart from tests/dds 100..219, the sim chain 220..231, the web tests 32..39, the
-# skeleton proof 40..49 and the benchmarks 80..99). Every BVH is read by three.js's BVHLoader (node), three
+# "dds", kRecordDomains). Every BVH is read by three.js's BVHLoader (node), three
 # from clients/web's committed npm lock, installed into this build folder by mocap_npm_ci.
 find_package(nlohmann_json 3 REQUIRED)
 find_program(MOCAP_NODE node)

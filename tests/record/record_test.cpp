@@ -31,6 +31,7 @@
 #include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
 #include "mocap/server/config.hpp"
+#include "mocap_test_domains.hpp"
 #include "three_positions.hpp"
 
 namespace mocap::test {
@@ -40,8 +41,7 @@ using Clock = std::chrono::steady_clock;
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 const std::string kFullBody = std::string(MOCAP_CONFIG_DIR) + "/full_body.yaml";
 
-/// Test `index` (0..4) gets domains 50 + 4 index .. + 3; the pid picks one, so two build trees rarely meet.
-int record_domain(int index) { return 50 + 4 * index + static_cast<int>(getpid() % 4); }
+int record_domain(int index) { return kRecordDomains.at(index); }
 
 /// config/full_body.yaml with reliable keep_all mocap/imu (the sim's samples all reach mocapd, so frames
 /// come at the sim's instants) and topics.skeleton at `skeleton_depth`.
@@ -337,6 +337,13 @@ std::size_t bvh_frame_count(const std::filesystem::path& bvh) {
   return 0;
 }
 
+/// The frame number of the last whole row of a skeleton CSV being written, or 0.
+std::uint64_t last_row_frame(const std::filesystem::path& csv) {
+  const auto rows = read_skeleton_csv(csv);
+  const std::size_t whole = rows.rows.size() - (rows.ends_with_newline || rows.rows.empty() ? 0 : 1);
+  return whole == 0 ? 0 : static_cast<std::uint64_t>(number(rows.rows[whole - 1][0]));
+}
+
 TEST(Record, TakeHoldsEveryFrameAndThreeJsFindsMocapdsPositions) {
   Rig rig(0);
   const auto config = server::load_config(rig.config);
@@ -347,13 +354,18 @@ TEST(Record, TakeHoldsEveryFrameAndThreeJsFindsMocapdsPositions) {
   auto sim = rig.sim(20.0);  // the still pose, then walking and the first arm raises, at twice real time
   ASSERT_EQ(sim.wait(std::chrono::seconds(40)), 0) << sim.output();
   listener.wait_quiet(std::chrono::milliseconds(1500));
+  // The recorder is a reader of its own and may be behind the listener on a loaded machine: the signal
+  // comes once its CSV (flushed within a second) holds the listener's last frame, or after 20 s.
+  const auto csv_path = rig.dir / "takes/walk/actor1.csv";
+  const auto last_seen = listener.frames().back().frame.frame();
+  wait_until([&] { return last_row_frame(csv_path) >= last_seen; }, std::chrono::seconds(20));
   rec->signal(SIGTERM);
   ASSERT_EQ(rec->wait(std::chrono::seconds(10)), 0) << rec->output();
   EXPECT_NE(rec->output().find("take walk: actor actor1: "), std::string::npos) << rec->output();
   EXPECT_NE(rec->output().find(", 0 lost -> "), std::string::npos) << rec->output();
 
   const auto frames = listener.frames();
-  const auto csv = read_skeleton_csv(rig.dir / "takes/walk/actor1.csv");
+  const auto csv = read_skeleton_csv(csv_path);
   ASSERT_EQ(csv.header.size(), 3 + 22 * config.actors.front().skeleton.segments.size());
   EXPECT_EQ(csv.header[3], "pelvis.qw");
   const auto numbers = expect_csv_equals_frames(csv, frames);

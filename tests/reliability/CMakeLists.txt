@@ -1,5 +1,5 @@
 # Issue 12's proofs (docs/reliability.md). Label "reliability": the fault table, faults between processes
-# and the Cyclone DDS writer of over-long keys, between real processes in domains 50..79. Label "soak":
+# and the Cyclone DDS writer of over-long keys, between real processes (kReliabilityDomains). Label "soak":
 # 10 minutes of 17 sensors × 100 Hz with a viewer and a recorder, mocapd's RSS slope bounded (and a
 # 60-second version in "reliability").
 set(reliability_programs mocapd mocap-echo mocap-command mocap-record mocap-replay mocap-sim mocap-web mocap-eval)

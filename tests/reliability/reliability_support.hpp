@@ -28,16 +28,15 @@
 #include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
 #include "mocap/server/config.hpp"
+#include "mocap_test_domains.hpp"
 
 namespace mocap::test {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-/// The reliability tests use domains 50..79 (one per test: 50 + index, 0..7 the fault table; the short soak
-/// 75, the soak 76, Cyclone DDS 77), outside the ranges of tests/dds (100..219), the sim chain (220..231),
-/// web (32..39), the skeleton proof (40..49) and the benchmarks (80..99).
-inline int reliability_domain(int index) { return 50 + index; }
+/// The domain of reliability test `index` (tests/test_domains.cmake lists the indexes).
+inline int reliability_domain(int index) { return kReliabilityDomains.at(index); }
 
 /// The server's name in every configuration written here.
 inline const std::string kServer = "mocapd-rel";

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The soak (issue 12): mocap-sim's 17 sensors × 100 Hz in real time through mocapd, with a viewer
-// (mocap-web and a WebSocket client reading its frames) and a recorder (mocap-record) attached, on SHM in
-// domain 76 (the short one 75). mocapd's RSS is sampled each second; the least-squares slope over the last
-// four fifths must be below kSlopeBoundKiBPerS. Bounded: the streams run for kSoakS and then stop.
+// (mocap-web and a WebSocket client reading its frames) and a recorder (mocap-record) attached, on SHM.
+// mocapd's RSS is sampled each second; the least-squares slope over the last four fifths must be below
+// kSlopeBoundKiBPerS. Bounded: the streams run for kSoakS and then stop.
 #include <gtest/gtest.h>
 
 #include <algorithm>

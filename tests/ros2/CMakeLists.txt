@@ -1,7 +1,7 @@
 # The ROS 2 topics (README.md, "ROS 2"). Label "clients": mocap-ros2's messages without DDS. Label "dds":
 # Cyclone DDS (tests/CMakeLists.txt) built from the same idl/ros2 files as a ROS 2 subscriber of
 # mocap-ros2 and as a ROS 2 IMU driver publishing into mocapd, between real processes over UDP on
-# 127.0.0.1 in domains 10..29 (apart from the web tests 32..39 and everything above).
+# 127.0.0.1 (kRos2Domains).
 mocap_add_cyclone_program(mocap_ros2_reader ros2_reader_exe cyclone/ros2_reader.c
   ${MOCAP_ROS2_IDL_DIR} ${MOCAP_ROS2_IDL_FILES})
 mocap_add_cyclone_program(mocap_ros2_imu_writer ros2_imu_writer_exe cyclone/ros2_imu_writer.c

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Label "dds": the ROS 2 topics proven with a DDS implementation this project did not write. Cyclone DDS
 // programs (cyclone/, C types made by idlc from the same idl/ros2 files) stand for ROS 2 nodes, over UDP on
-// 127.0.0.1 (shared memory does not interoperate; toolchain.md §9), domains 10..30:
+// 127.0.0.1 (shared memory does not interoperate; toolchain.md §9):
 // - a subscriber decodes rt/tf, rt/actor1/joint_states and every rt/actor1/<segment>/imu from mocap-ros2
 //   while mocap-sim runs, and rt/tf_static as a late joiner; the values are judged against the YAML;
 // - an IMU driver publishes sensor_msgs/Imu + MagneticField of a BROAD trial into mocapd, whose estimate
@@ -39,6 +39,7 @@
 #include "mocap/server/config.hpp"
 #include "mocap/server/dds/ros2_wire.hpp"
 #include "mocap/server/dds/wire.hpp"
+#include "mocap_test_domains.hpp"
 #include "required_data.hpp"
 
 namespace mocap::test {
@@ -50,9 +51,7 @@ const std::string kFullBody = std::string(MOCAP_CONFIG_DIR) + "/full_body.yaml";
 constexpr const char* kUdpLoopback =
     "  transport: udp\n  udp: { interfaces: [127.0.0.1], initial_peers: [127.0.0.1] }";
 
-/// Test `index` (0..2) gets domains 10 + 7 index .. + 6 (10..30); the pid picks one, so two build trees
-/// rarely meet.
-int ros2_domain(int index) { return 10 + 7 * index + static_cast<int>(getpid() % 7); }
+int ros2_domain(int index) { return kRos2Domains.at(index); }
 
 std::int64_t realtime_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(

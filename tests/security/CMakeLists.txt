@@ -33,7 +33,7 @@ target_compile_definitions(mocap_security_config_tests PRIVATE ${security_defini
   MOCAPD_EXE="$<TARGET_FILE:mocapd>" MOCAP_ECHO_EXE="$<TARGET_FILE:mocap-echo>")
 add_dependencies(mocap_security_config_tests mocap_test_pki mocapd mocap-echo)
 
-# Between real processes over UDP on 127.0.0.1, domains 60..79 (security_test_support.hpp).
+# Between real processes over UDP on 127.0.0.1 (kSecurityDomains).
 mocap_add_test(mocap_security_dds_tests dds
   SOURCES secure_chain_test.cpp access_control_test.cpp
   LIBS mocap::server_dds mocap::clients_common)

@@ -13,11 +13,12 @@
 #include <string>
 
 #include "mocap/server/security_files.hpp"
+#include "mocap_test_domains.hpp"
 
 namespace mocap::test {
 
-/// Domains 60..79: four ranges of five, one per test (index 0..3); the pid picks one inside it.
-inline int security_domain(int index) { return 60 + 5 * index + static_cast<int>(getpid() % 5); }
+/// The domain of security test `index` (0..3).
+inline int security_domain(int index) { return kSecurityDomains.at(index); }
 
 /// A PKI made by scripts/make-pki.sh: "main" or "other" (another CA, same names).
 inline std::filesystem::path pki(const std::string& which = "main") {

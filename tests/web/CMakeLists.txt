@@ -36,11 +36,15 @@ add_test(NAME WebViewer.Actors COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}
 add_test(NAME WebViewer.ActorsHostileNames COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/actors_test.mjs hostile-names)
 add_test(NAME WebServer.Access COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/access_test.mjs)
 add_test(NAME WebServer.HostileStatus COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/hostile_status_test.mjs)
-set_tests_properties(WebServer.Http PROPERTIES LABELS dds TIMEOUT 60 ENVIRONMENT "${test_env}")
-set_tests_properties(WebServer.Access WebServer.HostileStatus PROPERTIES LABELS dds TIMEOUT 60
-                     ENVIRONMENT "${test_env}")
-set_tests_properties(WebViewer.Browser PROPERTIES LABELS dds TIMEOUT 150 ENVIRONMENT "${test_env}")
-set_tests_properties(WebViewer.Actors WebViewer.ActorsHostileNames PROPERTIES LABELS dds TIMEOUT 90 ENVIRONMENT "${test_env}")
+set(index 0)
+foreach(test WebServer.Http WebViewer.Browser WebViewer.Actors WebViewer.ActorsHostileNames WebServer.Access
+             WebServer.HostileStatus)
+  mocap_test_domain(domain kWebDomains ${index})
+  set_tests_properties(${test} PROPERTIES LABELS dds TIMEOUT 60 ENVIRONMENT "${test_env};MOCAP_TEST_DOMAIN=${domain}")
+  math(EXPR index "${index} + 1")
+endforeach()
+set_tests_properties(WebViewer.Browser PROPERTIES TIMEOUT 150)
+set_tests_properties(WebViewer.Actors WebViewer.ActorsHostileNames PROPERTIES TIMEOUT 90)
 
 # The JSON contract with the page, without DDS traffic or a browser.
 mocap_add_test(mocap_web_json_tests clients SOURCES wire_json_test.cpp LIBS mocap_web_json)

@@ -17,9 +17,7 @@ const web = env('MOCAP_WEB');
 const mocapd = env('MOCAPD');
 const config = env('MOCAP_CONFIG');
 const outDir = path.join(env('MOCAP_WEB_TEST_OUT'), 'access');
-// Fast DDS allows domains 0..232 only; 54..57 are this test's (32..39 the viewer and HTTP tests', 50..53
-// the hostile-status test's).
-const domain = Number(process.env.MOCAP_WEB_TEST_DOMAIN ?? 54 + (process.pid % 4));
+const domain = Number(env('MOCAP_TEST_DOMAIN')); // this test's own (tests/test_domains.cmake)
 const dds = ['--config', config, '--domain', String(domain)];
 
 const portOf = async (proc) => Number((await proc.waitFor(/mocap-web: http:\/\/127\.0\.0\.1:(\d+)\//, 20000))[1]);

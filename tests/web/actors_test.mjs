@@ -22,11 +22,8 @@ const configDir = env('MOCAP_CONFIG_DIR');
 const hostileNames = process.argv[2] === 'hostile-names';
 // The logs (and screenshot) of this run only.
 const outDir = path.join(env('MOCAP_WEB_TEST_OUT'), hostileNames ? 'actors-hostile-names' : 'actors');
-// Fast DDS allows domains 0..232 only, and the other tests take nearly all of them (1..30, 32..89 and
-// 92..231; 50..79 many at once): 90 is this test's, 91 its hostile-names run's. A partition of this run's
-// own keeps two build trees that run it at once apart.
-const domain = Number(process.env.MOCAP_WEB_TEST_DOMAIN ?? (hostileNames ? 91 : 90));
-const partition = `mocap-web-actors-${process.pid}`;
+const domain = Number(env('MOCAP_TEST_DOMAIN')); // this test's own (tests/test_domains.cmake)
+const partition = `mocap-web-actors-${process.pid}`; // keeps two build trees that run it at once apart
 // [name, segments] of each actor, in the configuration's order (arrays: "__proto__" is no key here either).
 const actors = [[hostileNames ? '__proto__' : 'actor1', 17], [hostileNames ? '<img src=x onerror=alert(1)>"\'&amp;' : 'actor2', 11]];
 const [first, second] = actors.map(([name]) => name);

@@ -13,9 +13,7 @@ const web = env('MOCAP_WEB');
 const hostile = env('MOCAP_WEB_HOSTILE_STATUS');
 const config = env('MOCAP_CONFIG');
 const outDir = path.join(env('MOCAP_WEB_TEST_OUT'), 'hostile_status');
-// Fast DDS allows domains 0..232 only; 50..53 are this test's (32..39 the viewer and HTTP tests', 54..57
-// the access test's).
-const domain = Number(process.env.MOCAP_WEB_TEST_DOMAIN ?? 50 + (process.pid % 4));
+const domain = Number(env('MOCAP_TEST_DOMAIN')); // this test's own (tests/test_domains.cmake)
 const dds = ['--config', config, '--domain', String(domain)];
 
 // What hostile_status.cpp appends to every name, as names.hpp's escaped() shows it.

@@ -18,8 +18,7 @@ const web = env('MOCAP_WEB');
 const frameOf = (payload, opcode = 1, fin = true) => frame(payload, { opcode, fin });
 const config = env('MOCAP_CONFIG');
 const outDir = path.join(env('MOCAP_WEB_TEST_OUT'), 'http'); // logs (and screenshot) of this run only
-// Fast DDS allows domains 0..232 only; 36..39 are this test's (32..35 the viewer test's).
-const domain = Number(process.env.MOCAP_WEB_TEST_DOMAIN ?? 36 + (process.pid % 4));
+const domain = Number(env('MOCAP_TEST_DOMAIN')); // this test's own (tests/test_domains.cmake)
 
 await main(async () => {
   fs.rmSync(outDir, { recursive: true, force: true });

@@ -15,8 +15,7 @@ const sim = env('MOCAP_SIM');
 const web = env('MOCAP_WEB');
 const config = env('MOCAP_CONFIG');
 const outDir = path.join(env('MOCAP_WEB_TEST_OUT'), 'viewer'); // logs (and screenshot) of this run only
-// Fast DDS allows domains 0..232 only; 32..35 are this test's (36..39 the HTTP test's).
-const domain = Number(process.env.MOCAP_WEB_TEST_DOMAIN ?? 32 + (process.pid % 4));
+const domain = Number(env('MOCAP_TEST_DOMAIN')); // this test's own (tests/test_domains.cmake)
 const maxRate = 20;
 const stoppedSensor = 'imu-07'; // hand_l in config/full_body.yaml
 const stopAfterS = 14;
