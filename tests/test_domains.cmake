@@ -26,6 +26,7 @@ set(MOCAP_TEST_DOMAIN_TABLE
   kBenchDomains              5  # tests/loadbench mocap-bench: 0-1 per sample, 2-3 batched, 4 security
   kHotPathAllocDomains       2  # tests/loadbench/dds_hot_path_alloc_test.cpp
   kWebDomains                6  # tests/web, in the order of tests/web/CMakeLists.txt
+  kZeroCopyDomains           2  # tests/loadbench/zero_copy_smoke_test.cpp
 )
 
 # mocap_test_domain(OUT NAME INDEX): the domain of test INDEX of family NAME (for tests that are not C++).

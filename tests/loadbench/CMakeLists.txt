@@ -24,3 +24,12 @@ target_compile_definitions(mocap_bench_tests PRIVATE MOCAP_BENCH_EXE="$<TARGET_F
                                                      MOCAP_TEST_PKI_DIR="${MOCAP_TEST_PKI_DIR}")
 target_compile_features(mocap_bench_tests PRIVATE cxx_std_20)
 add_dependencies(mocap_bench_tests mocap-bench mocapd mocap_test_pki)
+# mocap-bench-zero-copy's two processes at a trivial load (kZeroCopyDomains).
+mocap_add_test(mocap_zero_copy_smoke_tests dds
+  SOURCES zero_copy_smoke_test.cpp
+  LIBS nlohmann_json::nlohmann_json)
+target_include_directories(mocap_zero_copy_smoke_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/server/support)
+target_compile_definitions(mocap_zero_copy_smoke_tests PRIVATE
+                           MOCAP_BENCH_ZERO_COPY_EXE="$<TARGET_FILE:mocap-bench-zero-copy>")
+target_compile_features(mocap_zero_copy_smoke_tests PRIVATE cxx_std_20)
+add_dependencies(mocap_zero_copy_smoke_tests mocap-bench-zero-copy)
