@@ -50,6 +50,7 @@ const std::map<std::string, std::optional<std::vector<std::string>>>& file_argum
       {"mocap-bench", std::vector<std::string>{"--config", "FILE"}},
       {"mocap-eval", std::vector<std::string>{"FILE"}},
       {"mocap-bench-filters", std::nullopt},
+      {"mocap-bench-zero-copy", std::nullopt},
   };
   return table;
 }
