@@ -432,7 +432,8 @@ struct Pass {
   double reader_cpu_us = 0.0;  ///< per sample received
   double lag_p99_us = 0.0;
   std::uint64_t write_failures = 0;
-  bool data_sharing = false;  ///< loans in a data-sharing segment on both sides
+  std::uint64_t overwritten = 0;  ///< plain: taken, then found reused by the writer (counted as lost)
+  bool data_sharing = false;      ///< loans in a data-sharing segment on both sides
   std::string writer_segment;
   std::string reader_taken_from;
 };
@@ -503,6 +504,7 @@ int run_pass(const Options& o, Variant variant, int round, Pass& pass) {
   pass.write_failures = w.write_failures;
   pass.writer_segment = w.segment;
   pass.reader_taken_from = r["evidence"].value("taken_from", "");
+  pass.overwritten = r["evidence"].value("overwritten", std::uint64_t{0});
   pass.data_sharing = w.loaned_in_shared_pool && is_data_sharing_segment(pass.reader_taken_from);
   return program::kExitOk;
 }
@@ -518,6 +520,7 @@ struct Summary {
   std::size_t rounds = 0;
   double sent = 0, received = 0, lost = 0, p50 = 0, p99 = 0, max = 0, writer_cpu = 0, reader_cpu = 0;
   std::uint64_t write_failures = 0;  ///< over all rounds
+  std::uint64_t overwritten = 0;     ///< over all rounds
   bool data_sharing = true;          ///< in every round
 };
 
@@ -535,6 +538,7 @@ Summary summarize(const std::vector<Pass>& passes, Variant variant) {
     writer_cpu.push_back(p.writer_cpu_us);
     reader_cpu.push_back(p.reader_cpu_us);
     s.write_failures += p.write_failures;
+    s.overwritten += p.overwritten;
     s.data_sharing = s.data_sharing && p.data_sharing;
   }
   s.rounds = sent.size();
@@ -601,6 +605,7 @@ int run_rounds(Options& o) {
   std::printf("%-8s %6s %9s %9s %7s %8s %8s %9s %10s %10s %s\n", "variant", "rounds", "sent", "received",
               "lost", "p50_us", "p99_us", "max_us", "wr_cpu_us", "rd_cpu_us", "data_sharing");
   for (const auto& [v, s] : {std::pair{Variant::kKeyed, keyed}, std::pair{Variant::kPlain, plain}}) {
+    if (s.rounds == 0) continue;  // stopped before its first pass
     std::printf("%-8s %6zu %9.0f %9.0f %7.0f %8.0f %8.0f %9.0f %10.3f %10.3f %s\n", to_string(v), s.rounds,
                 s.sent, s.received, s.lost, s.p50, s.p99, s.max, s.writer_cpu, s.reader_cpu,
                 s.data_sharing ? "yes" : "no");
@@ -634,6 +639,7 @@ int run_rounds(Options& o) {
                               {"received", s.received},
                               {"lost", s.lost},
                               {"write_failures", s.write_failures},
+                              {"overwritten", s.overwritten},
                               {"p50_us", s.p50},
                               {"p99_us", s.p99},
                               {"max_us", s.max},
