@@ -57,13 +57,13 @@ using Clock = std::chrono::steady_clock;
 using mocap::zero_copy::PlainImuBatch;
 using mocap::zero_copy::PlainImuSample;
 
-/// PlainImuBatch's samples array.
+/// How many samples a PlainImuBatch holds (a literal in the IDL).
 constexpr std::size_t kBatchCapacity =
     std::tuple_size_v<std::remove_reference_t<decltype(std::declval<PlainImuBatch>().samples())>>;
 // fastddsgen 2.3 declares these types plain without looking at padding: Fast DDS then treats the C++
 // object as its CDR bytes (loan_sample, data-sharing), so any padding would shift every field after it.
-// The CDR sizes (8 + 9 × 8 + 2 × 4; 8 + 32 × 88 + 2 × 4) are checked against getMaxCdrSerializedSize() at
-// run time, where the generated code can be asked.
+// These are the CDR sizes (8 + 9 × 8 + 2 × 4; 8 + 32 × 88 + 2 × 4); plain_topic() also compares the type
+// support's own size with sizeof, which only the running generated code can tell.
 static_assert(sizeof(PlainImuSample) == 88, "PlainImuSample has padding: order its fields largest first");
 static_assert(sizeof(PlainImuBatch) == 8 + kBatchCapacity * 88 + 8,
               "PlainImuBatch has padding: order its fields largest first");
