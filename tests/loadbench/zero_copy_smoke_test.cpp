@@ -57,8 +57,10 @@ TEST(ZeroCopyBench, BadCommandLinesExitOne) {
 TEST(ZeroCopyBench, BothVariantsDeliverEverythingAndPlainUsesDataSharing) {
   // 1 hub × 17 samples at 1 kHz for 1 s; keep_last 100 batches (100 ms) so that a loaded machine's
   // scheduling stalls lose nothing.
+  const auto logs = std::filesystem::temp_directory_path() /
+                    ("mocap-bench-zero-copy-test-logs-" + std::to_string(getpid()));
   const auto r = run_bench({"--actors", "1", "--duration", "1", "--repeat", "1", "--depth", "100", "--domain",
-                            std::to_string(kZeroCopyDomains.at(0))},
+                            std::to_string(kZeroCopyDomains.at(0)), "--log-dir", logs.string()},
                            "smoke");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto j = variants(r.output);
@@ -79,6 +81,7 @@ TEST(ZeroCopyBench, BothVariantsDeliverEverythingAndPlainUsesDataSharing) {
   EXPECT_EQ(j.at("plain")["data_sharing"], true) << r.output;
   EXPECT_EQ(j.at("keyed")["data_sharing"], false) << r.output;
   EXPECT_NE(r.output.find("data-sharing in use in every plain round"), std::string::npos) << r.output;
+  std::filesystem::remove_all(logs);  // kept when an ASSERT above failed: the reader's logs say why
 }
 
 }  // namespace
