@@ -80,6 +80,7 @@ TEST(ZeroCopyBench, BothVariantsDeliverEverythingAndPlainUsesDataSharing) {
   }
   EXPECT_EQ(j.at("plain")["data_sharing"], true) << r.output;
   EXPECT_EQ(j.at("keyed")["data_sharing"], false) << r.output;
+  EXPECT_EQ(j.at("keyed")["reader_in_place"], false) << r.output;  // its samples are the reader's copies
   EXPECT_NE(r.output.find("data-sharing in use in every plain round"), std::string::npos) << r.output;
   std::filesystem::remove_all(logs);  // kept when an ASSERT above failed: the reader's logs say why
 }

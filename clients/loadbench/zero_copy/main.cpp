@@ -433,7 +433,8 @@ struct Pass {
   double lag_p99_us = 0.0;
   std::uint64_t write_failures = 0;
   std::uint64_t overwritten = 0;  ///< plain: taken, then found reused by the writer (counted as lost)
-  bool data_sharing = false;      ///< loans in a data-sharing segment on both sides
+  bool reader_in_place = false;   ///< the reader's first sample lay in a data-sharing segment
+  bool data_sharing = false;      ///< and in the segment the writer loaned from
   std::string writer_segment;
   std::string reader_taken_from;
 };
@@ -505,7 +506,8 @@ int run_pass(const Options& o, Variant variant, int round, Pass& pass) {
   pass.writer_segment = w.segment;
   pass.reader_taken_from = r["evidence"].value("taken_from", "");
   pass.overwritten = r["evidence"].value("overwritten", std::uint64_t{0});
-  pass.data_sharing = w.loaned_in_shared_pool && is_data_sharing_segment(pass.reader_taken_from);
+  pass.reader_in_place = is_data_sharing_segment(pass.reader_taken_from);
+  pass.data_sharing = w.loaned_in_shared_pool && pass.reader_in_place && pass.reader_taken_from == w.segment;
   return program::kExitOk;
 }
 
@@ -522,6 +524,7 @@ struct Summary {
   std::uint64_t write_failures = 0;  ///< over all rounds
   std::uint64_t overwritten = 0;     ///< over all rounds
   bool data_sharing = true;          ///< in every round
+  bool reader_in_place = false;      ///< in any round
 };
 
 Summary summarize(const std::vector<Pass>& passes, Variant variant) {
@@ -540,6 +543,7 @@ Summary summarize(const std::vector<Pass>& passes, Variant variant) {
     s.write_failures += p.write_failures;
     s.overwritten += p.overwritten;
     s.data_sharing = s.data_sharing && p.data_sharing;
+    s.reader_in_place = s.reader_in_place || p.reader_in_place;
   }
   s.rounds = sent.size();
   s.sent = median(sent);
@@ -634,7 +638,8 @@ int run_rounds(Options& o) {
                               {"load_start", load_start},
                               {"load_end", load_end},
                               {"interrupted", program::stop_requested()},
-                              {"data_sharing", v == Variant::kPlain && s.data_sharing},
+                              {"data_sharing", s.data_sharing},
+                              {"reader_in_place", s.reader_in_place},
                               {"sent", s.sent},
                               {"received", s.received},
                               {"lost", s.lost},
