@@ -15,20 +15,10 @@
 namespace mocap::test {
 namespace {
 
-struct Run {
-  std::optional<int> exit_code;
-  std::string output;
-};
-
-Run run_bench(const std::vector<std::string>& args, const std::string& name) {
+RunResult run_bench(const std::vector<std::string>& args, const std::string& name) {
   std::vector<std::string> argv{MOCAP_BENCH_EXE};
   argv.insert(argv.end(), args.begin(), args.end());
-  const auto log = std::filesystem::temp_directory_path() /
-                   ("mocap-bench-test-" + name + "-" + std::to_string(getpid()) + ".log");
-  ChildProcess bench(argv, log);
-  Run r{bench.wait(std::chrono::seconds(60)), bench.output()};
-  std::filesystem::remove(log);
-  return r;
+  return run_to_end(argv, "mocap-bench-test-" + name, std::chrono::seconds(60));
 }
 
 nlohmann::json last_json_line(const std::string& output) {

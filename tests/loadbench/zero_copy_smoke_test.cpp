@@ -17,20 +17,10 @@
 namespace mocap::test {
 namespace {
 
-struct Run {
-  std::optional<int> exit_code;
-  std::string output;
-};
-
-Run run_bench(const std::vector<std::string>& args, const std::string& name) {
+RunResult run_bench(const std::vector<std::string>& args, const std::string& name) {
   std::vector<std::string> argv{MOCAP_BENCH_ZERO_COPY_EXE};
   argv.insert(argv.end(), args.begin(), args.end());
-  const auto log = std::filesystem::temp_directory_path() /
-                   ("mocap-bench-zero-copy-test-" + name + "-" + std::to_string(getpid()) + ".log");
-  ChildProcess bench(argv, log);
-  Run r{bench.wait(std::chrono::seconds(90)), bench.output()};
-  std::filesystem::remove(log);
-  return r;
+  return run_to_end(argv, "mocap-bench-zero-copy-test-" + name, std::chrono::seconds(90));
 }
 
 /// The JSON lines of the output by variant.

@@ -96,6 +96,24 @@ class ChildProcess {
   std::optional<int> status_;
 };
 
+/// How a program run to its end went: its exit code (empty if it was still running at the timeout) and what
+/// it printed.
+struct RunResult {
+  std::optional<int> exit_code;
+  std::string output;
+};
+
+/// Runs `argv` until it exits or `timeout` passes, its output in a log of the temporary folder named after
+/// `tag`, removed afterwards.
+inline RunResult run_to_end(const std::vector<std::string>& argv, const std::string& tag,
+                            std::chrono::seconds timeout) {
+  const auto log = std::filesystem::temp_directory_path() / (tag + "-" + std::to_string(getpid()) + ".log");
+  ChildProcess process(argv, log);
+  RunResult r{process.wait(timeout), process.output()};
+  std::filesystem::remove(log);
+  return r;
+}
+
 /// Polls `done` every 10 ms until it holds (true) or `timeout` has passed (false): the one way tests wait
 /// for a condition instead of sleeping.
 inline bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds timeout) {
