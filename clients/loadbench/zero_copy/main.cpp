@@ -17,6 +17,7 @@
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -278,8 +279,11 @@ class Writer {
       r.segment = mapped_file(memory);
       r.loaned_in_shared_pool = is_data_sharing_segment(r.segment);
     }
-    // NO_LOAN_INITIALIZATION: the slot holds an older batch; every field read is written here.
-    auto& batch = *static_cast<PlainImuBatch*>(memory);
+    // The pool puts CDR's 4-byte encapsulation before each sample, so a loan is only 4-byte aligned and a
+    // PlainImuBatch& into it is undefined behaviour (UBSan: misaligned): the batch is built in an aligned
+    // object of this writer's and copied into the loan whole (every field, so NO_LOAN_INITIALIZATION's stale
+    // slot does not matter).
+    PlainImuBatch& batch = plain_;
     batch.seq(static_cast<std::uint64_t>(k));
     batch.hub(hub);
     batch.count(kSensors);
@@ -291,6 +295,7 @@ class Writer {
     }
     const std::int64_t stamp = now_ns();
     for (std::uint32_t j = 0; j < kSensors; ++j) samples[j].stamp_ns(stamp);
+    std::memcpy(memory, &batch, sizeof batch);
     if (writer_->write(memory)) return true;
     writer_->discard_loan(memory);
     return false;
@@ -301,6 +306,7 @@ class Writer {
   mocap::dds::Participant participant_;
   fdds::DataWriter* writer_ = nullptr;
   std::vector<mocap::ImuBatch> batches_;  ///< keyed: one per hub, built once, only numbers change
+  PlainImuBatch plain_;                   ///< plain: the batch being built before its copy into a loan
 };
 
 // ---- reader (--role reader) -----------------------------------------------------------------------------
@@ -392,23 +398,40 @@ int run_reader(const Load& load, Variant variant, const std::string& result_file
                                  " (Fast DDS's error above says why)");
     }
     std::uint64_t overwritten = 0;
-    mocap::dds::take_loop<PlainImuBatch>(
-        *reader, nullptr, done, [&](const PlainImuBatch& b, const fdds::SampleInfo& info) {
-          const auto now = now_ns();
-          if (evidence.is_null()) evidence = {{"taken_from", mapped_file(&b)}};
-          const std::size_t n = std::min<std::size_t>(b.count(), b.samples().size());
-          // Read in place: copy what counts first, then ask whether the writer reused the slot meanwhile
-          // (keep_last let it), which would make the copy garbage.
-          std::array<std::int64_t, kBatchCapacity> stamps{};
-          for (std::size_t i = 0; i < n; ++i) stamps[i] = b.samples()[i].stamp_ns();
-          const auto hub = static_cast<std::size_t>(b.hub());
-          const auto seq = static_cast<std::int64_t>(b.seq());
-          if (!reader->is_sample_valid(&b, &info)) {
-            ++overwritten;
-            return;
-          }
-          counter.on_batch(hub, seq, n, now, [&](std::size_t i) { return stamps[i]; });
-        });
+    PlainImuBatch b;
+    const auto on_sample = [&](const void* raw, const fdds::SampleInfo& info) {
+      const auto now = now_ns();
+      if (evidence.is_null()) evidence = {{"taken_from", mapped_file(raw)}};
+      // Copy out first, then ask whether the writer reused the slot meanwhile (keep_last let it), which
+      // would make the copy garbage.
+      // As bytes, as Fast DDS itself copies a plain type (fastddsgen declares a copy assignment of its own).
+      std::memcpy(static_cast<void*>(&b), raw, sizeof b);
+      if (!reader->is_sample_valid(raw, &info)) {
+        ++overwritten;
+        return;
+      }
+      const std::size_t n = std::min<std::size_t>(b.count(), b.samples().size());
+      counter.on_batch(static_cast<std::size_t>(b.hub()), static_cast<std::int64_t>(b.seq()), n, now,
+                       [&](std::size_t i) { return b.samples()[i].stamp_ns(); });
+    };
+    // Not take_loop: it hands on a PlainImuBatch& into the writer's pool, only 4-byte aligned (see
+    // write_plain). Each loaned sample is read as bytes from the sequence's buffer instead.
+    auto& condition = reader->get_statuscondition();
+    condition.set_enabled_statuses(fdds::StatusMask::data_available());
+    fdds::WaitSet waitset;
+    waitset.attach_condition(condition);
+    fdds::ConditionSeq active;
+    while (!done()) {
+      waitset.wait(active, eprosima::fastrtps::Duration_t(0, 100'000'000));
+      fdds::LoanableSequence<PlainImuBatch> samples;
+      fdds::SampleInfoSeq infos;
+      while (reader->take(samples, infos, mocap::dds::kTakeBatch) == ReturnCode_t::RETCODE_OK) {
+        for (fdds::LoanableCollection::size_type i = 0; i < samples.length(); ++i) {
+          if (infos[i].valid_data) on_sample(samples.buffer()[i], infos[i]);
+        }
+        reader->return_loan(samples, infos);
+      }
+    }
     evidence["overwritten"] = overwritten;
   }
   auto out = counter.result();
@@ -621,7 +644,7 @@ int run_rounds(Options& o) {
   if (plain.rounds > 0) {
     const auto& last = *std::find_if(passes.rbegin(), passes.rend(),
                                      [](const Pass& p) { return p.variant == Variant::kPlain; });
-    std::printf("data-sharing %s: writer loans in %s, reader takes in place from %s\n",
+    std::printf("data-sharing %s: writer loans in %s, reader takes its loans from %s\n",
                 plain.data_sharing ? "in use in every plain round" : "NOT in use",
                 last.writer_segment.empty() ? "(no loan)" : last.writer_segment.c_str(),
                 last.reader_taken_from.empty() ? "(private memory)" : last.reader_taken_from.c_str());
