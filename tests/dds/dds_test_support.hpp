@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -30,13 +31,16 @@ namespace mocap::test {
 /// The domain of tests/dds test `index` (tests/test_domains.cmake lists the indexes).
 inline int test_domain(int index) { return kDdsDomains.at(index); }
 
-/// A fresh scratch directory, removed when the test passes (kept for reading when it fails).
+/// A fresh scratch directory, removed when the test passes (kept for reading when it fails). Each is its
+/// own, also two of one test (the same chain with and without security must not share files).
 class ScratchDir {
  public:
   ScratchDir() {
+    static std::atomic<int> made{0};
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = std::filesystem::temp_directory_path() /
-            ("mocap-" + std::string(info->name()) + "-" + std::to_string(getpid()));
+    path_ =
+        std::filesystem::temp_directory_path() / ("mocap-" + std::string(info->name()) + "-" +
+                                                  std::to_string(getpid()) + "-" + std::to_string(made++));
     std::filesystem::remove_all(path_);
     std::filesystem::create_directories(path_);
   }
