@@ -21,6 +21,7 @@
 #include "mocap/server/dds/wire.hpp"
 #include "mocap_test_domains.hpp"
 #include "sim_truth.hpp"
+#include "status_probe.hpp"
 
 namespace mocap::test {
 namespace {
@@ -32,7 +33,8 @@ constexpr double kRateHz = 100.0;
 constexpr double kDurationS = 12.0;                    // the calibration pose and 7 s of walking in place
 constexpr std::int64_t kStartStampNs = 1'000'000'000;  // ImuSimulatorParams::start_stamp_ns
 
-int sim_domain() { return kSimChainDomains.at(0); }
+/// Test `index`: 0 in batches, 1 per sample (ctest runs them side by side).
+int sim_domain(int index) { return kSimChainDomains.at(index); }
 
 /// Four segments of config/full_body.yaml with reliable keep_all imu and segment topics, so that nothing
 /// may be lost, on `domain`.
@@ -70,10 +72,11 @@ TEST(SimulatedActor, FullBodyConfigNamesTheActorsSegments) {
 
 /// mocap-sim (with `sim_options` besides) → mocapd: every sample accepted, the estimates within 5° of the
 /// truth.
-void expect_chain_follows_truth(const std::vector<std::string>& sim_options) {
+void expect_chain_follows_truth(int index, const std::vector<std::string>& sim_options) {
   const auto shm_before = fastdds_shm_files();
-  const int domain = sim_domain();
-  const auto dir = std::filesystem::temp_directory_path() / ("mocap-sim-chain-" + std::to_string(getpid()));
+  const int domain = sim_domain(index);
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("mocap-sim-chain-" + std::to_string(getpid()) + "-" + std::to_string(index));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string config_path = write_config(dir);
@@ -81,7 +84,6 @@ void expect_chain_follows_truth(const std::vector<std::string>& sim_options) {
   const std::size_t sensors = config.actors.front().skeleton.segments.size();
   const auto ticks = static_cast<std::size_t>(kDurationS * kRateHz);
   std::map<std::string, std::vector<std::pair<std::int64_t, Quat>>> published;
-  std::optional<mocap::ServerStatus> status;
   {
     ChildProcess daemon({MOCAPD_EXE, "--config", config_path, "--domain", std::to_string(domain),
                          "--calibration-file", (dir / "none.calibration.yaml").string()},
@@ -89,12 +91,9 @@ void expect_chain_follows_truth(const std::vector<std::string>& sim_options) {
     dds::Participant participant(domain, config.transport, "sim-chain-test");
     auto* segments =
         participant.make_reader<mocap::SegmentStatePubSubType>(dds::kSegmentTopic, config.topics.segment);
-    auto* statuses =
-        participant.make_reader<mocap::ServerStatusPubSubType>(dds::kStatusTopic, config.topics.status);
+    StatusProbe statuses(participant, config);
     ASSERT_TRUE(dds::wait_for_writers(*segments, 1, std::chrono::seconds(15))) << daemon.output();
-    // Matching is not symmetric: mocapd's segment writer may see this reader later than the reader saw it,
-    // and what it writes before then never reaches the reader. Give discovery time to finish both ways.
-    std::this_thread::sleep_for(std::chrono::seconds(1));
+    ASSERT_TRUE(statuses.await_segment_readers(1, std::chrono::seconds(15))) << daemon.output();
 
     std::vector<std::string> sim_argv{MOCAP_SIM_EXE,
                                       "--config",
@@ -115,6 +114,12 @@ void expect_chain_follows_truth(const std::vector<std::string>& sim_options) {
     ChildProcess sim(sim_argv, dir / "sim.log");
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
     std::size_t received = 0;
+    const auto every_sample_accepted = [&](const mocap::ServerStatus& s) {
+      if (s.sensors().size() != sensors) return false;
+      for (const auto& sensor : s.sensors())
+        if (sensor.accepted() != ticks) return false;
+      return true;
+    };
     bool all_accepted = false;
     while (std::chrono::steady_clock::now() < deadline && !(received == sensors * ticks && all_accepted)) {
       mocap::SegmentState state;
@@ -125,17 +130,13 @@ void expect_chain_follows_truth(const std::vector<std::string>& sim_options) {
                                                             server::from_wire(state.orientation()));
         ++received;
       }
-      mocap::ServerStatus s;
-      while (statuses->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
-        if (!info.valid_data) continue;
-        status = s;
-        all_accepted = s.sensors().size() == sensors;
-        for (const auto& sensor : s.sensors()) all_accepted = all_accepted && sensor.accepted() == ticks;
-      }
+      // accepted only grows: once every sensor has them all, it stays so.
+      all_accepted = all_accepted || statuses.await(every_sample_accepted, std::chrono::milliseconds(0));
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     ASSERT_EQ(sim.wait(std::chrono::seconds(10)), 0) << sim.output();
     EXPECT_EQ(received, sensors * ticks) << daemon.output();
+    const auto& status = statuses.last();
     ASSERT_TRUE(status.has_value());
     for (const auto& sensor : status->sensors()) {
       EXPECT_EQ(sensor.accepted(), ticks) << sensor.sensor_id();
@@ -178,11 +179,11 @@ void expect_chain_follows_truth(const std::vector<std::string>& sim_options) {
 }
 
 // mocap-sim's default: one ImuBatch per tick on mocap/imu_batch, as a suit's hub sends.
-TEST(SimulatedActor, ChainSimInBatchesToDaemonFollowsTheTruth) { expect_chain_follows_truth({}); }
+TEST(SimulatedActor, ChainSimInBatchesToDaemonFollowsTheTruth) { expect_chain_follows_truth(0, {}); }
 
 // One ImuSample per message on mocap/imu: the same samples, the same result.
 TEST(SimulatedActor, ChainSimPerSampleToDaemonFollowsTheTruth) {
-  expect_chain_follows_truth({"--per-sample"});
+  expect_chain_follows_truth(1, {"--per-sample"});
 }
 
 }  // namespace

@@ -7,11 +7,11 @@
 
 #include "ImuSamplePubSubTypes.h"
 #include "SegmentStatePubSubTypes.h"
-#include "ServerStatusPubSubTypes.h"
 #include "dds/daemon.hpp"
 #include "dds_test_support.hpp"
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/topics.hpp"
+#include "status_probe.hpp"
 
 namespace mocap::test {
 namespace {
@@ -48,20 +48,8 @@ TEST(Loopback, ImuSampleInSegmentStateOut) {
         participant.make_reader<mocap::SegmentStatePubSubType>(dds::kSegmentTopic, config.topics.segment);
     ASSERT_TRUE(dds::wait_for_readers(*writer, 1, std::chrono::seconds(5)));
     ASSERT_TRUE(dds::wait_for_writers(*reader, 1, std::chrono::seconds(5)));
-    // Matching is asymmetric: mocapd's writer may see this reader later than the reader saw it, and what it
-    // publishes before then is lost (volatile). Its status counts the readers its writer has.
-    auto* status =
-        participant.make_reader<mocap::ServerStatusPubSubType>(dds::kStatusTopic, config.topics.status);
-    ASSERT_TRUE(wait_until(
-        [&] {
-          mocap::ServerStatus s;
-          eprosima::fastdds::dds::SampleInfo info;
-          bool matched = false;
-          while (status->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK)
-            matched = matched || (info.valid_data && s.segment_readers() >= 1);
-          return matched;
-        },
-        std::chrono::seconds(10)));
+    StatusProbe status(participant, config);
+    ASSERT_TRUE(status.await_segment_readers(1, std::chrono::seconds(10)));
     constexpr std::uint32_t kCount = 50;
     for (std::uint32_t i = 0; i < kCount; ++i) {
       auto s = wire_sample(i % 2 == 0 ? "broad" : "broad2", i);

@@ -16,9 +16,9 @@ namespace mocap::test {
 namespace {
 
 /// The statuses a viewer in one partition receives, by server name.
-class StatusProbe {
+class StudioStatuses {
  public:
-  StatusProbe(int domain, const std::string& partition)
+  StudioStatuses(int domain, const std::string& partition)
       : participant_(domain, transport(partition), "probe") {
     reader_ = participant_.make_reader<mocap::ServerStatusPubSubType>(dds::kStatusTopic,
                                                                       server::ServerConfig{}.topics.status);
@@ -79,9 +79,9 @@ TEST(Partitions, DaemonsOnOneNetworkTakeOnlyTheirStudiosSensors) {
                                    "--partition", studio, "--rate", std::to_string(rate), "--timeout", "20"},
           dir.path() / ("sim-" + studio + ".log")));
     }
-    StatusProbe probe_a(domain, "studio-a");
-    StatusProbe probe_b(domain, "studio-b");
-    StatusProbe probe_default(domain, "");
+    StudioStatuses probe_a(domain, "studio-a");
+    StudioStatuses probe_b(domain, "studio-b");
+    StudioStatuses probe_default(domain, "");
     bool a_ok = false;
     bool b_ok = false;
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Shared by the reliability tests (label "reliability", and "soak"): a small mocapd configuration, mocapd
-// as a child process, an in-test Fast DDS participant that plays the hostile sensor or commander, and a
-// status probe that waits on ServerStatus fields instead of sleeping.
+// as a child process, an in-test Fast DDS participant that plays the hostile sensor or commander, and the
+// status probe (status_probe.hpp) that waits on ServerStatus fields instead of sleeping.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -29,6 +29,7 @@
 #include "mocap/dds/topics.hpp"
 #include "mocap/server/config.hpp"
 #include "mocap_test_domains.hpp"
+#include "status_probe.hpp"
 
 namespace mocap::test {
 
@@ -76,40 +77,6 @@ inline std::unique_ptr<ChildProcess> start_mocapd(const std::filesystem::path& d
                            "--calibration-file", calibration.string()});
   return std::make_unique<ChildProcess>(argv, dir / (name + ".log"));
 }
-
-/// Reads mocap/v2/status (a late joiner: transient_local) and waits for a sample that satisfies a
-/// condition.
-class StatusProbe {
- public:
-  StatusProbe(dds::Participant& participant, const server::ServerConfig& config)
-      : server_(config.name),
-        reader_(participant.make_reader<mocap::ServerStatusPubSubType>(dds::kStatusTopic,
-                                                                       config.topics.status)) {}
-
-  /// The first status of the configuration's server for which `done` holds, received within `timeout`;
-  /// nullopt otherwise (then last() tells what was seen).
-  std::optional<mocap::ServerStatus> await(const std::function<bool(const mocap::ServerStatus&)>& done,
-                                           std::chrono::milliseconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    do {
-      std::optional<mocap::ServerStatus> hit;
-      dds::take_available<mocap::ServerStatus>(*reader_, [&](const mocap::ServerStatus& s, const auto&) {
-        if (s.server() != server_) return;
-        last_ = s;
-        if (!hit && done(s)) hit = s;
-      });
-      if (hit) return hit;
-      std::this_thread::sleep_for(10ms);
-    } while (Clock::now() < deadline);
-    return std::nullopt;
-  }
-  [[nodiscard]] const std::optional<mocap::ServerStatus>& last() const { return last_; }
-
- private:
-  std::string server_;
-  eprosima::fastdds::dds::DataReader* reader_;
-  std::optional<mocap::ServerStatus> last_;
-};
 
 /// The sensor named `id` in `status`, or nullptr.
 inline const mocap::SensorStatus* sensor(const mocap::ServerStatus& status, std::string_view id) {
