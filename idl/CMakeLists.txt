@@ -12,6 +12,7 @@ target_include_directories(mocap_dds_spec INTERFACE $<BUILD_INTERFACE:${CMAKE_CU
 
 # The small DDS helper library: RAII participant, QoS/transport mapping, topic names.
 add_library(mocap_dds STATIC
+  src/crashed_shm_ports.cpp
   src/participant.cpp
   src/peer_identities.cpp
   src/qos.cpp

@@ -2,8 +2,10 @@
 #include "mocap/dds/participant.hpp"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <optional>
 #include <thread>
 
+#include "mocap/dds/crashed_shm_ports.hpp"
 #include "mocap/dds/qos.hpp"
 #include "peer_identities.hpp"
 
@@ -15,6 +17,8 @@ Participant::Participant(int domain, const TransportSpec& transport, const std::
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   // Discovery callbacks reach a participant listener whatever its mask; no other status does.
   if (transport.security.enabled) identities_ = std::make_unique<PeerIdentities>();
+  std::optional<CrashedShmPorts> crashed_ports;  // held while the participant picks its ports
+  if (transport.kind == TransportKind::kShm) crashed_ports.emplace(domain);
   participant_ =
       factory->create_participant(static_cast<fdds::DomainId_t>(domain), participant_qos(transport, name),
                                   identities_.get(), fdds::StatusMask::none());
@@ -42,6 +46,24 @@ Participant::Participant(int domain, const TransportSpec& transport, const std::
 }
 
 Participant::~Participant() {
+  participant_->delete_contained_entities();
+    factory->delete_participant(participant_);
+    throw DdsError("cannot create the publisher/subscriber of participant '" + name + "'");
+  }
+}
+
+Participant::~Participant() {
+  // Fast DDS 2.9 deletes a writer by releasing its history's changes one by one while its periodic
+  // heartbeat may still run: a heartbeat that then walks the half-released history (a reader that died
+  // keeps it unacknowledged, so heartbeats never stop) looped forever in add_gaps_for_holes_in_history_,
+  // holding the writer's lock, and the process never exited (seen in ProcessFaults under ASan). Emptied
+  // first, through the API that locks, the history leaves the heartbeat nothing to walk.
+  std::vector<fdds::DataWriter*> writers;
+  publisher_->get_datawriters(writers);
+  for (auto* writer : writers) {
+    std::size_t removed = 0;
+    writer->clear_history(&removed);
+  }
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
