@@ -4,6 +4,7 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <optional>
 #include <thread>
+#include <vector>
 
 #include "mocap/dds/crashed_shm_ports.hpp"
 #include "mocap/dds/qos.hpp"
@@ -40,13 +41,6 @@ Participant::Participant(int domain, const TransportSpec& transport, const std::
   subscriber_ = participant_->create_subscriber(subscriber_qos);
   if (publisher_ == nullptr || subscriber_ == nullptr) {
     participant_->delete_contained_entities();
-    factory->delete_participant(participant_);
-    throw DdsError("cannot create the publisher/subscriber of participant '" + name + "'");
-  }
-}
-
-Participant::~Participant() {
-  participant_->delete_contained_entities();
     factory->delete_participant(participant_);
     throw DdsError("cannot create the publisher/subscriber of participant '" + name + "'");
   }
