@@ -5,9 +5,9 @@
 #include <sys/file.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <charconv>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -23,15 +23,16 @@ constexpr int kPortBase = 7400;
 constexpr int kDomainGain = 250;
 constexpr int kUnicastOffset = 10;
 
-/// The port of a lock file's name, if it is one: "fastrtps_port<PORT>_el".
-std::optional<int> port_of_lock_file(std::string_view name) {
+/// The port of a port's file: its segment "fastrtps_port<PORT>" or its lock file "fastrtps_port<PORT>_el".
+std::optional<int> port_of(std::string_view name) {
   constexpr std::string_view kPrefix = "fastrtps_port";
-  constexpr std::string_view kSuffix = "_el";
-  if (!name.starts_with(kPrefix) || !name.ends_with(kSuffix)) return std::nullopt;
-  const std::string_view digits = name.substr(kPrefix.size(), name.size() - kPrefix.size() - kSuffix.size());
+  constexpr std::string_view kLockSuffix = "_el";
+  if (!name.starts_with(kPrefix)) return std::nullopt;
+  std::string_view digits = name.substr(kPrefix.size());
+  if (digits.ends_with(kLockSuffix)) digits.remove_suffix(kLockSuffix.size());
   int port = 0;
   const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), port);
-  if (error != std::errc() || end != digits.data() + digits.size()) return std::nullopt;
+  if (digits.empty() || error != std::errc() || end != digits.data() + digits.size()) return std::nullopt;
   return port;
 }
 
@@ -40,20 +41,22 @@ std::optional<int> port_of_lock_file(std::string_view name) {
 CrashedShmPorts::CrashedShmPorts(int domain, const std::filesystem::path& shm_directory) {
   const int first = kPortBase + kDomainGain * domain + kUnicastOffset;
   const int end = kPortBase + kDomainGain * (domain + 1);
-  std::vector<std::pair<int, std::filesystem::path>> candidates;
+  std::set<int> ports;
   std::error_code error;  // no /dev/shm (or no access): nothing to hold
   for (const auto& entry : std::filesystem::directory_iterator(shm_directory, error)) {
-    const auto port = port_of_lock_file(entry.path().filename().string());
-    if (port && *port >= first && *port < end) candidates.emplace_back(*port, entry.path());
+    const auto port = port_of(entry.path().filename().string());
+    if (port && *port >= first && *port < end) ports.insert(*port);
   }
-  std::sort(candidates.begin(), candidates.end());
-  for (const auto& [port, path] : candidates) {
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  for (const int port : ports) {
+    // A segment may have lost its lock file (removed by hand, or by a clean-up while a process still
+    // mapped the segment): Fast DDS would take such a port as free too, so the lock file is made again.
+    const auto lock = shm_directory / ("fastrtps_port" + std::to_string(port) + "_el");
+    const int fd = ::open(lock.c_str(), O_RDONLY | O_CREAT | O_CLOEXEC, 0666);
     if (fd < 0) continue;
     // Free: its process is gone. Held: a live participant's, which Fast DDS skips anyway.
     if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
       descriptors_.push_back(fd);
-      held_.push_back(path);
+      held_.push_back(lock);
     } else {
       ::close(fd);
     }

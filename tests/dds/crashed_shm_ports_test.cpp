@@ -25,7 +25,7 @@ namespace {
 using namespace std::chrono_literals;
 
 // Domain 3's unicast ports are 7400 + 750 + 10 = 8160 up to 8399.
-TEST(CrashedShmPorts, HoldsTheFreeLockFilesOfTheDomainsUnicastPortsOnly) {
+TEST(CrashedShmPorts, HoldsTheFreePortsOfTheDomainsUnicastRangeOnly) {
   const ScratchDir dir;
   for (const char* name : {"fastrtps_port8161_el", "fastrtps_port8160_el", "fastrtps_port8399_el",
                            "fastrtps_port8159_el", "fastrtps_port8400_el", "fastrtps_port8162",
@@ -38,25 +38,27 @@ TEST(CrashedShmPorts, HoldsTheFreeLockFilesOfTheDomainsUnicastPortsOnly) {
   ASSERT_EQ(::flock(live, LOCK_EX | LOCK_NB), 0);
   {
     const dds::CrashedShmPorts ports(3, dir.path());
-    EXPECT_EQ(ports.held(), (std::vector<std::filesystem::path>{dir.path() / "fastrtps_port8160_el",
-                                                                dir.path() / "fastrtps_port8161_el",
-                                                                dir.path() / "fastrtps_port8399_el"}));
+    // 8162's segment has no lock file: it gets one, held.
+    EXPECT_EQ(ports.held(), (std::vector<std::filesystem::path>{
+                                dir.path() / "fastrtps_port8160_el", dir.path() / "fastrtps_port8161_el",
+                                dir.path() / "fastrtps_port8162_el", dir.path() / "fastrtps_port8399_el"}));
     // What it holds, nobody else can take meanwhile.
     const int other = ::open((dir.path() / "fastrtps_port8160_el").c_str(), O_RDONLY | O_CLOEXEC);
     EXPECT_NE(::flock(other, LOCK_EX | LOCK_NB), 0);
     ::close(other);
   }
   // Released with it.
-  EXPECT_EQ(dds::CrashedShmPorts(3, dir.path()).held().size(), 3u);
+  EXPECT_EQ(dds::CrashedShmPorts(3, dir.path()).held().size(), 4u);
   ::close(live);
   EXPECT_TRUE(dds::CrashedShmPorts(3, dir.path() / "missing").held().empty());
 }
 
 TEST(CrashedShmPorts, MocapdRestartedAfterSigkillTakesNewPorts) {
-  const auto shm_before = fastdds_shm_files();
   const ScratchDir dir;
   const auto config = server::load_config(kReplayConfig);
   const int domain = test_domain(8);
+  // The killed mocapd's ports stay until `fastdds shm clean`; this test removes them at its end.
+  const ShmLeftoversRemoval killed_daemons_files(domain);
   const auto start_mocapd = [&](const std::string& log) {
     return std::make_unique<ChildProcess>(
         std::vector<std::string>{MOCAPD_EXE, "--config", kReplayConfig, "--domain", std::to_string(domain),
@@ -83,8 +85,6 @@ TEST(CrashedShmPorts, MocapdRestartedAfterSigkillTakesNewPorts) {
   EXPECT_EQ(dds::CrashedShmPorts(domain).held(), dead_ports);
   restarted->signal(SIGTERM);
   EXPECT_EQ(restarted->wait(15s), 0) << restarted->output();
-  // The killed mocapd's ports stay until `fastdds shm clean`; this test removes them.
-  remove_shm_files(shm_leftovers(shm_before, domain));
 }
 
 }  // namespace

@@ -71,9 +71,10 @@ std::vector<double> recorded_stamps(const std::filesystem::path& csv) {
 // clients, which never restarted: the recorder's file holds rows from both daemons' lives, the viewer
 // printed frames after the restart.
 TEST(ProcessFaults, KilledDaemonRestartsAndClientsContinue) {
-  const auto shm_before = fastdds_shm_files();
   ScratchDir dir;
   const int domain = reliability_domain(10);
+  // The killed daemon could not remove its /dev/shm files: that is what `fastdds shm clean` is for.
+  const ShmLeftoversRemoval killed_daemons_files(domain);
   const std::string config_path = write_config(dir.path());
   const auto config = server::load_config(config_path);
   const auto calibration = dir.path() / "calibration.yaml";
@@ -153,8 +154,6 @@ TEST(ProcessFaults, KilledDaemonRestartsAndClientsContinue) {
   const auto before = std::count_if(stamps.begin(), stamps.end(), [&](double t) { return t <= killed_at_s; });
   EXPECT_GE(before, 100) << "rows from the first daemon";
   EXPECT_GE(after, 100) << "rows from the restarted daemon, in the same recorder";
-  // The killed daemon could not remove its /dev/shm files: that is what `fastdds shm clean` is for.
-  remove_shm_files(shm_leftovers(shm_before, domain));
 }
 
 // A sensor that stops is stale within stale_after_s (0.5 s) of its last sample, not before, and is
@@ -216,9 +215,9 @@ TEST(ProcessFaults, SensorThatStopsIsStaleAndAcceptedAgainAtOnce) {
 // kResyncRun samples (a clock reset, not a lock-out).
 TEST(ProcessFaults, KilledReplayLeavesTheDaemonServing) {
   MOCAP_REQUIRE(broad_missing("02_undisturbed_slow_rotation_B.csv"));
-  const auto shm_before = fastdds_shm_files();
   ScratchDir dir;
   const int domain = reliability_domain(12);
+  const ShmLeftoversRemoval killed_replays_files(domain);  // a killed replay cannot remove them
   const std::string config_path = write_config(dir.path());
   const auto config = server::load_config(config_path);
   auto daemon = start_mocapd(dir.path(), config_path, domain, dir.path() / "calibration.yaml");
@@ -254,8 +253,6 @@ TEST(ProcessFaults, KilledReplayLeavesTheDaemonServing) {
   }
   daemon->signal(SIGTERM);
   EXPECT_EQ(daemon->wait(15s), 0) << daemon->output();
-  // The killed replay could not remove its /dev/shm files.
-  remove_shm_files(shm_leftovers(shm_before, domain));
 }
 
 }  // namespace

@@ -187,6 +187,22 @@ inline void remove_shm_files(const std::vector<std::string>& names) {
   for (const auto& name : names) std::filesystem::remove(std::filesystem::path("/dev/shm") / name, ec);
 }
 
+/// For a test that kills a process with SIGKILL, which cannot remove its port files: removes, when it ends,
+/// the files of `domain` that appeared since it was made and that no process has open. Made before the
+/// test's participants, it ends after them: a live participant maps the killed one's segments, which
+/// would otherwise stay behind without their lock files.
+class ShmLeftoversRemoval {
+ public:
+  explicit ShmLeftoversRemoval(int domain) : domain_(domain), before_(fastdds_shm_files()) {}
+  ~ShmLeftoversRemoval() { remove_shm_files(shm_leftovers(before_, domain_)); }
+  ShmLeftoversRemoval(const ShmLeftoversRemoval&) = delete;
+  ShmLeftoversRemoval& operator=(const ShmLeftoversRemoval&) = delete;
+
+ private:
+  int domain_;
+  std::set<std::string> before_;
+};
+
 /// Fails the test if our processes left port files of `domain` in /dev/shm since `before`, and removes them.
 inline void expect_no_shm_leftovers(const std::set<std::string>& before, int domain) {
   const auto leftovers = shm_leftovers(before, domain);

@@ -23,7 +23,8 @@ class CrashedShmPorts {
   CrashedShmPorts(const CrashedShmPorts&) = delete;
   CrashedShmPorts& operator=(const CrashedShmPorts&) = delete;
 
-  /// The lock files of the ports held, in the order of their port numbers.
+  /// The lock files of the ports held, in the order of their port numbers (a port whose segment had lost
+  /// its lock file gets it back).
   [[nodiscard]] const std::vector<std::filesystem::path>& held() const { return held_; }
 
  private:
