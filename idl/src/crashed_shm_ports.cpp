@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "mocap/dds/crashed_shm_ports.hpp"
 
+#include <errno.h>
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
@@ -49,14 +50,19 @@ CrashedShmPorts::CrashedShmPorts(int domain, const std::filesystem::path& shm_di
   }
   for (const int port : ports) {
     // A segment may have lost its lock file (removed by hand, or by a clean-up while a process still
-    // mapped the segment): Fast DDS would take such a port as free too, so the lock file is made again.
+    // mapped the segment): Fast DDS would take such a port as free too, so a lock file is made for the
+    // time of the hold and removed with it.
     const auto lock = shm_directory / ("fastrtps_port" + std::to_string(port) + "_el");
-    const int fd = ::open(lock.c_str(), O_RDONLY | O_CREAT | O_CLOEXEC, 0666);
+    bool made = false;
+    int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0 && errno == ENOENT) {
+      fd = ::open(lock.c_str(), O_RDONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+      made = fd >= 0;
+    }
     if (fd < 0) continue;
     // Free: its process is gone. Held: a live participant's, which Fast DDS skips anyway.
     if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
-      descriptors_.push_back(fd);
-      held_.push_back(lock);
+      held_.push_back({lock, fd, made});
     } else {
       ::close(fd);
     }
@@ -64,7 +70,17 @@ CrashedShmPorts::CrashedShmPorts(int domain, const std::filesystem::path& shm_di
 }
 
 CrashedShmPorts::~CrashedShmPorts() {
-  for (const int fd : descriptors_) ::close(fd);  // closing releases the lock
+  for (const auto& port : held_) {
+    // Unlinked while still locked: it never removes a lock file that another process has just taken.
+    if (port.made) ::unlink(port.lock_file.c_str());
+    ::close(port.fd);  // releases the lock
+  }
+}
+
+std::vector<std::filesystem::path> CrashedShmPorts::held() const {
+  std::vector<std::filesystem::path> files;
+  for (const auto& port : held_) files.push_back(port.lock_file);
+  return files;
 }
 
 }  // namespace mocap::dds

@@ -38,7 +38,7 @@ TEST(CrashedShmPorts, HoldsTheFreePortsOfTheDomainsUnicastRangeOnly) {
   ASSERT_EQ(::flock(live, LOCK_EX | LOCK_NB), 0);
   {
     const dds::CrashedShmPorts ports(3, dir.path());
-    // 8162's segment has no lock file: it gets one, held.
+    // 8162's segment has no lock file: one is made for the hold.
     EXPECT_EQ(ports.held(), (std::vector<std::filesystem::path>{
                                 dir.path() / "fastrtps_port8160_el", dir.path() / "fastrtps_port8161_el",
                                 dir.path() / "fastrtps_port8162_el", dir.path() / "fastrtps_port8399_el"}));
@@ -47,7 +47,8 @@ TEST(CrashedShmPorts, HoldsTheFreePortsOfTheDomainsUnicastRangeOnly) {
     EXPECT_NE(::flock(other, LOCK_EX | LOCK_NB), 0);
     ::close(other);
   }
-  // Released with it.
+  // Released with it, and the lock file made for 8162 removed.
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "fastrtps_port8162_el"));
   EXPECT_EQ(dds::CrashedShmPorts(3, dir.path()).held().size(), 4u);
   ::close(live);
   EXPECT_TRUE(dds::CrashedShmPorts(3, dir.path() / "missing").held().empty());

@@ -23,13 +23,17 @@ class CrashedShmPorts {
   CrashedShmPorts(const CrashedShmPorts&) = delete;
   CrashedShmPorts& operator=(const CrashedShmPorts&) = delete;
 
-  /// The lock files of the ports held, in the order of their port numbers (a port whose segment had lost
-  /// its lock file gets it back).
-  [[nodiscard]] const std::vector<std::filesystem::path>& held() const { return held_; }
+  /// The lock files of the ports held, in the order of their port numbers (for a segment that had lost
+  /// its lock file, the one made for the hold).
+  [[nodiscard]] std::vector<std::filesystem::path> held() const;
 
  private:
-  std::vector<std::filesystem::path> held_;
-  std::vector<int> descriptors_;
+  struct HeldPort {
+    std::filesystem::path lock_file;
+    int fd;
+    bool made;  ///< made for the hold, removed with it
+  };
+  std::vector<HeldPort> held_;
 };
 
 }  // namespace mocap::dds
