@@ -86,8 +86,8 @@ class Loader {
                                   {"server", "dds", "topics", "ingest", "earth_frame", "filter", "skeleton",
                                    "calibration", "actors", "security", "ros2"});
     if (!top) return config;
-    if (const auto m = top->map(
-            "server", {"name", "log_level", "skeleton_rate_hz", "status_period_s", "stale_after_s"})) {
+    if (const auto m = top->map("server", {"name", "log_level", "skeleton_rate_hz", "status_period_s",
+                                           "stale_after_s", "workers"})) {
       load_server(*m, config);
     }
     if (const auto m = top->map("dds", {"domain", "transport", "udp", "discovery_server", "partition",
@@ -111,13 +111,17 @@ class Loader {
     }
     config.filter = load_filter(top->find("filter"), "filter", std::nullopt);
     load_actors(*top, config);
+    // One actor: its ingest thread filters (a worker would only add a hand-off). Several: two workers, as
+    // many as the cores mocapd is sized for (docs/daemon.md, "Threads").
+    config.workers = workers_.value_or(
+        config.actors.size() > 1 ? static_cast<int>(std::min<std::size_t>(config.actors.size(), 2)) : 0);
     if (const auto m = top->map("security")) load_security(*m, config);
     if (const auto m = top->map("ros2", {"imu", "magnetic_field"})) load_ros2(*m, config);
     return config;
   }
 
  private:
-  static void load_server(const YamlMap& m, ServerConfig& c) {
+  void load_server(const YamlMap& m, ServerConfig& c) {
     m.read_name("name", c.name);
     std::string_view level = c.log_level;
     if (m.read("log_level", level, kLogLevels)) c.log_level = level;
@@ -125,6 +129,10 @@ class Loader {
     m.read("skeleton_rate_hz", c.skeleton_rate_hz, Range::closed(1, 1000));
     m.read("status_period_s", c.status_period_s, Range::closed(0.05, 3600));
     m.read("stale_after_s", c.stale_after_s, Range::closed(0.01, 3600));
+    // More workers than actors would own nothing; kMaxActors bounds the actors.
+    if (int workers = 0; m.read("workers", workers, IntRange{0, static_cast<int>(kMaxActors)})) {
+      workers_ = workers;
+    }
   }
 
   static void load_dds(const YamlMap& m, ServerConfig& c) {
@@ -605,6 +613,7 @@ class Loader {
 
   YamlReader* reader_;  ///< the document's, or an included actor's file's while that is read
   std::optional<std::pair<std::string, YAML::Node>> earth_frame_;  ///< its text and where it stands
+  std::optional<int> workers_;  ///< server.workers as written; its default needs the actors
 };
 
 }  // namespace

@@ -55,6 +55,7 @@ std::vector<std::string> describe_config(const ServerConfig& c) {
   add(out, "server.skeleton_rate_hz", filters::format_value(c.skeleton_rate_hz));
   add(out, "server.status_period_s", filters::format_value(c.status_period_s));
   add(out, "server.stale_after_s", filters::format_value(c.stale_after_s));
+  add(out, "server.workers", std::to_string(c.workers));
   add(out, "dds.domain", std::to_string(c.domain));
   add(out, "dds.transport", dds::to_string(c.transport.kind));
   add(out, "dds.partition", c.transport.partition.empty() ? "(default)" : c.transport.partition);

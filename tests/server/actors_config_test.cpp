@@ -175,6 +175,23 @@ TEST_F(ActorsConfig, NoMoreActorsSegmentsOrSensorsThanTheWireCarries) {
       << many[0].text();
 }
 
+// One actor: its ingest thread filters, as before workers (the BROAD replay path stays as it was); several:
+// two workers at most, the cores mocapd is sized for; a written value stands, also above the actors.
+TEST_F(ActorsConfig, WorkersDefaultToNoneForOneActorAndTwoForSeveral) {
+  const std::string one = "skeleton:\n  segments:\n    - { name: pelvis, sensor: s1 }\n";
+  EXPECT_EQ(load_config_text(one, "one.yaml").workers, 0);
+  EXPECT_EQ(load_config_text(kTwoInline, "two.yaml").workers, 2);
+  std::string three = kTwoInline;
+  three += "  - skeleton:\n      name: carol\n      segments:\n        - { name: pelvis, sensor: c1 }\n";
+  EXPECT_EQ(load_config_text(three, "three.yaml").workers, 2);
+  std::string none = kTwoInline;
+  none.replace(none.find(" }"), 2, ", workers: 0 }");
+  EXPECT_EQ(load_config_text(none, "w0.yaml").workers, 0);
+  EXPECT_EQ(load_config_text("server: { workers: 3 }\n" + one, "w3.yaml").workers, 3);
+  const auto lines = describe_config(load_config_text(kTwoInline, "two.yaml"));
+  EXPECT_NE(std::find(lines.begin(), lines.end(), "server.workers = 2"), lines.end());
+}
+
 TEST_F(ActorsConfig, ThePrintoutNamesEachActorsKeys) {
   const ServerConfig c = load_config_text(kTwoInline, "two.yaml");
   const auto lines = describe_config(c);

@@ -29,7 +29,7 @@ TEST(PlanReload, SameFileChangesNothing) {
 
 TEST(PlanReload, ReloadableKeysAreAppliedTheOthersNeedARestart) {
   const auto running = config("name: a, log_level: info, stale_after_s: 0.5", kTwo);
-  const auto loaded = config("name: b, log_level: debug, stale_after_s: 2", kTwo);
+  const auto loaded = config("name: b, log_level: debug, stale_after_s: 2, workers: 1", kTwo);
   const auto plan = plan_reload(running, loaded);
   EXPECT_EQ(plan.config.log_level, "debug");
   EXPECT_EQ(plan.config.stale_after_s, 2.0);
@@ -38,6 +38,9 @@ TEST(PlanReload, ReloadableKeysAreAppliedTheOthersNeedARestart) {
   EXPECT_TRUE(has(plan.applied, "server.stale_after_s = 2 (was 0.5)"));
   EXPECT_TRUE(has(plan.need_restart, "server.name = b (running a)"));
   EXPECT_FALSE(has(plan.applied, "server.name"));
+  // The workers own their actors for the daemon's life.
+  EXPECT_EQ(plan.config.workers, 0);
+  EXPECT_TRUE(has(plan.need_restart, "server.workers = 1 (running 0)"));
 }
 
 TEST(PlanReload, FiltersOfAnotherSegmentListNeedARestart) {

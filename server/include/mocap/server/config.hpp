@@ -131,6 +131,9 @@ struct ServerConfig {
   double skeleton_rate_hz = 60.0;  ///< SkeletonFrame publication rate
   double status_period_s = 1.0;    ///< ServerStatus publication period
   double stale_after_s = 0.5;      ///< a segment without accepted samples for this long is stale
+  /// server.workers: threads that run the actors' filters, each a fixed share of the actors (round robin);
+  /// 0: the ingest thread filters every sample itself. Its default depends on the actors (load_config).
+  int workers = 0;
 };
 
 /// One mistake in a configuration file, located as precisely as the YAML allows.
