@@ -3,6 +3,8 @@
 # Each has its own sensors, calibration file, calibration state and heading reset; `mocap-sim --actor NAME`
 # plays one of them. Keys: config/README.md, "Several actors".
 server: { name: mocapd, skeleton_rate_hz: 60, status_period_s: 1.0, stale_after_s: 0.5 }
+# server.workers: not set, so 2 for two actors: each actor's filters on a worker thread of its own
+# (docs/daemon.md, "Threads"); 0 filters both on the ingest thread.
 dds:
   domain: 0
   transport: shm          # same host; use udp (loopback whitelist) or discovery_server to leave it

@@ -13,7 +13,7 @@ set(MOCAP_TEST_DOMAIN_TABLE
   kDdsDomains               12  # tests/dds: 0 loopback, 1..6 and 11 pipeline, 7 partitions, 9 reload, 10 calibration
   kCalibrationTopicDomains   3  # tests/dds/calibration_topic_test.cpp's in-process tests
   kSimChainDomains           2  # tests/clients/sim_chain_test.cpp: 0 in batches, 1 per sample
-  kTwoActorsDomains          1  # tests/clients/two_actors_test.cpp
+  kTwoActorsDomains          2  # tests/clients/two_actors_test.cpp: 0 calibration and commands, 1 workers
   kSkeletonProofDomains      1  # tests/clients/skeleton_proof_test.cpp
   kRecordDomains             5  # tests/record, Rig(index)
   kReliabilityDomains       28  # tests/reliability: 0..7 fault table, 10..12 processes, 20..22 payloads, 25..27 soak, Cyclone

@@ -2,19 +2,25 @@
 // Label "dds": two actors in one mocapd (config/two_actors.yaml: a full body and an upper body, each from
 // its own file), each played by its own mocap-sim, over SHM. Calibrating one leaves the other's mountings
 // untouched, a heading reset addressed to one turns only that one, each actor's frames carry its own
-// segments, and a command for an actor the daemon does not have is refused.
+// segments, and a command for an actor the daemon does not have is refused. With workers (server.workers),
+// every estimate of either actor is, bit for bit, the one the ingest thread alone makes.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cinttypes>
+#include <cstdio>
 #include <cstdlib>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "SegmentStatePubSubTypes.h"
 #include "ServerStatusPubSubTypes.h"
@@ -35,6 +41,7 @@ namespace fdds = eprosima::fastdds::dds;
 const std::filesystem::path kConfigDir = MOCAP_CONFIG_DIR;
 
 int two_actors_domain() { return kTwoActorsDomains.at(0); }
+int workers_domain() { return kTwoActorsDomains.at(1); }
 
 std::string file_bytes(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -43,25 +50,60 @@ std::string file_bytes(const std::filesystem::path& path) {
   return s.str();
 }
 
+/// `text` with its one `from` replaced by `to` (a test configuration's edit; throws if `from` is absent).
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  if (at == std::string::npos) throw std::runtime_error("no '" + from + "' to replace");
+  return text.replace(at, from.size(), to);
+}
+
 /// The example configuration and its actors' files, copied to `dir` so that the test's domain and state
-/// folder stay its own; actor2 publishes no estimate per sample (skeleton.segment_per_sample: false).
-std::filesystem::path copy_config(const std::filesystem::path& dir) {
+/// folder stay its own, its main file edited by `edit`; actor2 publishes no estimate per sample
+/// (skeleton.segment_per_sample: false) unless `actor2_per_sample`.
+std::filesystem::path copy_config(const std::filesystem::path& dir,
+                                  const std::function<std::string(std::string)>& edit = {},
+                                  bool actor2_per_sample = false) {
   std::filesystem::create_directories(dir / "actors");
-  for (const char* file : {"two_actors.yaml", "actors/actor1.yaml"}) {
-    std::filesystem::copy_file(kConfigDir / file, dir / file);
-  }
+  const std::string main = file_bytes(kConfigDir / "two_actors.yaml");
+  std::ofstream(dir / "two_actors.yaml") << (edit ? edit(main) : main);
+  std::filesystem::copy_file(kConfigDir / "actors/actor1.yaml", dir / "actors/actor1.yaml");
   std::string actor2 = file_bytes(kConfigDir / "actors/actor2.yaml");
   const std::string name = "  name: actor2\n";
-  actor2.insert(actor2.find(name) + name.size(), "  segment_per_sample: false\n");
+  if (!actor2_per_sample) actor2.insert(actor2.find(name) + name.size(), "  segment_per_sample: false\n");
   std::ofstream(dir / "actors/actor2.yaml") << actor2;
   return dir / "two_actors.yaml";
+}
+
+/// Every field of an estimate, its numbers as the exact bits (hexadecimal floating point).
+std::string exact(const mocap::SegmentState& e) {
+  std::string out = e.sensor_id().to_string();
+  char field[64];
+  const auto add = [&](double v) {
+    std::snprintf(field, sizeof field, " %a", v);
+    out += field;
+  };
+  std::snprintf(field, sizeof field, " %" PRId64, e.stamp_ns());
+  out += field;
+  for (const auto* q : {&e.orientation(), &e.joint()}) {
+    for (const double v : {q->w(), q->x(), q->y(), q->z()}) add(v);
+  }
+  for (const auto* euler : {&e.euler(), &e.joint_euler()}) {
+    for (const double v : {euler->yaw(), euler->pitch(), euler->roll()}) add(v);
+  }
+  for (const auto* p : {&e.position(), &e.end()}) {
+    for (const double v : {p->x(), p->y(), p->z()}) add(v);
+  }
+  std::snprintf(field, sizeof field, " %d%d%d%d %d %" PRIu64 " %" PRIu64, e.calibrated(), e.at_rest(),
+                e.mag_rejected(), e.accel_gated(), static_cast<int>(e.health()), e.accepted(), e.rejected());
+  return out + field;
 }
 
 /// What the test sees of mocapd: its latest status, each actor's latest frame, which actors' estimates came
 /// per sample, and each actor's segment batches.
 class Listener {
  public:
-  Listener(int domain, const dds::TransportSpec& transport)
+  /// `segment`: the QoS of its mocap/v2/segment reader (mocapd's is the configuration's topics.segment).
+  Listener(int domain, const dds::TransportSpec& transport, const dds::QosSpec& segment = {})
       : participant_(domain, transport, "two-actors-test"),
         status_(participant_.make_reader<mocap::ServerStatusPubSubType>(
             dds::kStatusTopic,
@@ -70,7 +112,7 @@ class Listener {
             dds::kSkeletonTopic, {.reliability = dds::Reliability::kReliable,
                                   .depth = 4,
                                   .durability = dds::Durability::kTransientLocal})),
-        segment_(participant_.make_reader<mocap::SegmentStatePubSubType>(dds::kSegmentTopic, {})),
+        segment_(participant_.make_reader<mocap::SegmentStatePubSubType>(dds::kSegmentTopic, segment)),
         segments_(
             participant_.make_reader<mocap::SegmentBatchPubSubType>(dds::kSegmentBatchTopic, {.depth = 8})) {
     for (auto* reader : {status_, frames_, segment_, segments_}) {
@@ -88,8 +130,10 @@ class Listener {
       });
       dds::take_available<mocap::SkeletonFrame>(
           *frames_, [&](const mocap::SkeletonFrame& f, const auto&) { frames[f.actor().to_string()] = f; });
-      dds::take_available<mocap::SegmentState>(
-          *segment_, [&](const mocap::SegmentState& e, const auto&) { ++per_sample[e.actor().to_string()]; });
+      dds::take_available<mocap::SegmentState>(*segment_, [&](const mocap::SegmentState& e, const auto&) {
+        ++per_sample[e.actor().to_string()];
+        estimates[e.actor().to_string() + "/" + e.segment().to_string()].push_back(exact(e));
+      });
       dds::take_available<mocap::SegmentBatch>(*segments_, [&](const mocap::SegmentBatch& b, const auto&) {
         Batches& mine = batches[b.actor().to_string()];
         ++mine.received;
@@ -133,6 +177,8 @@ class Listener {
   std::optional<mocap::ServerStatus> status;
   std::map<std::string, mocap::SkeletonFrame> frames;
   std::map<std::string, std::uint64_t> per_sample;  ///< SegmentStates received, by actor
+  /// Each SegmentState received, exact(), by "actor/segment" in the order received.
+  std::map<std::string, std::vector<std::string>> estimates;
   struct Batches {
     std::uint64_t received = 0;
     std::uint64_t last = 0;  ///< SegmentBatch.batch of the latest
@@ -281,6 +327,71 @@ TEST_F(TwoActors, EachIsCalibratedAndTurnedOnItsOwn) {
   EXPECT_TRUE(sim2.wait(std::chrono::seconds(15)).has_value());
   mocapd.signal(SIGTERM);
   EXPECT_EQ(mocapd.wait(std::chrono::seconds(15)), 0) << mocapd.output();
+}
+
+/// Both actors played for 4 s of simulated time (each its own seed) into a mocapd with `workers`, every
+/// per-sample estimate recorded: reliable keep_all in and out, so that no sample is lost on the way and two
+/// runs see the same input.
+std::map<std::string, std::vector<std::string>> estimates_with_workers(const std::filesystem::path& dir,
+                                                                       int workers, std::string& log) {
+  const auto config = copy_config(
+      dir,
+      [&](std::string yaml) {
+        yaml = replaced(yaml, "stale_after_s: 0.5 }",
+                        "stale_after_s: 0.5, workers: " + std::to_string(workers) + " }");
+        yaml = replaced(yaml, "imu_batch: { reliability: best_effort, history: keep_last, depth: 32 }",
+                        "imu_batch: { reliability: reliable, history: keep_all, depth: 32 }");
+        return replaced(yaml, "segment:  { reliability: best_effort, history: keep_last, depth: 1 }",
+                        "segment:  { reliability: reliable, history: keep_all, depth: 256 }");
+      },
+      true);
+  const server::ServerConfig loaded = server::load_config(config);
+  Listener listener(workers_domain(), loaded.transport, loaded.topics.segment);
+  const auto run = [&](const std::string& exe, std::vector<std::string> args, const std::string& name) {
+    std::vector<std::string> argv{exe, "--config", config.string(), "--domain",
+                                  std::to_string(workers_domain())};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return ChildProcess(argv, dir / name);
+  };
+  ChildProcess mocapd = run(MOCAPD_EXE, {}, "mocapd.log");
+  EXPECT_TRUE(wait_for_output(mocapd, "running: 28 segments")) << mocapd.output();
+  // What mocapd writes before its writer matched the listener's reader would be lost to it.
+  EXPECT_TRUE(listener.until([&] { return listener.status && listener.status->segment_readers() >= 1; },
+                             std::chrono::seconds(20)))
+      << mocapd.output();
+  ChildProcess sim1 =
+      run(MOCAP_SIM_EXE, {"--actor", "actor1", "--speed", "2", "--duration", "4", "--seed", "5"}, "sim1.log");
+  ChildProcess sim2 =
+      run(MOCAP_SIM_EXE, {"--actor", "actor2", "--speed", "2", "--duration", "4", "--seed", "6"}, "sim2.log");
+  EXPECT_EQ(listener.until_exit(sim1, std::chrono::seconds(60)), 0) << sim1.output();
+  EXPECT_EQ(listener.until_exit(sim2, std::chrono::seconds(60)), 0) << sim2.output();
+  mocapd.signal(SIGTERM);  // drains, and waits for the listener's acknowledgements
+  EXPECT_EQ(listener.until_exit(mocapd, std::chrono::seconds(30)), 0) << mocapd.output();
+  listener.until([] { return true; }, std::chrono::seconds(0));  // what arrived before mocapd ended
+  log = mocapd.output();
+  return listener.estimates;
+}
+
+TEST_F(TwoActors, WorkersEstimateBitForBitAsTheIngestThreadAlone) {
+  std::string alone_log;
+  std::string workers_log;
+  const auto alone = estimates_with_workers(dir_ / "workers-0", 0, alone_log);
+  const auto workers = estimates_with_workers(dir_ / "workers-2", 2, workers_log);
+  EXPECT_EQ(alone_log.find("workers filter"), std::string::npos) << alone_log;
+  EXPECT_NE(workers_log.find("2 workers filter the 2 actors"), std::string::npos) << workers_log;
+  // Every segment of both actors, each estimate of its 400 samples (4 s at 100 Hz).
+  ASSERT_EQ(alone.size(), 28u);
+  for (const auto& [segment, estimates] : alone) {
+    EXPECT_EQ(estimates.size(), 400u) << segment;
+    const auto other = workers.find(segment);
+    ASSERT_NE(other, workers.end()) << segment;
+    ASSERT_EQ(other->second.size(), estimates.size()) << segment;
+    const auto differs = std::mismatch(estimates.begin(), estimates.end(), other->second.begin());
+    EXPECT_EQ(differs.first, estimates.end())
+        << segment << " estimate " << (differs.first - estimates.begin()) << ": " << *differs.first << " vs "
+        << *differs.second;
+  }
+  EXPECT_EQ(workers.size(), alone.size());
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include "daemon.hpp"
 
 #include <fastrtps/rtps/common/Guid.h>
+#include <pthread.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -39,6 +40,9 @@ constexpr std::size_t kIngestBatch = 2048;
 /// sanitizer build, many readers): 2048 samples took a second under ASan beside other tests, and frames
 /// came at 1 Hz. 64 samples are a few hundred microseconds in a normal build.
 constexpr std::size_t kIngestChunk = 64;
+/// Samples a worker's buffers hold: a turn's and a batch's more. A worker a whole buffer behind makes the
+/// ingest thread wait for it (ingest()) rather than allocate.
+constexpr std::size_t kWorkerBuffer = 2 * kIngestBatch;
 /// Commands remembered to ignore a repeat of.
 constexpr std::size_t kRecentCommands = 64;
 
@@ -46,6 +50,11 @@ std::int64_t steady_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
              std::chrono::steady_clock::now().time_since_epoch())
       .count();
+}
+
+/// Names the calling thread (top, perf and /proc/PID/task show it): at most 15 bytes.
+void name_this_thread(const std::string& name) {
+  pthread_setname_np(pthread_self(), name.substr(0, 15).c_str());
 }
 
 std::int64_t wall_ns() {
@@ -144,6 +153,19 @@ Daemon::Daemon(const ServerConfig& config, std::function<void()> on_fatal)
     }
     load_calibration_file(actor);
   }
+  const std::size_t workers =
+      std::min<std::size_t>(static_cast<std::size_t>(config_.workers), actors_.size());
+  for (std::size_t w = 0; w < workers; ++w) workers_.emplace_back(w + 1);
+  for (std::size_t i = 0; i < actors_.size() && workers > 0; ++i) {
+    Worker& worker = workers_[i % workers];
+    actors_[i].worker = &worker;
+    worker.actors.push_back(&actors_[i]);
+  }
+}
+
+Daemon::Worker::Worker(std::size_t worker_number) : number(worker_number) {
+  routed.reserve(kWorkerBuffer);
+  handed.reserve(kWorkerBuffer);
 }
 
 std::string Daemon::whose(const Actor& actor) const {
@@ -201,6 +223,7 @@ bool Daemon::adopt_calibrations() {
     std::vector<std::string> problems;
     const auto received = actor.calibration_channel->take(problems);
     for (const auto& problem : problems) spdlog::warn("{}{}", whose(actor), problem);
+    if (!received.empty()) wait_for_workers();
     for (const auto& stronger : received) {
       if (actor.calibrator.active()) actor.adopted_during_calibration = true;
       const std::string error = apply_calibration(actor, stronger.calibration);
@@ -234,8 +257,10 @@ void Daemon::stop() {
 }
 
 void Daemon::ingest_loop() {
+  name_this_thread("mocapd-ingest");
   // No exception may leave the thread (it would end the process without a word): log it, report it.
   try {
+    start_workers();
     run();
   } catch (const std::exception& e) {
     spdlog::critical("ingest stopped: {}", e.what());
@@ -244,7 +269,109 @@ void Daemon::ingest_loop() {
     spdlog::critical("ingest stopped: unknown exception");
     failed_.store(true);
   }
+  stop_workers();
   if (failed_.load() && on_fatal_) on_fatal_();
+}
+
+void Daemon::start_workers() {
+  for (Worker& worker : workers_) worker.thread = std::thread([this, &worker] { worker_loop(worker); });
+  if (!workers_.empty()) spdlog::info("{} workers filter the {} actors", workers_.size(), actors_.size());
+}
+
+void Daemon::stop_workers() {
+  for (Worker& worker : workers_) {
+    if (!worker.thread.joinable()) continue;
+    {
+      const std::lock_guard lock(worker.mutex);
+      worker.stopping = true;
+    }
+    worker.changed.notify_all();
+    worker.thread.join();
+  }
+}
+
+void Daemon::worker_loop(Worker& worker) {
+  // As ingest_loop: no exception leaves the thread. The worker then says it is idle for good, so that the
+  // ingest thread never waits for it (and drops what it routes to it).
+  std::string error;
+  try {
+    work(worker);
+    return;
+  } catch (const std::exception& e) {
+    error = e.what();
+  } catch (...) {
+    error = "unknown exception";
+  }
+  spdlog::critical("worker {} stopped: {}", worker.number, error);
+  {
+    const std::lock_guard lock(worker.mutex);
+    worker.failed = true;
+    worker.busy = false;
+    worker.handed.clear();
+  }
+  worker.changed.notify_all();
+  failed_.store(true);
+  worker_done_.set_trigger_value(true);
+  if (on_fatal_) on_fatal_();
+}
+
+void Daemon::work(Worker& worker) {
+  name_this_thread("mocapd-worker" + std::to_string(worker.number));
+  std::unique_lock lock(worker.mutex);
+  while (true) {
+    worker.changed.wait(lock, [&] { return worker.busy || worker.stopping; });
+    if (!worker.busy) return;  // stopping, and everything handed is done
+    lock.unlock();
+    for (const RoutedSample& routed : worker.handed)
+      filter(*routed.actor, routed.sensor_id, routed.seq, routed.sample);
+    for (Actor* actor : worker.actors) publish_segment_batch(*actor);
+    lock.lock();
+    worker.handed.clear();
+    worker.busy = false;
+    worker.changed.notify_all();
+    worker_done_.set_trigger_value(true);
+  }
+}
+
+bool Daemon::idle(Worker& worker) {
+  const std::lock_guard lock(worker.mutex);
+  return !worker.busy;
+}
+
+void Daemon::hand_off(Worker& worker) {
+  std::unique_lock lock(worker.mutex);
+  worker.changed.wait(lock, [&] { return !worker.busy; });
+  if (worker.failed) {
+    worker.routed.clear();
+    return;
+  }
+  if (worker.routed.empty()) return;
+  worker.routed.swap(worker.handed);
+  worker.busy = true;
+  lock.unlock();
+  worker.changed.notify_all();
+}
+
+void Daemon::wait_for_workers() {
+  for (Worker& worker : workers_) {
+    std::unique_lock lock(worker.mutex);
+    worker.changed.wait(lock, [&] { return !worker.busy; });
+  }
+}
+
+bool Daemon::serve_workers() {
+  bool calibration_changed = false;
+  for (Worker& worker : workers_) {
+    if (!idle(worker)) continue;
+    if (worker.skeleton_owed) {
+      worker.skeleton_owed = false;
+      for (Actor* actor : worker.actors)
+        calibration_changed = publish_skeleton(*actor, steady_ns(), false) || calibration_changed;
+    }
+    hand_off(worker);
+  }
+  if (calibration_changed) report_calibration_command();
+  return calibration_changed;
 }
 
 void Daemon::reload(const ServerConfig& config) {
@@ -263,6 +390,7 @@ void Daemon::apply_reload() {
     reload_ready_.set_trigger_value(false);
   }
   if (!loaded) return;
+  wait_for_workers();                 // the banks read config_ as they filter
   take_reloadable(config_, *loaded);  // in place: the banks keep pointing at config_'s segments
   for (Actor& actor : actors_) {
     for (const std::string& segment : actor.bank.reconfigure(config_)) {
@@ -292,6 +420,7 @@ void Daemon::run() {
   }
   waitset.attach_condition(drain_and_exit_);
   waitset.attach_condition(reload_ready_);
+  if (!workers_.empty()) waitset.attach_condition(worker_done_);
 
   const auto skeleton_period = std::chrono::nanoseconds(std::llround(1e9 / config_.skeleton_rate_hz));
   const auto status_period = std::chrono::nanoseconds(std::llround(config_.status_period_s * 1e9));
@@ -299,6 +428,7 @@ void Daemon::run() {
   auto next_status = Clock::now() + status_period;
   auto last_status = Clock::now();
   publish_status(config_.status_period_s);
+  bool calibration_news = false;  // of serve_workers(), for the next status
   while (!drain_and_exit_.get_trigger_value()) {
     const auto next = std::min(next_skeleton, next_status);
     const auto wait = std::chrono::duration_cast<std::chrono::nanoseconds>(next - Clock::now());
@@ -306,10 +436,13 @@ void Daemon::run() {
     waitset.wait(active, eprosima::fastrtps::Duration_t(
                              0, static_cast<uint32_t>(std::max<std::int64_t>(
                                     0, std::min<std::int64_t>(wait.count(), 999'999'999)))));
+    // Reset before serve_workers() looks: a worker done after this wakes the next wait.
+    if (!workers_.empty()) worker_done_.set_trigger_value(false);
     apply_reload();
     if (ingest_turn(std::min(next_skeleton, next_status)).bounded) ++overloaded_turns_;
-    publish_segment_batches();
-    bool status_changed = handle_commands();
+    if (workers_.empty()) publish_segment_batches();  // else each worker publishes its actors' batches
+    bool status_changed = std::exchange(calibration_news, false);
+    status_changed = handle_commands() || status_changed;
     status_changed = adopt_calibrations() || status_changed;
     log_news();
     const auto now = Clock::now();
@@ -322,17 +455,22 @@ void Daemon::run() {
       last_status = now;
       next_status = now + status_period;
     }
+    // Last: the samples of this turn go to the workers that are idle, and the ingest thread waits again.
+    calibration_news = serve_workers();
   }
   // Whatever the readers hold when stop arrives is still processed and published.
   std::size_t drained = 0;
   while (const std::size_t n = ingest_turn(Clock::time_point::max()).taken) {
     drained += n;
-    publish_segment_batches();
+    if (workers_.empty()) publish_segment_batches();
+    for (Worker& worker : workers_) hand_off(worker);
   }
+  for (Worker& worker : workers_) hand_off(worker);  // what a busy worker was not handed in the loop
+  wait_for_workers();
   log_news();
   publish_skeletons(steady_ns(), true);
   publish_status(std::chrono::duration<double>(Clock::now() - last_status).count());
-  spdlog::info("drained {} samples at exit; {} publish failures", drained, publish_failures_);
+  spdlog::info("drained {} samples at exit; {} publish failures", drained, publish_failures_.load());
   for (auto* writer : {segment_writer_, segment_batch_writer_, skeleton_writer_, status_writer_}) {
     writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   }
@@ -387,6 +525,17 @@ void Daemon::ingest(std::string_view id, std::uint32_t seq, const filters::ImuSa
     return;
   }
   Actor& actor = *owner->second;
+  if (actor.worker == nullptr) {
+    filter(actor, id, seq, sample);
+    return;
+  }
+  Worker& worker = *actor.worker;
+  // A whole buffer behind: the ingest thread waits for the worker rather than grow the buffer.
+  if (worker.routed.size() == worker.routed.capacity()) hand_off(worker);
+  worker.routed.push_back({&actor, owner->first, seq, sample});
+}
+
+void Daemon::filter(Actor& actor, std::string_view id, std::uint32_t seq, const filters::ImuSample& sample) {
   const std::int64_t now = steady_ns();
   const PushResult r = actor.bank.push(id, seq, sample, now);
   const std::size_t segment = *r.segment;  // the actor has the sensor
@@ -466,6 +615,7 @@ std::string Daemon::execute(const mocap::Command& command) {
       return "rejected: argument '" + escaped(argument) + "': " + *problem;
     }
   }
+  wait_for_workers();
   switch (command.kind()) {
     case mocap::COMMAND_CALIBRATE_POSE: {
       std::string rejected;
@@ -559,47 +709,57 @@ void Daemon::report_calibration_command() {
 }
 
 void Daemon::publish_segment_batches() {
-  for (Actor& actor : actors_) {
-    if (actor.changed.empty()) continue;
-    auto& segments = actor.batch_wire.segments();
-    segments.clear();
-    for (const std::size_t i : actor.changed) {
-      segments.push_back(actor.segment_wire[i]);
-      actor.in_changed[i] = false;
-    }
-    actor.changed.clear();
-    actor.batch_wire.batch(actor.batch_wire.batch() + 1);
-    if (!segment_batch_writer_->write(&actor.batch_wire)) ++publish_failures_;
+  for (Actor& actor : actors_) publish_segment_batch(actor);
+}
+
+void Daemon::publish_segment_batch(Actor& actor) {
+  if (actor.changed.empty()) return;
+  auto& segments = actor.batch_wire.segments();
+  segments.clear();
+  for (const std::size_t i : actor.changed) {
+    segments.push_back(actor.segment_wire[i]);
+    actor.in_changed[i] = false;
   }
+  actor.changed.clear();
+  actor.batch_wire.batch(actor.batch_wire.batch() + 1);
+  if (!segment_batch_writer_->write(&actor.batch_wire)) ++publish_failures_;
 }
 
 bool Daemon::publish_skeletons(std::int64_t now_ns, bool force) {
   bool calibration_changed = false;
   for (Actor& actor : actors_) {
-    const auto frame_estimates = actor.bank.frame(now_ns);
-    const bool changed_here = observe_calibration(actor);
-    calibration_changed = calibration_changed || changed_here;
-    // An unchanged skeleton is not sent again: a late joiner gets the last one from TRANSIENT_LOCAL.
-    bool changed = force || changed_here;
-    for (std::size_t i = 0; i < actor.bank.size(); ++i) {
-      const std::pair<std::uint64_t, Health> mark{frame_estimates[i].accepted + frame_estimates[i].rejected,
-                                                  frame_estimates[i].health};
-      changed = changed || mark != actor.last_skeleton[i];
-      actor.last_skeleton[i] = mark;
+    if (actor.worker != nullptr && !idle(*actor.worker)) {
+      actor.worker->skeleton_owed = true;  // the others' frames do not wait for it
+      continue;
     }
-    if (!changed) continue;
-    mocap::SkeletonFrame& wire = actor.skeleton_wire;
-    for (std::size_t i = 0; i < frame_estimates.size(); ++i)
-      fill_wire(wire.segments()[i], frame_estimates[i]);
-    wire.stamp_ns(actor.bank.frame_stamp_ns());
-    wire.frame(wire.frame() + 1);
-    if (!skeleton_writer_->write(&wire)) ++publish_failures_;
+    calibration_changed = publish_skeleton(actor, now_ns, force) || calibration_changed;
   }
   if (calibration_changed) report_calibration_command();
   return calibration_changed;
 }
 
+bool Daemon::publish_skeleton(Actor& actor, std::int64_t now_ns, bool force) {
+  const auto frame_estimates = actor.bank.frame(now_ns);
+  const bool calibration_changed = observe_calibration(actor);
+  // An unchanged skeleton is not sent again: a late joiner gets the last one from TRANSIENT_LOCAL.
+  bool changed = force || calibration_changed;
+  for (std::size_t i = 0; i < actor.bank.size(); ++i) {
+    const std::pair<std::uint64_t, Health> mark{frame_estimates[i].accepted + frame_estimates[i].rejected,
+                                                frame_estimates[i].health};
+    changed = changed || mark != actor.last_skeleton[i];
+    actor.last_skeleton[i] = mark;
+  }
+  if (!changed) return calibration_changed;
+  mocap::SkeletonFrame& wire = actor.skeleton_wire;
+  for (std::size_t i = 0; i < frame_estimates.size(); ++i) fill_wire(wire.segments()[i], frame_estimates[i]);
+  wire.stamp_ns(actor.bank.frame_stamp_ns());
+  wire.frame(wire.frame() + 1);
+  if (!skeleton_writer_->write(&wire)) ++publish_failures_;
+  return calibration_changed;
+}
+
 void Daemon::publish_status(double period_s) {
+  wait_for_workers();  // it reads every filter's counters
   mocap::ServerStatus status;
   status.server(config_.name);
   status.wall_ns(wall_ns());
