@@ -53,14 +53,15 @@ std::optional<std::size_t> sensor_index(const Volume& v, std::string_view id) {
 std::string actor_name(std::size_t actor) { return "a" + std::to_string(actor + 1); }
 
 std::string config_yaml(const Volume& v, const std::string& transport, int domain, int depth, bool batch,
-                        const dds::SecuritySpec& security) {
+                        const dds::SecuritySpec& security, std::optional<int> workers) {
   const std::size_t instances = std::max<std::size_t>(v.total(), 10);
   std::ostringstream y;
   y << "# SPDX-License-Identifier: MIT\n"
     << "# Written by mocap-bench --write-config: " << v.actors << " actor(s) x " << v.sensors << " sensors"
     << (batch ? ", batched output only" : "") << ".\n"
-    << "dds: { domain: " << domain << ", transport: " << transport << " }\n"
-    << "# Everything else is mocapd's default (config.hpp); only the live topics' depth and keys differ.\n"
+    << "dds: { domain: " << domain << ", transport: " << transport << " }\n";
+  if (workers) y << "server: { workers: " << *workers << " }\n";
+  y << "# Everything else is mocapd's default (config.hpp); only the live topics' depth and keys differ.\n"
     << "topics:\n"
     << "  imu:      { depth: " << depth << ", max_instances: " << instances << " }\n"
     << "  segment:  { depth: " << depth << ", max_instances: " << instances << " }\n"

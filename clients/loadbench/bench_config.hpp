@@ -34,8 +34,9 @@ struct Volume {
 /// by a few periods loses nothing) and max_instances above the number of keys; with `batch`, every actor
 /// has `segment_per_sample: false` (its estimates only on mocap/v2/segments); with `security` enabled,
 /// its files (absolute paths) as the `security:` section, so that every process of the run has that
-/// identity.
+/// identity; with `workers`, that server.workers (else mocapd's default for the actors).
 [[nodiscard]] std::string config_yaml(const Volume& v, const std::string& transport, int domain, int depth,
-                                      bool batch, const dds::SecuritySpec& security = {});
+                                      bool batch, const dds::SecuritySpec& security = {},
+                                      std::optional<int> workers = std::nullopt);
 
 }  // namespace mocap::clients::loadbench

@@ -46,6 +46,7 @@ struct Options {
       security;  ///< off, on or both (each pass without, then with); empty: on with a security: config
   int repeat = 1;
   int depth = 8;
+  std::optional<int> workers;  ///< server.workers of the generated configuration; else mocapd's default
   std::string mocapd = MOCAPD_EXE;
   std::string relay = MOCAP_RELAY_EXE;
   std::string log_dir;
@@ -238,6 +239,9 @@ int main(int argc, char** argv) {
                "mocapd with segment_per_sample: false, mocap-relay --batch: one SegmentState per sample)");
   app.add_option("--depth", o.depth, "keep_last depth of mocap/imu and mocap/segment in the configuration")
       ->check(CLI::Range(1, 1000));
+  app.add_option("--workers", o.workers,
+                 "server.workers of the configuration (default: mocapd's for the actors, docs/daemon.md)")
+      ->check(CLI::Range(0, static_cast<int>(mocap::server::kMaxActors)));
   app.add_option("--mocapd", o.mocapd, "mocapd executable")->check(CLI::ExistingFile);
   app.add_option("--relay", o.relay, "mocap-relay executable")->check(CLI::ExistingFile);
   app.add_option("--log-dir", o.log_dir,
@@ -282,7 +286,7 @@ int main(int argc, char** argv) {
   const auto& v = o.pass.volume;
   const auto yaml = [&](bool secure) {
     return mocap::clients::loadbench::config_yaml(v, o.transport, o.domain, o.depth, o.pass.batch,
-                                                  secure ? security : mocap::dds::SecuritySpec{});
+                                                  secure ? security : mocap::dds::SecuritySpec{}, o.workers);
   };
   if (!write_config.empty()) {
     std::ofstream(write_config) << yaml(o.security != "off");
