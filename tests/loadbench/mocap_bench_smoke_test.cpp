@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "child_process.hpp"
 #include "mocap_test_domains.hpp"
@@ -45,10 +47,17 @@ TEST(MocapBench, BadCommandLinesExitOne) {
 TEST(MocapBench, WritesAConfigurationMocapdAccepts) {
   const auto file =
       std::filesystem::temp_directory_path() / ("mocap-bench-" + std::to_string(getpid()) + ".yaml");
-  ASSERT_EQ(run_bench({"--write-config", file.string(), "--actors", "10"}, "config").exit_code, 0);
-  ChildProcess check({MOCAPD_EXE, "--config", file.string(), "--check-config"}, file.string() + ".log");
-  EXPECT_EQ(check.wait(std::chrono::seconds(20)), 0) << check.output();
-  EXPECT_NE(check.output().find("a10_s17"), std::string::npos);
+  // Without --workers, mocapd's default for 10 actors (2); with it, the value given.
+  for (const auto& [workers, printed] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{}, "server.workers = 2"}, {{"--workers", "0"}, "server.workers = 0"}}) {
+    std::vector<std::string> args{"--write-config", file.string(), "--actors", "10"};
+    args.insert(args.end(), workers.begin(), workers.end());
+    ASSERT_EQ(run_bench(args, "config").exit_code, 0);
+    ChildProcess check({MOCAPD_EXE, "--config", file.string(), "--check-config"}, file.string() + ".log");
+    EXPECT_EQ(check.wait(std::chrono::seconds(20)), 0) << check.output();
+    EXPECT_NE(check.output().find("a10_s17"), std::string::npos);
+    EXPECT_NE(check.output().find(printed), std::string::npos) << check.output();
+  }
   std::filesystem::remove(file);
   std::filesystem::remove(file.string() + ".log");
 }
