@@ -561,7 +561,8 @@ void Daemon::filter(Actor& actor, std::string_view id, std::uint32_t seq, const 
     actor.in_changed[segment] = true;
     actor.changed.push_back(segment);
   }
-  if (actor.segment_per_sample && !segment_writer_->write(&state)) ++publish_failures_;
+  if (actor.segment_per_sample && !write_shared(*segment_writer_, segment_write_mutex_, &state))
+    ++publish_failures_;
 }
 
 void Daemon::log_news() {
@@ -722,7 +723,13 @@ void Daemon::publish_segment_batch(Actor& actor) {
   }
   actor.changed.clear();
   actor.batch_wire.batch(actor.batch_wire.batch() + 1);
-  if (!segment_batch_writer_->write(&actor.batch_wire)) ++publish_failures_;
+  if (!write_shared(*segment_batch_writer_, segment_batch_write_mutex_, &actor.batch_wire))
+    ++publish_failures_;
+}
+
+bool Daemon::write_shared(fdds::DataWriter& writer, std::mutex& mutex, void* sample) {
+  const std::lock_guard lock(mutex);
+  return writer.write(sample);
 }
 
 bool Daemon::publish_skeletons(std::int64_t now_ns, bool force) {

@@ -89,6 +89,13 @@ class Daemon {
   void publish_segment_batches();
   /// The same for one actor: on the ingest thread without workers, else on the actor's worker.
   void publish_segment_batch(Actor& actor);
+  /// `writer`->write(sample) under `mutex`, for the writers that the workers share (segment, segments).
+  /// DataWriter::write() is thread-safe but for the key: Fast DDS 2.9 computes it before it takes the
+  /// writer's lock, with the generated getKey(), which serialises into one buffer and one MD5 state per
+  /// type, so two workers writing one keyed type at once corrupt each other's instance handle
+  /// (ThreadSanitizer found it, docs/daemon.md "Threads"). Uncontended without workers; with them, what it
+  /// serialises is mostly serialised inside write() already, under the writer's own lock.
+  bool write_shared(eprosima::fastdds::dds::DataWriter& writer, std::mutex& mutex, void* sample);
   void publish_status(double period_s);
   /// take()s and acts on every command addressed to this server; returns true if any was.
   bool handle_commands();
@@ -212,6 +219,8 @@ class Daemon {
   eprosima::fastdds::dds::DataReader* imu_batch_reader_;
   eprosima::fastdds::dds::DataWriter* segment_writer_;
   eprosima::fastdds::dds::DataWriter* segment_batch_writer_;
+  std::mutex segment_write_mutex_;        ///< write_shared() of segment_writer_
+  std::mutex segment_batch_write_mutex_;  ///< write_shared() of segment_batch_writer_
   eprosima::fastdds::dds::DataWriter* skeleton_writer_;
   eprosima::fastdds::dds::DataWriter* status_writer_;
   eprosima::fastdds::dds::DataReader* command_reader_;
