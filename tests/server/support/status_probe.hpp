@@ -4,10 +4,10 @@
 #pragma once
 
 #include <chrono>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <functional>
 #include <optional>
 #include <string>
-#include <thread>
 
 #include "ServerStatusPubSubTypes.h"
 #include "mocap/dds/participant.hpp"
@@ -21,15 +21,19 @@ class StatusProbe {
  public:
   StatusProbe(dds::Participant& participant, const server::ServerConfig& config)
       : server_(config.name),
-        reader_(participant.make_reader<mocap::ServerStatusPubSubType>(dds::kStatusTopic,
-                                                                       config.topics.status)) {}
+        reader_(
+            participant.make_reader<mocap::ServerStatusPubSubType>(dds::kStatusTopic, config.topics.status)) {
+    auto& arrived = reader_->get_statuscondition();
+    arrived.set_enabled_statuses(eprosima::fastdds::dds::StatusMask::data_available());
+    waitset_.attach_condition(arrived);
+  }
 
   /// The first status of the configuration's server for which `done` holds, received within `timeout`;
   /// nullopt otherwise (then last() tells what was seen).
   std::optional<mocap::ServerStatus> await(const std::function<bool(const mocap::ServerStatus&)>& done,
                                            std::chrono::milliseconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
-    do {
+    while (true) {
       std::optional<mocap::ServerStatus> hit;
       dds::take_available<mocap::ServerStatus>(*reader_, [&](const mocap::ServerStatus& s, const auto&) {
         if (s.server() != server_) return;
@@ -37,9 +41,15 @@ class StatusProbe {
         if (!hit && done(s)) hit = s;
       });
       if (hit) return hit;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    } while (std::chrono::steady_clock::now() < deadline);
-    return std::nullopt;
+      const auto left =
+          std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - std::chrono::steady_clock::now());
+      if (left.count() <= 0) return std::nullopt;
+      // Woken by the next status to arrive (or the deadline), not by a polling period.
+      eprosima::fastdds::dds::ConditionSeq active;
+      waitset_.wait(active,
+                    eprosima::fastrtps::Duration_t(static_cast<int32_t>(left.count() / 1'000'000'000),
+                                                   static_cast<uint32_t>(left.count() % 1'000'000'000)));
+    }
   }
 
   /// Waits until mocapd's segment writer has matched `readers` readers. Matching is asymmetric: a reader
@@ -55,6 +65,7 @@ class StatusProbe {
  private:
   std::string server_;
   eprosima::fastdds::dds::DataReader* reader_;
+  eprosima::fastdds::dds::WaitSet waitset_;  ///< wakes await() when a status arrives
   std::optional<mocap::ServerStatus> last_;
 };
 
