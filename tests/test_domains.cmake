@@ -6,7 +6,8 @@
 # One table for every language: C++ tests include the generated mocap_test_domains.hpp, the node and shell
 # tests get MOCAP_TEST_DOMAIN from ctest. Fast DDS allows domains 0..232 (the port 7400 + 250 × domain + offset
 # must fit in 16 bits). Two test runs on one machine at once share the table, and may meet; the measurements
-# that docs/performance.md and docs/daemon.md run by hand use domains above the table's.
+# that docs/performance.md and docs/daemon.md run by hand use domains above the table's. A second run on the
+# same machine (a second work tree) stays apart with -DMOCAP_TEST_DOMAIN_FIRST=100.
 #
 #   name (C++ constant)        tests                                                        count
 set(MOCAP_TEST_DOMAIN_TABLE
@@ -30,8 +31,10 @@ set(MOCAP_TEST_DOMAIN_TABLE
 )
 
 # mocap_test_domain(OUT NAME INDEX): the domain of test INDEX of family NAME (for tests that are not C++).
+set(MOCAP_TEST_DOMAIN_FIRST 1 CACHE STRING "The first DDS domain of the test domain table")
+
 function(mocap_test_domain out name index)
-  set(first 1)
+  set(first ${MOCAP_TEST_DOMAIN_FIRST})
   set(table ${MOCAP_TEST_DOMAIN_TABLE})
   while(table)
     list(POP_FRONT table family count)
@@ -49,7 +52,7 @@ function(mocap_test_domain out name index)
 endfunction()
 
 # The header for the C++ tests: one DomainRange per family.
-set(first 1)
+set(first ${MOCAP_TEST_DOMAIN_FIRST})
 set(table ${MOCAP_TEST_DOMAIN_TABLE})
 set(ranges "")
 while(table)
