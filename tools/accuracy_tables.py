@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: MIT
-"""Regenerates the accuracy tables of docs/accuracy.md from mocap-eval on the BROAD trials (stdlib only).
+"""Regenerates the accuracy tables from mocap-eval on the BROAD trials, for a new dated page of docs/results/
+(the latest: docs/results/2026-12-accuracy-broad.md). Stdlib only.
 
   tools/accuracy_tables.py --eval BIN --broad DIR --work DIR
 
@@ -67,7 +68,8 @@ ABLATIONS = [
 ]
 
 # The lag of BROAD's gyro behind its optical reference, as far as a sweep of gyro_delay over these trials finds it
-# (docs/accuracy.md §6): a property of the recording, not of the filter, so never a default.
+# (docs/results/2026-12-accuracy-broad.md §6): a property of the recording, not of the filter, so never a
+# default.
 GYRO_DELAY = "0.0025"
 
 KEYS = ("total_rmse_deg", "heading_rmse_deg", "inclination_rmse_deg")

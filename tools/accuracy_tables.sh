@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# Regenerates every accuracy figure of docs/accuracy.md from the built mocap-eval and prints markdown tables.
+# Regenerates every accuracy figure from the built mocap-eval and prints markdown tables, for a new dated
+# page of docs/results/ (the latest: 2026-12-accuracy-broad.md; how to read them: docs/accuracy.md).
 #   tools/accuracy_tables.sh > tables.md
 # Env: MOCAP_BROAD_DIR (default ../shared/data/broad from the repo root), MOCAP_EVAL (default
 # build/clients/eval/mocap-eval). Deterministic; a few minutes on 2 cores. Progress goes to stderr.

@@ -12,7 +12,8 @@ target_compile_definitions(mocap-bench PRIVATE MOCAPD_EXE="$<TARGET_FILE:mocapd>
                                                MOCAP_RELAY_EXE="$<TARGET_FILE:mocap-relay>")
 add_dependencies(mocap-bench mocapd mocap-relay)
 # mocap-bench-zero-copy: mocapd's keyed ImuBatch over SHM against an unkeyed plain batch with data-sharing,
-# writer and reader in two processes (docs/performance.md §10). Its IDL is its own, not a wire type.
+# writer and reader in two processes (docs/performance.md; its figures: docs/results/2026-12-zero-copy.md).
+# Its IDL is its own, not a wire type.
 mocap_add_idl(mocap_zero_copy_idl ${CMAKE_CURRENT_SOURCE_DIR}/zero_copy PlainImuBatch.idl)
 mocap_add_program(mocap-bench-zero-copy zero_copy/main.cpp)
 target_link_libraries(mocap-bench-zero-copy PRIVATE mocap_loadbench mocap_zero_copy_idl

@@ -23,8 +23,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The default filter's mean RMSEs (deg) over the 12 trials as the docs claim them (docs/accuracy.md,
-// "robust_two_stage_ekf, defaults"; these since issue 14), from `mocap-eval ../shared/data/broad/*.csv`.
+// The default filter's mean RMSEs (deg) over the 12 trials as the docs claim them (row "robust_two_stage_ekf,
+// defaults" of docs/results/2026-12-accuracy-broad.md §1), from `mocap-eval ../shared/data/broad/*.csv`.
 // The margins allow for compilers and libm; a real regression costs more.
 constexpr double kClaimedMeanTotalDeg = 1.808;
 constexpr double kClaimedMeanHeadingDeg = 1.595;

@@ -3,8 +3,8 @@
 // a sensor's write(ImuSample), the daemon's loaned take(), its write(SegmentState), and a viewer's take();
 // and of its batched path: write(ImuBatch), take(), write(SegmentBatch), take().
 // Three participants in one process, so Fast DDS delivers intraprocess, synchronously, on this thread:
-// the shared-memory transport's own receive threads are not in the count (heaptrack on the real mocapd
-// covers them: docs/performance.md).
+// the shared-memory transport's own receive threads are not in the count (heaptrack on a separate process
+// covers them: docs/results/2026-12-performance-per-sample.md §3.5).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -157,9 +157,9 @@ void expect_free_take_and_bounded_write(const Counts& c, int messages_per_round,
   EXPECT_LE(c.write_allocs, c.writes);
 }
 
-// Loaned take() never allocates; Fast DDS 2.9's write() does, once per call on this intraprocess path
-// (on the shared-memory path more, in the transport: docs/performance.md). The test pins both, so that a
-// change in either direction is noticed.
+// Loaned take() never allocates; Fast DDS 2.9's write() does, once per call on this intraprocess path (on
+// the shared-memory path more, in the transport: docs/results/2026-12-performance-per-sample.md §3.5). The
+// test pins both, so that a change in either direction is noticed.
 TEST(DdsHotPathAllocations, LoanedTakeIsFreeAndWriteAllocatesAtMostOnce) {
   const int domain = kHotPathAllocDomains.at(0);
   expect_free_take_and_bounded_write(dds_round_allocations<false>(domain, 200, 1000), kSensors, 1000);

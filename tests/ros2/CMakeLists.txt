@@ -1,4 +1,4 @@
-# The ROS 2 topics (README.md, "ROS 2"). Label "clients": mocap-ros2's messages without DDS. Label "dds":
+# The ROS 2 topics (docs/ros2.md). Label "clients": mocap-ros2's messages without DDS. Label "dds":
 # Cyclone DDS (tests/CMakeLists.txt) built from the same idl/ros2 files as a ROS 2 subscriber of
 # mocap-ros2 and as a ROS 2 IMU driver publishing into mocapd, between real processes over UDP on
 # 127.0.0.1 (kRos2Domains).

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: MIT
 // mocap-bench-zero-copy: does an unkeyed, fixed-size batch with data-sharing beat mocapd's keyed ImuBatch
-// over the SHM transport (issue 15)? Between two processes on this host (this one writes, a copy of itself
+// over the SHM transport? Between two processes on this host (this one writes, a copy of itself
 // started with --role reader takes), A hubs × 17 samples per tick at 1 kHz, each sample stamped with the
 // steady clock right before its batch's write. Per variant: write → take latency of every sample, losses
 // by each hub's batch sequence, and the CPU time of writer and reader. The variants alternate within each
 // round (--repeat), so a noisy machine hits both alike; medians over the rounds are the result.
-// docs/performance.md §10.
+// How to run it: docs/performance.md; its figures: docs/results/2026-12-zero-copy.md.
 #include <fastdds/rtps/resources/ResourceManagement.h>
 #include <stdlib.h>
 #include <sys/prctl.h>

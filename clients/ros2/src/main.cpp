@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// mocap-ros2: mocapd's skeleton frames as ROS 2 topics, without a ROS installation (README.md, "ROS 2"):
+// mocap-ros2: mocapd's skeleton frames as ROS 2 topics, without a ROS installation (docs/ros2.md):
 // rt/tf, rt/tf_static, rt/<actor>/joint_states and rt/<actor>/<segment>/imu in ROS 2's DDS types and QoS,
 // stamped with the host's realtime clock.
 #include <spdlog/sinks/stdout_color_sinks.h>

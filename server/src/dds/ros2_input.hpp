@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// mocapd's ROS 2 inputs (config `ros2:`, README.md "ROS 2"): sensor_msgs/msg/Imu topics of ROS 2 IMU drivers,
+// mocapd's ROS 2 inputs (config `ros2:`, docs/ros2.md): sensor_msgs/msg/Imu topics of ROS 2 IMU drivers,
 // each of one configured sensor, and optionally a sensor_msgs/msg/MagneticField topic per sensor, turned into
 // the samples mocap/imu carries. They then go through the same ingest checks and counters.
 //

@@ -22,8 +22,9 @@
 namespace mocap::filters {
 
 struct RobustTwoStageEkfParams : EkfNoiseParams {
-  /// The noise defaults this filter was tuned with on BROAD (README "Accuracy"): one set for all trials.
-  /// k_a = 0: on BROAD the adaptive R₁ of eq. 16 only hurts once the accelerometer is low-passed.
+  /// The noise defaults this filter was tuned with on BROAD (docs/results/2026-12-accuracy-broad.md): one set
+  /// for all trials. k_a = 0: on BROAD the adaptive R₁ of eq. 16 only hurts once the accelerometer is
+  /// low-passed.
   RobustTwoStageEkfParams() {
     gyro_noise = 0.025;
     accel_noise = 0.03;

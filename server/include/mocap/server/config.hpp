@@ -85,7 +85,7 @@ struct IngestConfig {
 
 struct TopicsConfig {
   /// Fast DDS 2.9 scans a keep_last history linearly on every insertion: keep it shallow
-  /// (docs/performance.md).
+  /// (docs/results/2026-12-performance-per-sample.md §5.1).
   dds::QosSpec imu{.depth = 8};
   /// mocap/imu_batch: `imu`'s values unless the file sets its own. A keep_last depth counts batches per hub
   /// (8 batches of a 1 kHz hub are 8 ms), so a live configuration wants it deeper than imu's.
@@ -104,7 +104,7 @@ struct TopicsConfig {
   dds::QosSpec ros2_imu{.depth = 10};
 };
 
-/// ROS 2 IMU drivers as inputs (README.md, "ROS 2"): ROS 2 topic name (e.g. /imu/data) -> sensor id.
+/// ROS 2 IMU drivers as inputs (docs/ros2.md): ROS 2 topic name (e.g. /imu/data) -> sensor id.
 struct Ros2InputConfig {
   std::map<std::string, std::string> imu;             ///< sensor_msgs/msg/Imu topics
   std::map<std::string, std::string> magnetic_field;  ///< sensor_msgs/msg/MagneticField topics (tesla)

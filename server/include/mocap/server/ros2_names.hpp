@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// ROS 2 names as they reach DDS (README.md, "ROS 2"): a ROS topic /a/b is the DDS topic rt/a/b. Used by the
+// ROS 2 names as they reach DDS (docs/ros2.md): a ROS topic /a/b is the DDS topic rt/a/b. Used by the
 // configuration (mocapd's ros2: inputs) and by mocap-ros2 (its output topics); no DDS include.
 #pragma once
 

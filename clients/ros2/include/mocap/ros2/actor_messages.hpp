@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// What mocap-ros2 publishes for one actor (README.md, "ROS 2"), from the configuration and mocapd's
+// What mocap-ros2 publishes for one actor (docs/ros2.md), from the configuration and mocapd's
 // skeleton frames; no DDS entity, so it is tested without one.
 //
 // Frames (REP-103: x forward, y left, z up):
