@@ -1,4 +1,4 @@
-# Issue 12's proofs (docs/reliability.md). Label "reliability": the fault table, faults between processes
+# Reliability proofs (docs/reliability.md). Label "reliability": the fault table, faults between processes
 # and the Cyclone DDS writer of over-long keys, between real processes (kReliabilityDomains). Label "soak":
 # 10 minutes of 17 sensors × 100 Hz with a viewer and a recorder, mocapd's RSS slope bounded (and a
 # 60-second version in "reliability").

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: MIT
-// Row 8 of issue 12's fault table: a `@key` string longer than 255 characters from a DDS implementation
-// without that limit. fastddsgen 2.3's getKey() once serialised the key into a fixed 260-byte buffer and
-// threw inside Fast DDS's receive thread (toolchain.md §8.14); now every string is bounded in the IDL and
-// mocap/imu's content filter drops and counts over-long ids first. Proven with a real Cyclone DDS writer
-// (cyclone/hostile_writer.c, unbounded types) against mocapd and mocap-echo as built, over UDPv4 on
-// 127.0.0.1 (toolchain.md §9): neither may abort, and what fits is still understood.
+// Row 8 of the fault table (docs/reliability.md): a `@key` string longer than 255 characters from a DDS
+// implementation without that limit. fastddsgen 2.3's getKey() serialises an unbounded key into a fixed
+// 260-byte buffer and throws inside Fast DDS's receive thread (toolchain.md §8.14), so every string is
+// bounded in the IDL and mocap/imu's content filter drops and counts over-long ids first. Proven with a real
+// Cyclone DDS writer (cyclone/hostile_writer.c, unbounded types) against mocapd and mocap-echo as built, over
+// UDPv4 on 127.0.0.1 (toolchain.md §9): neither may abort, and what fits is still understood.
 #include <gtest/gtest.h>
 
 #include <cstdlib>

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Issue 12's fault table, one test per row, between real processes: mocapd as built, the hostile sensor or
-// commander an in-test Fast DDS participant (SHM), the clients as built. Every wait is on a ServerStatus
-// field or a process's exit, each bounded.
+// The fault table (docs/reliability.md), one test per row, between real processes: mocapd as built, the
+// hostile sensor or commander an in-test Fast DDS participant (SHM), the clients as built. Every wait is on a
+// ServerStatus field or a process's exit, each bounded.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
@@ -485,8 +485,8 @@ TEST_F(FaultTable, InputBeyondCapacityKeepsFramesStatusAndCommandsFlowing) {
       static_cast<unsigned long long>(last_seen->samples_rejected()),
       static_cast<unsigned long long>(sensor(*last_seen, "imu-01")->accepted()),
       static_cast<unsigned long long>(sensor(*last_seen, "imu-02")->accepted()));
-  // Frames every 1/30 s and status every 0.1 s: allow a few periods for a loaded machine. Under ASan a turn
-  // of 2048 samples alone left 275 ms between frames; bounded by time, 44-51 ms.
+  // Frames every 1/30 s and status every 0.1 s: allow a few periods for a loaded machine. Under ASan turns
+  // bounded by 2048 samples alone leave 275 ms between frames; bounded by time too, 44-51 ms.
   EXPECT_LT(ms(longest_frame_gap), 200.0);
   EXPECT_LT(ms(longest_status_gap), 400.0);
   ASSERT_TRUE(answered_after.has_value()) << describe(last_seen);

@@ -22,7 +22,7 @@ std::vector<std::uint8_t> seed(const std::string& name) {
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
-// imu_sample_fuzz, after 27 runs: a payload whose encapsulation is not XCDR1 (first byte 0xe0). fastddsgen
+// Found by imu_sample_fuzz: a payload whose encapsulation is not XCDR1 (first byte 0xe0). fastddsgen
 // 2.3's deserialize() catches only NotEnoughMemoryException and lets Fast CDR's BadParamException out, in
 // whichever thread takes the sample. mocapd's content filter runs first and must refuse it.
 TEST(FuzzRegression, ForeignEncapsulationIsRefusedByTheContentFilterBeforeTheTypeSupport) {

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Faults between processes (issue 12): mocapd killed with SIGKILL mid-stream and started again, a sensor
-// that stops and comes back, a replay killed mid-stream. mocapd and the clients as built, on SHM; every
-// wait is on a ServerStatus field, a file or a process, each bounded.
+// Faults between processes (docs/reliability.md): mocapd killed with SIGKILL mid-stream and started again, a
+// sensor that stops and comes back, a replay killed mid-stream. mocapd and the clients as built, on SHM;
+// every wait is on a ServerStatus field, a file or a process, each bounded.
 #include <gtest/gtest.h>
 
 #include <algorithm>

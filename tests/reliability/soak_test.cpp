@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The soak (issue 12): mocap-sim's 17 sensors × 100 Hz in real time through mocapd, with a viewer
+// The soak (docs/reliability.md): mocap-sim's 17 sensors × 100 Hz in real time through mocapd, with a viewer
 // (mocap-web and a WebSocket client reading its frames) and a recorder (mocap-record) attached, on SHM.
 // mocapd's RSS is sampled each second; the least-squares slope over the last four fifths must be below
 // kSlopeBoundKiBPerS. Bounded: the streams run for kSoakS and then stop.
@@ -26,7 +26,7 @@ namespace {
 namespace beast = boost::beast;
 namespace asio = boost::asio;
 
-// Built twice (CMakeLists.txt): the soak of issue 12 (MOCAP_SOAK_S 600, label "soak") and a short one in
+// Built twice (CMakeLists.txt): the soak (MOCAP_SOAK_S 600, label "soak") and a short one in
 // the default run (MOCAP_SOAK_S 60, label "reliability") that proves the same chain under the same load.
 constexpr int kSoakS = MOCAP_SOAK_S;   ///< how long the sensors stream
 constexpr int kFitFromS = kSoakS / 5;  ///< the fit leaves out the first fifth, the warm-up

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: MIT
-// Who may use mocap-web (issue 13), each refusal against a real mocap-web and, beside it, the legitimate
-// use that must still work: the access token (--token: no WebSocket without it, with it the page's
-// commands reach a real mocapd and it acts on them), the connection cap (--max-clients: one more gets 503,
-// a slot that frees is taken again), the Host allow-list (--allow-host: named hosts are served, a
-// DNS-rebinding page's Host is not, and the Origin must be the allowed Host's own) and --allow-no-origin.
-// The page in Debian's Chromium: opened with #token=TOKEN it connects, takes the token out of the address
-// bar and its Reset heading reaches mocapd; opened without, it is refused and says how to open it.
+// Who may use mocap-web (docs/web.md, "Who may connect"), each refusal against a real mocap-web and, beside
+// it, the legitimate use that must still work: the access token (--token: no WebSocket without it, with it
+// the page's commands reach a real mocapd and it acts on them), the connection cap (--max-clients: one more
+// gets 503, a slot that frees is taken again), the Host allow-list (--allow-host: named hosts are served, a
+// DNS-rebinding page's Host is not, and the Origin must be the allowed Host's own) and --allow-no-origin. The
+// page in Debian's Chromium: opened with #token=TOKEN it connects, takes the token out of the address bar and
+// its Reset heading reaches mocapd; opened without, it is refused and says how to open it.
 // (http_test.mjs: the default Host and Origin rules, the token files refused at start.)
 import fs from 'node:fs';
 import os from 'node:os';

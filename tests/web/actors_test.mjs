@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The viewer of a daemon with several actors (issue 15), in a real browser: mocapd with
+// The viewer of a daemon with several actors (docs/web.md), in a real browser: mocapd with
 // config/two_actors.yaml (actor1 a full body of 17 segments, actor2 an upper body of 11), one mocap-sim per
 // actor, mocap-web, and Debian's Chromium headless driven by playwright-core. Asserts from the page's state
 // (window.mocapViewer) and its document that both skeletons are drawn, apart and each in its colour, that the

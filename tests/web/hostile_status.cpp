@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// A stray publisher of mocap/v2/status for the mocap-web tests (issue 12): one ServerStatus whose every
+// A stray publisher of mocap/v2/status for the mocap-web tests: one ServerStatus whose every
 // string holds bytes that are not UTF-8 and control characters, as a DDS implementation without mocapd's
 // checks can send them. It is written once on the configured status QoS (transient_local: every
 // mocap-web that starts later gets it too) and kept until SIGTERM. Prints "published" once written.

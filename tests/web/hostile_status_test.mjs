@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: MIT
 // mocap-web against a ServerStatus whose every name holds bytes that are not UTF-8 and control characters
-// (issue 12: nlohmann's type_error.316 aborted mocap-web with rc 134, and because the status is
-// transient_local every restarted mocap-web aborted again). A real stray publisher (hostile_status.cpp)
-// writes it over DDS; mocap-web must pass it to the browser escaped, refuse to command a daemon of that
-// name with a reason, keep the connection, and survive a restart while the publisher is still there.
+// (encoding them, nlohmann's json throws type_error.316, which would abort mocap-web with rc 134; and because
+// the status is transient_local, every restarted mocap-web would meet it again). A real stray publisher
+// (hostile_status.cpp) writes it over DDS; mocap-web must pass it to the browser escaped, refuse to command a
+// daemon of that name with a reason, keep the connection, and survive a restart while the publisher is still
+// there.
 import fs from 'node:fs';
 import path from 'node:path';
 import { check, env, main, Proc, shmFilesOf, unused } from './support.mjs';
@@ -58,7 +59,8 @@ await main(async () => {
   const refused = await ws.next('command_error');
   check(/not a valid name/.test(refused.message) && refused.message.includes(`srv${tail}`),
     `a command to it is refused: ${refused.message}`);
-  // Issue 12's messages on the same connection: each refused with a reason, the connection kept.
+  // A hostile browser's messages (http_test.mjs) on the same connection: each refused with a reason, the
+  // connection kept.
   for (const text of ['{"type":1}', '{"type":null}', '{"type":"command","command":5}']) {
     ws.send(text);
     const reply = await ws.next('command_error');

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: MIT
-// mocap-web as an HTTP and WebSocket server, without a browser: its command line, the files it serves
-// and only those (path traversal in every spelling gets 404) with headers that keep other sites out, the
-// Host and Origin checks, the WebSocket's hello, commands refused with a reason, and what a hostile
-// client sends (issue 12): fields of the wrong type, binary, non-UTF-8 and oversized frames, a flood of
-// 10 000 messages, an oversized or endless request header. Each gets an error reply or a clean close, the
-// other browsers are served throughout, and mocap-web ends with exit 0 on SIGTERM. A port in use exits 3.
-// (access_test.mjs: --allow-host, the token, the connection caps.)
+// mocap-web as an HTTP and WebSocket server, without a browser: its command line, the files it serves and
+// only those (path traversal in every spelling gets 404) with headers that keep other sites out, the Host and
+// Origin checks, the WebSocket's hello, commands refused with a reason, and what a hostile client sends
+// (docs/web.md, "What a browser may send"): fields of the wrong type, binary, non-UTF-8 and oversized frames,
+// a flood of 10 000 messages, an oversized or endless request header. Each gets an error reply or a clean
+// close, the other browsers are served throughout, and mocap-web ends with exit 0 on SIGTERM. A port in use
+// exits 3. (access_test.mjs: --allow-host, the token, the connection caps.)
 import fs from 'node:fs';
 import net from 'node:net';
 import os from 'node:os';
@@ -138,7 +138,8 @@ await main(async () => {
   ws.send('not json');
   check(/JSON/.test((await ws.next('command_error')).message), 'text that is not JSON is refused');
 
-  // Issue 12: each of these aborted mocap-web. Now: a reason, and the connection stays.
+  // Each of these gets a reason, and the connection stays: thrown out of the I/O thread, any of them would
+  // abort mocap-web.
   for (const text of ['{"type":1}', '{"type":null}', '{"type":"command","command":5}', '{"type":"command","command":null}',
     '{"type":"command","command":"calibrate","argument":{}}', '{"type":["command"]}', '[]', '"x"', '1e999', '{"type":"\u0000"}',
     '{"type":"command","command":"\uD800"}', `${'['.repeat(2000)}${']'.repeat(2000)}`]) {

@@ -162,7 +162,7 @@ TEST(WireJson, MalformedCommandsAreRefusedWithAReason) {
   }
 }
 
-// Issue 15: the page addresses one actor, or every actor with no actor (absent, null or empty).
+// The page addresses one actor, or every actor with no actor (absent, null or empty).
 TEST(WireJson, ACommandAddressesAnActorOrEveryActor) {
   std::string error;
   auto c = parse_command(R"({"type":"command","command":"reset_heading","actor":"actor2"})", error);
@@ -201,7 +201,8 @@ TEST(WireJson, AnActorThatIsNoNameIsRefusedWithAReason) {
   expect_refused(cases);
 }
 
-// Issue 12: a field of the wrong JSON type threw nlohmann's type_error out of the I/O thread.
+// A field of the wrong JSON type is refused by name: nlohmann's type_error, thrown out of the I/O thread,
+// would end mocap-web.
 TEST(WireJson, FieldsOfTheWrongTypeAreRefusedNotThrown) {
   const std::pair<const char*, const char*> cases[] = {
       {R"({"type":1})", "type"},
@@ -218,8 +219,9 @@ TEST(WireJson, FieldsOfTheWrongTypeAreRefusedNotThrown) {
   expect_refused(cases);
 }
 
-// Issue 12: raw bytes in a name threw type_error.316 when the status was encoded. Every name and text a
-// hostile writer controls, at its wire bound: the JSON encodes, parses back, and shows the bytes escaped.
+// Raw bytes in a name make nlohmann's json throw type_error.316 when it encodes the status. Every name and
+// text a hostile writer controls, at its wire bound: the JSON encodes, parses back, and shows the bytes
+// escaped.
 TEST(WireJson, HostileNamesAreEscapedInEveryField) {
   const std::string bad = "\xff\xfe\x01\x1b[31m\n\x7f\xc2\x85</script><script>alert(1)</script>";
   const std::string long_name(63, 'n');
