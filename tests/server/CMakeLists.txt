@@ -5,7 +5,7 @@ mocap_add_test(mocap_server_core_tests server
   LIBS mocap::server_core mocap::clients_common)
 target_compile_definitions(mocap_server_core_tests PRIVATE MOCAP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
-# Issue 14's start-up proof, offline: the simulated actor calibrated 2 s after power-on (FilterBank and
+# The start-up proof, offline: the simulated actor calibrated 2 s after power-on (FilterBank and
 # PoseCalibrator as mocapd drives them, without DDS).
 mocap_add_test(mocap_cold_start_calibration_test server SOURCES cold_start_calibration_test.cpp
   LIBS mocap::server_core mocap::clients_common)

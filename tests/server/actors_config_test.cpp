@@ -175,8 +175,8 @@ TEST_F(ActorsConfig, NoMoreActorsSegmentsOrSensorsThanTheWireCarries) {
       << many[0].text();
 }
 
-// One actor: its ingest thread filters, as before workers (the BROAD replay path stays as it was); several:
-// two workers at most, the cores mocapd is sized for; a written value stands, also above the actors.
+// One actor: its ingest thread filters (a worker would only add a hand-off); several: two workers at most,
+// the cores mocapd is sized for; a written value stands, also above the actors.
 TEST_F(ActorsConfig, WorkersDefaultToNoneForOneActorAndTwoForSeveral) {
   const std::string one = "skeleton:\n  segments:\n    - { name: pelvis, sensor: s1 }\n";
   EXPECT_EQ(load_config_text(one, "one.yaml").workers, 0);

@@ -178,7 +178,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadFile{"bad_heading",
                 "pose: npose\nmountings:\n  imu-01: [1, 0, 0, 0]\nheading_deg: north\n",
                 {{4, "heading_deg", "'north' is not a number"}}},
-        // Non-text keys escaped load_calibration as a yaml-cpp exception; duplicates were not noticed.
+        // Non-text and duplicate keys: each an error at its line, never a yaml-cpp exception.
         BadFile{
             "keys_not_text",
             "[pose]: npose\nheading_deg: 0\nmountings:\n  { imu: 1 }: [1, 0, 0, 0]\n  imu-02: [1, 0, 0, 0]\n",
@@ -203,8 +203,8 @@ INSTANTIATE_TEST_SUITE_P(
              {4, "mountings.imu-01", "four numbers"},
              {5, "mountings.imu-02", "must be a finite number"}}},
         // Found by calibration_file_fuzz (tests/fuzz/corpus/calibration_file/regression_nel_escape.yaml):
-        // yaml-cpp 0.7 decodes the escape \N (U+0085) to the single byte 0x85, not UTF-8. The file loaded,
-        // but the file save_calibration then wrote did not, so the calibration was lost at the next start.
+        // yaml-cpp 0.7 decodes the escape \N (U+0085) to the single byte 0x85, not UTF-8. Accepted, it would
+        // be saved as a file that does not load, and the calibration lost at the next start.
         BadFile{"nel_escape",
                 "pose: \"\\u2028\"\nheading_deg: 360\nmountings: { segments\\ud8os: [1, 0, 0, 0], "
                 "\"\\u4085x\": [1, 0, 0, 0], \"\\N00\": [-1, 0, 0, 0] }\n",
@@ -230,9 +230,10 @@ TEST_F(CalibrationFile, YamlSyntaxErrorIsReportedAtItsLine) {
   EXPECT_NE(errors[0].message.find("YAML"), std::string::npos) << errors[0].message;
 }
 
-// --- A corrupt or unreadable file is ConfigErrors naming it, never another exception (issue 12) -----
+// --- A corrupt or unreadable file is ConfigErrors naming it, never another exception --------------
 
-// A directory used to escape as "basic_filebuf::underflow", and mocapd did not start.
+// A directory opens like a file and throws "basic_filebuf::underflow" at the first read: the error must
+// say what it is, so that mocapd starts uncalibrated instead of not at all.
 TEST_F(CalibrationFile, DirectoryIsAnError) {
   const fs::path path = dir_ / "actor.calibration.yaml";
   fs::create_directory(path);
@@ -316,8 +317,8 @@ TEST_F(CalibrationFile, SymlinkAtTheDestinationIsReplacedNotWrittenThrough) {
   expect_equal(*loaded, saved);
 }
 
-// The temporary file used to be PATH.tmp, opened without O_EXCL: a symlink planted there was written
-// through.
+// PATH.tmp is the name an attacker would predict: a symlink planted there must not be written through
+// (save_calibration creates its temporary file with O_EXCL under a name no one can guess).
 TEST_F(CalibrationFile, SymlinkAtAPredictableTemporaryNameIsNotWrittenThrough) {
   const fs::path target = write("precious.txt", "precious");
   const fs::path path = dir_ / "actor.calibration.yaml";

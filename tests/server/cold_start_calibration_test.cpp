@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: MIT
-// Issue 14's start-up proof, offline: the simulated 17-IMU actor (config/full_body.yaml) stands in the
-// N-pose from power-on with no warm-up beyond the script's own 5 s, a calibration is asked 2 s after the
-// first sample, and over the following minute every segment must follow the simulator's truth: below 3°
-// RMS in orientation and joint rotation, below 2 cm RMS in position. The chain is mocapd's (FilterBank,
-// PoseCalibrator) without DDS, fed as the daemon feeds it: each sample pushed with its stamp, a frame per
-// tick, the calibrator looking at every frame. Five seeds and facings, chosen before any result was seen.
+// The start-up proof (figures: docs/results/2026-12-accuracy-broad.md §7), offline: the simulated 17-IMU
+// actor (config/full_body.yaml) stands in the N-pose from power-on with no warm-up beyond the script's own
+// 5 s, a calibration is asked 2 s after the first sample, and over the following minute every segment must
+// follow the simulator's truth: below 3° RMS in orientation and joint rotation, below 2 cm RMS in position.
+// The chain is mocapd's (FilterBank, PoseCalibrator) without DDS, fed as the daemon feeds it: each sample
+// pushed with its stamp, a frame per tick, the calibrator looking at every frame. Five seeds and facings,
+// chosen before any result was seen.
 #include <gtest/gtest.h>
 
 #include <cmath>

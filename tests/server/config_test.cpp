@@ -193,8 +193,8 @@ TEST_P(BadConfigText, NamesLineAndKey) {
   EXPECT_TRUE(has_error(errors_of_text(want.text, source), source, want.line, want.key, want.message_part));
 }
 
-// A list or a mapping where one value belongs (or as a key) used to escape load_config as a yaml-cpp
-// exception, which ends mocapd without a word.
+// A list or a mapping where one value belongs (or as a key) is an error at its line: a yaml-cpp exception
+// escaping load_config would end mocapd without a word.
 INSTANTIATE_TEST_SUITE_P(
     NotOneValue, BadConfigText,
     ::testing::Values(
@@ -247,7 +247,7 @@ INSTANTIATE_TEST_SUITE_P(
             "skeleton.name", "longer than 63 bytes"}),
     [](const ::testing::TestParamInfo<BadText>& p) { return std::string(p.param.name); });
 
-// Issue 12: 1e-300 s and .inf Hz were accepted, and the first two spin a core.
+// Every value has a range: 1e-300 s and .inf Hz would pass a type check, and the first two spin a core.
 INSTANTIATE_TEST_SUITE_P(
     OutOfRange, BadConfigText,
     ::testing::Values(
@@ -378,7 +378,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadText{"undefined_alias", "server: *nowhere\n" + kSkeleton, 1, "", "YAML syntax"}),
     [](const ::testing::TestParamInfo<BadText>& p) { return std::string(p.param.name); });
 
-// The ros2: inputs (README.md, "ROS 2"): ROS 2 topic names, configured sensors, one topic of each per sensor.
+// The ros2: inputs (docs/ros2.md): ROS 2 topic names, configured sensors, one topic of each per sensor.
 INSTANTIATE_TEST_SUITE_P(
     Ros2Inputs, BadConfigText,
     ::testing::Values(

@@ -131,7 +131,7 @@ std::vector<Verdict> feed(IngestCheck& check, std::uint32_t& seq, std::int64_t f
                           std::int64_t first_receive, int n) {
   std::vector<Verdict> out;
   for (int i = 0; i < n; ++i) {
-    // In 64 bits: UBSan found i * 10'000'000 overflowing int from i = 215.
+    // In 64 bits: i * 10'000'000 overflows int from i = 215 (UBSan).
     const std::int64_t step = std::int64_t{i} * 10'000'000;
     auto s = sample_at(first_stamp + step);
     out.push_back(check.check(seq++, s, first_receive + step));
