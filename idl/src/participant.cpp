@@ -49,8 +49,8 @@ Participant::Participant(int domain, const TransportSpec& transport, const std::
 Participant::~Participant() {
   // Fast DDS 2.9 deletes a writer by releasing its history's changes one by one while its periodic
   // heartbeat may still run: a heartbeat that then walks the half-released history (a reader that died
-  // keeps it unacknowledged, so heartbeats never stop) looped forever in add_gaps_for_holes_in_history_,
-  // holding the writer's lock, and the process never exited (seen in ProcessFaults under ASan). Emptied
+  // keeps it unacknowledged, so heartbeats never stop) loops forever in add_gaps_for_holes_in_history_,
+  // holding the writer's lock, and the process never exits (seen in ProcessFaults under ASan). Emptied
   // first, through the API that locks, the history leaves the heartbeat nothing to walk.
   std::vector<fdds::DataWriter*> writers;
   publisher_->get_datawriters(writers);

@@ -346,7 +346,7 @@ Trial read_trial_csv(std::istream& in, const std::string& source, const TrialUni
       row.sample.stamp_ns = std::llround(time * (seconds_per(layout.time) * 1e9));
       row.t = static_cast<double>(row.sample.stamp_ns) * 1e-9;
     }
-    // A unit factor of 1 leaves every value as it was: the BROAD path is bit for bit the one before.
+    // A unit factor of 1 leaves every value exact: BROAD's files, already in these units, read bit for bit.
     row.sample.gyr_S = vector(kGyroX, gyro_factor, false);
     row.sample.acc_S = vector(kAccelX, accel_factor, false);
     row.sample.mag_S = layout.column[kMagX] ? vector(kMagX, 1.0, true) : Eigen::Vector3d::Constant(kNaN);

@@ -37,8 +37,8 @@ namespace {
 constexpr std::size_t kIngestBatch = 2048;
 /// Samples taken between two looks at the clock in an ingest turn, which also ends when the next frame or
 /// status is due: a count alone does not keep their pace when each sample costs more (a loaded machine, a
-/// sanitizer build, many readers): 2048 samples took a second under ASan beside other tests, and frames
-/// came at 1 Hz. 64 samples are a few hundred microseconds in a normal build.
+/// sanitizer build, many readers): under ASan beside other tests 2048 samples take a second, which would
+/// bring frames down to 1 Hz. 64 samples are a few hundred microseconds in a normal build.
 constexpr std::size_t kIngestChunk = 64;
 /// Samples a worker's buffers hold: a turn's and a batch's more. A worker a whole buffer behind makes the
 /// ingest thread wait for it (ingest()) rather than allocate.

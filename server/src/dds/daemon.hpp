@@ -181,7 +181,7 @@ class Daemon {
   };
 
   /// "actor 'NAME': " in a daemon of several actors, before what a line or a result says of one; empty
-  /// in a daemon of one, whose lines and results are those of before actors.
+  /// in a daemon of one, where the name would tell nothing.
   [[nodiscard]] std::string whose(const Actor& actor) const;
   void load_calibration_file(Actor& actor);
   /// Puts `calibration` in force for `actor`, saves it and publishes it to the standby daemons (if any); the

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // How mocap-replay and mocap-sim put IMU samples on the wire: one ImuSample per message on mocap/imu, or
-// with a batch size ImuBatch messages on mocap/imu_batch (one message for many samples: issue 15). Writes
-// are write_with_retry()'s, abandoned when a stop signal arrived (mocap/program/stop_signals.hpp).
+// with a batch size ImuBatch messages on mocap/imu_batch (one message for many samples, as DDS costs per
+// message: docs/results/2026-12-performance-batched.md). Writes are write_with_retry()'s, abandoned when a
+// stop signal arrived (mocap/program/stop_signals.hpp).
 #pragma once
 
 #include <cstddef>
