@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: MIT
-// Label "dds": the skeleton issue's proof, between real processes on SHM. mocap-sim plays the 17-sensor
-// actor with random mountings facing a random heading; mocap-command calibrates mocapd; the test reads
-// the time-aligned SkeletonFrames and compares them with the sim's truth: segment orientations in the
-// skeleton frame, joint rotations and forward-kinematics positions over the whole scripted minute. Then
-// mocapd restarts from its calibration file with the actor facing elsewhere, and a heading reset must
-// turn every segment about the vertical only.
+// Label "dds": the skeleton's proof (docs/skeleton.md, "Proof and figures"), between real processes on SHM.
+// mocap-sim plays the 17-sensor actor with random mountings facing a random heading; mocap-command calibrates
+// mocapd; the test reads the time-aligned SkeletonFrames and compares them with the sim's truth: segment
+// orientations in the skeleton frame, joint rotations and forward-kinematics positions over the whole
+// scripted minute. Then mocapd restarts from its calibration file with the actor facing elsewhere, and a
+// heading reset must turn every segment about the vertical only.
 #include <gtest/gtest.h>
 #include <unistd.h>
 

@@ -247,9 +247,8 @@ TEST_F(TwoActors, EachIsCalibratedAndTurnedOnItsOwn) {
   ASSERT_TRUE(wait_for_output(mocapd, "running: 28 segments")) << mocapd.output();
   // Each actor its own sim, seed and facing; at twice real time, standing still first. actor1 stands in the
   // N-pose for 12 + 5 s of its time (8.5 s here), so that its calibration, commanded once the checks below
-  // are done (4 s here in a normal build, more under the sanitizers), finds the pose held; its knees bend
-  // when it starts walking, well within the calibration's 30 s. With 2 s, a sanitizer build's command came
-  // after the pose and the calibration timed out.
+  // are done (4 s here in a normal build, later under the sanitizers, past the end of a 2 s warm-up), finds
+  // the pose held; its knees bend when it starts walking, well within the calibration's 30 s.
   ChildProcess sim1 = run(
       MOCAP_SIM_EXE,
       {"--actor", "actor1", "--speed", "2", "--warmup", "12", "--seed", "5", "--heading", "70"}, "sim1.log");

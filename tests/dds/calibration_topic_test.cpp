@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // mocap/v2/calibration (hot standby): a daemon takes the calibration of a stronger daemon of its actor and
-// nothing else; its own write never replaces a stronger sample its reader has not taken yet (the flake of
-// keying the topic by actor alone); and a standby mocapd adopts its primary's calibration and saves it.
+// nothing else; its own write never replaces a stronger sample its reader has not taken yet (which a key
+// of actor alone would let happen); and a standby mocapd adopts its primary's calibration and saves it.
 #include <gtest/gtest.h>
 
 #include "dds/calibration_channel.hpp"

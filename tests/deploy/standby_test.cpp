@@ -29,11 +29,11 @@ namespace {
 
 const int kDomain = kLabDomains.at(1);  // inside this test's own namespaces
 constexpr const char* kLeaseS = "0.1";
-// The targets: a gap of at most twice the lease, "e.g. 300 ms" (with leases of 0.1-0.15 s), and
-// less than 1 degree of jump on every segment. The gap is judged against 300 ms; the figure printed says
-// how it compares to twice this lease.
+// The failover's targets (docs/deployment.md, "The failover test and its figures"): a gap of at most twice
+// the lease, "e.g. 300 ms" (with leases of 0.1-0.15 s), and less than 1 degree of jump on every segment. The
+// gap is judged against 300 ms; the figure printed says how it compares to twice this lease.
 constexpr double kMaxGapS = 0.3;
-constexpr double kMaxJumpDeg = 1.0;                    // the target, every segment
+constexpr double kMaxJumpDeg = 1.0;                    // the target, every segment
 constexpr std::int64_t kStartStampNs = 1'000'000'000;  // ImuSimulatorParams::start_stamp_ns
 constexpr double kWarmupS = 4.0;                       // mocap-sim --warmup: the actor stands still
 constexpr std::size_t kSegments = 17;

@@ -456,8 +456,8 @@ TEST(RobustTwoStageEkf6D, HeadingDriftIsBoundedByTheBiasError) {
   std::cout << "6D heading drift over 20 s of motion: bias estimated " << drift(estimated) / kDeg
             << " deg (integral of the bias error " << bias_error_integral / kDeg << " deg), bias ignored "
             << drift(ignored) / kDeg << " deg\n";
-  // Measured: 0.27° against an integral of 0.40°; bias ignored 12.9° (before the rest detector low-passed
-  // the gyro, the first rest left the bias 0.011 rad/s off and the drift was 8.5°).
+  // Measured: 0.27° against an integral of 0.40°; bias ignored 12.9° (without the rest detector's low-pass
+  // on the gyro, the first rest leaves the bias 0.011 rad/s off and the drift is 8.5°).
   EXPECT_LE(drift(estimated), bias_error_integral + 0.5 * kDeg);
   EXPECT_LT(drift(estimated), 0.1 * drift(ignored));
 }
@@ -659,7 +659,7 @@ TEST(RobustTwoStageEkfPaper, LiteralModeIsTwoStageEkf) {
   EXPECT_LT(gap, 1e-12);
 }
 
-// paper() switches the scalar heading stage off too (with it on, the gap was 1.5e-3 rad over this trace).
+// paper() switches the scalar heading stage off too (with it on, the gap is 1.5e-3 rad over this trace).
 TEST(RobustTwoStageEkfPaper, GeometricModeIsTwoStageEkf) {
   const double gap = paper_gap(Decoupling::kGeometric);
   std::cout << "paper() against TwoStageEkf, geometric: " << gap << " rad\n";

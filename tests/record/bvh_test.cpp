@@ -88,7 +88,7 @@ void expect_three_reproduces_skeleton_model(const server::SkeletonConfig& skelet
   }
   std::printf("three.js vs SkeletonModel over %zu random frames, %s-up: max %.3g m\n", poses.size(),
               up == UpAxis::kY ? "Y" : "Z", worst);
-  EXPECT_LT(worst, 1e-5);  // three's tracks are float32; 1e-5 m is 1/100 of the 1 mm the issue asks
+  EXPECT_LT(worst, 1e-5);  // three's tracks are float32; 1e-5 m is 1/100 of a take's 1 mm
 }
 
 TEST(Bvh, ThreeJsFindsEveryJointWhereSkeletonModelPutsItYUp) {
