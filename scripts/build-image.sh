@@ -1,17 +1,21 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# Builds mocapd's container image from docker/Dockerfile. Where the Docker engine has no debian:bookworm
-# and no registry is reachable, it first makes one with debootstrap (the tarball is kept in the cache folder,
-# so the next engine imports it in seconds).
+# Builds mocapd's container image from docker/Dockerfile, or (--prebuilt) around the programs of a host
+# build. Where the Docker engine has no debian:bookworm and no registry is reachable, it first makes one with
+# debootstrap (the tarball is kept in the cache folder, so the next engine imports it in seconds).
 set -euo pipefail
 
 usage() {
   cat <<'EOF'
 usage: scripts/build-image.sh [--tag NAME] [--cache DIR] [--extra-ca FILE|none] [--mirror URL]
+                             [--prebuilt BUILD_DIR | --base-only]
 
 Builds the image (docker build --network host -f docker/Dockerfile) against the engine DOCKER_HOST names
 (as for docker itself). The base image debian:bookworm, when the engine lacks it, is imported from
 DIR/debian-bookworm-minbase.tar, made first by `debootstrap --variant=minbase` (root) when missing.
+  --prebuilt DIR    no compiling: docker/Dockerfile's runtime stage with the programs of the Debian 12 build
+                    tree DIR (cmake --install DIR --strip), as docker/prebuilt.Dockerfile says
+  --base-only       only make the debootstrap tarball in the cache folder (no Docker engine needed)
   --tag NAME        image name (default mocapd:latest)
   --cache DIR       where the base tarball is kept (default build/deploy-cache)
   --extra-ca FILE   a PEM CA bundle the build stage trusts, for HTTPS through a TLS-intercepting proxy
@@ -28,21 +32,29 @@ tag=mocapd:latest
 cache=$root/build/deploy-cache
 extra_ca=${NODE_EXTRA_CA_CERTS:-${SSL_CERT_FILE:-none}}
 mirror=
+prebuilt=
+base_only=false
 while [ $# -gt 0 ]; do
   case "$1" in
-    --tag | --cache | --extra-ca | --mirror)
+    --tag | --cache | --extra-ca | --mirror | --prebuilt)
       [ $# -ge 2 ] || { echo "build-image: $1 needs a value" >&2; exit 1; }
       case "$1" in
         --tag) tag=$2 ;;
         --cache) cache=$2 ;;
         --extra-ca) extra_ca=$2 ;;
         --mirror) mirror=$2 ;;
+        --prebuilt) prebuilt=$2 ;;
       esac
       shift 2 ;;
+    --base-only) base_only=true; shift ;;
     -h | --help) usage; exit 0 ;;
     *) echo "build-image: unknown argument '$1'" >&2; usage >&2; exit 1 ;;
   esac
 done
+if [ -n "$prebuilt" ] && [ ! -f "$prebuilt/CMakeCache.txt" ]; then
+  echo "build-image: --prebuilt $prebuilt: not a CMake build tree" >&2
+  exit 1
+fi
 if [ "$extra_ca" != none ] && [ ! -r "$extra_ca" ]; then
   echo "build-image: --extra-ca $extra_ca: not a readable file" >&2
   exit 2
@@ -93,8 +105,13 @@ make_base_tarball() {
   rm -rf "$rootfs"
 }
 
+tarball=$cache/debian-bookworm-minbase.tar
+if $base_only; then
+  [ -f "$tarball" ] || make_base_tarball "$tarball" || exit 3
+  echo "build-image: base tarball $tarball"
+  exit 0
+fi
 if ! docker image inspect debian:bookworm >/dev/null 2>&1; then
-  tarball=$cache/debian-bookworm-minbase.tar
   [ -f "$tarball" ] || make_base_tarball "$tarball" || exit 3
   echo "build-image: docker import $tarball debian:bookworm"
   docker import "$tarball" debian:bookworm >/dev/null || exit 3
@@ -104,9 +121,18 @@ ca_copy=$root/docker/extra-ca/build-image.crt
 trap 'rm -f "$ca_copy"' EXIT
 [ "$extra_ca" = none ] || cp "$extra_ca" "$ca_copy"
 
-describe=$(git -C "$root" describe --always --dirty --tags 2>/dev/null || echo unknown)
 start=$(date +%s)
-docker build --network host -f "$root/docker/Dockerfile" --build-arg "MOCAP_GIT_DESCRIBE=$describe" \
-  -t "$tag" "$root" || exit 3
+if [ -n "$prebuilt" ]; then
+  stage=$(mktemp -d "${TMPDIR:-/tmp}/mocap-image-stage.XXXXXX")
+  trap 'rm -f "$ca_copy"; rm -rf "$stage"' EXIT
+  DESTDIR=$stage cmake --install "$prebuilt" --prefix /usr/local --strip >/dev/null || exit 3
+  docker build --network host -f "$root/docker/Dockerfile" --target runtime -t "$tag-runtime" "$root" || exit 3
+  docker build -f "$root/docker/prebuilt.Dockerfile" --build-arg "RUNTIME=$tag-runtime" -t "$tag" "$stage" ||
+    exit 3
+else
+  describe=$(git -C "$root" describe --always --dirty --tags 2>/dev/null || echo unknown)
+  docker build --network host -f "$root/docker/Dockerfile" --build-arg "MOCAP_GIT_DESCRIBE=$describe" \
+    -t "$tag" "$root" || exit 3
+fi
 size=$(docker image inspect -f '{{.Size}}' "$tag")
 echo "build-image: $tag built in $(($(date +%s) - start)) s, $((size / 1000000)) MB"

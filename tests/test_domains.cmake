@@ -22,7 +22,7 @@ set(MOCAP_TEST_DOMAIN_TABLE
   kOneHostDomains            2  # tests/deploy/multihost_test.cpp's reference chains on this machine
   kLabDomains                2  # multi-host (0) and hot standby (1), inside network namespaces of their own
   kServiceDomains            1  # tests/deploy/service_test.cpp
-  kContainerDomains          1  # tests/deploy/container_test.sh
+  kContainerDomains          2  # tests/deploy/container_test.sh: 0 prebuilt, 1 from source
   kSecurityDomains           4  # tests/security
   kBenchDomains              5  # tests/loadbench mocap-bench: 0-1 per sample, 2-3 batched, 4 security
   kHotPathAllocDomains       2  # tests/loadbench/dds_hot_path_alloc_test.cpp

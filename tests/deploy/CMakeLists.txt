@@ -1,8 +1,10 @@
 # Deployment proofs. Label "deploy": the systemd unit and notify protocol (service_test), three hosts as
 # network namespaces (multihost_test) and a hot-standby pair's failover on four (standby_test); those need
 # root, iproute2 and iptables (skipped elsewhere, failed under CI=true).
-# Label "container": the image built and run on a Docker engine of the test's own (minutes; scripts/test.sh
-# runs it after the others).
+# Label "container": the image around this build's programs, run on a Docker engine of the test's own
+# (scripts/test.sh runs it after the others). Label "dockerfile": the same proof with the image compiled by
+# docker/Dockerfile's own build stage, as users build it (tens of minutes on 2 cores: `ctest -L dockerfile`
+# after a change to docker/, the install rules or the dependencies; not in the test command).
 mocap_add_test(mocap_deploy_tests deploy
   SOURCES service_test.cpp multihost_test.cpp standby_test.cpp
   LIBS mocap::clients_common mocap::server_core
@@ -29,8 +31,13 @@ target_compile_definitions(mocap_deploy_tests PRIVATE
 add_dependencies(mocap_deploy_tests mocapd mocap-replay mocap-record mocap-echo mocap-sim mocap-command mocap-eval
                  mocap_segment_tap)
 
-add_test(NAME deploy.container COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/container_test.sh ${CMAKE_BINARY_DIR})
 # Exit 77: no Docker engine can be started here (never under CI=true, where that fails the test).
+add_test(NAME deploy.container COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/container_test.sh ${CMAKE_BINARY_DIR})
 mocap_test_domain(container_domain kContainerDomains 0)
-set_tests_properties(deploy.container PROPERTIES LABELS container TIMEOUT 3000 SKIP_RETURN_CODE 77
+set_tests_properties(deploy.container PROPERTIES LABELS container TIMEOUT 900 SKIP_RETURN_CODE 77
                      ENVIRONMENT MOCAP_TEST_DOMAIN=${container_domain})
+add_test(NAME deploy.container_from_source
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/container_test.sh --from-source ${CMAKE_BINARY_DIR})
+mocap_test_domain(dockerfile_domain kContainerDomains 1)
+set_tests_properties(deploy.container_from_source PROPERTIES LABELS dockerfile TIMEOUT 3600 SKIP_RETURN_CODE 77
+                     ENVIRONMENT MOCAP_TEST_DOMAIN=${dockerfile_domain})

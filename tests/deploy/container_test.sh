@@ -1,26 +1,29 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # The container proof (ctest label "container"): on a Docker engine of its own, builds the image with
-# scripts/build-image.sh, runs mocapd in it (--network host, UDP on loopback), feeds it from mocap-sim on the
+# scripts/build-image.sh around BUILD_DIR's programs (--prebuilt; with --from-source, label "dockerfile", from
+# docker/Dockerfile's own build stage instead), runs mocapd in it (--network host, UDP on loopback), feeds it from mocap-sim on the
 # host, reads every segment back with mocap-echo, waits for the HEALTHCHECK to say healthy, and times
 # `docker stop`. Where no engine can be started it skips (exit 77), except under CI=true, where it fails.
 set -euo pipefail
 
 usage() {
   cat <<'EOF'
-usage: tests/deploy/container_test.sh BUILD_DIR
+usage: tests/deploy/container_test.sh [--from-source] BUILD_DIR
 
-BUILD_DIR holds the host's mocap-sim and mocap-echo. The debootstrap tarball and the engine's layers are kept
+BUILD_DIR holds the host's mocap-sim and mocap-echo, and the programs the image gets (without --from-source). The debootstrap tarball and the engine's layers are kept
 in $MOCAP_DEPLOY_CACHE (default BUILD_DIR/deploy-cache) for the next run; the container, the image built
 here, the engine and its sockets are removed at the end, also on failure.
 MOCAP_TEST_DOMAIN is its DDS domain (ctest sets it from tests/test_domains.cmake).
 Exit codes: 0 passed, 1 failed, 77 skipped (no Docker engine can be started here; never under CI=true).
 EOF
 }
+from_source=false
 case "${1-}" in
   -h | --help) usage; exit 0 ;;
-  "") usage >&2; exit 1 ;;
+  --from-source) from_source=true; shift ;;
 esac
+[ -n "${1-}" ] || { usage >&2; exit 1; }
 build=$(cd "$1" && pwd)
 root=$(cd "$(dirname "$0")/../.." && pwd)
 cache=${MOCAP_DEPLOY_CACHE:-$build/deploy-cache}
@@ -66,7 +69,7 @@ cleanup() {
   [ -z "$sim_pid" ] || { kill "$sim_pid"; wait "$sim_pid"; } 2>/dev/null
   if [ -f "$tmp/dockerd.pid" ]; then
     docker rm -f "$name" >/dev/null 2>&1
-    docker rmi --no-prune "$image" >/dev/null 2>&1  # its layers stay cached for the next build
+    docker rmi --no-prune "$image" "$image-runtime" >/dev/null 2>&1  # layers stay cached for the next build
     local pid
     pid=$(cat "$tmp/dockerd.pid")
     kill "$pid" 2>/dev/null
@@ -109,7 +112,9 @@ build_start=$EPOCHREALTIME
 # The CAs this host trusts, for npm behind a TLS-intercepting proxy (the build stage only).
 extra_ca=${NODE_EXTRA_CA_CERTS:-${SSL_CERT_FILE:-/etc/ssl/certs/ca-certificates.crt}}
 [ -r "$extra_ca" ] || extra_ca=none
-"$root/scripts/build-image.sh" --tag "$image" --cache "$cache" --extra-ca "$extra_ca" ||
+source_option=(--prebuilt "$build")
+! $from_source || source_option=()
+"$root/scripts/build-image.sh" --tag "$image" --cache "$cache" --extra-ca "$extra_ca" "${source_option[@]}" ||
   fail "the image did not build"
 build_s=$(elapsed_since "$build_start")
 size_mb=$(($(docker image inspect -f '{{.Size}}' "$image") / 1000000))
