@@ -23,11 +23,12 @@ if(MOCAP_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "MOCAP_FUZZ needs clang's libFuzzer: configure with -DCMAKE_CXX_COMPILER=clang++")
   endif()
-  # Coverage for libFuzzer and the sanitizers in every project target (each links mocap::warnings), so
-  # that a fuzz target sees into the code under test and a bug there stops it at once.
-  target_compile_options(mocap_warnings INTERFACE -fsanitize=fuzzer-no-link,address,undefined
-                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
-  target_link_options(mocap_warnings INTERFACE -fsanitize=address,undefined)
+  if(NOT MOCAP_SANITIZE MATCHES "address")
+    message(FATAL_ERROR "MOCAP_FUZZ needs -DMOCAP_SANITIZE=address,undefined, so that a bug stops a fuzzer at once")
+  endif()
+  # libFuzzer's coverage in every project target (each links mocap::warnings), so that a fuzz target sees
+  # into the code under test. The same build runs the test suite under the sanitizers (scripts/sanitize.sh).
+  target_compile_options(mocap_warnings INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
 add_subdirectory(server/program)

@@ -1,25 +1,21 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# Builds the libFuzzer targets of tests/fuzz with clang in build-fuzz/ and runs each for SECONDS (default
-# 30) from its committed seeds (tests/fuzz/README.md). Fails at the first crash, sanitizer report, leak,
-# slow input (10 s) or memory blow-up (2 GiB); the input that did it is in build-fuzz/fuzz-artifacts/.
+# Builds the libFuzzer targets of tests/fuzz in the sanitizer build (scripts/sanitized-build.sh, shared with
+# scripts/sanitize.sh) and runs each for SECONDS (default 30) from its committed seeds (tests/fuzz/README.md).
+# Fails at the first crash, sanitizer report, leak, slow input (10 s) or memory blow-up (2 GiB); the input
+# that did it is in build-sanitize/fuzz-artifacts/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. scripts/sanitized-build.sh
 
 seconds="${1:-30}"
-build=build-fuzz
-if ! command -v clang++ >/dev/null 2>&1; then
-  echo "fuzz.sh: needs clang and its libFuzzer runtime (apt-get install clang libclang-rt-14-dev)" >&2
-  exit 1
-fi
-
-cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMOCAP_FUZZ=ON -DMOCAP_BUILD_TESTS=OFF -DMOCAP_BUILD_BENCHMARKS=OFF
+build=$sanitized_build
+configure_sanitized_build
 cmake --build "$build" --target mocap_fuzzers
 
 while read -r name executable seeds dict; do
   [ -n "$name" ] || continue
-  # New inputs go to build-fuzz/fuzz-corpus/NAME (kept between runs); the committed seeds stay as they are.
+  # New inputs go to build-sanitize/fuzz-corpus/NAME (kept between runs); the committed seeds stay as they are.
   corpus="$build/fuzz-corpus/$name"
   artifacts="$build/fuzz-artifacts/$name/"
   mkdir -p "$corpus" "$artifacts"

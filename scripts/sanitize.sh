@@ -1,23 +1,22 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer: configures build-asan/ with
-# MOCAP_SANITIZE=address,undefined (every project target but the timing benchmarks, the generated wire types
-# included), builds it and runs every test there that the default run has (-LE 'container|soak'). The first
-# report stops the process that made it (halt_on_error, and UBSan does not recover), so the test fails;
-# leaks are reported at exit. Suppressions are only for findings inside uninstrumented system libraries
-# (tests/reliability/sanitizers/, each justified there). Left out, each for a reason: the soaks (under ASan
-# their RSS measures the allocator's quarantine, not mocapd), the two SecureChain tests (below), and
-# mocap_no_alloc_test (not built: it replaces operator new, which ASan owns). Bounded: every test has its
-# ctest timeout.
+# The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer: builds the clang sanitizer build
+# (scripts/sanitized-build.sh, shared with scripts/fuzz.sh: every project target but the timing benchmarks,
+# the generated wire types included) and runs every test there that the default run has (-LE
+# 'container|dockerfile|soak'). The first report stops the process that made it (halt_on_error, and UBSan
+# does not recover), so the test fails; leaks are reported at exit. Suppressions are only for findings inside
+# uninstrumented system libraries (tests/reliability/sanitizers/, each justified there). Left out, each for a
+# reason: the soaks (under ASan their RSS measures the allocator's quarantine, not mocapd), the two
+# SecureChain tests (below), and mocap_no_alloc_test (not built: it replaces operator new, which ASan owns).
+# Bounded: every test has its ctest timeout.
 # Usage: scripts/sanitize.sh [ctest arguments...], e.g. scripts/sanitize.sh -R FaultTable
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-build=build-asan
+. scripts/sanitized-build.sh
+build=$sanitized_build
 supp="$PWD/tests/reliability/sanitizers"
-cmake -S . -B "$build" -G Ninja -DMOCAP_WERROR=ON -DMOCAP_SANITIZE=address,undefined -DMOCAP_BUILD_BENCHMARKS=OFF \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
-  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
+configure_sanitized_build
 cmake --build "$build"
 
 # new_delete_type_mismatch=0: Debian's Fast DDS 2.9 (uninstrumented) allocates its statistics readers and
@@ -34,7 +33,7 @@ status=0
 # (once 68 of 2000, once all 2000 for 60 s) though mocapd had matched it and published them: the likely
 # cause, not proven, is Fast DDS 2.9's exchange of the writer's key material racing the first data in slowed
 # processes; never seen in the normal suite, which runs them (docs/reliability.md, "Sanitizers").
-ctest --test-dir "$build" --output-on-failure -j2 -LE 'container|soak' -E '^(Soak|SecureChain)\.' "$@" ||
+ctest --test-dir "$build" --output-on-failure -j2 -LE 'container|dockerfile|soak' -E '^(Soak|SecureChain)\.' "$@" ||
   status=$?
 echo "sanitize.sh: ctest under ASan+UBSan took $(($(date +%s) - start)) s, exit $status"
 exit "$status"
