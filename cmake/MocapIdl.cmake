@@ -34,6 +34,12 @@ function(mocap_add_idl target idl_dir)
     COMMENT "fastddsgen ${ARGN}"
     VERBATIM)
   add_library(${target} STATIC ${outputs})
+  # Every generated source parses the same Fast DDS and Fast CDR headers, which cost more than the code
+  # itself: compiled in two translation units per library (one per core of the CI machine), they are parsed
+  # twice instead of once per file.
+  list(LENGTH outputs output_count)
+  math(EXPR batch_size "(${output_count} / 2 + 1) / 2")  # half the outputs are sources
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${batch_size})
   target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${gen_dir}>)
   # mocap::warnings also carries the sanitizer and fuzzing instrumentation (MOCAP_SANITIZE, MOCAP_FUZZ):
   # the generated (de)serialisation is where hostile bytes are parsed first, so it is instrumented too.
