@@ -5,7 +5,8 @@ find_package(Threads REQUIRED)
 find_package(utf8cpp REQUIRED)
 find_package(OpenSSL REQUIRED)
 
-# Config, ingest checks, filter bank, skeleton and calibration: no DDS include, so it is tested without DDS.
+# Config, ingest checks, filter bank, skeleton, calibration and the daemon's roles that need no DDS (worker
+# threads, commands, calibration life cycle): no DDS include, so it is tested without DDS.
 add_library(mocap_server_core STATIC
   src/calibration_file.cpp
   src/config.cpp
@@ -20,11 +21,13 @@ add_library(mocap_server_core STATIC
   src/security_files.cpp
   src/skeleton_model.cpp
   src/unknown_sensors.cpp
+  src/worker_pool.cpp
   src/yaml_reader.cpp)
 add_library(mocap::server_core ALIAS mocap_server_core)
 target_include_directories(mocap_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # yaml-cpp is public: mocap/server/yaml_reader.hpp reads YAML::Node.
-target_link_libraries(mocap_server_core PUBLIC mocap::filters mocap::dds_spec yaml-cpp PRIVATE utf8cpp OpenSSL::Crypto mocap::warnings)
+target_link_libraries(mocap_server_core PUBLIC mocap::filters mocap::dds_spec yaml-cpp Threads::Threads
+                      PRIVATE spdlog::spdlog utf8cpp OpenSSL::Crypto mocap::warnings)
 target_compile_features(mocap_server_core PUBLIC cxx_std_20)
 
 # The DDS side: participant, readers, writers, conversions, the Daemon.

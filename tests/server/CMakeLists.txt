@@ -17,3 +17,8 @@ target_compile_definitions(mocapd_cli_tests PRIVATE
   MOCAP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" MOCAPD_EXE="$<TARGET_FILE:mocapd>")
 target_compile_features(mocapd_cli_tests PRIVATE cxx_std_20)
 add_dependencies(mocapd_cli_tests mocapd)
+
+# The daemon's roles, each tested without a participant; the wire test links mocapd's DDS library for the
+# wire types only. worker_pool_test also runs under ThreadSanitizer (a build with MOCAP_SANITIZE=thread).
+mocap_add_test(mocap_worker_pool_test server SOURCES worker_pool_test.cpp LIBS mocap::server_core)
+target_include_directories(mocap_worker_pool_test PRIVATE ${MOCAP_SERVER_PRIVATE_INCLUDE})
