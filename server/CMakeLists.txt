@@ -8,7 +8,9 @@ find_package(OpenSSL REQUIRED)
 # Config, ingest checks, filter bank, skeleton, calibration and the daemon's roles that need no DDS (worker
 # threads, commands, calibration life cycle): no DDS include, so it is tested without DDS.
 add_library(mocap_server_core STATIC
+  src/calibration_coordinator.cpp
   src/calibration_file.cpp
+  src/command_handler.cpp
   src/config.cpp
   src/config_print.cpp
   src/config_reload.cpp

@@ -8,20 +8,14 @@
 #include <string>
 #include <vector>
 
+#include "calibration_peers.hpp"
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/qos_spec.hpp"
 #include "mocap/server/pose_calibration.hpp"
 
 namespace mocap::server {
 
-/// A calibration a stronger daemon published.
-struct StrongerCalibration {
-  Calibration calibration;
-  std::string server;  ///< its server.name, escaped
-  int strength = 0;
-};
-
-class CalibrationChannel {
+class CalibrationChannel : public CalibrationPeers {
  public:
   /// Reliable, transient_local, keep_last 1 per instance (actor, strength): a standby that starts later
   /// gets the primary's last calibration at once. Fixed, not configured: the exchange needs exactly this.
@@ -31,11 +25,8 @@ class CalibrationChannel {
   /// `strength` (its dds.ownership_strength). Throws dds::DdsError.
   CalibrationChannel(dds::Participant& participant, std::string server, std::string actor, int strength);
 
-  /// Publishes `calibration` as the one in force here; false if the write failed.
-  bool publish(const Calibration& calibration);
-  /// Takes what arrived: the calibrations of this actor from stronger daemons, in arrival order. Its own and
-  /// weaker ones are dropped, and so are those that cannot be used (each problem goes to `problems`).
-  std::vector<StrongerCalibration> take(std::vector<std::string>& problems);
+  bool publish(const Calibration& calibration) override;
+  std::vector<StrongerCalibration> take(std::vector<std::string>& problems) override;
 
   [[nodiscard]] eprosima::fastdds::dds::DataReader& reader() const { return *reader_; }
   [[nodiscard]] eprosima::fastdds::dds::DataWriter& writer() const { return *writer_; }
