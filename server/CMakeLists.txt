@@ -36,12 +36,17 @@ target_compile_features(mocap_server_core PUBLIC cxx_std_20)
 # The DDS side: participant, readers, writers, conversions, the Daemon. Its public header is the wire
 # conversion (mocap/server/dds/wire.hpp); src/ stays private to mocapd (and white-box tests).
 add_library(mocap_server_dds STATIC
+  src/dds/actor_pipeline.cpp
   src/dds/calibration_channel.cpp
+  src/dds/command_request.cpp
   src/dds/conversions.cpp
   src/dds/daemon.cpp
+  src/dds/imu_inputs.cpp
   src/dds/ros2_input.cpp
   src/dds/ros2_wire.cpp
+  src/dds/segment_data_writers.cpp
   src/dds/sensor_filter.cpp
+  src/dds/status_report.cpp
   src/dds/wire.cpp)
 add_library(mocap::server_dds ALIAS mocap_server_dds)
 target_include_directories(mocap_server_dds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -27,3 +27,7 @@ mocap_add_test(mocap_daemon_roles_test server
   LIBS mocap::server_core)
 target_include_directories(mocap_daemon_roles_test PRIVATE ${MOCAP_SERVER_PRIVATE_INCLUDE})
 target_compile_definitions(mocap_daemon_roles_test PRIVATE MOCAP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+mocap_add_test(mocap_daemon_roles_wire_test dds SOURCES actor_pipeline_test.cpp status_report_test.cpp
+  LIBS mocap::server_dds)
+target_include_directories(mocap_daemon_roles_wire_test PRIVATE ${MOCAP_SERVER_PRIVATE_INCLUDE})
+target_compile_definitions(mocap_daemon_roles_wire_test PRIVATE MOCAP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

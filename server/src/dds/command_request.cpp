@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: MIT
+#include "command_request.hpp"
+
+#include <sstream>
+
+#include "mocap/server/dds/wire.hpp"
+#include "mocap/server/names.hpp"
+
+namespace mocap::server {
+
+static_assert(static_cast<int>(CommandKind::kCalibratePose) == mocap::COMMAND_CALIBRATE_POSE &&
+                  static_cast<int>(CommandKind::kResetHeading) == mocap::COMMAND_RESET_HEADING &&
+                  static_cast<int>(CommandKind::kRecordStart) == mocap::COMMAND_RECORD_START &&
+                  static_cast<int>(CommandKind::kRecordStop) == mocap::COMMAND_RECORD_STOP,
+              "command_handler.hpp's kinds are the wire's");
+
+ReceivedCommand received(const mocap::Command& command, const eprosima::fastdds::dds::SampleInfo& info) {
+  ReceivedCommand out;
+  eprosima::fastrtps::rtps::iHandle2GUID(out.writer, info.publication_handle);
+  std::ostringstream sender;
+  sender << out.writer;
+  out.request = {.server = view(command.server()),
+                 .sender = sender.str(),
+                 .id = command.id(),
+                 .kind = static_cast<CommandKind>(command.kind()),
+                 .actor = view(command.actor()),
+                 .argument = view(command.argument())};
+  return out;
+}
+
+std::string certificate_subject(const ReceivedCommand& command, dds::Participant& participant,
+                                bool security) {
+  if (!security) return {};
+  const std::string announced = participant.peer_subject(command.writer);
+  return announced.empty() ? ", certificate subject unknown"
+                           : ", certificate subject '" + escaped(announced, 512) + "'";
+}
+
+}  // namespace mocap::server
