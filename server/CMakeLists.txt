@@ -9,6 +9,7 @@ find_package(OpenSSL REQUIRED)
 add_library(mocap_server_core STATIC
   src/calibration_file.cpp
   src/config.cpp
+  src/config/config_keys.cpp
   src/config_print.cpp
   src/config_reload.cpp
   src/filter_bank.cpp
@@ -22,7 +23,8 @@ add_library(mocap_server_core STATIC
   src/unknown_sensors.cpp
   src/yaml_reader.cpp)
 add_library(mocap::server_core ALIAS mocap_server_core)
-target_include_directories(mocap_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(mocap_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # yaml-cpp is public: mocap/server/yaml_reader.hpp reads YAML::Node.
 target_link_libraries(mocap_server_core PUBLIC mocap::filters mocap::dds_spec yaml-cpp PRIVATE utf8cpp OpenSSL::Crypto mocap::warnings)
 target_compile_features(mocap_server_core PUBLIC cxx_std_20)

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <utility>
 
+#include "config/config_keys.hpp"
 #include "mocap/filters/euler.hpp"
 #include "mocap/filters/param_field.hpp"
 #include "mocap/server/names.hpp"
@@ -43,9 +44,6 @@ namespace {
 /// The filter of a configuration without filter.type: the project's default, as in mocap-eval.
 constexpr std::string_view kDefaultFilter = filters::kFilterNames[0];
 
-constexpr Choice<std::string_view> kLogLevels[] = {
-    {"trace", "trace"}, {"debug", "debug"},       {"info", "info"}, {"warn", "warn"},
-    {"error", "error"}, {"critical", "critical"}, {"off", "off"}};
 constexpr Choice<dds::TransportKind> kTransports[] = {
     {"discovery_server", dds::TransportKind::kDiscoveryServer},
     {"shm", dds::TransportKind::kShm},
@@ -86,8 +84,7 @@ class Loader {
                                   {"server", "dds", "topics", "ingest", "earth_frame", "filter", "skeleton",
                                    "calibration", "actors", "security", "ros2"});
     if (!top) return config;
-    if (const auto m = top->map("server", {"name", "log_level", "skeleton_rate_hz", "status_period_s",
-                                           "stale_after_s", "workers"})) {
+    if (const auto m = top->map("server", section_keys(server_keys(), "server"))) {
       load_server(*m, config);
     }
     if (const auto m = top->map("dds", {"domain", "transport", "udp", "discovery_server", "partition",
@@ -104,7 +101,7 @@ class Loader {
       output->ownership_strength = config.ownership_strength;
       output->liveliness_lease_s = config.liveliness_lease_s;
     }
-    if (const auto m = top->map("ingest", {"gyro_max", "accel_max", "dt_max_s"}))
+    if (const auto m = top->map("ingest", section_keys(ingest_keys(), "ingest")))
       load_ingest(*m, config.ingest);
     if (const YAML::Node* e = top->find("earth_frame")) {
       if (auto text = reader_->text(*e, "earth_frame")) earth_frame_ = {*text, *e};
@@ -113,8 +110,10 @@ class Loader {
     load_actors(*top, config);
     // One actor: its ingest thread filters (a worker would only add a hand-off). Several: two workers, as
     // many as the cores mocapd is sized for (docs/daemon.md, "Threads").
-    config.workers = workers_.value_or(
-        config.actors.size() > 1 ? static_cast<int>(std::min<std::size_t>(config.actors.size(), 2)) : 0);
+    if (!workers_given_) {
+      config.workers =
+          config.actors.size() > 1 ? static_cast<int>(std::min<std::size_t>(config.actors.size(), 2)) : 0;
+    }
     if (const auto m = top->map("security")) load_security(*m, config);
     if (const auto m = top->map("ros2", {"imu", "magnetic_field"})) load_ros2(*m, config);
     return config;
@@ -122,21 +121,15 @@ class Loader {
 
  private:
   void load_server(const YamlMap& m, ServerConfig& c) {
-    m.read_name("name", c.name);
-    std::string_view level = c.log_level;
-    if (m.read("log_level", level, kLogLevels)) c.log_level = level;
-    // A faster loop only spins a core: 1000 Hz is above any display and any IMU rate mocapd is fed.
-    m.read("skeleton_rate_hz", c.skeleton_rate_hz, Range::closed(1, 1000));
-    m.read("status_period_s", c.status_period_s, Range::closed(0.05, 3600));
-    m.read("stale_after_s", c.stale_after_s, Range::closed(0.01, 3600));
-    // More workers than actors would own nothing; kMaxActors bounds the actors.
-    if (int workers = 0; m.read("workers", workers, IntRange{0, static_cast<int>(kMaxActors)})) {
-      workers_ = workers;
+    for (const auto& key : server_keys()) {
+      if (key.name.starts_with("server.") && read_key(m, key, c) && key.name == "server.workers") {
+        workers_given_ = true;
+      }
     }
   }
 
   static void load_dds(const YamlMap& m, ServerConfig& c) {
-    m.read("domain", c.domain, IntRange{0, 232});  // the largest domain id whose UDP ports fit in 16 bits
+    read_key(m, config_key(server_keys(), "dds.domain"), c);
     m.read("transport", c.transport.kind, kTransports);
     if (std::string partition; m.read("partition", partition)) {
       if (const auto problem = partition_problem(partition)) {
@@ -149,7 +142,7 @@ class Loader {
     if (int strength = 0; m.read("ownership_strength", strength, IntRange{0, 2'147'483'647})) {
       c.ownership_strength = strength;
     }
-    m.read("liveliness_lease_s", c.liveliness_lease_s, Range::closed(0.01, 3600));
+    read_key(m, config_key(server_keys(), "dds.liveliness_lease_s"), c);
     if (c.ownership_strength && c.liveliness_lease_s == 0.0) {
       m.error("ownership_strength",
               "needs dds.liveliness_lease_s: without a lease, readers leave a dead primary only when its "
@@ -276,9 +269,7 @@ class Loader {
   }
 
   static void load_ingest(const YamlMap& m, IngestConfig& in) {
-    m.read("gyro_max", in.gyro_max, Range::above(0, 1000));
-    m.read("accel_max", in.accel_max, Range::above(0, 10'000));
-    m.read("dt_max_s", in.dt_max_s, Range::above(0, 60));
+    for (const auto& key : ingest_keys()) read_key(m, key, in);
   }
 
   /// The params of a `filter:` mapping: `base` (the top-level filter) unless it names another type,
@@ -323,8 +314,8 @@ class Loader {
   void load_actor(const YamlMap& m, const std::string& prefix, const filters::FilterParams& filter,
                   ActorConfig& actor) {
     load_skeleton(m, prefix, filter, actor.skeleton);
-    if (const auto cal = m.map("calibration", {"file", "pose", "hold_s", "still_deg", "bend_deg", "timeout_s",
-                                               "poses", "hinges"})) {
+    if (const auto cal = m.map(
+            "calibration", section_keys(calibration_keys(), "calibration", {"file"}, {"poses", "hinges"}))) {
       load_calibration(*cal, actor);
     }
   }
@@ -440,11 +431,9 @@ class Loader {
       return;
     }
     const auto m =
-        reader_->map(*node, prefix + "skeleton", {"name", "floor", "segment_per_sample", "segments"});
+        reader_->map(*node, prefix + "skeleton", section_keys(skeleton_keys(), "skeleton", {}, {"segments"}));
     if (!m) return;
-    m->read_name("name", skeleton.name);
-    m->read("floor", skeleton.floor);
-    m->read("segment_per_sample", skeleton.segment_per_sample);
+    for (const auto& key : skeleton_keys()) read_key(*m, key, skeleton);
     const YAML::Node* segments = m->find("segments");
     const auto items = segments != nullptr ? reader_->list(*segments, m->path("segments")) : std::nullopt;
     if (!items) {
@@ -525,11 +514,7 @@ class Loader {
     if (m.read("file", cal.file) && !cal.file.empty() && std::filesystem::path(cal.file).is_relative()) {
       cal.file = (std::filesystem::path(reader_->source()).parent_path() / cal.file).string();
     }
-    m.read_name("pose", cal.pose);
-    m.read("hold_s", cal.hold_s, Range::above(0, 60));
-    m.read("still_deg", cal.still_deg, Range::above(0, 90));
-    m.read("bend_deg", cal.bend_deg, Range::above(0, 180));
-    m.read("timeout_s", cal.timeout_s, Range::above(0, 3600));
+    for (const auto& key : calibration_keys()) read_key(m, key, cal);
     if (cal.timeout_s <= cal.hold_s) {
       m.error("timeout_s", "must be longer than hold_s (" + filters::format_value(cal.hold_s) +
                                " s): the pose must be held before the calibration times out");
@@ -613,7 +598,7 @@ class Loader {
 
   YamlReader* reader_;  ///< the document's, or an included actor's file's while that is read
   std::optional<std::pair<std::string, YAML::Node>> earth_frame_;  ///< its text and where it stands
-  std::optional<int> workers_;  ///< server.workers as written; its default needs the actors
+  bool workers_given_ = false;  ///< server.workers is in the file; its default needs the actors
 };
 
 }  // namespace

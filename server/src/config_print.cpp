@@ -2,6 +2,7 @@
 // Printing the effective configuration, kept apart from parsing it.
 #include <numbers>
 
+#include "config/config_keys.hpp"
 #include "mocap/filters/euler.hpp"
 #include "mocap/filters/param_field.hpp"
 #include "mocap/server/config.hpp"
@@ -22,6 +23,13 @@ std::string join(const std::vector<std::string>& items) {
 }
 
 std::string lease(double lease_s) { return lease_s > 0.0 ? filters::format_value(lease_s) : "infinite"; }
+
+/// `key` of `config`, under `prefix` (an actor's "actors[N].").
+template <class S>
+void add_key(std::vector<std::string>& out, const std::string& prefix, const ConfigKey<S>& key,
+             const S& config) {
+  add(out, prefix + std::string(key.name), key_value_text(key, config));
+}
 
 void add_qos(std::vector<std::string>& out, const std::string& path, const dds::QosSpec& q) {
   add(out, path + ".reliability", dds::to_string(q.reliability));
@@ -50,18 +58,15 @@ std::string vector3(const Eigen::Vector3d& v) {
 std::vector<std::string> describe_config(const ServerConfig& c) {
   std::vector<std::string> out;
   add(out, "source", c.source);
-  add(out, "server.name", c.name);
-  add(out, "server.log_level", c.log_level);
-  add(out, "server.skeleton_rate_hz", filters::format_value(c.skeleton_rate_hz));
-  add(out, "server.status_period_s", filters::format_value(c.status_period_s));
-  add(out, "server.stale_after_s", filters::format_value(c.stale_after_s));
-  add(out, "server.workers", std::to_string(c.workers));
-  add(out, "dds.domain", std::to_string(c.domain));
+  for (const auto& key : server_keys()) {
+    if (key.name.starts_with("server.")) add_key(out, "", key, c);
+  }
+  add_key(out, "", config_key(server_keys(), "dds.domain"), c);
   add(out, "dds.transport", dds::to_string(c.transport.kind));
   add(out, "dds.partition", c.transport.partition.empty() ? "(default)" : c.transport.partition);
   add(out, "dds.ownership_strength",
       c.ownership_strength ? std::to_string(*c.ownership_strength) : "(shared ownership)");
-  add(out, "dds.liveliness_lease_s", lease(c.liveliness_lease_s));
+  add_key(out, "", config_key(server_keys(), "dds.liveliness_lease_s"), c);
   if (c.transport.kind != dds::TransportKind::kShm) {
     add(out, "dds.udp.interfaces", join(c.transport.interfaces));
   }
@@ -89,18 +94,13 @@ std::vector<std::string> describe_config(const ServerConfig& c) {
   add_qos(out, "topics.ros2_imu", c.topics.ros2_imu);
   for (const auto& [topic, sensor] : c.ros2.imu) add(out, "ros2.imu." + topic, sensor);
   for (const auto& [topic, sensor] : c.ros2.magnetic_field) add(out, "ros2.magnetic_field." + topic, sensor);
-  add(out, "ingest.gyro_max", filters::format_value(c.ingest.gyro_max));
-  add(out, "ingest.accel_max", filters::format_value(c.ingest.accel_max));
-  add(out, "ingest.dt_max_s", filters::format_value(c.ingest.dt_max_s));
+  for (const auto& key : ingest_keys()) add_key(out, "", key, c.ingest);
   add_filter(out, "filter", c.filter);
   // One actor: the keys of a configuration with one skeleton; several: each under actors[N].
   for (std::size_t i = 0; i < c.actors.size(); ++i) {
     const ActorConfig& actor = c.actors[i];
     const std::string prefix = c.actors.size() > 1 ? "actors[" + std::to_string(i) + "]." : "";
-    add(out, prefix + "skeleton.name", actor.skeleton.name);
-    add(out, prefix + "skeleton.floor", filters::format_value(actor.skeleton.floor));
-    add(out, prefix + "skeleton.segment_per_sample",
-        filters::format_value(actor.skeleton.segment_per_sample));
+    for (const auto& key : skeleton_keys()) add_key(out, prefix, key, actor.skeleton);
     for (const auto& s : actor.skeleton.segments) {
       const std::string path = prefix + "skeleton.segments." + s.name;
       add(out, path + ".sensor", s.sensor);
@@ -113,11 +113,7 @@ std::vector<std::string> describe_config(const ServerConfig& c) {
     const auto& cal = actor.calibration;
     const std::string cal_prefix = prefix + "calibration.";
     add(out, cal_prefix + "file", calibration_path(c, actor).string());
-    add(out, cal_prefix + "pose", cal.pose);
-    add(out, cal_prefix + "hold_s", filters::format_value(cal.hold_s));
-    add(out, cal_prefix + "still_deg", filters::format_value(cal.still_deg));
-    add(out, cal_prefix + "bend_deg", filters::format_value(cal.bend_deg));
-    add(out, cal_prefix + "timeout_s", filters::format_value(cal.timeout_s));
+    for (const auto& key : calibration_keys()) add_key(out, prefix, key, cal);
     for (const auto& [pose, segments] : cal.poses) {
       for (const auto& [segment, q] : segments) {
         const auto e = filters::to_euler(q);

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <map>
 
+#include "config/config_keys.hpp"
+
 namespace mocap::server {
 
 namespace {
@@ -47,9 +49,8 @@ std::vector<std::string> differences(const ServerConfig& from, const ServerConfi
 }  // namespace
 
 void take_reloadable(ServerConfig& running, const ServerConfig& loaded) {
-  running.log_level = loaded.log_level;
-  running.ingest = loaded.ingest;
-  running.stale_after_s = loaded.stale_after_s;
+  copy_reloadable(server_keys(), running, loaded);
+  copy_reloadable(ingest_keys(), running.ingest, loaded.ingest);
   if (running.actors.size() != loaded.actors.size()) return;
   for (std::size_t a = 0; a < running.actors.size(); ++a) {
     if (!same_segments(running.actors[a].skeleton, loaded.actors[a].skeleton)) return;

@@ -351,6 +351,10 @@ std::optional<YamlMap> YamlMap::map(std::string_view key) const {
 }
 
 std::optional<YamlMap> YamlMap::map(std::string_view key, std::initializer_list<const char*> known) const {
+  return map(key, std::vector<std::string>(known.begin(), known.end()));
+}
+
+std::optional<YamlMap> YamlMap::map(std::string_view key, const std::vector<std::string>& known) const {
   const YAML::Node* value = find(key);
   if (value == nullptr) return std::nullopt;
   return reader_->map(*value, path(key), known);
@@ -441,12 +445,17 @@ std::optional<YamlMap> YamlReader::map(const YAML::Node& node, const std::string
 
 std::optional<YamlMap> YamlReader::map(const YAML::Node& node, const std::string& path,
                                        std::initializer_list<const char*> known) {
+  return map(node, path, std::vector<std::string>(known.begin(), known.end()));
+}
+
+std::optional<YamlMap> YamlReader::map(const YAML::Node& node, const std::string& path,
+                                       const std::vector<std::string>& known) {
   auto m = map(node, path);
   if (!m) return m;
   std::string list;
-  for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+  for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
   std::erase_if(m->entries_, [&](const YamlMap::Entry& e) {
-    if (std::any_of(known.begin(), known.end(), [&](const char* k) { return e.key == k; })) return false;
+    if (std::find(known.begin(), known.end(), e.key) != known.end()) return false;
     error(e.key_node, m->path(e.key), "unknown key (known: " + list + ")");
     return true;
   });

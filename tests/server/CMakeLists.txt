@@ -17,3 +17,8 @@ target_compile_definitions(mocapd_cli_tests PRIVATE
   MOCAP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" MOCAPD_EXE="$<TARGET_FILE:mocapd>")
 target_compile_features(mocapd_cli_tests PRIVATE cxx_std_20)
 add_dependencies(mocapd_cli_tests mocapd)
+
+# config/README.md's key tables against the loader's key table (server/src/config/config_keys.cpp).
+mocap_add_test(mocap_config_keys_doc_test server SOURCES config_keys_doc_test.cpp LIBS mocap::server_core)
+target_include_directories(mocap_config_keys_doc_test PRIVATE ${MOCAP_SERVER_PRIVATE_INCLUDE})
+target_compile_definitions(mocap_config_keys_doc_test PRIVATE MOCAP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

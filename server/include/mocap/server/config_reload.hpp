@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // What a SIGHUP may change in a running mocapd, decided from the configuration printouts: the keys a
-// reload applies without touching DDS or the skeleton (log level, ingest limits, stale_after_s, filter
-// parameters), and every other key that differs, which only a restart can change.
+// reload applies without touching DDS or the skeleton (the reloadable rows of the key table,
+// server/src/config/config_keys.cpp, and the filter parameters), and every other key that differs, which
+// only a restart can change.
 #pragma once
 
 #include <string>
@@ -18,7 +19,7 @@ struct ConfigReload {
 };
 
 /// Copies into `running` what a reload may change from `loaded`, in place (so pointers into `running`'s
-/// segments stay valid): log level, ingest limits, stale_after_s and, while the segments are the same list
+/// segments stay valid): the reloadable keys of the key table and, while the segments are the same list
 /// (same names and sensors), the default and every segment's filter parameters.
 void take_reloadable(ServerConfig& running, const ServerConfig& loaded);
 

@@ -105,6 +105,7 @@ class YamlMap {
   [[nodiscard]] std::optional<YamlMap> map(std::string_view key) const;
   [[nodiscard]] std::optional<YamlMap> map(std::string_view key,
                                            std::initializer_list<const char*> known) const;
+  [[nodiscard]] std::optional<YamlMap> map(std::string_view key, const std::vector<std::string>& known) const;
 
  private:
   friend class YamlReader;
@@ -148,6 +149,8 @@ class YamlReader {
   [[nodiscard]] std::optional<YamlMap> map(const YAML::Node& node, const std::string& path);
   [[nodiscard]] std::optional<YamlMap> map(const YAML::Node& node, const std::string& path,
                                            std::initializer_list<const char*> known);
+  [[nodiscard]] std::optional<YamlMap> map(const YAML::Node& node, const std::string& path,
+                                           const std::vector<std::string>& known);
   /// The items of a list.
   [[nodiscard]] std::optional<std::vector<YAML::Node>> list(const YAML::Node& node, const std::string& path);
 
