@@ -9,7 +9,10 @@ find_package(OpenSSL REQUIRED)
 add_library(mocap_server_core STATIC
   src/calibration_file.cpp
   src/config.cpp
+  src/config/bounded_file.cpp
   src/config/config_keys.cpp
+  src/config/scalar_text.cpp
+  src/config/yaml_reader.cpp
   src/config_print.cpp
   src/config_reload.cpp
   src/filter_bank.cpp
@@ -20,13 +23,12 @@ add_library(mocap_server_core STATIC
   src/ros2_names.cpp
   src/security_files.cpp
   src/skeleton_model.cpp
-  src/unknown_sensors.cpp
-  src/yaml_reader.cpp)
+  src/unknown_sensors.cpp)
 add_library(mocap::server_core ALIAS mocap_server_core)
 target_include_directories(mocap_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-# yaml-cpp is public: mocap/server/yaml_reader.hpp reads YAML::Node.
-target_link_libraries(mocap_server_core PUBLIC mocap::filters mocap::dds_spec yaml-cpp PRIVATE utf8cpp OpenSSL::Crypto mocap::warnings)
+# yaml-cpp is private: only the loaders (src/config/yaml_reader.hpp) read YAML::Node.
+target_link_libraries(mocap_server_core PUBLIC mocap::filters mocap::dds_spec PRIVATE yaml-cpp utf8cpp OpenSSL::Crypto mocap::warnings)
 target_compile_features(mocap_server_core PUBLIC cxx_std_20)
 
 # The DDS side: participant, readers, writers, conversions, the Daemon.

@@ -3,7 +3,7 @@ find_package(spdlog REQUIRED)
 # The load generator and probe (also used by tests/loadbench: the generated configuration).
 add_library(mocap_loadbench STATIC bench_config.cpp load_pass.cpp process.cpp)
 target_include_directories(mocap_loadbench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mocap_loadbench PUBLIC mocap::clients_dds PRIVATE mocap::warnings)
+target_link_libraries(mocap_loadbench PUBLIC mocap::clients_dds PRIVATE yaml-cpp mocap::warnings)
 # mocap-bench: starts mocap-relay and mocapd itself, measures both side by side.
 mocap_add_program(mocap-bench main.cpp)
 target_link_libraries(mocap-bench PRIVATE mocap_loadbench nlohmann_json::nlohmann_json spdlog::spdlog

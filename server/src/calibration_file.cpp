@@ -14,8 +14,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "config/yaml_reader.hpp"
 #include "mocap/filters/param_field.hpp"
-#include "mocap/server/yaml_reader.hpp"
 
 namespace mocap::server {
 

@@ -2,7 +2,6 @@
 #include "mocap/server/config.hpp"
 
 #include <algorithm>
-#include <cctype>
 #include <cstdlib>
 #include <map>
 #include <numbers>
@@ -11,12 +10,13 @@
 #include <utility>
 
 #include "config/config_keys.hpp"
+#include "config/scalar_text.hpp"
+#include "config/yaml_reader.hpp"
 #include "mocap/filters/euler.hpp"
 #include "mocap/filters/param_field.hpp"
 #include "mocap/server/names.hpp"
 #include "mocap/server/ros2_names.hpp"
 #include "mocap/server/security_files.hpp"
-#include "mocap/server/yaml_reader.hpp"
 
 namespace mocap::server {
 
@@ -54,16 +54,6 @@ constexpr Choice<dds::History> kHistories[] = {{"keep_last", dds::History::kKeep
                                                {"keep_all", dds::History::kKeepAll}};
 constexpr Choice<dds::Durability> kDurabilities[] = {{"volatile", dds::Durability::kVolatile},
                                                      {"transient_local", dds::Durability::kTransientLocal}};
-
-/// Twelve hex bytes separated by dots, as fast-discovery-server prints its GUID prefix.
-bool is_guid_prefix(std::string_view text) {
-  if (text.size() != 12 * 3 - 1) return false;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const bool ok = i % 3 == 2 ? text[i] == '.' : std::isxdigit(static_cast<unsigned char>(text[i])) != 0;
-    if (!ok) return false;
-  }
-  return true;
-}
 
 /// mocapd's keys, their ranges (config/README.md) and the defaults that depend on other keys; the
 /// YamlReader does the YAML and collects the errors.

@@ -13,7 +13,7 @@
 #include <optional>
 #include <string_view>
 
-#include "mocap/server/yaml_reader.hpp"
+#include "config/yaml_reader.hpp"
 
 namespace mocap::server {
 

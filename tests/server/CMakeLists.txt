@@ -2,7 +2,8 @@ mocap_add_test(mocap_server_core_tests server
   SOURCES config_test.cpp config_reload_test.cpp ingest_test.cpp filter_bank_test.cpp skeleton_model_test.cpp
     orientation_history_test.cpp pose_calibration_test.cpp calibration_file_test.cpp skeleton_config_test.cpp
     filter_bank_frame_test.cpp unknown_sensors_test.cpp yaml_reader_test.cpp actors_config_test.cpp
-  LIBS mocap::server_core mocap::clients_common)
+  LIBS mocap::server_core mocap::clients_common yaml-cpp)
+target_include_directories(mocap_server_core_tests PRIVATE ${MOCAP_SERVER_PRIVATE_INCLUDE})
 target_compile_definitions(mocap_server_core_tests PRIVATE MOCAP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
 # Issue 14's start-up proof, offline: the simulated actor calibrated 2 s after power-on (FilterBank and
@@ -19,6 +20,6 @@ target_compile_features(mocapd_cli_tests PRIVATE cxx_std_20)
 add_dependencies(mocapd_cli_tests mocapd)
 
 # config/README.md's key tables against the loader's key table (server/src/config/config_keys.cpp).
-mocap_add_test(mocap_config_keys_doc_test server SOURCES config_keys_doc_test.cpp LIBS mocap::server_core)
+mocap_add_test(mocap_config_keys_doc_test server SOURCES config_keys_doc_test.cpp LIBS mocap::server_core yaml-cpp)
 target_include_directories(mocap_config_keys_doc_test PRIVATE ${MOCAP_SERVER_PRIVATE_INCLUDE})
 target_compile_definitions(mocap_config_keys_doc_test PRIVATE MOCAP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

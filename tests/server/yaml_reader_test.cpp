@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The YAML reader on its own: how each kind of value is spelt and bounded, what a mapping's keys must
 // be, and the limits that keep a hostile document or file from costing more than a real one.
-#include "mocap/server/yaml_reader.hpp"
+#include "config/yaml_reader.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "config/yaml_limits.hpp"
 #include "config_errors.hpp"
 #include "scratch_directory.hpp"
 

@@ -14,9 +14,9 @@
 #include <variant>
 #include <vector>
 
+#include "config/yaml_reader.hpp"
 #include "mocap/filters/param_field.hpp"
 #include "mocap/server/config.hpp"
-#include "mocap/server/yaml_reader.hpp"
 
 namespace mocap::server {
 

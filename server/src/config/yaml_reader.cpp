@@ -1,24 +1,17 @@
 // SPDX-License-Identifier: MIT
-#include "mocap/server/yaml_reader.hpp"
+#include "config/yaml_reader.hpp"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
 #include <utf8.h>
-#include <yaml-cpp/eventhandler.h>
 
 #include <algorithm>
-#include <cctype>
-#include <cerrno>
-#include <charconv>
 #include <cstdio>
 #include <limits>
-#include <map>
 #include <set>
 #include <sstream>
-#include <stdexcept>
-#include <system_error>
 
+#include "config/bounded_file.hpp"
+#include "config/scalar_text.hpp"
+#include "config/yaml_limits.hpp"
 #include "mocap/filters/param_field.hpp"
 #include "mocap/server/names.hpp"
 
@@ -52,84 +45,6 @@ std::string kind_of(const YAML::Node& node) {
   return "missing";
 }
 
-/// Thrown by DocumentLimits to stop the parser at the first limit crossed.
-struct LimitExceeded : std::runtime_error {
-  LimitExceeded(const YAML::Mark& mark, const std::string& message)
-      : std::runtime_error(message), line(mark.line + 1) {}
-  int line;
-};
-
-/// Watches the parser's events before yaml-cpp builds the tree, which it would do however deep or
-/// self-referring the document: one document, bounded depth, a bounded number of nodes with every alias
-/// counted as the nodes it stands for (the tree shares them, but whoever walks it does not), and no alias
-/// inside the node it names (a structure that contains itself never ends for a walker).
-class DocumentLimits final : public YAML::EventHandler {
- public:
-  void OnDocumentStart(const YAML::Mark& mark) override {
-    if (++documents_ > 1) throw LimitExceeded(mark, "a second YAML document: the file must hold one");
-  }
-  void OnDocumentEnd() override {}
-  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { leaf(mark, anchor); }
-  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
-    const auto it = anchors_.find(anchor);
-    if (it != anchors_.end() && !it->second) {
-      throw LimitExceeded(mark, "an alias inside the node it names: a structure that contains itself");
-    }
-    count(mark, it != anchors_.end() ? *it->second : 1);
-  }
-  void OnScalar(const YAML::Mark& mark, const std::string& /*tag*/, YAML::anchor_t anchor,
-                const std::string& /*value*/) override {
-    leaf(mark, anchor);
-  }
-  void OnSequenceStart(const YAML::Mark& mark, const std::string& /*tag*/, YAML::anchor_t anchor,
-                       YAML::EmitterStyle::value /*style*/) override {
-    open(mark, anchor);
-  }
-  void OnSequenceEnd() override { close(); }
-  void OnMapStart(const YAML::Mark& mark, const std::string& /*tag*/, YAML::anchor_t anchor,
-                  YAML::EmitterStyle::value /*style*/) override {
-    open(mark, anchor);
-  }
-  void OnMapEnd() override { close(); }
-
- private:
-  struct Open {
-    YAML::anchor_t anchor;
-    std::size_t first_node;
-  };
-
-  void count(const YAML::Mark& mark, std::size_t nodes) {
-    nodes_ += nodes;
-    if (nodes_ > kYamlMaxNodes) {
-      throw LimitExceeded(mark, "more than " + std::to_string(kYamlMaxNodes) +
-                                    " nodes, counting each alias as the nodes it stands for");
-    }
-  }
-  void leaf(const YAML::Mark& mark, YAML::anchor_t anchor) {
-    count(mark, 1);
-    if (anchor != YAML::NullAnchor) anchors_[anchor] = 1;
-  }
-  void open(const YAML::Mark& mark, YAML::anchor_t anchor) {
-    if (open_.size() >= static_cast<std::size_t>(kYamlMaxDepth)) {
-      throw LimitExceeded(
-          mark, "lists and mappings nested deeper than " + std::to_string(kYamlMaxDepth) + " levels");
-    }
-    count(mark, 1);
-    open_.push_back({anchor, nodes_ - 1});
-    if (anchor != YAML::NullAnchor) anchors_[anchor] = std::nullopt;  // open: an alias now is recursion
-  }
-  void close() {
-    const Open done = open_.back();
-    open_.pop_back();
-    if (done.anchor != YAML::NullAnchor) anchors_[done.anchor] = nodes_ - done.first_node;
-  }
-
-  int documents_ = 0;
-  std::size_t nodes_ = 0;
-  std::vector<Open> open_;
-  std::map<YAML::anchor_t, std::optional<std::size_t>> anchors_;  ///< nodes each anchor stands for
-};
-
 bool is_utf8(std::string_view text) { return utf8::is_valid(text.begin(), text.end()); }
 
 /// `text` made safe for a one-line message (names.hpp), cut after 60 bytes.
@@ -162,106 +77,7 @@ std::optional<std::pair<std::size_t, std::string>> find_bad_byte(std::string_vie
   return std::nullopt;
 }
 
-/// A real in YAML's spelling: decimal, or [-+].inf and .nan in their three cases.
-enum class RealParse { kOk, kNotANumber, kBeyondDouble };
-RealParse parse_real(std::string_view s, double& out) {
-  static const std::set<std::string_view> kInf = {".inf", ".Inf", ".INF"};
-  static const std::set<std::string_view> kNan = {".nan", ".NaN", ".NAN"};
-  const bool negative = !s.empty() && s[0] == '-';
-  const std::string_view unsigned_part = !s.empty() && (s[0] == '-' || s[0] == '+') ? s.substr(1) : s;
-  if (kInf.contains(unsigned_part)) {
-    out = negative ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
-    return RealParse::kOk;
-  }
-  if (kNan.contains(s)) {
-    out = std::numeric_limits<double>::quiet_NaN();
-    return RealParse::kOk;
-  }
-  // from_chars also takes inf, nan and infinity, which YAML does not: a number starts with a digit or a dot.
-  if (unsigned_part.empty() ||
-      !(std::isdigit(static_cast<unsigned char>(unsigned_part[0])) != 0 || unsigned_part[0] == '.')) {
-    return RealParse::kNotANumber;
-  }
-  const std::string_view digits = s[0] == '+' ? unsigned_part : s;  // from_chars takes no '+'
-  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), out);
-  if (ec == std::errc::result_out_of_range) return RealParse::kBeyondDouble;
-  return ec == std::errc() && end == digits.data() + digits.size() ? RealParse::kOk : RealParse::kNotANumber;
-}
-
-/// A decimal integer with an optional sign; nullopt when it is not one, `beyond` when it is too large.
-std::optional<long long> parse_integer(std::string_view s, bool& beyond) {
-  const std::string_view digits = !s.empty() && s[0] == '+' ? s.substr(1) : s;
-  const std::string_view magnitude = !digits.empty() && digits[0] == '-' ? digits.substr(1) : digits;
-  if (magnitude.empty() ||
-      !std::all_of(magnitude.begin(), magnitude.end(), [](char c) { return c >= '0' && c <= '9'; })) {
-    return std::nullopt;
-  }
-  long long v = 0;
-  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
-  beyond = ec == std::errc::result_out_of_range;
-  if (ec != std::errc() && !beyond) return std::nullopt;
-  return v;
-}
-
-/// Four dot-separated parts of 1 to 3 digits, each at most 255 and without a leading zero (which some
-/// parsers read as octal).
-bool is_ipv4(std::string_view text) {
-  for (int part = 0; part < 4; ++part) {
-    const std::size_t dot = text.find('.');
-    if ((part < 3) != (dot != std::string_view::npos)) return false;  // exactly three dots
-    const std::string_view digits = text.substr(0, dot);
-    if (digits.empty() || digits.size() > 3 || (digits.size() > 1 && digits[0] == '0') ||
-        !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
-      return false;
-    }
-    int value = 0;
-    std::from_chars(digits.data(), digits.data() + digits.size(), value);
-    if (value > 255) return false;
-    text = dot == std::string_view::npos ? std::string_view() : text.substr(dot + 1);
-  }
-  return true;
-}
-
 }  // namespace
-
-FileBytes read_bounded_file(const std::filesystem::path& path) {
-  const auto why = [](const char* what) {
-    return std::string(what) + ": " + std::generic_category().message(errno);
-  };
-  FileBytes out;
-  // O_NONBLOCK: open() of a FIFO must not wait for a writer; reads block again below.
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK);
-  if (fd < 0) {
-    out.missing = errno == ENOENT || errno == ENOTDIR;
-    out.error = why("cannot open file");
-    return out;
-  }
-  struct stat st {};
-  const int flags = ::fcntl(fd, F_GETFL);
-  if (::fstat(fd, &st) != 0 || flags < 0 || ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) != 0) {
-    out.error = why("cannot read file");
-  } else if (S_ISDIR(st.st_mode)) {
-    out.error = "is a directory, not a file";
-  } else {
-    // Read one byte beyond the limit: st_size lies for /proc files and pipes, and a file may grow.
-    std::string buffer(kYamlMaxBytes + 1, '\0');
-    std::size_t size = 0;
-    while (size < buffer.size()) {
-      const ssize_t n = ::read(fd, buffer.data() + size, buffer.size() - size);
-      if (n < 0 && errno == EINTR) continue;
-      if (n < 0) {
-        out.error = why("cannot read file");
-        break;
-      }
-      if (n == 0) break;
-      size += static_cast<std::size_t>(n);
-    }
-    buffer.resize(size);
-    out.text = std::move(buffer);
-  }
-  ::close(fd);
-  return out;
-}
 
 std::string quote_for_error(std::string_view text) { return "'" + printable(text) + "'"; }
 

@@ -20,16 +20,11 @@
 #include <utility>
 #include <vector>
 
+#include "config/bounded_file.hpp"
 #include "mocap/server/config.hpp"
 
 namespace mocap::server {
 
-/// Far above any real file, low enough that no file can make reading it slow or large.
-inline constexpr std::size_t kYamlMaxBytes = std::size_t{1} << 20;
-/// Nodes of one document, an alias counting as every node it stands for (so "billion laughs" stops here).
-inline constexpr std::size_t kYamlMaxNodes = 100'000;
-/// Nested lists and mappings.
-inline constexpr int kYamlMaxDepth = 64;
 /// Errors kept; one more error says that the rest were left out.
 inline constexpr std::size_t kYamlMaxErrors = 100;
 
@@ -211,18 +206,6 @@ class YamlReader {
   std::vector<ConfigError> errors_;
   bool errors_dropped_ = false;
 };
-
-/// A file's bytes, or why they cannot be had; ENOENT/ENOTDIR as `missing`.
-struct FileBytes {
-  std::string text;
-  std::string error;
-  bool missing = false;
-};
-
-/// Reads at most kYamlMaxBytes + 1 bytes of `path` (one more than any file mocapd takes, so that the caller
-/// can tell a file that is too big): the way every file named by a configuration is read. A directory is an
-/// error, a FIFO is opened without waiting for a writer, /dev/zero ends at the limit.
-FileBytes read_bounded_file(const std::filesystem::path& path);
 
 /// `text` for an error message: quoted, control characters escaped, at most 60 bytes of it.
 std::string quote_for_error(std::string_view text);
