@@ -9,6 +9,7 @@ find_package(OpenSSL REQUIRED)
 add_library(mocap_server_core STATIC
   src/calibration_file.cpp
   src/config.cpp
+  src/config_actors.cpp
   src/config/bounded_file.cpp
   src/config/config_keys.cpp
   src/config/scalar_text.cpp

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "config/config_loader.hpp"
 #include "config/yaml_limits.hpp"
 #include "config_errors.hpp"
 #include "scratch_directory.hpp"
@@ -180,13 +181,13 @@ TEST(YamlReaderVector, DirectionsAreNormalisedWithoutOverflow) {
   YamlReader reader("a: down\nb: [0, 0, -3]\nc: [1e308, 1e308, 0]\nd: [1e-10, 0, 0]\ne: sideways\n",
                     "dir.yaml");
   const auto m = reader.map(reader.root(), "");
-  EXPECT_EQ(reader.direction(*m->find("a"), "a"), Eigen::Vector3d(0, 0, -1));
-  EXPECT_EQ(reader.direction(*m->find("b"), "b"), Eigen::Vector3d(0, 0, -1));
-  const auto c = reader.direction(*m->find("c"), "c");
+  EXPECT_EQ(read_direction(reader, *m->find("a"), "a"), Eigen::Vector3d(0, 0, -1));
+  EXPECT_EQ(read_direction(reader, *m->find("b"), "b"), Eigen::Vector3d(0, 0, -1));
+  const auto c = read_direction(reader, *m->find("c"), "c");
   ASSERT_TRUE(c);
   EXPECT_NEAR((*c - Eigen::Vector3d(1, 1, 0) / std::sqrt(2.0)).norm(), 0.0, 1e-15);
-  EXPECT_FALSE(reader.direction(*m->find("d"), "d"));
-  EXPECT_FALSE(reader.direction(*m->find("e"), "e"));
+  EXPECT_FALSE(read_direction(reader, *m->find("d"), "d"));
+  EXPECT_FALSE(read_direction(reader, *m->find("e"), "e"));
   EXPECT_TRUE(has_error(reader.errors(), "dir.yaml", 4, "d", "must not be zero"));
   EXPECT_TRUE(has_error(reader.errors(), "dir.yaml", 5, "e", "'sideways' is not one of"));
 }

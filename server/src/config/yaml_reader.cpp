@@ -412,31 +412,6 @@ std::optional<Eigen::Vector4d> YamlReader::vector4(const YAML::Node& node, const
   return vector<4>(node, path, range, "four numbers, e.g. [1, 0, 0, 0]");
 }
 
-std::optional<Eigen::Vector3d> YamlReader::direction(const YAML::Node& node, const std::string& path) {
-  static const std::pair<std::string_view, Eigen::Vector3d> kNames[] = {
-      {"back", -Eigen::Vector3d::UnitX()},   {"down", -Eigen::Vector3d::UnitZ()},
-      {"forward", Eigen::Vector3d::UnitX()}, {"left", Eigen::Vector3d::UnitY()},
-      {"right", -Eigen::Vector3d::UnitY()},  {"up", Eigen::Vector3d::UnitZ()}};
-  if (node.IsScalar()) {
-    for (const auto& [name, axis] : kNames) {
-      if (node.Scalar() == name) return axis;
-    }
-    error(
-        node, path,
-        quote_for_error(node.Scalar()) + " is not one of back, down, forward, left, right, up or [x, y, z]");
-    return std::nullopt;
-  }
-  auto v = vector3(node, path, Range::finite());
-  if (!v) return v;
-  // Scaled first, so that no finite vector overflows its norm.
-  const double scale = v->cwiseAbs().maxCoeff();
-  if (!(scale >= 1e-9)) {
-    error(node, path, "must not be zero");
-    return std::nullopt;
-  }
-  return Eigen::Vector3d((*v / scale).normalized());
-}
-
 void YamlReader::error(const YAML::Node& node, const std::string& key, const std::string& message) {
   error_at_line(line_of(node), key, message);
 }

@@ -172,9 +172,6 @@ class YamlReader {
   /// [w, x, y, z], every number in `range`.
   [[nodiscard]] std::optional<Eigen::Vector4d> vector4(const YAML::Node& node, const std::string& path,
                                                        Range range);
-  /// A unit vector: forward, back, left, right, up, down (the body frame's axes) or a non-zero
-  /// [x, y, z] of finite numbers, normalised.
-  [[nodiscard]] std::optional<Eigen::Vector3d> direction(const YAML::Node& node, const std::string& path);
 
   /// Records an error at `node`'s line (0 when it has none); past kYamlMaxErrors, records that more were
   /// left out, once.
