@@ -16,8 +16,10 @@ ENV NODE_EXTRA_CA_CERTS=/etc/ssl/certs/ca-certificates.crt
 # Only what the build reads (no tests, docs or scripts): editing those keeps the compiled layer cached.
 COPY CMakeLists.txt /src/
 COPY cmake/ /src/cmake/
+COPY common/ /src/common/
 COPY filters/ /src/filters/
 COPY idl/ /src/idl/
+COPY dds/ /src/dds/
 COPY server/ /src/server/
 COPY clients/ /src/clients/
 COPY config/ /src/config/

@@ -5,6 +5,13 @@ find_package(Threads REQUIRED)
 find_package(utf8cpp REQUIRED)
 find_package(OpenSSL REQUIRED)
 
+# Health, CalibrationPhase and Calibration as plain types: what mocap::wire carries, without the filter bank.
+add_library(mocap_server_states STATIC src/states.cpp)
+add_library(mocap::server_states ALIAS mocap_server_states)
+target_include_directories(mocap_server_states PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(mocap_server_states PUBLIC mocap::filters PRIVATE mocap::warnings)
+target_compile_features(mocap_server_states PUBLIC cxx_std_20)
+
 # Config, ingest checks, filter bank, skeleton and calibration: no DDS include, so it is tested without DDS.
 add_library(mocap_server_core STATIC
   src/calibration_file.cpp
@@ -13,7 +20,6 @@ add_library(mocap_server_core STATIC
   src/config_reload.cpp
   src/filter_bank.cpp
   src/ingest.cpp
-  src/names.cpp
   src/orientation_history.cpp
   src/pose_calibration.cpp
   src/ros2_names.cpp
@@ -24,23 +30,21 @@ add_library(mocap_server_core STATIC
 add_library(mocap::server_core ALIAS mocap_server_core)
 target_include_directories(mocap_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # yaml-cpp is public: mocap/server/yaml_reader.hpp reads YAML::Node.
-target_link_libraries(mocap_server_core PUBLIC mocap::filters mocap::dds_spec yaml-cpp PRIVATE utf8cpp OpenSSL::Crypto mocap::warnings)
+target_link_libraries(mocap_server_core PUBLIC mocap::filters mocap::server_states mocap::dds_spec mocap::text yaml-cpp
+                      PRIVATE utf8cpp OpenSSL::Crypto mocap::warnings)
 target_compile_features(mocap_server_core PUBLIC cxx_std_20)
 
-# The DDS side: participant, readers, writers, conversions, the Daemon.
-# The DDS side: participant, readers, writers, conversions, the Daemon. Its public header is the wire
-# conversion (mocap/server/dds/wire.hpp); src/ stays private to mocapd (and white-box tests).
+# The DDS side: participant, readers, writers, conversions, the Daemon; src/ stays private to mocapd (and
+# white-box tests).
 add_library(mocap_server_dds STATIC
   src/dds/calibration_channel.cpp
   src/dds/conversions.cpp
   src/dds/daemon.cpp
   src/dds/ros2_input.cpp
-  src/dds/ros2_wire.cpp
-  src/dds/sensor_filter.cpp
-  src/dds/wire.cpp)
+  src/dds/sensor_filter.cpp)
 add_library(mocap::server_dds ALIAS mocap_server_dds)
 target_include_directories(mocap_server_dds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(mocap_server_dds PUBLIC mocap::server_core mocap::dds mocap::ros2_idl spdlog::spdlog Threads::Threads
+target_link_libraries(mocap_server_dds PUBLIC mocap::server_core mocap::dds mocap::wire spdlog::spdlog Threads::Threads
                       PRIVATE mocap::warnings)
 set(MOCAP_SERVER_PRIVATE_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/src CACHE INTERNAL "mocapd's private headers, for white-box tests")
 

@@ -15,16 +15,16 @@
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
-#include "mocap/server/dds/wire.hpp"
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
+#include "mocap/wire/wire.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-using mocap::server::escaped;
 using mocap::server::view;
+using mocap::text::escaped;
 
 namespace program = mocap::program;
 
@@ -129,7 +129,7 @@ int main(int argc, char** argv) {
     return program::kExitUsage;
   }
   for (const std::string* name : {&actor, &pose, &take}) {
-    if (const auto problem = mocap::server::name_problem(*name, mocap::NAME_LENGTH);
+    if (const auto problem = mocap::text::name_problem(*name, mocap::NAME_LENGTH);
         problem && !name->empty()) {
       std::fprintf(stderr, "mocap-command: '%s': %s\n", escaped(*name).c_str(), problem->c_str());
       return program::kExitUsage;

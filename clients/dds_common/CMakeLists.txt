@@ -6,6 +6,6 @@ add_library(mocap_clients_dds STATIC
   src/dds_client.cpp src/imu_publisher.cpp)
 add_library(mocap::clients_dds ALIAS mocap_clients_dds)
 target_include_directories(mocap_clients_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mocap_clients_dds PUBLIC mocap::dds mocap::server_core mocap::server_dds mocap::filters
+target_link_libraries(mocap_clients_dds PUBLIC mocap::dds mocap::server_core mocap::wire mocap::text mocap::filters
                       mocap::program CLI11::CLI11
                       PRIVATE mocap::warnings)

@@ -20,16 +20,16 @@
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
-#include "mocap/server/dds/wire.hpp"
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
+#include "mocap/wire/wire.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
 
 namespace {
 
 namespace program = mocap::program;
-using mocap::server::escaped;
 using mocap::server::view;
+using mocap::text::escaped;
 
 double deg(double rad) { return rad * 180.0 / std::numbers::pi; }
 

@@ -10,7 +10,7 @@ add_library(mocap_record STATIC
   src/take_paths.cpp)
 add_library(mocap::record ALIAS mocap_record)
 target_include_directories(mocap_record PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mocap_record PUBLIC mocap::server_dds PRIVATE spdlog::spdlog mocap::warnings)
+target_link_libraries(mocap_record PUBLIC mocap::wire mocap::text mocap::server_core PRIVATE spdlog::spdlog mocap::warnings)
 
 mocap_add_program(mocap-record src/main.cpp src/repair_mode.cpp src/segment_mode.cpp src/stop_rules.cpp src/take_mode.cpp)
 target_link_libraries(mocap-record PRIVATE mocap::record mocap::clients_dds mocap::clients_common spdlog::spdlog

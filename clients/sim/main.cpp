@@ -21,7 +21,7 @@
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/topics.hpp"
 #include "mocap/dds/write.hpp"
-#include "mocap/server/dds/wire.hpp"
+#include "mocap/wire/wire.hpp"
 
 namespace {
 

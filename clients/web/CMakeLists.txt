@@ -13,13 +13,13 @@ endif()
 # Who may connect (Host, Origin, token): plain string checks, unit-tested without Beast.
 add_library(mocap_web_access STATIC src/access.cpp)
 target_include_directories(mocap_web_access PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(mocap_web_access PRIVATE mocap::server_core mocap::warnings)
+target_link_libraries(mocap_web_access PRIVATE mocap::warnings)
 target_compile_features(mocap_web_access PUBLIC cxx_std_20)
 
 # The only target that includes Beast.
 add_library(mocap_web_server STATIC src/web_server.cpp)
 target_link_libraries(mocap_web_server PUBLIC mocap_web_access Boost::headers Threads::Threads
-                      PRIVATE mocap::server_core spdlog::spdlog mocap::warnings)
+                      PRIVATE mocap::text spdlog::spdlog mocap::warnings)
 target_compile_features(mocap_web_server PUBLIC cxx_std_20)
 
 add_library(mocap_web_json STATIC src/wire_json.cpp)

@@ -12,10 +12,10 @@
 
 #include "mocap/filters/euler.hpp"
 #include "mocap/filters/param_field.hpp"
-#include "mocap/server/names.hpp"
 #include "mocap/server/ros2_names.hpp"
 #include "mocap/server/security_files.hpp"
 #include "mocap/server/yaml_reader.hpp"
+#include "mocap/text/names.hpp"
 
 namespace mocap::server {
 
@@ -139,7 +139,7 @@ class Loader {
     m.read("domain", c.domain, IntRange{0, 232});  // the largest domain id whose UDP ports fit in 16 bits
     m.read("transport", c.transport.kind, kTransports);
     if (std::string partition; m.read("partition", partition)) {
-      if (const auto problem = partition_problem(partition)) {
+      if (const auto problem = text::partition_problem(partition)) {
         m.error("partition", quote_for_error(partition) + ": " + *problem);
       } else {
         c.transport.partition = partition;

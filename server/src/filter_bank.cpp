@@ -11,18 +11,6 @@
 
 namespace mocap::server {
 
-const char* to_string(Health health) {
-  switch (health) {
-    case Health::kInitialising:
-      return "initialising";
-    case Health::kOk:
-      return "ok";
-    case Health::kStale:
-      return "stale";
-  }
-  return "?";
-}
-
 FilterBank::FilterBank(const ServerConfig& config, std::size_t actor)
     : actor_(actor),
       model_(config.actors.at(actor).skeleton),

@@ -21,22 +21,6 @@ std::string degrees(double d) { return filters::format_value(d) + "°"; }
 
 }  // namespace
 
-const char* to_string(CalibrationPhase phase) {
-  switch (phase) {
-    case CalibrationPhase::kNone:
-      return "none";
-    case CalibrationPhase::kHoldPose:
-      return "hold_pose";
-    case CalibrationPhase::kAwaitBend:
-      return "await_bend";
-    case CalibrationPhase::kDone:
-      return "done";
-    case CalibrationPhase::kFailed:
-      return "failed";
-  }
-  return "?";
-}
-
 PoseCalibrator::PoseCalibrator(const SkeletonConfig& skeleton, const CalibrationConfig& config)
     : config_(config) {
   std::map<std::string, std::size_t, std::less<>> by_name;

@@ -3,14 +3,14 @@
 
 #include <utility>
 
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
 
 namespace mocap::server {
 
 void UnknownSensors::record(std::string_view id) {
   const std::scoped_lock lock(mutex_);
   ++counts_.samples;
-  counts_.last = escaped(id);
+  counts_.last = text::escaped(id);
   if (ids_.contains(id)) return;
   if (ids_.size() >= capacity_) {
     ids_.erase(order_.front());
@@ -35,7 +35,7 @@ void UnknownSensors::record_invalid(std::string_view id, const std::string& prob
     return;
   }
   invalid_logged_ = true;
-  news_.push_back("sample with an invalid sensor id '" + escaped(id, 80) + "' (" + problem +
+  news_.push_back("sample with an invalid sensor id '" + text::escaped(id, 80) + "' (" + problem +
                   "): dropped, and every other one is counted in ServerStatus.invalid_samples");
 }
 

@@ -20,7 +20,7 @@
 #include <system_error>
 
 #include "mocap/filters/param_field.hpp"
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
 
 namespace mocap::server {
 
@@ -133,7 +133,7 @@ class DocumentLimits final : public YAML::EventHandler {
 bool is_utf8(std::string_view text) { return utf8::is_valid(text.begin(), text.end()); }
 
 /// `text` made safe for a one-line message (names.hpp), cut after 60 bytes.
-std::string printable(std::string_view text) { return escaped(text, 60); }
+std::string printable(std::string_view text) { return text::escaped(text, 60); }
 
 /// Why a text value or key of the document is not UTF-8 (it was before parsing).
 constexpr const char* kNotUtf8 =
@@ -479,7 +479,7 @@ std::optional<std::string> YamlReader::text(const YAML::Node& node, const std::s
 std::optional<std::string> YamlReader::name(const YAML::Node& node, const std::string& path) {
   auto value = text(node, path);
   if (!value) return std::nullopt;
-  if (const auto problem = name_problem(*value, kNameLength)) {
+  if (const auto problem = text::name_problem(*value, text::kNameLength)) {
     error(node, path, quote_for_error(*value) + " is not a name: " + *problem);
     return std::nullopt;
   }

@@ -18,7 +18,7 @@
 #include "mocap/dds/topics.hpp"
 #include "mocap/filters/quaternion.hpp"
 #include "mocap/server/config.hpp"
-#include "mocap/server/dds/wire.hpp"
+#include "mocap/wire/wire.hpp"
 #include "mocap_test_domains.hpp"
 #include "sim_truth.hpp"
 #include "status_probe.hpp"

@@ -13,7 +13,7 @@
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
-#include "mocap/server/dds/wire.hpp"
+#include "mocap/wire/wire.hpp"
 
 namespace mocap::test {
 namespace {

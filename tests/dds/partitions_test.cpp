@@ -10,7 +10,7 @@
 #include "dds_test_support.hpp"
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/take.hpp"
-#include "mocap/server/dds/wire.hpp"
+#include "mocap/wire/wire.hpp"
 
 namespace mocap::test {
 namespace {

@@ -26,10 +26,10 @@
 #include "fuzz_checks.hpp"
 #include "mocap/dds/decodable_type.hpp"
 #include "mocap/server/config.hpp"
-#include "mocap/server/dds/wire.hpp"
 #include "mocap/server/filter_bank.hpp"
 #include "mocap/server/ingest.hpp"
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
+#include "mocap/wire/wire.hpp"
 
 namespace {
 
@@ -93,10 +93,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // The content filter's view, on the raw bytes.
   const auto filter_id = srv::sensor_id_of(data, size);
   if (filter_id) {
-    const auto problem = srv::name_problem(*filter_id, mocap::NAME_LENGTH);
+    const auto problem = mocap::text::name_problem(*filter_id, mocap::NAME_LENGTH);
     require(!problem || !problem->empty(), "an empty problem");
-    require_printable(srv::escaped(*filter_id));
-    require_printable(srv::escaped(*filter_id, 80));
+    require_printable(mocap::text::escaped(*filter_id));
+    require_printable(mocap::text::escaped(*filter_id, 80));
   }
 
   // mocapd's reader never sees what the filter refuses. It must refuse what the type support would throw
@@ -115,7 +115,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   require(!passed || decoded, "the content filter passed a payload that does not decode");
   if (!decoded) return 0;
   const std::string_view id = srv::view(wire.sensor_id());
-  if (!srv::name_problem(*filter_id, mocap::NAME_LENGTH)) {
+  if (!mocap::text::name_problem(*filter_id, mocap::NAME_LENGTH)) {
     require(id == *filter_id, "the content filter and the reader read different sensor ids");
   }
   mocap::filters::ImuSample sample = srv::from_wire(wire);

@@ -9,7 +9,7 @@
 
 #include "Common.h"
 #include "fuzz_checks.hpp"
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
 #include "wire_json.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -20,7 +20,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (request) {
     require(request->kind == mocap::COMMAND_CALIBRATE_POSE || request->kind == mocap::COMMAND_RESET_HEADING,
             "a command the page may not send");
-    require(request->argument.empty() || !mocap::server::name_problem(request->argument, mocap::NAME_LENGTH),
+    require(request->argument.empty() || !mocap::text::name_problem(request->argument, mocap::NAME_LENGTH),
             "an argument that is not a valid name");
   } else {
     require(!error.empty(), "a refusal without a reason");

@@ -16,9 +16,9 @@
 #include "counting_malloc.hpp"
 #include "dds/conversions.hpp"
 #include "mocap/server/config.hpp"
-#include "mocap/server/dds/wire.hpp"
 #include "mocap/server/filter_bank.hpp"
 #include "mocap/server/ingest.hpp"
+#include "mocap/wire/wire.hpp"
 
 namespace mocap::test {
 namespace {

@@ -13,9 +13,9 @@
 #include "mocap/filters/quaternion.hpp"
 #include "mocap/ros2/realtime_stamps.hpp"
 #include "mocap/server/config.hpp"
-#include "mocap/server/dds/ros2_wire.hpp"
-#include "mocap/server/dds/wire.hpp"
 #include "mocap/server/ros2_names.hpp"
+#include "mocap/wire/ros2_wire.hpp"
+#include "mocap/wire/wire.hpp"
 
 namespace mocap::test {
 namespace {

@@ -37,8 +37,8 @@
 #include "mocap/filters/euler.hpp"
 #include "mocap/ros2/actor_messages.hpp"
 #include "mocap/server/config.hpp"
-#include "mocap/server/dds/ros2_wire.hpp"
-#include "mocap/server/dds/wire.hpp"
+#include "mocap/wire/ros2_wire.hpp"
+#include "mocap/wire/wire.hpp"
 #include "mocap_test_domains.hpp"
 #include "required_data.hpp"
 

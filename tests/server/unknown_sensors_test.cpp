@@ -10,7 +10,7 @@
 #include <thread>
 #include <vector>
 
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
 
 namespace mocap::server {
 namespace {
@@ -108,25 +108,25 @@ TEST(UnknownSensors, ConcurrentRecordsAreAllCounted) {
 }
 
 TEST(Names, ValidNamesPassAndEveryKindOfBadOneIsNamed) {
-  EXPECT_FALSE(name_problem("imu-07", 64));
-  EXPECT_FALSE(name_problem("Ümit's thigh", 64));
-  EXPECT_EQ(name_problem("", 64), "empty");
-  EXPECT_FALSE(name_problem(std::string(63, 'a'), 64));
-  EXPECT_TRUE(name_problem(std::string(64, 'a'), 64)) << "as long as the bound: may have been cut";
-  EXPECT_TRUE(name_problem("\xff\xfe", 64));
-  EXPECT_TRUE(name_problem("tab\there", 64));
-  EXPECT_TRUE(name_problem(std::string("nul\0x", 5), 64));
-  EXPECT_TRUE(name_problem("c1\xc2\x85", 64)) << "U+0085, a C1 control";
+  EXPECT_FALSE(text::name_problem("imu-07", 64));
+  EXPECT_FALSE(text::name_problem("Ümit's thigh", 64));
+  EXPECT_EQ(text::name_problem("", 64), "empty");
+  EXPECT_FALSE(text::name_problem(std::string(63, 'a'), 64));
+  EXPECT_TRUE(text::name_problem(std::string(64, 'a'), 64)) << "as long as the bound: may have been cut";
+  EXPECT_TRUE(text::name_problem("\xff\xfe", 64));
+  EXPECT_TRUE(text::name_problem("tab\there", 64));
+  EXPECT_TRUE(text::name_problem(std::string("nul\0x", 5), 64));
+  EXPECT_TRUE(text::name_problem("c1\xc2\x85", 64)) << "U+0085, a C1 control";
 }
 
 TEST(Names, EscapedTextIsSafeForTerminalsLogsAndJson) {
-  EXPECT_EQ(escaped("imu-07"), "imu-07");
-  EXPECT_EQ(escaped("Ümit"), "Ümit");
-  EXPECT_EQ(escaped("a\"b\\c"), "a\"b\\\\c");
-  EXPECT_EQ(escaped("\xff\xfe"), "\\xff\\xfe");
-  EXPECT_EQ(escaped("\x1b[2J\r\n"), "\\x1b[2J\\x0d\\x0a");
-  EXPECT_EQ(escaped("c1\xc2\x85"), "c1\\xc2\\x85");
-  EXPECT_EQ(escaped(std::string(300, 'x'), 10), std::string(10, 'x') + "...");
+  EXPECT_EQ(text::escaped("imu-07"), "imu-07");
+  EXPECT_EQ(text::escaped("Ümit"), "Ümit");
+  EXPECT_EQ(text::escaped("a\"b\\c"), "a\"b\\\\c");
+  EXPECT_EQ(text::escaped("\xff\xfe"), "\\xff\\xfe");
+  EXPECT_EQ(text::escaped("\x1b[2J\r\n"), "\\x1b[2J\\x0d\\x0a");
+  EXPECT_EQ(text::escaped("c1\xc2\x85"), "c1\\xc2\\x85");
+  EXPECT_EQ(text::escaped(std::string(300, 'x'), 10), std::string(10, 'x') + "...");
 }
 
 }  // namespace

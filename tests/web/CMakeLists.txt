@@ -49,7 +49,7 @@ set_tests_properties(WebViewer.Actors WebViewer.ActorsHostileNames PROPERTIES TI
 # The JSON contract with the page, without DDS traffic or a browser.
 mocap_add_test(mocap_web_json_tests clients SOURCES wire_json_test.cpp LIBS mocap_web_json)
 # Who may connect (Host, Origin, token, token file) and the rate limit, without sockets.
-mocap_add_test(mocap_web_access_tests clients SOURCES access_test.cpp LIBS mocap_web_access mocap::server_core)
+mocap_add_test(mocap_web_access_tests clients SOURCES access_test.cpp LIBS mocap_web_access)
 # The I/O thread against throwing handlers, with Beast's client on 127.0.0.1 (no DDS).
 mocap_add_test(mocap_web_server_tests clients SOURCES web_server_test.cpp LIBS mocap_web_server)
 target_compile_definitions(mocap_web_server_tests PRIVATE MOCAP_WEB_PAGE_DIR="${MOCAP_WEB_PAGE_DIR}")

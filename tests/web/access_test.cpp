@@ -11,7 +11,6 @@
 #include <filesystem>
 #include <fstream>
 
-#include "mocap/server/config.hpp"
 #include "token_bucket.hpp"
 
 namespace mocap::web {
@@ -132,10 +131,10 @@ class TokenFile : public ::testing::Test {
   std::string problem(const std::string& content, mode_t mode = 0600) {
     try {
       (void)read_token_file(write(content, mode));
-    } catch (const server::ConfigErrors& e) {
-      EXPECT_EQ(e.errors().size(), 1u);
-      EXPECT_EQ(e.errors()[0].file, path_.string());
-      return e.errors()[0].message;
+    } catch (const TokenFileError& e) {
+      EXPECT_EQ(e.file(), path_);
+      EXPECT_EQ(e.what(), path_.string() + ": " + e.message());
+      return e.message();
     }
     return {};
   }
@@ -169,14 +168,14 @@ TEST_F(TokenFile, RefusedWithAReason) {
   try {
     (void)read_token_file(path_);
     ADD_FAILURE() << "a missing file was read";
-  } catch (const server::ConfigErrors& e) {
-    EXPECT_NE(e.errors()[0].text().find("cannot read"), std::string::npos) << e.errors()[0].text();
+  } catch (const TokenFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot read"), std::string::npos) << e.what();
   }
   try {
     (void)read_token_file(std::filesystem::temp_directory_path());
     ADD_FAILURE() << "a directory was read";
-  } catch (const server::ConfigErrors& e) {
-    EXPECT_NE(e.errors()[0].message.find("regular file"), std::string::npos) << e.errors()[0].message;
+  } catch (const TokenFileError& e) {
+    EXPECT_NE(e.message().find("regular file"), std::string::npos) << e.message();
   }
 }
 

@@ -6,7 +6,7 @@
 #include <algorithm>
 
 #include "mocap/record/skeleton_csv.hpp"
-#include "mocap/server/dds/wire.hpp"
+#include "mocap/wire/wire.hpp"
 
 namespace mocap::record {
 

@@ -11,7 +11,7 @@
 
 #include "mocap/clients/dds_client.hpp"
 #include "mocap/record/take_paths.hpp"
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
 #include "modes.hpp"
 
 namespace program = mocap::program;
@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
   }
   if (!takes.take.empty()) {
     if (const auto problem = rec::file_name_problem(takes.take)) {
-      std::fprintf(stderr, "mocap-record: --take '%s': %s\n", mocap::server::escaped(takes.take).c_str(),
+      std::fprintf(stderr, "mocap-record: --take '%s': %s\n", mocap::text::escaped(takes.take).c_str(),
                    problem->c_str());
       return program::kExitUsage;
     }
@@ -114,7 +114,7 @@ int main(int argc, char** argv) {
     for (const auto& actor : config.actors) {
       if (const auto problem = rec::file_name_problem(actor.skeleton.name)) {
         std::fprintf(stderr, "mocap-record: %s: actor '%s' cannot name a file: %s\n", config.source.c_str(),
-                     mocap::server::escaped(actor.skeleton.name).c_str(), problem->c_str());
+                     mocap::text::escaped(actor.skeleton.name).c_str(), problem->c_str());
         return program::kExitConfig;
       }
     }

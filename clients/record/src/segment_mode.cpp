@@ -14,7 +14,7 @@
 #include "mocap/program/exit_codes.hpp"
 #include "mocap/program/stop_signals.hpp"
 #include "mocap/record/record_file.hpp"
-#include "mocap/server/dds/wire.hpp"
+#include "mocap/wire/wire.hpp"
 #include "modes.hpp"
 
 namespace mocap::record {

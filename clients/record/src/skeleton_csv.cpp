@@ -6,7 +6,7 @@
 #include <initializer_list>
 #include <numbers>
 
-#include "mocap/server/dds/wire.hpp"
+#include "mocap/wire/wire.hpp"
 
 namespace mocap::record {
 

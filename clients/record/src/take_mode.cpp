@@ -20,8 +20,8 @@
 #include "mocap/program/exit_codes.hpp"
 #include "mocap/program/stop_signals.hpp"
 #include "mocap/record/actor_recording.hpp"
-#include "mocap/server/dds/wire.hpp"
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
+#include "mocap/wire/wire.hpp"
 #include "modes.hpp"
 
 namespace mocap::record {
@@ -29,8 +29,8 @@ namespace mocap::record {
 namespace {
 
 namespace fdds = eprosima::fastdds::dds;
-using server::escaped;
 using server::view;
+using text::escaped;
 
 /// Frames a recorder's reader holds per actor: about 34 s at 60 Hz. A recorder that stalls (a slow disk,
 /// a busy machine) for less than that loses nothing its reader had received; what the writer's

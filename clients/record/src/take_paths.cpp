@@ -9,7 +9,7 @@
 #include <system_error>
 
 #include "mocap/record/record_file.hpp"
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
 
 namespace mocap::record {
 
@@ -30,7 +30,7 @@ bool claim(const std::filesystem::path& path) {
 }  // namespace
 
 std::optional<std::string> file_name_problem(std::string_view name) {
-  if (auto problem = server::name_problem(name, server::kNameLength)) return problem;
+  if (auto problem = text::name_problem(name, text::kNameLength)) return problem;
   if (name.find_first_of("/\\") != std::string_view::npos) return "contains a '/' or '\\'";
   if (name.front() == '.') return "starts with '.'";
   return std::nullopt;

@@ -6,10 +6,10 @@
 
 #include "mocap/filters/euler.hpp"
 #include "mocap/filters/quaternion.hpp"
-#include "mocap/server/dds/ros2_wire.hpp"
-#include "mocap/server/dds/wire.hpp"
-#include "mocap/server/names.hpp"
 #include "mocap/server/ros2_names.hpp"
+#include "mocap/text/names.hpp"
+#include "mocap/wire/ros2_wire.hpp"
+#include "mocap/wire/wire.hpp"
 
 namespace mocap::ros2 {
 
@@ -21,7 +21,7 @@ using server::view;
 
 std::string checked_token(const std::string& name, const char* what) {
   if (const auto problem = server::ros2_token_problem(name)) {
-    throw std::invalid_argument(std::string(what) + " '" + server::escaped(name) +
+    throw std::invalid_argument(std::string(what) + " '" + text::escaped(name) +
                                 "' cannot be part of a ROS 2 topic name: " + *problem);
   }
   return name;

@@ -26,16 +26,16 @@
 #include "mocap/program/stop_signals.hpp"
 #include "mocap/ros2/actor_messages.hpp"
 #include "mocap/ros2/realtime_stamps.hpp"
-#include "mocap/server/dds/ros2_wire.hpp"
-#include "mocap/server/dds/wire.hpp"
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
+#include "mocap/wire/ros2_wire.hpp"
+#include "mocap/wire/wire.hpp"
 
 namespace {
 
 namespace fdds = eprosima::fastdds::dds;
 namespace program = mocap::program;
-using mocap::server::escaped;
 using mocap::server::view;
+using mocap::text::escaped;
 
 struct Options {
   double timeout_s = 0.0;

@@ -12,8 +12,6 @@
 #include <charconv>
 #include <cstring>
 
-#include "mocap/server/config.hpp"
-
 namespace mocap::web {
 
 namespace {
@@ -94,11 +92,15 @@ bool same_secret(std::string_view guess, std::string_view secret) {
 }
 
 [[noreturn]] void token_error(const std::filesystem::path& file, const std::string& message) {
-  throw server::ConfigErrors(
-      {server::ConfigError{.file = file.string(), .line = 0, .key = "", .message = message}});
+  throw TokenFileError(file, message);
 }
 
 }  // namespace
+
+TokenFileError::TokenFileError(std::filesystem::path file, std::string message)
+    : std::runtime_error(file.string() + ": " + message),
+      file_(std::move(file)),
+      message_(std::move(message)) {}
 
 bool is_loopback_address(const std::string& address) {
   std::array<unsigned char, 16> bytes{};

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -63,9 +64,21 @@ class AccessPolicy {
 /// The subprotocols of a Sec-WebSocket-Protocol header, comma-separated, blanks around them dropped.
 [[nodiscard]] std::vector<std::string_view> subprotocols(std::string_view header);
 
+/// Why a token file was refused; what() is "FILE: message", the form of a configuration error.
+class TokenFileError : public std::runtime_error {
+ public:
+  TokenFileError(std::filesystem::path file, std::string message);
+  [[nodiscard]] const std::filesystem::path& file() const { return file_; }
+  [[nodiscard]] const std::string& message() const { return message_; }
+
+ private:
+  std::filesystem::path file_;
+  std::string message_;
+};
+
 /// The access token in `file`: read once, one line (a final newline is dropped), 32 to 256 characters of
 /// A-Z a-z 0-9 . _ ~ - (safe in a URL fragment and in a subprotocol), from a regular file that others may
-/// neither read nor write. Throws server::ConfigErrors ("FILE: message") otherwise.
+/// neither read nor write. Throws TokenFileError otherwise.
 [[nodiscard]] std::string read_token_file(const std::filesystem::path& file);
 
 }  // namespace mocap::web

@@ -27,8 +27,8 @@
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
-#include "mocap/server/dds/wire.hpp"
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
+#include "mocap/wire/wire.hpp"
 #include "web_server.hpp"
 #include "wire_json.hpp"
 
@@ -66,9 +66,9 @@ class Bridge {
   /// has it: its configuration is checked), which is then named in the refusal instead.
   void set_server(std::string_view server) {
     const std::scoped_lock lock(mutex_);
-    server_problem_ = mocap::server::name_problem(server, mocap::server::kNameLength);
+    server_problem_ = mocap::text::name_problem(server, mocap::text::kNameLength);
     server_ = server;
-    shown_server_ = mocap::server::escaped(server, mocap::server::kNameLength);
+    shown_server_ = mocap::text::escaped(server, mocap::text::kNameLength);
   }
   [[nodiscard]] std::vector<std::string> welcome() const {
     const std::scoped_lock lock(mutex_);
@@ -111,7 +111,7 @@ class Bridge {
     command.actor(request->actor);
     if (!command_writer_.write(&command)) return mocap::web::command_error("writing mocap/command failed");
     // Shown like every name from the network (parse_command() checked that it is one).
-    const std::string shown_actor = mocap::server::escaped(request->actor, mocap::server::kNameLength);
+    const std::string shown_actor = mocap::text::escaped(request->actor, mocap::text::kNameLength);
     spdlog::info("command {} {}{} sent to {}, {}", command.id(), mocap::web::command_name(request->kind),
                  request->argument.empty() ? "" : " " + request->argument, shown_server,
                  shown_actor.empty() ? "every actor" : "actor " + shown_actor);
@@ -208,10 +208,16 @@ int main(int argc, char** argv) {
   spdlog::set_default_logger(spdlog::stderr_color_mt("mocap-web"));
   program::install_stop_signals();
   return mocap::clients::run_client("mocap-web", [&] {
+    std::string token;
+    try {
+      if (!token_file.empty()) token = mocap::web::read_token_file(token_file);
+    } catch (const mocap::web::TokenFileError& e) {
+      // A refused token file is a configuration error like one in the DDS configuration.
+      std::fprintf(stderr, "%s\n", e.what());
+      return program::kExitConfig;
+    }
     mocap::web::AccessRules access{
-        .hosts = mocap::web::default_hosts(bind),
-        .allow_no_origin = allow_no_origin,
-        .token = token_file.empty() ? "" : mocap::web::read_token_file(token_file)};
+        .hosts = mocap::web::default_hosts(bind), .allow_no_origin = allow_no_origin, .token = token};
     access.hosts.insert(access.hosts.end(), allowed_hosts.begin(), allowed_hosts.end());
     const auto config = dds_options.load();
     mocap::dds::Participant participant(config.domain, config.transport, "mocap-web");
@@ -226,7 +232,7 @@ int main(int argc, char** argv) {
                      {"program", "mocap-web"},
                      {"domain", config.domain},
                      {"max_rate_hz", max_rate_hz},
-                     {"server_filter", mocap::server::escaped(server_filter)},
+                     {"server_filter", mocap::text::escaped(server_filter)},
                      {"max_clients", max_clients},
                      {"messages_per_s", mocap::web::kMessagesPerSecond},
                      {"message_burst", mocap::web::kMessageBurst}};
@@ -300,7 +306,7 @@ int main(int argc, char** argv) {
               if (!std::exchange(too_many_actors_logged, true)) {
                 spdlog::warn(
                     "frames of more than {} actors: those of actor '{}' and any further one are not shown",
-                    mocap::ACTORS_LENGTH, mocap::server::escaped(actor, mocap::server::kNameLength));
+                    mocap::ACTORS_LENGTH, mocap::text::escaped(actor, mocap::text::kNameLength));
               }
               return;
             }
@@ -350,7 +356,7 @@ int main(int argc, char** argv) {
     }
     web->stop();
     if (const auto failure = web->failure()) {
-      spdlog::critical("stopping: the web server failed ({})", mocap::server::escaped(*failure));
+      spdlog::critical("stopping: the web server failed ({})", mocap::text::escaped(*failure));
       return program::kExitRuntime;
     }
     const auto counters = web->counters();

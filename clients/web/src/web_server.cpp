@@ -24,7 +24,7 @@
 #include <thread>
 #include <utility>
 
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
 #include "token_bucket.hpp"
 
 namespace mocap::web {
@@ -36,7 +36,7 @@ namespace http = beast::http;
 namespace websocket = beast::websocket;
 namespace net = boost::asio;
 using tcp = net::ip::tcp;
-using mocap::server::escaped;
+using mocap::text::escaped;
 
 constexpr std::size_t kMaxQueuedMessages = 64;  // per browser; beyond this new messages are dropped
 constexpr std::size_t kMaxRequestHeader = 8 * 1024;

@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "mocap/server/dds/wire.hpp"
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
+#include "mocap/wire/wire.hpp"
 
 namespace mocap::web {
 
@@ -30,7 +30,7 @@ json euler(const mocap::EulerZyx& e) {
 /// A bounded wire string as JSON text: escaped, so that no byte from the network can break the encoder.
 template <std::size_t N>
 std::string text(const eprosima::fastrtps::fixed_string<N>& wire) {
-  return mocap::server::escaped(mocap::server::view(wire), N);
+  return mocap::text::escaped(mocap::server::view(wire), N);
 }
 
 bool valid_pose_name(const std::string& name) {
@@ -138,7 +138,7 @@ std::string message_text(const json& message) {
 }
 
 std::string command_error(std::string_view reason) {
-  return message_text({{"type", "command_error"}, {"message", mocap::server::escaped(reason, kMaxReason)}});
+  return message_text({{"type", "command_error"}, {"message", mocap::text::escaped(reason, kMaxReason)}});
 }
 
 std::optional<CommandRequest> parse_command(const std::string& text, std::string& error) {
@@ -164,7 +164,7 @@ std::optional<CommandRequest> parse_command(const std::string& text, std::string
   } else if (name == "reset_heading") {
     request.kind = mocap::COMMAND_RESET_HEADING;
   } else {
-    error = "unknown command '" + mocap::server::escaped(name, 32) + "' (calibrate or reset_heading)";
+    error = "unknown command '" + mocap::text::escaped(name, 32) + "' (calibrate or reset_heading)";
     return std::nullopt;
   }
   const auto argument = message.find("argument");
@@ -184,8 +184,8 @@ std::optional<CommandRequest> parse_command(const std::string& text, std::string
     }
     const auto& actor_name = actor->get_ref<const std::string&>();
     if (!actor_name.empty()) {
-      if (const auto problem = mocap::server::name_problem(actor_name, mocap::server::kNameLength)) {
-        error = "actor '" + mocap::server::escaped(actor_name, mocap::server::kNameLength) + "': " + *problem;
+      if (const auto problem = mocap::text::name_problem(actor_name, mocap::text::kNameLength)) {
+        error = "actor '" + mocap::text::escaped(actor_name, mocap::text::kNameLength) + "': " + *problem;
         return std::nullopt;
       }
     }

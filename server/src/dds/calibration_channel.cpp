@@ -4,8 +4,8 @@
 #include "CalibrationPubSubTypes.h"
 #include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
-#include "mocap/server/dds/wire.hpp"
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
+#include "mocap/wire/wire.hpp"
 
 namespace mocap::server {
 
@@ -35,7 +35,7 @@ std::vector<StrongerCalibration> CalibrationChannel::take(std::vector<std::strin
   std::vector<StrongerCalibration> out;
   dds::take_available<mocap::PoseCalibration>(*reader_, [&](const mocap::PoseCalibration& wire, const auto&) {
     if (view(wire.actor()) != actor_ || wire.strength() <= strength_) return;
-    StrongerCalibration received{{}, escaped(view(wire.server())), wire.strength()};
+    StrongerCalibration received{{}, text::escaped(view(wire.server())), wire.strength()};
     if (const auto problem = from_wire(wire, received.calibration)) {
       problems.push_back("calibration of " + received.server + " (strength " +
                          std::to_string(wire.strength()) + ") ignored: " + *problem);

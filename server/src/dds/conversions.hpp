@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: MIT
 // The daemon's own conversions of whole estimates and counters to wire messages (the value types:
-// mocap/server/dds/wire.hpp).
+// mocap/wire/wire.hpp).
 #pragma once
 
 #include "SegmentState.h"
 #include "ServerStatus.h"
-#include "mocap/server/dds/wire.hpp"
 #include "mocap/server/filter_bank.hpp"
+#include "mocap/wire/wire.hpp"
 
 namespace mocap::server {
 

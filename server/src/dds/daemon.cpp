@@ -21,11 +21,13 @@
 #include "mocap/dds/topics.hpp"
 #include "mocap/server/calibration_file.hpp"
 #include "mocap/server/config_reload.hpp"
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
 
 namespace mocap::server {
 
 namespace fdds = eprosima::fastdds::dds;
+using text::escaped;
+using text::name_problem;
 
 static_assert(kMaxActors == mocap::ACTORS_LENGTH && kMaxSegmentsPerActor == mocap::SEGMENTS_LENGTH &&
                   kMaxSensors == mocap::SENSORS_LENGTH,

@@ -6,8 +6,8 @@
 #include "Imu_PubSubTypes.h"
 #include "MagneticField_PubSubTypes.h"
 #include "mocap/dds/take.hpp"
-#include "mocap/server/dds/ros2_wire.hpp"
 #include "mocap/server/ros2_names.hpp"
+#include "mocap/wire/ros2_wire.hpp"
 
 namespace mocap::server {
 

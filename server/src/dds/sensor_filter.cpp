@@ -4,7 +4,7 @@
 #include <cstring>
 
 #include "Common.h"
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
 
 namespace mocap::server {
 
@@ -21,7 +21,7 @@ std::optional<std::string_view> sensor_id_of(const std::uint8_t* data, std::size
 }
 
 void record_unconfigured(UnknownSensors& unknown, std::string_view id) {
-  if (const auto problem = name_problem(id, mocap::NAME_LENGTH)) {
+  if (const auto problem = text::name_problem(id, mocap::NAME_LENGTH)) {
     unknown.record_invalid(id, *problem);
   } else {
     unknown.record(id);

@@ -21,12 +21,9 @@
 #include "mocap/server/orientation_history.hpp"
 #include "mocap/server/pose_calibration.hpp"
 #include "mocap/server/skeleton_model.hpp"
+#include "mocap/server/states.hpp"
 
 namespace mocap::server {
-
-enum class Health { kInitialising, kOk, kStale };
-/// "initialising", "ok" or "stale": the one spelling every program shows.
-const char* to_string(Health health);
 
 /// What the server publishes about one segment.
 struct SegmentEstimate {

@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
 
 namespace mocap::server {
 
@@ -16,7 +16,8 @@ inline void add_partition_option(CLI::App& app, std::optional<std::string>& part
   app.add_option("--partition", partition,
                  "override dds.partition: the DDS partition of every reader and writer (a studio, an actor)")
       ->check(CLI::Validator(
-          [](const std::string& name) { return partition_problem(name).value_or(std::string{}); }, "NAME"));
+          [](const std::string& name) { return text::partition_problem(name).value_or(std::string{}); },
+          "NAME"));
 }
 
 }  // namespace mocap::server

@@ -19,26 +19,15 @@
 
 #include "mocap/filters/conventions.hpp"
 #include "mocap/server/config.hpp"
+#include "mocap/server/states.hpp"
 
 namespace mocap::server {
-
-/// What a calibration found, as saved to and loaded from the calibration file.
-struct Calibration {
-  std::string pose;          ///< the pose it was taken in
-  double heading_rad = 0.0;  ///< the skeleton frame F is the earth frame turned by this about up
-  /// sensor_id → mounting: q sensor → segment, so that q_SegToE = q_StoE ⊗ conj(mounting).
-  std::map<std::string, filters::Quat, std::less<>> mountings;
-};
 
 /// One sensor's orientation at the instant of a skeleton frame.
 struct SensorReading {
   filters::Quat q_StoE{1.0, 0.0, 0.0, 0.0};  ///< sensor → earth
   bool ready = false;                        ///< false: initialising or stale, q_StoE means nothing
 };
-
-enum class CalibrationPhase { kNone, kHoldPose, kAwaitBend, kDone, kFailed };
-/// "none", "hold_pose", "await_bend", "done" or "failed": the one spelling every program shows.
-const char* to_string(CalibrationPhase phase);
 
 class PoseCalibrator {
  public:

@@ -19,8 +19,4 @@ std::optional<std::string> ros2_token_problem(std::string_view token);
 /// The DDS topic of the valid ROS 2 topic `name`: /imu/data -> rt/imu/data.
 std::string ros2_dds_topic(std::string_view name);
 
-/// sensor_msgs/MagneticField is in tesla; mocapd's magnetometer samples are in µT like mocap-sim's and
-/// BROAD's (the filters use only its direction and relative norm, so the unit is for people and logs).
-inline constexpr double kMicroteslaPerTesla = 1e6;
-
 }  // namespace mocap::server

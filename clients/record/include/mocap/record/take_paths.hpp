@@ -11,7 +11,7 @@
 namespace mocap::record {
 
 /// Why `name` cannot name a file or folder of a take, or nullopt: the rules of names on the wire
-/// (server::name_problem) and none of `/`, `\`, a leading `.`, or a name that is only dots.
+/// (text::name_problem) and none of `/`, `\`, a leading `.`, or a name that is only dots.
 [[nodiscard]] std::optional<std::string> file_name_problem(std::string_view name);
 
 /// The two files of one actor in one take.

@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: MIT
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
 
 #include <utf8.h>
 
 #include <algorithm>
 #include <cstdio>
 
-namespace mocap::server {
+namespace mocap::text {
 
 namespace {
 
@@ -71,4 +71,4 @@ std::string escaped(std::string_view text, std::size_t max_bytes) {
   return it < end ? out + "..." : out;
 }
 
-}  // namespace mocap::server
+}  // namespace mocap::text

@@ -1,10 +1,8 @@
 // SPDX-License-Identifier: MIT
-#include "mocap/server/dds/ros2_wire.hpp"
+#include "mocap/wire/ros2_wire.hpp"
 
 #include <algorithm>
 #include <limits>
-
-#include "mocap/server/ros2_names.hpp"
 
 namespace mocap::server {
 

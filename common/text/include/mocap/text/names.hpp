@@ -9,9 +9,9 @@
 #include <string>
 #include <string_view>
 
-namespace mocap::server {
+namespace mocap::text {
 
-/// The wire bound of a name (NAME_LENGTH in idl/mocap/Common.idl; wire.cpp checks that they agree).
+/// The wire bound of a name (NAME_LENGTH in idl/mocap/Common.idl; mocap/wire checks that they agree).
 inline constexpr std::size_t kNameLength = 64;
 
 /// Why `name` is not usable as a name, or nullopt. `max_length` is the wire bound (NAME_LENGTH): a name of
@@ -27,4 +27,4 @@ inline constexpr std::size_t kNameLength = 64;
 /// always be told from text); at most `max_bytes` of the input are shown (then "...").
 [[nodiscard]] std::string escaped(std::string_view text, std::size_t max_bytes = 256);
 
-}  // namespace mocap::server
+}  // namespace mocap::text

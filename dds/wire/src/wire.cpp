@@ -1,13 +1,14 @@
 // SPDX-License-Identifier: MIT
-#include "mocap/server/dds/wire.hpp"
+#include "mocap/wire/wire.hpp"
 
 #include <cmath>
 
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
 
 namespace mocap::server {
 
-static_assert(kNameLength == mocap::NAME_LENGTH, "names.hpp and Common.idl must bound names alike");
+static_assert(text::kNameLength == mocap::NAME_LENGTH,
+              "mocap/text/names.hpp and Common.idl must bound names alike");
 
 mocap::Vector3 to_wire(const Eigen::Vector3d& v) {
   mocap::Vector3 out;
@@ -125,17 +126,18 @@ mocap::PoseCalibration to_wire(const Calibration& calibration, const std::string
 
 std::optional<std::string> from_wire(const mocap::PoseCalibration& wire, Calibration& out) {
   // The calibration file's rules (calibration_file.cpp): names, a finite heading, unit quaternions.
-  if (const auto problem = name_problem(view(wire.pose()), kNameLength)) return "pose: " + *problem;
+  if (const auto problem = text::name_problem(view(wire.pose()), text::kNameLength))
+    return "pose: " + *problem;
   if (!std::isfinite(wire.heading_rad())) return "heading: not finite";
   Calibration c;
   c.pose = view(wire.pose());
   c.heading_rad = wire.heading_rad();
   for (const auto& m : wire.mountings()) {
     const auto sensor = view(m.sensor_id());
-    if (const auto problem = name_problem(sensor, kNameLength)) return "sensor id: " + *problem;
+    if (const auto problem = text::name_problem(sensor, text::kNameLength)) return "sensor id: " + *problem;
     const filters::Quat q = from_wire(m.mounting());
     if (!q.allFinite() || std::abs(q.norm() - 1.0) > 1e-6) {
-      return "mounting of '" + escaped(sensor) + "': not a unit quaternion";
+      return "mounting of '" + text::escaped(sensor) + "': not a unit quaternion";
     }
     c.mountings[std::string(sensor)] = q;
   }

@@ -41,7 +41,11 @@ ros2::Quaternion to_ros2(const filters::Quat& q);
 /// -1 says the driver has no such measurement: that vector is NaN, which the ingest checks reject.
 filters::ImuSample from_ros2(const ros2::Imu& imu);
 
-/// A MagneticField's vector in µT (the message is in tesla; mocap/server/ros2_names.hpp).
+/// sensor_msgs/MagneticField is in tesla; mocapd's magnetometer samples are in µT like mocap-sim's and
+/// BROAD's (the filters use only its direction and relative norm, so the unit is for people and logs).
+inline constexpr double kMicroteslaPerTesla = 1e6;
+
+/// A MagneticField's vector in µT (the message is in tesla).
 Eigen::Vector3d magnetic_field_uT(const ros2::MagneticField& field);
 
 }  // namespace mocap::server

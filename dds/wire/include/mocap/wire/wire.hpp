@@ -13,8 +13,7 @@
 #include "SegmentState.h"
 #include "ServerStatus.h"
 #include "mocap/filters/imu_sample.hpp"
-#include "mocap/server/filter_bank.hpp"
-#include "mocap/server/pose_calibration.hpp"
+#include "mocap/server/states.hpp"
 
 namespace mocap::server {
 
