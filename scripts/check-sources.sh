@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# Source rules that a compiler does not check: clang-format on every tracked C++ file, and filters/ stays
-# pure math (Eigen and the standard library only).
+# Source rules that a compiler does not check: clang-format on every tracked C++ file, filters/ stays pure
+# math (Eigen and the standard library only), and no client reaches into the daemon's library.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -14,4 +14,11 @@ if grep -rnE '#include *[<"](fastdds|fastrtps|fastcdr|yaml-cpp|spdlog|fmt|iostre
   echo "check-sources: filters/ must include only Eigen and the standard library's math (see above)" >&2
   exit 1
 fi
-echo "check-sources: ${#sources[@]} files formatted, filters/ pure"
+# The clients share the wire conversions and the text rules with mocapd (mocap::wire, mocap::text), not the
+# daemon itself: mocap_server_dds may change with the daemon without a client noticing.
+if grep -rnE '#include *[<"]mocap/server/dds/' clients/ ||
+  grep -rn --include=CMakeLists.txt 'server_dds' clients/; then
+  echo "check-sources: clients/ must not use mocapd's DDS library (see above): link mocap::wire" >&2
+  exit 1
+fi
+echo "check-sources: ${#sources[@]} files formatted, filters/ pure, clients/ apart from mocap_server_dds"
