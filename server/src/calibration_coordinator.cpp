@@ -9,7 +9,7 @@
 
 #include "clock.hpp"
 #include "mocap/server/calibration_file.hpp"
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
 #include "whose.hpp"
 
 namespace mocap::server {
@@ -41,7 +41,7 @@ void CalibrationCoordinator::load(Actor& actor) {
     std::size_t applied = 0;
     for (std::size_t i = 0; i < actor.bank.size(); ++i) applied += actor.bank.calibrated(i) ? 1 : 0;
     actor.message = "loaded " + std::to_string(applied) + " of " + std::to_string(actor.bank.size()) +
-                    " mountings (" + escaped(calibration->pose) + ") from " + actor.path.string();
+                    " mountings (" + text::escaped(calibration->pose) + ") from " + actor.path.string();
     spdlog::info("{}{}", actor.whose, actor.message);
     // A standby that starts later takes this from the topic's history (transient_local).
     share(actor);
@@ -101,7 +101,7 @@ bool CalibrationCoordinator::adopt() {
       if (actor.calibrator.active()) actor.adopted_during_calibration = true;
       const std::string error = apply(actor, stronger.calibration);
       actor.message = "calibration of " + stronger.server + " (strength " +
-                      std::to_string(stronger.strength) + ", " + escaped(stronger.calibration.pose) +
+                      std::to_string(stronger.strength) + ", " + text::escaped(stronger.calibration.pose) +
                       ") adopted" + (error.empty() ? "" : "; not saved: " + error);
       spdlog::info("{}{}", actor.whose, actor.message);
     }

@@ -3,7 +3,7 @@
 
 #include <algorithm>
 
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
 #include "whose.hpp"
 
 namespace mocap::server {
@@ -40,10 +40,10 @@ bool CommandHandler::repeated(const CommandRequest& command) {
 
 std::string CommandHandler::execute(const CommandRequest& command) {
   const std::vector<std::size_t> targets = addressed(command.actor);
-  if (targets.empty()) return "rejected: no actor '" + escaped(command.actor) + "'";
+  if (targets.empty()) return "rejected: no actor '" + text::escaped(command.actor) + "'";
   if (!command.argument.empty()) {
-    if (const auto problem = name_problem(command.argument, kNameLength)) {
-      return "rejected: argument '" + escaped(command.argument) + "': " + *problem;
+    if (const auto problem = text::name_problem(command.argument, text::kNameLength)) {
+      return "rejected: argument '" + text::escaped(command.argument) + "': " + *problem;
     }
   }
   settle_();

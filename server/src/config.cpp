@@ -15,9 +15,9 @@
 #include "config/yaml_reader.hpp"
 #include "mocap/filters/euler.hpp"
 #include "mocap/filters/param_field.hpp"
-#include "mocap/server/names.hpp"
 #include "mocap/server/ros2_names.hpp"
 #include "mocap/server/security_files.hpp"
+#include "mocap/text/names.hpp"
 
 namespace mocap::server {
 
@@ -118,7 +118,7 @@ void ConfigLoader::load_dds(const YamlMap& m, ServerConfig& c) {
   read_key(m, config_key(server_keys(), "dds.domain"), c);
   m.read("transport", c.transport.kind, kTransports);
   if (std::string partition; m.read("partition", partition)) {
-    if (const auto problem = partition_problem(partition)) {
+    if (const auto problem = text::partition_problem(partition)) {
       m.error("partition", quote_for_error(partition) + ": " + *problem);
     } else {
       c.transport.partition = partition;

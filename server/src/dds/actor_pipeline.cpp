@@ -5,7 +5,7 @@
 
 #include "clock.hpp"
 #include "conversions.hpp"
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
 
 namespace mocap::server {
 
@@ -33,18 +33,18 @@ void ActorPipeline::filter(std::string_view id, std::uint32_t seq, const filters
   if (!accepted(r.verdict)) {
     const auto level = rejection_logged_[segment] ? spdlog::level::debug : spdlog::level::warn;
     rejection_logged_[segment] = true;
-    spdlog::log(level, "sensor '{}': sample rejected ({}): {}", escaped(id), to_string(r.verdict),
+    spdlog::log(level, "sensor '{}': sample rejected ({}): {}", text::escaped(id), to_string(r.verdict),
                 bank_.ingest(segment).last_error());
     return;
   }
   if (r.verdict == Verdict::kAcceptedAfterGap) {
     spdlog::warn("sensor '{}': back after a silence longer than ingest.dt_max_s, filter restarted",
-                 escaped(id));
+                 text::escaped(id));
   } else if (r.verdict == Verdict::kAcceptedAfterClockReset) {
     spdlog::warn(
         "sensor '{}': its clock jumped (a reboot?); followed again after {} consistent samples, "
         "filter restarted",
-        escaped(id), kResyncRun);
+        text::escaped(id), kResyncRun);
   }
   mocap::SegmentState& state = segment_wire_[segment];
   fill_wire(state, bank_.estimate(segment, now));

@@ -3,8 +3,8 @@
 
 #include <sstream>
 
-#include "mocap/server/dds/wire.hpp"
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
+#include "mocap/wire/wire.hpp"
 
 namespace mocap::server {
 
@@ -33,7 +33,7 @@ std::string certificate_subject(const ReceivedCommand& command, dds::Participant
   if (!security) return {};
   const std::string announced = participant.peer_subject(command.writer);
   return announced.empty() ? ", certificate subject unknown"
-                           : ", certificate subject '" + escaped(announced, 512) + "'";
+                           : ", certificate subject '" + text::escaped(announced, 512) + "'";
 }
 
 }  // namespace mocap::server

@@ -14,7 +14,7 @@
 #include "command_request.hpp"
 #include "mocap/dds/take.hpp"
 #include "mocap/server/config_reload.hpp"
-#include "mocap/server/names.hpp"
+#include "mocap/text/names.hpp"
 #include "publish_cadence.hpp"
 #include "wait_set.hpp"
 #include "whose.hpp"
@@ -22,6 +22,7 @@
 namespace mocap::server {
 
 namespace fdds = eprosima::fastdds::dds;
+using text::escaped;
 
 static_assert(kMaxActors == mocap::ACTORS_LENGTH && kMaxSegmentsPerActor == mocap::SEGMENTS_LENGTH &&
                   kMaxSensors == mocap::SENSORS_LENGTH,

@@ -7,7 +7,7 @@
 #include "ImuSamplePubSubTypes.h"
 #include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
-#include "mocap/server/dds/wire.hpp"
+#include "mocap/wire/wire.hpp"
 #include "wait_set.hpp"
 
 namespace mocap::server {
