@@ -35,13 +35,17 @@ std::vector<Pose> random_poses(std::size_t segments, std::size_t count) {
   std::vector<Pose> poses;
   for (std::size_t k = 0; k < count; ++k) {
     Pose p;
-    p.root_position = Eigen::Vector3d(n(rng), n(rng), 1.0 + 0.1 * n(rng));
+    // One draw after another, last first: the order g++ evaluated the arguments in (the language leaves it
+    // open), so every compiler writes the same take.
+    const double root_z = n(rng), root_y = n(rng), root_x = n(rng);
+    p.root_position = Eigen::Vector3d(root_x, root_y, 1.0 + 0.1 * root_z);
     for (std::size_t i = 0; i < segments; ++i) {
       if ((k + i) % 5 == 0) {
         p.joints.push_back(
             filters::from_euler({0.3 * n(rng), (i % 2 ? 0.5 : -0.5) * std::numbers::pi, n(rng)}));
       } else {
-        p.joints.push_back(filters::Quat(n(rng), n(rng), n(rng), n(rng)).normalized());
+        const double z = n(rng), y = n(rng), x = n(rng), w = n(rng);
+        p.joints.push_back(filters::Quat(w, x, y, z).normalized());
       }
     }
     poses.push_back(p);

@@ -88,7 +88,10 @@ inline std::vector<Quat> random_unit_quats(std::size_t count, std::uint64_t seed
   std::vector<Quat> out;
   out.reserve(count);
   while (out.size() < count) {
-    const Quat q(normal(rng), normal(rng), normal(rng), normal(rng));
+    // One draw after another, last component first: a constructor's arguments are evaluated in an order
+    // the language leaves open (g++ right to left, clang left to right), and the suites' figures are g++'s.
+    const double z = normal(rng), y = normal(rng), x = normal(rng), w = normal(rng);
+    const Quat q(w, x, y, z);
     if (q.norm() > 1e-6) out.push_back(q.normalized());
   }
   return out;
@@ -101,7 +104,8 @@ inline std::vector<Eigen::Vector3d> random_vectors(std::size_t count, double nor
   std::vector<Eigen::Vector3d> out;
   out.reserve(count);
   while (out.size() < count) {
-    const Eigen::Vector3d v(normal(rng), normal(rng), normal(rng));
+    const double z = normal(rng), y = normal(rng), x = normal(rng);  // as in random_unit_quats
+    const Eigen::Vector3d v(x, y, z);
     if (v.norm() > 1e-6) out.push_back(norm * v.normalized());
   }
   return out;

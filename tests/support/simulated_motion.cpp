@@ -61,7 +61,10 @@ SimulatedTrace simulate(const MotionSpec& spec) {
   std::mt19937_64 rng(spec.seed);
   std::normal_distribution<double> normal;
   const auto noise = [&](double sigma) {
-    return Eigen::Vector3d(sigma * normal(rng), sigma * normal(rng), sigma * normal(rng));
+    // One draw after another, z first: the order g++ evaluated the constructor's arguments in (the
+    // language leaves it open; clang goes left to right), so every compiler simulates the same noise.
+    const double z = normal(rng), y = normal(rng), x = normal(rng);
+    return Eigen::Vector3d(sigma * x, sigma * y, sigma * z);
   };
   const double dt = 1.0 / spec.rate_hz;
   const auto count = static_cast<std::size_t>(std::llround(spec.duration_s * spec.rate_hz));
