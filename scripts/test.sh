@@ -20,12 +20,12 @@ run_start=$SECONDS
 
 print_stages() {
   echo
-  printf '%-28s %8s\n' "test.sh stage" seconds
+  printf '%-36s %8s\n' "test.sh stage" seconds
   local i
   for i in "${!stage_names[@]}"; do
-    printf '%-28s %8d\n' "${stage_names[$i]}" "${stage_seconds[$i]}"
+    printf '%-36s %8d\n' "${stage_names[$i]}" "${stage_seconds[$i]}"
   done
-  printf '%-28s %8d\n' "total (wall)" $((SECONDS - run_start))
+  printf '%-36s %8d\n' "total (wall)" $((SECONDS - run_start))
 }
 
 # stage NAME COMMAND...: runs COMMAND, records its seconds; on failure prints the table and exits with it.
