@@ -31,7 +31,6 @@ if(MOCAP_FUZZ)
   target_compile_options(mocap_warnings INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
-add_subdirectory(server/program)
 add_subdirectory(common)
 add_subdirectory(filters)
 if(MOCAP_BUILD_SERVER)
@@ -40,6 +39,7 @@ if(MOCAP_BUILD_SERVER)
   add_subdirectory(server)
 endif()
 add_subdirectory(clients)
+add_subdirectory(bench)
 
 # What an installed tree (the container image, a package) needs beside the programs: the example
 # configurations, the systemd unit and mocap-web's page (run mocap-web with --root PREFIX/share/mocap/web).

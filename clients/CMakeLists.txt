@@ -1,9 +1,6 @@
-# Clients: offline tools (eval, bench) build without DDS; the DDS clients come with MOCAP_BUILD_SERVER.
+# Clients: the offline tool (eval) builds without DDS; the DDS clients come with MOCAP_BUILD_SERVER.
 add_subdirectory(common)
 add_subdirectory(eval)
-if(MOCAP_BUILD_BENCHMARKS)
-  add_subdirectory(bench)
-endif()
 if(MOCAP_BUILD_SERVER)
   add_subdirectory(dds_common)
   add_subdirectory(replay)
@@ -12,6 +9,5 @@ if(MOCAP_BUILD_SERVER)
   add_subdirectory(echo)
   add_subdirectory(sim)
   add_subdirectory(command)
-  add_subdirectory(loadbench)
   add_subdirectory(web)
 endif()

@@ -55,6 +55,7 @@ COPY idl/ /src/idl/
 COPY dds/ /src/dds/
 COPY server/ /src/server/
 COPY clients/ /src/clients/
+COPY bench/ /src/bench/
 COPY config/ /src/config/
 RUN cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr/local \
       -DMOCAP_BUILD_TESTS=OFF -DMOCAP_BUILD_BENCHMARKS=OFF -DMOCAP_GIT_DESCRIBE=unknown \

@@ -15,7 +15,7 @@ seconds=${4:-10}
 domain=${5:-90}
 batch=$([ "${6:-0}" = 1 ] && echo --batch || true)
 out=$(mktemp -d /tmp/mocap-callgrind-XXXXXX)
-bench="$build/clients/loadbench/mocap-bench"
+bench="$build/bench/load/mocap-bench"
 "$bench" --write-config "$out/bench.yaml" --actors 1 --sensors "$sensors" --domain "$domain" $batch >/dev/null
 
 # run NAME EXE...: EXE under callgrind, driven by mocap-bench; prints the JSON line to $out/NAME.json

@@ -15,7 +15,7 @@ domain=${6:-90}
 depth=${7:-8}  # keep_last depth of mocap/imu and mocap/segment
 batch=$([ "${8:-0}" = 1 ] && echo --batch || true)
 out=$(mktemp -d /tmp/mocap-profile-XXXXXX)
-"$build/clients/loadbench/mocap-bench" --write-config "$out/bench.yaml" --actors "$actors" --sensors "$sensors" \
+"$build/bench/load/mocap-bench" --write-config "$out/bench.yaml" --actors "$actors" --sensors "$sensors" \
   --domain "$domain" --depth "$depth" $batch >/dev/null
 "$build/server/mocapd" --config "$out/bench.yaml" --log-level warn 2>"$out/mocapd.log" &
 daemon=$!
@@ -23,7 +23,7 @@ trap 'kill -INT $daemon 2>/dev/null || true' EXIT
 sleep 0.5
 perf record -e cpu-clock -F 1999 -p "$daemon" -o "$out/perf.data" 2>"$out/perf.log" &
 perf_pid=$!
-"$build/clients/loadbench/mocap-bench" --external --paths mocapd --domain "$domain" --actors "$actors" \
+"$build/bench/load/mocap-bench" --external --paths mocapd --domain "$domain" --actors "$actors" \
   --sensors "$sensors" --rate "$rate" --duration "$seconds" --target-pid "$daemon" $batch | tee "$out/bench.txt"
 kill -INT $perf_pid
 wait $perf_pid || true

@@ -1,8 +1,10 @@
-# Code the clients share that needs no DDS: the CSV layout (and, as they come, metrics and simulator).
+# Code the clients share that needs no DDS: the CSV layout, the metrics, and the simulators (a body's and a
+# single sensor's analytic motion, which the filter tests and the filter benchmark compare with).
 add_library(mocap_clients_common STATIC
   src/body_motion.cpp
   src/broad_metrics.cpp
   src/imu_simulator.cpp
+  src/simulated_motion.cpp
   src/csv_table.cpp
   src/trial_csv.cpp)
 add_library(mocap::clients_common ALIAS mocap_clients_common)

@@ -17,7 +17,7 @@ trap cleanup EXIT
 mocapd=$build/server/mocapd
 replay=$build/clients/replay/mocap-replay
 record=$build/clients/record/mocap-record
-relay=$build/clients/replay/mocap-relay
+relay=$build/bench/relay/mocap-relay
 
 # Runs mocapd with CONFIG, then "$@" as the client; prints mocapd's CPU time and peak memory.
 with_daemon() {

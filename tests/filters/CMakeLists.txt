@@ -1,7 +1,5 @@
 # Filter tests (label "filters"): closed forms, Jacobians, properties and convergence on simulated traces.
-if(NOT TARGET mocap::test_support)
-  add_subdirectory(${PROJECT_SOURCE_DIR}/tests/support ${PROJECT_BINARY_DIR}/tests/support)
-endif()
+add_subdirectory(${PROJECT_SOURCE_DIR}/tests/support ${PROJECT_BINARY_DIR}/tests/support)
 
 mocap_add_test(mocap_quaternion_test filters SOURCES quaternion_test.cpp LIBS mocap::filters mocap::test_support)
 mocap_add_test(mocap_euler_test filters SOURCES euler_test.cpp LIBS mocap::filters mocap::test_support)

@@ -9,11 +9,11 @@
 #include <vector>
 
 #include "matrix_matchers.hpp"
+#include "mocap/clients/simulated_motion.hpp"
 #include "mocap/filters/ekf_models.hpp"
 #include "mocap/filters/quaternion.hpp"
 #include "numeric_jacobian.hpp"
 #include "quat_matchers.hpp"
-#include "simulated_motion.hpp"
 
 namespace mocap::filters {
 namespace {

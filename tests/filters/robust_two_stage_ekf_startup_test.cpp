@@ -14,9 +14,9 @@
 
 #include "filter_checks.hpp"
 #include "filter_runs.hpp"
+#include "mocap/clients/simulated_motion.hpp"
 #include "mocap/filters/robust_two_stage_ekf.hpp"
 #include "quat_matchers.hpp"
-#include "simulated_motion.hpp"
 
 namespace mocap::filters {
 namespace {

@@ -25,10 +25,10 @@
 
 #include "filter_checks.hpp"
 #include "filter_runs.hpp"
+#include "mocap/clients/simulated_motion.hpp"
 #include "mocap/filters/quaternion.hpp"
 #include "mocap/filters/two_stage_ekf.hpp"
 #include "quat_matchers.hpp"
-#include "simulated_motion.hpp"
 
 namespace mocap::filters {
 namespace {

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // The simulator the filter tests trust as ground truth: its readings must be consistent with its truth.
-#include "simulated_motion.hpp"
+#include "mocap/clients/simulated_motion.hpp"
 
 #include <gtest/gtest.h>
 

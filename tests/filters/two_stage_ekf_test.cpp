@@ -16,10 +16,10 @@
 #include "filter_checks.hpp"
 #include "filter_runs.hpp"
 #include "matrix_matchers.hpp"
+#include "mocap/clients/simulated_motion.hpp"
 #include "mocap/filters/euler.hpp"
 #include "mocap/filters/quaternion.hpp"
 #include "quat_matchers.hpp"
-#include "simulated_motion.hpp"
 
 namespace mocap::filters {
 namespace {

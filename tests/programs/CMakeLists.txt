@@ -1,4 +1,4 @@
-# Every program the build installs (the global property MOCAP_PROGRAMS, cmake/MocapProgram.cmake) against the
+# Every program and lab tool the build makes (the global property MOCAP_PROGRAMS, cmake/MocapProgram.cmake) against the
 # one exit-code table, --version and --help; and the stop-signal helper itself.
 get_property(programs GLOBAL PROPERTY MOCAP_PROGRAMS)
 set(entries "")

@@ -10,10 +10,10 @@
 #include <vector>
 
 #include "filter_runs.hpp"
+#include "mocap/clients/simulated_motion.hpp"
 #include "mocap/filters/euler.hpp"
 #include "mocap/filters/quaternion.hpp"
 #include "quat_matchers.hpp"
-#include "simulated_motion.hpp"
 
 namespace mocap::test {
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "mocap/clients/simulated_motion.hpp"
 #include "quat_matchers.hpp"
-#include "simulated_motion.hpp"
 
 namespace mocap::test {
 

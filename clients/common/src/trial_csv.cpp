@@ -12,13 +12,13 @@
 #include <sstream>
 
 #include "csv_table.hpp"
+#include "mocap/filters/conventions.hpp"
 
 namespace mocap::clients {
 
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kStandardGravity = 9.80665;  // m/s² per g
 /// int64 nanoseconds reach ±9.22e9 s.
 constexpr double kMaxAbsSeconds = 9.2e9;
 
@@ -323,7 +323,7 @@ Trial read_trial_csv(std::istream& in, const std::string& source, const TrialUni
   trial.name = std::filesystem::path(source).stem().string();
   trial.has_truth = layout.column[kTruthW].has_value();
   const double gyro_factor = layout.gyro == GyroUnit::kDegPerS ? std::numbers::pi / 180.0 : 1.0;
-  const double accel_factor = layout.accel == AccelUnit::kG ? kStandardGravity : 1.0;
+  const double accel_factor = layout.accel == AccelUnit::kG ? filters::kStandardGravity : 1.0;
   const auto value = [&](Quantity q, bool empty_is_nan) {
     return table.number(*layout.column[q], empty_is_nan);
   };

@@ -7,11 +7,11 @@
 
 #include <vector>
 
+#include "mocap/clients/simulated_motion.hpp"
 #include "mocap/filters/madgwick.hpp"
 #include "mocap/filters/robust_two_stage_ekf.hpp"
 #include "mocap/filters/single_ekf.hpp"
 #include "mocap/filters/two_stage_ekf.hpp"
-#include "simulated_motion.hpp"
 
 namespace mocap::filters {
 namespace {

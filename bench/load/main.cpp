@@ -20,11 +20,13 @@
 
 #include "bench_config.hpp"
 #include "load_pass.hpp"
+#include "mocap/bench/bench_stats.hpp"
 #include "mocap/clients/dds_client.hpp"
 #include "process.hpp"
 
 namespace {
 
+using mocap::bench::median;
 using mocap::clients::loadbench::Counting;
 using mocap::clients::loadbench::LoadPass;
 using mocap::clients::loadbench::PassOptions;
@@ -108,13 +110,6 @@ nlohmann::json to_json(const PassResult& r, bool secure) {
   j["daemon_accepted"] = optional(r.daemon_accepted);
   j["exit_code"] = r.exit_code ? nlohmann::json(*r.exit_code) : nlohmann::json();
   return j;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 /// A measured pass and whether it ran with security.

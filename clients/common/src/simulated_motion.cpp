@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "simulated_motion.hpp"
+#include "mocap/clients/simulated_motion.hpp"
 
 #include <cmath>
 #include <limits>

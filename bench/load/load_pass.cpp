@@ -2,7 +2,6 @@
 #include "load_pass.hpp"
 
 #include <sys/prctl.h>
-#include <sys/resource.h>
 
 #include <algorithm>
 #include <cmath>
@@ -11,10 +10,12 @@
 #include "ImuSamplePubSubTypes.h"
 #include "SegmentStatePubSubTypes.h"
 #include "ServerStatusPubSubTypes.h"
+#include "mocap/bench/bench_stats.hpp"
 #include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
 #include "mocap/program/stop_signals.hpp"
 #include "process.hpp"
+#include "turning_sample.hpp"
 
 namespace mocap::clients::loadbench {
 
@@ -26,35 +27,9 @@ using Clock = std::chrono::steady_clock;
 constexpr std::int64_t kRing = 4096;
 /// The sensors' clock starts here (any positive value); stamp = kStampBase + seq × period.
 constexpr std::int64_t kStampBase = 1'000'000'000;
-constexpr double kGravity = 9.81;
-constexpr double kYawRate = 0.5;  ///< rad/s about the vertical: accel constant, mag turning in the sensor
 
 std::int64_t ns_of(Clock::time_point t) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
-}
-
-double own_cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
-/// A level sensor turning about the vertical at kYawRate: gyro, accel and magnetometer agree (ENU).
-void set_motion(mocap::ImuSample& s, double t_s, double phase) {
-  const double yaw = phase + kYawRate * t_s;
-  s.gyro().x(0.0);
-  s.gyro().y(0.0);
-  s.gyro().z(kYawRate);
-  s.accel().x(0.0);
-  s.accel().y(0.0);
-  s.accel().z(kGravity);
-  // Earth field north and down, seen from a sensor turned by `yaw`: R_z(yaw)ᵀ m_E.
-  constexpr double kNorth = 0.2;
-  constexpr double kDown = -0.4;
-  s.mag().x(std::sin(yaw) * kNorth);
-  s.mag().y(std::cos(yaw) * kNorth);
-  s.mag().z(kDown);
 }
 
 }  // namespace
@@ -257,7 +232,7 @@ PassResult LoadPass::run(pid_t target) {
     if (k == warm) {
       window_start = Clock::now();
       cpu_start = cpu_seconds(target);
-      bench_cpu_start = own_cpu_seconds();
+      bench_cpu_start = bench::own_cpu_seconds();
       r.rss_kb_start = rss_kb(target).value_or(-1);
       r.rss_kb_min = r.rss_kb_max = r.rss_kb_start;
     } else if (k > warm && (k - warm) % rate_ticks == 0) {
@@ -276,7 +251,7 @@ PassResult LoadPass::run(pid_t target) {
         mocap::ImuSample& s = sample(i);
         s.seq(static_cast<std::uint32_t>(k));
         s.stamp_ns(kStampBase + k * period_ns_);
-        set_motion(s, t_s, phases[i]);
+        set_turning_motion(s, t_s, phases[i]);
       }
       write_actor(static_cast<std::size_t>(a), k, r);
     }
@@ -288,7 +263,7 @@ PassResult LoadPass::run(pid_t target) {
   if (cpu_start) {
     if (const auto cpu_end = cpu_seconds(target)) r.cpu_s = *cpu_end - *cpu_start;
   }
-  r.bench_cpu_s = own_cpu_seconds() - bench_cpu_start;
+  r.bench_cpu_s = bench::own_cpu_seconds() - bench_cpu_start;
   r.rss_kb_end = rss_kb(target).value_or(-1);
   r.rss_kb_min = std::min(r.rss_kb_min, r.rss_kb_end);
   r.rss_kb_max = std::max(r.rss_kb_max, r.rss_kb_end);
