@@ -7,6 +7,8 @@
 #include <limits>
 #include <vector>
 
+#include "still_sample.hpp"
+
 namespace mocap::server {
 namespace {
 
@@ -19,13 +21,6 @@ struct FakeWriters : SegmentWriters {
   void write_skeleton(mocap::SkeletonFrame& frame) override { frames.push_back(frame); }
 };
 
-filters::ImuSample still(std::uint32_t seq) {
-  filters::ImuSample s;
-  s.stamp_ns = 1'000'000'000 + static_cast<std::int64_t>(seq) * 10'000'000;
-  s.acc_S = {0.0, 0.0, 9.81};
-  return s;
-}
-
 class ActorPipelineTest : public ::testing::Test {
  protected:
   ActorPipelineTest() : config_(load_config(std::string(MOCAP_CONFIG_DIR) + "/broad_replay.yaml")) {}
@@ -36,12 +31,12 @@ class ActorPipelineTest : public ::testing::Test {
 TEST_F(ActorPipelineTest, EachAcceptedSampleIsWrittenAndItsSegmentBatchedOnce) {
   ActorPipeline pipeline(config_, 0, writers_);
   EXPECT_EQ(pipeline.name(), "broad");
-  pipeline.filter("broad2", 0, still(0));
-  pipeline.filter("broad", 0, still(0));
-  pipeline.filter("broad2", 1, still(1));
+  pipeline.filter("broad2", 0, test::still_sample(0));
+  pipeline.filter("broad", 0, test::still_sample(0));
+  pipeline.filter("broad2", 1, test::still_sample(1));
   ASSERT_EQ(writers_.segments.size(), 3U);  // segment_per_sample
   EXPECT_EQ(writers_.segments[0].segment(), "imu2");
-  EXPECT_EQ(writers_.segments[2].stamp_ns(), still(1).stamp_ns);
+  EXPECT_EQ(writers_.segments[2].stamp_ns(), test::still_sample(1).stamp_ns);
   EXPECT_EQ(writers_.segments[2].accepted(), 2U);
   pipeline.publish_segment_batch();
   ASSERT_EQ(writers_.batches.size(), 1U);
@@ -50,11 +45,11 @@ TEST_F(ActorPipelineTest, EachAcceptedSampleIsWrittenAndItsSegmentBatchedOnce) {
   EXPECT_EQ(batch.batch(), 1U);
   ASSERT_EQ(batch.segments().size(), 2U);  // in the order they changed, each at its latest
   EXPECT_EQ(batch.segments()[0].segment(), "imu2");
-  EXPECT_EQ(batch.segments()[0].stamp_ns(), still(1).stamp_ns);
+  EXPECT_EQ(batch.segments()[0].stamp_ns(), test::still_sample(1).stamp_ns);
   EXPECT_EQ(batch.segments()[1].segment(), "imu");
   pipeline.publish_segment_batch();
   EXPECT_EQ(writers_.batches.size(), 1U);  // nothing changed since
-  pipeline.filter("broad", 1, still(1));
+  pipeline.filter("broad", 1, test::still_sample(1));
   pipeline.publish_segment_batch();
   ASSERT_EQ(writers_.batches.size(), 2U);
   EXPECT_EQ(writers_.batches[1].batch(), 2U);
@@ -64,7 +59,7 @@ TEST_F(ActorPipelineTest, EachAcceptedSampleIsWrittenAndItsSegmentBatchedOnce) {
 TEST_F(ActorPipelineTest, WithoutPerSampleOutputOnlyTheBatchIsWritten) {
   config_.actors[0].skeleton.segment_per_sample = false;
   ActorPipeline pipeline(config_, 0, writers_);
-  pipeline.filter("broad", 0, still(0));
+  pipeline.filter("broad", 0, test::still_sample(0));
   EXPECT_TRUE(writers_.segments.empty());
   pipeline.publish_segment_batch();
   EXPECT_EQ(writers_.batches.size(), 1U);
@@ -72,7 +67,7 @@ TEST_F(ActorPipelineTest, WithoutPerSampleOutputOnlyTheBatchIsWritten) {
 
 TEST_F(ActorPipelineTest, ARejectedSampleWritesNothing) {
   ActorPipeline pipeline(config_, 0, writers_);
-  filters::ImuSample broken = still(0);
+  filters::ImuSample broken = test::still_sample(0);
   broken.gyr_S.x() = std::numeric_limits<double>::quiet_NaN();
   pipeline.filter("broad", 0, broken);
   pipeline.filter("broad", 1, broken);  // logged at debug level from the second on
@@ -91,7 +86,7 @@ TEST_F(ActorPipelineTest, AFrameIsWrittenWhenItChangedOrIsForced) {
   EXPECT_EQ(writers_.frames[0].segments().size(), 2U);
   pipeline.publish_skeleton(pipeline.bank().frame(0), false);
   EXPECT_EQ(writers_.frames.size(), 1U);  // unchanged: a late joiner has the last one
-  pipeline.filter("broad", 0, still(0));
+  pipeline.filter("broad", 0, test::still_sample(0));
   pipeline.publish_skeleton(pipeline.bank().frame(0), false);
   ASSERT_EQ(writers_.frames.size(), 2U);
   EXPECT_EQ(writers_.frames[1].frame(), 2U);

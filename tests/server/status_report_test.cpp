@@ -6,15 +6,10 @@
 
 #include <vector>
 
+#include "still_sample.hpp"
+
 namespace mocap::server {
 namespace {
-
-filters::ImuSample still(std::uint32_t seq) {
-  filters::ImuSample s;
-  s.stamp_ns = 1'000'000'000 + static_cast<std::int64_t>(seq) * 10'000'000;
-  s.acc_S = {0.0, 0.0, 9.81};
-  return s;
-}
 
 class StatusReportTest : public ::testing::Test {
  protected:
@@ -25,7 +20,7 @@ class StatusReportTest : public ::testing::Test {
 };
 
 TEST_F(StatusReportTest, EveryInputLandsInItsField) {
-  for (std::uint32_t seq = 0; seq < 4; ++seq) bank_.push("broad", seq, still(seq), 0);
+  for (std::uint32_t seq = 0; seq < 4; ++seq) bank_.push("broad", seq, test::still_sample(seq), 0);
   const std::vector<double> rates{8.0, 0.0};
   StatusInputs in{.server = "mocapd-replay",
                   .wall_ns = 42,
@@ -77,12 +72,12 @@ TEST_F(StatusReportTest, EveryInputLandsInItsField) {
 
 TEST_F(StatusReportTest, RatesCountTheSamplesAcceptedSinceTheLastStatus) {
   AcceptedRates rates;
-  for (std::uint32_t seq = 0; seq < 6; ++seq) bank_.push("broad", seq, still(seq), 0);
+  for (std::uint32_t seq = 0; seq < 6; ++seq) bank_.push("broad", seq, test::still_sample(seq), 0);
   auto measured = rates.measure(bank_, 2.0);
   ASSERT_EQ(measured.size(), 2U);
   EXPECT_EQ(measured[0], 3.0);
   EXPECT_EQ(measured[1], 0.0);
-  bank_.push("broad", 6, still(6), 0);
+  bank_.push("broad", 6, test::still_sample(6), 0);
   measured = rates.measure(bank_, 0.5);
   EXPECT_EQ(measured[0], 2.0);
   EXPECT_EQ(rates.measure(bank_, 0.0)[0], 0.0);  // no period: no rate
