@@ -38,6 +38,22 @@ Quat q_StoE(const SimulatedTick& tick, const SimulatedSensor& s) {
 
 Eigen::Vector3d up_force(double g) { return g * Eigen::Vector3d::UnitZ(); }
 
+/// The mean of f(τ) over the interval [t − dt, t] a reading averages, by the midpoint rule on 16 parts: a
+/// quadrature of its own, not the simulator's.
+template <typename F>
+Eigen::Vector3d interval_mean(double t, double dt, F f) {
+  constexpr int kParts = 16;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (int k = 0; k < kParts; ++k) sum += f(t - dt + (k + 0.5) * dt / kParts);
+  return sum / kParts;
+}
+
+/// Sensor s's frame at τ, from the segment poses alone.
+Eigen::Matrix3d c_EtoS(const BodyMotion& body, const SimulatedSensor& s, double tau) {
+  const auto pose = body.poses(tau)[s.segment];
+  return filters::rotation_matrix(quat_mul(pose.q_SegToE, s.q_StoSeg)).transpose();
+}
+
 TEST(BodyMotion, NPoseIsTheHeadingForEverySegmentAndTheLoopCloses) {
   for (const double heading_deg : {0.0, 90.0, -135.0, 200.0}) {
     SCOPED_TRACE(heading_deg);
@@ -81,9 +97,9 @@ TEST(BodyMotion, PhasesFollowTheScript) {
 TEST(ImuSimulator, GyroIntegratesToTheTruthOrientation) {
   const BodyMotion body({.heading_rad = 30.0 * kDeg, .lengths = {}});
   ImuSimulator sim(body, all_segments(), exact());
-  auto prev = sim.next();
+  const auto first = sim.next();
   std::vector<Quat> q;
-  for (const auto& s : sim.sensors()) q.push_back(q_StoE(prev, s));
+  for (const auto& s : sim.sensors()) q.push_back(q_StoE(first, s));
   const double dt = 1.0 / sim.params().rate_hz;
   double worst = 0.0;
   double peak_rate = 0.0;
@@ -91,19 +107,17 @@ TEST(ImuSimulator, GyroIntegratesToTheTruthOrientation) {
   for (int k = 1; k <= ticks; ++k) {
     const auto tick = sim.next();
     for (std::size_t i = 0; i < q.size(); ++i) {
-      // Trapezoidal rate over the step, applied in the sensor frame.
-      const Eigen::Vector3d w = 0.5 * (prev.samples[i].gyr_S + tick.samples[i].gyr_S);
-      q[i] = quat_mul(q[i], filters::quat_from_rotation_vector(w * dt)).normalized();
+      // Each reading is the mean rate over the interval before it: its turn, applied in the sensor frame.
+      q[i] = quat_mul(q[i], filters::quat_from_rotation_vector(tick.samples[i].gyr_S * dt)).normalized();
       worst = std::max(worst, filters::angle_between(q[i], q_StoE(tick, sim.sensors()[i])));
       peak_rate = std::max(peak_rate, tick.samples[i].gyr_S.norm());
     }
-    prev = tick;
   }
   RecordProperty("worst_drift_deg", std::to_string(worst / kDeg));
   std::printf("gyro integration over %d s, 17 sensors: worst error %.4f deg (peak rate %.2f rad/s)\n",
               static_cast<int>(BodyMotion::kLoopSeconds), worst / kDeg, peak_rate);
   EXPECT_GT(peak_rate, 2.0);  // the script does move
-  EXPECT_LT(worst, 0.1 * kDeg);
+  EXPECT_LT(worst, 1e-4 * kDeg);
 }
 
 TEST(ImuSimulator, AccelerometerAtRestInTheNPoseIsGravityAlongUp) {
@@ -120,11 +134,12 @@ TEST(ImuSimulator, AccelerometerAtRestInTheNPoseIsGravityAlongUp) {
 }
 
 // During walking and squats the accelerometer is not gravity alone, and what it adds is the second
-// derivative of the mount point's position, here taken from poses() at a step five times coarser than
-// the simulator's, independently of its rigid-body formula.
+// derivative of the mount point's position, here taken from poses() by finite differences, independently
+// of the simulator's rigid-body formula, and averaged over the reading's interval.
 TEST(ImuSimulator, AccelerometerCarriesTheLinearAccelerationOfTheMountPoint) {
   const BodyMotion body({.heading_rad = 10.0 * kDeg, .lengths = {}});
   ImuSimulator sim(body, all_segments(), exact());
+  const double dt = 1.0 / sim.params().rate_hz;
   const double h = 5e-3;
   double worst_mismatch = 0.0;
   double largest_linear = 0.0;
@@ -138,13 +153,15 @@ TEST(ImuSimulator, AccelerometerCarriesTheLinearAccelerationOfTheMountPoint) {
     if (!moving || k % 7 != 0) continue;
     for (std::size_t i = 0; i < sim.sensors().size(); ++i) {
       const auto& s = sim.sensors()[i];
-      const Eigen::Vector3d a_E =
-          (mount_E(tick.t_s + h, s) - 2.0 * mount_E(tick.t_s, s) + mount_E(tick.t_s - h, s)) / (h * h);
-      const Eigen::Matrix3d c_EtoS = filters::rotation_matrix(q_StoE(tick, s)).transpose();
-      const Eigen::Vector3d expected = c_EtoS * (a_E + up_force(filters::kStandardGravity));
+      const Eigen::Vector3d expected = interval_mean(tick.t_s, dt, [&](double tau) {
+        const Eigen::Vector3d a_E =
+            (mount_E(tau + h, s) - 2.0 * mount_E(tau, s) + mount_E(tau - h, s)) / (h * h);
+        return Eigen::Vector3d(c_EtoS(body, s, tau) * (a_E + up_force(filters::kStandardGravity)));
+      });
       worst_mismatch = std::max(worst_mismatch, (tick.samples[i].acc_S - expected).norm());
-      largest_linear = std::max(
-          largest_linear, (tick.samples[i].acc_S - c_EtoS * up_force(filters::kStandardGravity)).norm());
+      const Eigen::Matrix3d c = filters::rotation_matrix(q_StoE(tick, s)).transpose();
+      largest_linear =
+          std::max(largest_linear, (tick.samples[i].acc_S - c * up_force(filters::kStandardGravity)).norm());
     }
   }
   std::printf("accelerometer while moving: linear part up to %.2f m/s^2, vs finite differences %.2e m/s^2\n",
@@ -158,22 +175,34 @@ TEST(ImuSimulator, MagnetometerIsTheFieldWithItsDip) {
   ImuSimulator exact_sim(body, all_segments(), exact());
   ImuSimulatorParams noisy_params;
   ImuSimulator noisy_sim(body, all_segments(), noisy_params);
+  const double dt = 1.0 / exact_sim.params().rate_hz;
+  const Eigen::Vector3d field_E(0.0, 49.0 * std::cos(67.0 * kDeg), -49.0 * std::sin(67.0 * kDeg));
   double worst_noisy = 0.0;
+  double worst_moving = 0.0;
   for (int k = 0; k < 3000; ++k) {
     const auto tick = exact_sim.next();
     const auto noisy = noisy_sim.next();
+    const bool standing = tick.t_s < BodyMotion::kCalibrationSeconds - 0.5;
     for (std::size_t i = 0; i < exact_sim.sensors().size(); ++i) {
-      const Quat q = q_StoE(tick, exact_sim.sensors()[i]);
+      const auto& s = exact_sim.sensors()[i];
+      const Quat q = q_StoE(tick, s);
       const Eigen::Vector3d m_E = filters::rotate(q, tick.samples[i].mag_S);
-      EXPECT_NEAR(m_E.norm(), 49.0, 1e-9);
-      EXPECT_NEAR(std::asin(-m_E.z() / m_E.norm()), 67.0 * kDeg, 1e-9);  // dip below the horizon
-      EXPECT_NEAR(m_E.x(), 0.0, 1e-9);                                   // along north
-      EXPECT_GT(m_E.y(), 0.0);
+      if (standing) {
+        EXPECT_NEAR(m_E.norm(), 49.0, 1e-9);
+        EXPECT_NEAR(std::asin(-m_E.z() / m_E.norm()), 67.0 * kDeg, 1e-9);  // dip below the horizon
+        EXPECT_NEAR(m_E.x(), 0.0, 1e-9);                                   // along north
+        EXPECT_GT(m_E.y(), 0.0);
+      } else if (k % 10 == 0) {
+        const Eigen::Vector3d expected = interval_mean(
+            tick.t_s, dt, [&](double tau) { return Eigen::Vector3d(c_EtoS(body, s, tau) * field_E); });
+        worst_moving = std::max(worst_moving, (tick.samples[i].mag_S - expected).norm());
+      }
       const Eigen::Vector3d n_E = filters::rotate(q, noisy.samples[i].mag_S);
       worst_noisy =
           std::max(worst_noisy, std::acos(std::clamp(n_E.normalized().dot(m_E.normalized()), -1.0, 1.0)));
     }
   }
+  EXPECT_LT(worst_moving, 1e-3);  // µT: the field's mean over each interval
   EXPECT_LT(worst_noisy, 5.0 * kDeg);
 }
 
@@ -182,15 +211,19 @@ TEST(ImuSimulator, MagneticDisturbanceOnlyNearItsSegment) {
   auto params = exact();
   params.mag_disturbance_segment = "forearm_r";
   ImuSimulator sim(body, all_segments(), params);
+  const double dt = 1.0 / sim.params().rate_hz;
   const auto disturbed = *BodyMotion::segment_index("forearm_r");
   for (int k = 0; k <= 2600; ++k) {
     const auto tick = sim.next();
     if (k != 100 && k != 2600) continue;
     for (std::size_t i = 0; i < sim.sensors().size(); ++i) {
-      const Eigen::Vector3d m_E = filters::rotate(q_StoE(tick, sim.sensors()[i]), tick.samples[i].mag_S);
-      const double off = (m_E - sim.mag_field_E()).norm();
+      const auto& s = sim.sensors()[i];
+      const Eigen::Vector3d undisturbed_S = interval_mean(tick.t_s, dt, [&](double tau) {
+        return Eigen::Vector3d(c_EtoS(body, s, tau) * sim.mag_field_E());
+      });
+      const double off = (tick.samples[i].mag_S - undisturbed_S).norm();
       if (i == disturbed && k == 2600) {
-        EXPECT_NEAR(off, params.mag_disturbance_strength, 1e-9);  // at the pulse's peak, t = 26 s
+        EXPECT_NEAR(off, params.mag_disturbance_strength, 1e-3);  // at the pulse's peak, t = 26 s
       } else {
         EXPECT_LT(off, 1e-3) << "sensor " << i << " tick " << k;
       }

@@ -2,6 +2,7 @@
 #include "mocap/clients/imu_simulator.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -74,6 +75,11 @@ SimulatedTick ImuSimulator::next() {
   tick.index = tick_++;
   tick.t_s = static_cast<double>(tick.index) * dt;
   tick.truth = body_.motion(tick.t_s);
+  // The interval the readings average: [t − dt, t], its start the previous tick's truth.
+  if (interval_start_.empty()) interval_start_ = body_.motion(tick.t_s - dt);
+  const std::vector<SegmentMotion> middle = body_.motion(tick.t_s - 0.5 * dt);
+  const std::array<const std::vector<SegmentMotion>*, 3> at = {&interval_start_, &middle, &tick.truth};
+  const std::array<double, 3> at_s = {tick.t_s - dt, tick.t_s - 0.5 * dt, tick.t_s};
   const auto nominal_ns = params_.start_stamp_ns + std::llround(tick.t_s * 1e9);
   const Eigen::Vector3d up = filters::up_axis(filters::EarthFrame::kEnu);
   // First-order Gauss–Markov step that keeps the stationary σ of the wandering bias.
@@ -82,23 +88,35 @@ SimulatedTick ImuSimulator::next() {
   std::normal_distribution<double> unit(0.0, 1.0);
   for (std::size_t i = 0; i < sensors_.size(); ++i) {
     const SimulatedSensor& s = sensors_[i];
-    const SegmentMotion& m = tick.truth[s.segment];
-    const Quat q_StoE = filters::quat_mul(m.pose.q_SegToE, s.q_StoSeg);
-    const Eigen::Matrix3d c_EtoS = filters::rotation_matrix(q_StoE).transpose();
-    Eigen::Vector3d field_E = mag_field_E();
-    if (s.segment == disturbed_segment_) field_E += mag_disturbance_E(tick.t_s);
+    // Specific force and field in the sensor frame at the interval's start, middle and end; Simpson's rule
+    // takes their mean over it.
+    Eigen::Vector3d mean_acc_S = Eigen::Vector3d::Zero();
+    Eigen::Vector3d mean_field_S = Eigen::Vector3d::Zero();
+    std::array<Quat, 3> q_StoE;
+    for (std::size_t k = 0; k < 3; ++k) {
+      const SegmentMotion& m = (*at[k])[s.segment];
+      q_StoE[k] = filters::quat_mul(m.pose.q_SegToE, s.q_StoSeg);
+      const Eigen::Matrix3d c_EtoS = filters::rotation_matrix(q_StoE[k]).transpose();
+      Eigen::Vector3d field_E = mag_field_E();
+      if (s.segment == disturbed_segment_) field_E += mag_disturbance_E(at_s[k]);
+      const double weight = k == 1 ? 4.0 / 6.0 : 1.0 / 6.0;
+      mean_acc_S += weight * (c_EtoS * (m.point_acceleration_E(s.r_Seg) + params_.gravity * up));
+      mean_field_S += weight * (c_EtoS * field_E);
+    }
 
     filters::ImuSample sample;
-    sample.gyr_S = filters::rotation_matrix(s.q_StoSeg).transpose() * m.omega_Seg + bias_const_[i] +
-                   bias_wander_[i] + gaussian3(rng_, noise.gyro_noise);
-    sample.acc_S = c_EtoS * (m.point_acceleration_E(s.r_Seg) + params_.gravity * up) +
-                   gaussian3(rng_, noise.accel_noise);
-    sample.mag_S = c_EtoS * field_E + gaussian3(rng_, noise.mag_noise);
+    // The turn over the interval divided by its length: the rate a gyro that integrates reports.
+    sample.gyr_S =
+        filters::rotation_vector(filters::quat_mul(filters::quat_conj(q_StoE[0]), q_StoE[2])) / dt +
+        bias_const_[i] + bias_wander_[i] + gaussian3(rng_, noise.gyro_noise);
+    sample.acc_S = mean_acc_S + gaussian3(rng_, noise.accel_noise);
+    sample.mag_S = mean_field_S + gaussian3(rng_, noise.mag_noise);
     const double delay_s = std::min(std::abs(noise.stamp_jitter_s * unit(rng_)), dt / 3.0);
     sample.stamp_ns = nominal_ns + std::llround(delay_s * 1e9);
     tick.samples.push_back(sample);
     bias_wander_[i] = phi * bias_wander_[i] + gaussian3(rng_, wander_step);
   }
+  interval_start_ = tick.truth;
   return tick;
 }
 

@@ -3,12 +3,15 @@
 // tick the gyroscope, accelerometer and magnetometer readings that follow from the actor's forward
 // kinematics, with noise, biases and timestamp jitter. Deterministic for a given seed. Pure math.
 //
-// Models (sensor frame S, segment frame Seg, earth ENU E; q_StoE = q_SegToE ⊗ q_StoSeg):
-//   gyro  = C(q_StoSeg)ᵀ ω_Seg + b_const + b_wander(t) + white noise; b_wander is a first-order
-//           Gauss–Markov process, so it wanders slowly but stays bounded over long runs;
-//   accel = C(q_StoE)ᵀ (a_E(mount point) + g·up) + white noise: specific force, +g along up at rest;
-//   mag   = C(q_StoE)ᵀ (m_E + d_E(t)) + white noise, m_E of the given strength and dip along north, d_E a
-//           disturbance near one segment (optional);
+// Models (sensor frame S, segment frame Seg, earth ENU E; q_StoE = q_SegToE ⊗ q_StoSeg). Each reading is
+// the mean over the tick's interval [t − dt, t], as an IMU that integrates or low-passes internally reports
+// it (and as the filters and the foot tracker take their readings):
+//   gyro  = the sensor's turn over the interval / dt + b_const + b_wander(t) + white noise; b_wander is a
+//           first-order Gauss–Markov process, so it wanders slowly but stays bounded over long runs;
+//   accel = mean of C(q_StoE)ᵀ (a_E(mount point) + g·up) (Simpson's rule) + white noise: specific force,
+//           +g along up at rest;
+//   mag   = mean of C(q_StoE)ᵀ (m_E + d_E) + white noise, m_E of the given strength and dip along north, d_E
+//           a disturbance near one segment (optional);
 //   stamp = nominal tick time + a positive delay (jitter) below a third of the period, so stamps stay in
 //           order; the reading itself belongs to the nominal instant, as with samples stamped on arrival.
 #pragma once
@@ -94,6 +97,7 @@ class ImuSimulator {
   std::size_t disturbed_segment_;
   std::mt19937_64 rng_;
   std::uint64_t tick_ = 0;
+  std::vector<SegmentMotion> interval_start_;  ///< the truth at the start of the next tick's interval
 };
 
 }  // namespace mocap::clients
