@@ -285,6 +285,48 @@ TEST(FootTracker, ARepeatedStampMovesNothingAndAStillFootStands) {
   EXPECT_EQ(foot.state().v_E, before.v_E);
 }
 
+// A push-off along the floor: the specific force tilts while its length stays near g, so | |a| − g | alone
+// would call the first samples still and lose them; the linear acceleration does not. The swing's track
+// must hold all of the motion, and the velocity must be exactly what was integrated (no reset in between).
+TEST(FootTracker, ALiftOffAlongTheFloorCountsFromItsFirstSample) {
+  filters::FootTracker foot;
+  const Quat level(1.0, 0.0, 0.0, 0.0);
+  const double g = filters::kStandardGravity;
+  const Eigen::Vector3d standing(0.0, 0.0, g);
+  for (int i = 0; i < 10; ++i) foot.update(Eigen::Vector3d::Zero(), standing, level, 0.01);
+  ASSERT_TRUE(foot.state().stance);
+  // 4 m/s² forwards, the vertical part lowered so that |a| stays within 0.1 m/s² of g: no rotation.
+  const Eigen::Vector3d pushing(4.0, 0.0, std::sqrt(g * g - 16.0) + 0.1);
+  ASSERT_LT(std::abs(pushing.norm() - g), 0.8);  // still by the specific force's length
+  for (int i = 0; i < 5; ++i) foot.update(Eigen::Vector3d::Zero(), pushing, level, 0.01);
+  const double expected_v = 5 * 0.01 * 4.0;
+  // Then it turns: the hysteresis sees the lift-off only now.
+  foot.update(Eigen::Vector3d(0.0, 3.0, 0.0), pushing, level, 0.01);
+  ASSERT_FALSE(foot.state().stance);
+  EXPECT_GT(foot.state().v_E.x(), expected_v);  // the five samples before, and this one
+  EXPECT_GT(foot.state().p_E.x(), 0.5 * 4.0 * 0.05 * 0.05);
+}
+
+// A foot that lands stands where it landed while the detector confirms the stance (still_s), however large
+// the velocity error the swing left; and a still moment within a swing that goes on keeps its motion.
+TEST(FootTracker, ALandingFootIsHeldWhileItsStanceIsConfirmed) {
+  const Quat level(1.0, 0.0, 0.0, 0.0);
+  const Eigen::Vector3d standing(0.0, 0.0, filters::kStandardGravity);
+  const Eigen::Vector3d spinning(0.0, 3.0, 0.0);
+  filters::FootTracker foot;
+  // 0.3 s of swing at 2 m/s² forwards: it lands with 0.6 m/s of velocity error.
+  for (int i = 0; i < 30; ++i) foot.update(spinning, standing + Eigen::Vector3d(2.0, 0.0, 0.0), level, 0.01);
+  ASSERT_FALSE(foot.state().stance);
+  const Eigen::Vector3d landed = foot.state().p_E;
+  foot.update(Eigen::Vector3d::Zero(), standing, level, 0.01);
+  foot.update(Eigen::Vector3d::Zero(), standing, level, 0.01);
+  ASSERT_FALSE(foot.state().stance);  // not confirmed yet (still_s = 0.04 s)
+  EXPECT_EQ(foot.state().p_E, landed);
+  // A swing that goes on after the still moment: what the track moved in it is added back.
+  foot.update(spinning, standing, level, 0.01);
+  EXPECT_GT(foot.state().p_E.x(), landed.x() + 2 * 0.01 * 0.5);
+}
+
 TEST(FootTracker, ASaturatedLandingOrAnEndlessSwingFreezesInsteadOfFlyingAway) {
   const Quat level(1.0, 0.0, 0.0, 0.0);
   const Eigen::Vector3d gravity(0.0, 0.0, filters::kStandardGravity);
@@ -295,7 +337,8 @@ TEST(FootTracker, ASaturatedLandingOrAnEndlessSwingFreezesInsteadOfFlyingAway) {
     foot.update(spinning, Eigen::Vector3d(0.0, 0.0, 16.0 * 9.81), level, 0.01);  // clipped at 16 g
     for (int i = 0; i < 50; ++i) foot.update(spinning, gravity, level, 0.01);
     EXPECT_EQ(foot.state().v_E, Eigen::Vector3d::Zero());
-    EXPECT_LT(foot.state().p_E.norm(), 1e-9);
+    // Only the swing's first sample moved it: gravity, turned back by half its sample's turn.
+    EXPECT_LT(foot.state().p_E.norm(), 1e-5);
     EXPECT_EQ(foot.diagnostics().saturated_samples, 1u);
     // It recovers at the next stance: the swing after it integrates again.
     for (int i = 0; i < 10; ++i) foot.update(Eigen::Vector3d::Zero(), gravity, level, 0.01);

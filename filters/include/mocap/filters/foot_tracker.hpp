@@ -4,7 +4,11 @@
 // orientation filter's estimate, is integrated twice (strapdown). At each stance the velocity is known to
 // be zero (a zero-velocity update): the velocity error found there is taken to have grown linearly over the
 // swing, as x-io's Gait-Tracking example assumes, so the position is corrected by half of it times the
-// swing's length; this causal form ends every step where the offline linear de-drift would. Pure math.
+// swing's length; this causal form ends every step where the offline linear de-drift would. Both ends of
+// a swing are taken from the first sample that shows them, not from the one the hysteresis decides on: a
+// lift-off counts from the first sample that left the still test, a landing holds the foot from the first
+// still one. Each reading is taken as the mean over its interval, as the orientation filter takes it.
+// Pure math.
 #pragma once
 
 #include <Eigen/Core>
@@ -23,6 +27,10 @@ struct FootTrackerParams {
   double gyro_moving_rad_s = 1.2;
   double accel_still_m_s2 = 0.8;
   double accel_moving_m_s2 = 2.0;
+  /// No sample whose linear acceleration (the specific force turned into the earth frame, minus gravity)
+  /// exceeds this is still: a foot pushing off forwards or sideways turns its specific force away from the
+  /// vertical while its length stays near g. Far above what a tilt error of a few degrees makes of gravity.
+  double accel_linear_m_s2 = 2.0;
   double still_s = 0.04;
   /// A swing longer than this is no step (a sensor that went quiet, a foot held up, a reboot): the
   /// position stops integrating until the next stance instead of running away on the velocity error.
@@ -42,6 +50,15 @@ struct FootTrackerState {
   double rate_rad_s = 0.0;                        ///< |gyro| of the last sample: how still it stands
   Eigen::Vector3d p_E = Eigen::Vector3d::Zero();  ///< the sensor's position, earth frame, m
   Eigen::Vector3d v_E = Eigen::Vector3d::Zero();  ///< its velocity, m/s (zero in stance)
+  /// In stance, the track since the last sample that passed the enter test: a foot leaves the floor before
+  /// its readings cross the `moving` thresholds, and what it moved in between belongs to the swing.
+  Eigen::Vector3d lifting_p_E = Eigen::Vector3d::Zero();
+  Eigen::Vector3d lifting_v_E = Eigen::Vector3d::Zero();
+  double lifting_s = 0.0;
+  /// In swing, what the track moved since the readings turned still: held out of p_E until the stance is
+  /// confirmed (a landed foot stands where it landed, not where the velocity error takes it over
+  /// `still_s`) or the motion goes on (then it is added: it was a still moment of the swing).
+  Eigen::Vector3d landing_dp_E = Eigen::Vector3d::Zero();
 };
 
 /// What the tracker refused to integrate, for the logs and tests.
@@ -66,9 +83,20 @@ class FootTracker {
   [[nodiscard]] const FootTrackerParams& params() const { return params_; }
 
  private:
-  [[nodiscard]] bool still(const Eigen::Vector3d& gyr_S, const Eigen::Vector3d& acc_S, double gyro_limit,
-                           double accel_limit) const;
+  /// What the zero-velocity test looks at in one sample.
+  struct Motion {
+    double rate_rad_s;           ///< |gyro|
+    double specific_force_m_s2;  ///< | |a| − g |
+    double linear_m_s2;          ///< |a turned into the earth frame − g·up|
+  };
+  [[nodiscard]] bool still(const Motion& motion, double gyro_limit, double accel_limit) const;
   void begin_stance();
+  /// In stance: holds the foot, and tracks a lift-off the hysteresis has not seen yet.
+  void stand(const Eigen::Vector3d& gyr_S, const Eigen::Vector3d& acc_S, const Quat& q_StoE,
+             const Motion& motion, double dt);
+  /// One strapdown step of p and v; false when the sample is saturated.
+  [[nodiscard]] bool integrate(const Eigen::Vector3d& gyr_S, const Eigen::Vector3d& acc_S, const Quat& q_StoE,
+                               double dt, Eigen::Vector3d& p_E, Eigen::Vector3d& v_E) const;
 
   FootTrackerParams params_;
   FootTrackerState state_;
