@@ -32,9 +32,9 @@ void RootMotion::update_body(const std::array<std::optional<Eigen::Vector3d>, 2>
   Eigen::Vector3d pinned_sum = Eigen::Vector3d::Zero();
   Eigen::Vector3d inertial_sum = Eigen::Vector3d::Zero();
   double pinned_weight = 0.0;
+  double inertial_weight = 0.0;
   unsigned pinned_mask = 0;
   unsigned inertial_mask = 0;
-  int inertial_count = 0;
   for (std::size_t f = 0; f < 2; ++f) {
     if (stands[f] && !state_.pinned[f]) {
       // It landed: pin it where the body puts it now (on the last level if it is close), and restart its
@@ -53,15 +53,17 @@ void RootMotion::update_body(const std::array<std::optional<Eigen::Vector3d>, 2>
       pinned_weight += pin_weight(f);
       pinned_mask |= 1u << f;
     } else if (r_E[f] && feet_[f].state().swing_valid) {
-      inertial_sum += feet_[f].state().p_E - *r_E[f];
+      // Weighted by stillness, as the pins are: a foot about to land (its tracker holds it while its
+      // stance is confirmed) carries the root, not the other one still swinging with its track's error.
+      inertial_sum += pin_weight(f) * (feet_[f].state().p_E - *r_E[f]);
+      inertial_weight += pin_weight(f);
       inertial_mask |= 4u << f;
-      ++inertial_count;
     }
   }
   if (pinned_mask != 0) {
     output(pinned_sum / pinned_weight, now, pinned_mask, RootSource::kPinned, dt);
-  } else if (inertial_count > 0) {
-    output(inertial_sum / inertial_count, now, inertial_mask, RootSource::kInertial, dt);
+  } else if (inertial_mask != 0) {
+    output(inertial_sum / inertial_weight, now, inertial_mask, RootSource::kInertial, dt);
   } else {
     output(state_.p_E - state_.offset_E, state_.p_E, 0, RootSource::kFrozen, dt);
   }
