@@ -19,7 +19,7 @@ namespace {
 using P = RobustTwoStageEkfParams;
 
 constexpr auto kFields = [] {
-  constexpr std::array<ParamField<P>, 23> extra{{
+  constexpr std::array<ParamField<P>, 24> extra{{
       {"decoupling", "literal (eqs. 21/26) or geometric (earth-frame rotations)", &P::decoupling},
       {"exact_transition", "closed-form exp(dt/2 Omega) instead of first order", &P::exact_transition},
       {"gyro_scale_noise", "relative gyro error: Q grows with the rate (1)", &P::gyro_scale_noise},
@@ -31,6 +31,8 @@ constexpr auto kFields = [] {
       {"init_time", "start-up phase: raw accelerometer, bias held (s); 0 = none", &P::init_time},
       {"accel_filter_tau", "accelerometer low-pass in the inertial frame (s); 0 = raw", &P::accel_filter_tau},
       {"accel_gate", "skip stage 1 while |norm(a)-g| exceeds it (m/s^2); 0 = no gate", &P::accel_gate},
+      {"accel_gate_rate", "skip stage 1 while the rate exceeds it too (rad/s); 0 = no rate gate",
+       &P::accel_gate_rate},
       {"accel_recovery_time", "a gate closed this long opens anyway (s)", &P::accel_recovery_time},
       {"rest_detection", "learn the gyro bias at rest", &P::rest_detection},
       {"rest_filter_tau", "time constant of the means rest compares with (s)", &P::rest_filter_tau},
@@ -109,6 +111,7 @@ RobustTwoStageEkfParams RobustTwoStageEkfParams::paper() {
   p.accel_filter_tau = 0.0;
   p.rotation_compensation = false;
   p.accel_gate = 0.0;
+  p.accel_gate_rate = 0.0;
   p.rest_detection = false;
   p.mag_rejection = false;
   p.scalar_heading = false;
@@ -171,7 +174,7 @@ void RobustTwoStageEkf::update(const ImuSample& sample) {
         diag_.at_rest || stamp_difference_s(sample.stamp_ns, state_.init_stamp_ns) >= params_.init_time;
   }
   const bool compensate = params_.rotation_compensation;
-  if (accel) correct_accel(compensate ? turned(sample.acc_S, half_turn_S) : sample.acc_S, step.dt);
+  if (accel) correct_accel(compensate ? turned(sample.acc_S, half_turn_S) : sample.acc_S, w, step.dt);
   if (params_.use_mag && sample.has_mag()) {
     const double norm = sample.mag_S.norm();
     // Turned before it is scaled to unit length, so that the turn does not wait for the norm's division.
@@ -249,14 +252,17 @@ Eigen::Vector3d RobustTwoStageEkf::filtered_accel(const Eigen::Vector3d& acc_S, 
   return rotate_inverse(q_StoI, lp.step(rotate(q_StoI, acc_S), state_.acc_I_lp));
 }
 
-void RobustTwoStageEkf::correct_accel(const Eigen::Vector3d& acc_S, double dt) {
+void RobustTwoStageEkf::correct_accel(const Eigen::Vector3d& acc_S, const Eigen::Vector3d& w, double dt) {
   // Starting up, the raw accelerometer: its tilt is current, while the low-pass would hold the first
   // sample's for seconds.
   const bool starting = initialising();
   const Eigen::Vector3d a = starting ? acc_S : filtered_accel(acc_S, dt);
   const double norm = a.norm();
   if (!(norm > 0.0)) return;
-  if (params_.accel_gate > 0.0 && std::abs(norm - params_.gravity) > params_.accel_gate) {
+  const bool accelerating = params_.accel_gate > 0.0 && std::abs(norm - params_.gravity) > params_.accel_gate;
+  const bool turning =
+      params_.accel_gate_rate > 0.0 && dot3(w, w) > params_.accel_gate_rate * params_.accel_gate_rate;
+  if (accelerating || turning) {
     state_.accel_gated_duration += dt;
     if (state_.accel_gated_duration < params_.accel_recovery_time) {
       diag_.accel_gated = true;

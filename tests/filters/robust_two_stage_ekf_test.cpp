@@ -355,6 +355,31 @@ TEST(RobustTwoStageEkfAccelGate, SkipsStageOneUnderStrongAccelerationUntilTheRec
   EXPECT_LT(tilt_at(gated, reopen - 0.05), 0.1 * tilt_at(open, reopen - 0.05));  // measured 0.17 vs 9.5
 }
 
+// The rate gate: a foot's filter lets only a standing foot correct its tilt. A sensor turning about the
+// vertical at 1 rad/s reads exactly 1 g, so the acceleration gate alone passes every sample; with
+// accel_gate_rate = 0.5 rad/s stage 1 waits until the turn slows below it.
+TEST(RobustTwoStageEkfAccelGate, TheRateGateSkipsStageOneWhileTheSensorTurns) {
+  RobustTwoStageEkfParams params;
+  params.accel_filter_tau = 0.0;
+  params.accel_gate = 0.5;
+  params.accel_gate_rate = 0.5;
+  params.init_time = 0.0;
+  params.accel_recovery_time = 10.0;
+  RobustTwoStageEkf ekf(params);
+  ImuSample sample;
+  sample.acc_S = Eigen::Vector3d(0.0, 0.0, kStandardGravity);
+  for (int i = 0; i < 300; ++i) {
+    const double t = i / kRateHz;
+    sample.stamp_ns = 1'000'000'000 + static_cast<std::int64_t>(std::llround(t * 1e9));
+    sample.gyr_S = Eigen::Vector3d(0.0, 0.0, t >= 1.0 && t < 2.0 ? 1.0 : 0.2);
+    ekf.update(sample);
+    if (i == 0) continue;  // initialises
+    const bool turning = t >= 1.0 && t < 2.0;
+    ASSERT_EQ(ekf.diagnostics().accel_gated, turning) << "t = " << t;
+    ASSERT_EQ(ekf.diagnostics().accel_used, !turning) << "t = " << t;
+  }
+}
+
 /// A state from the middle of a noisy run, so that P has bias cross-covariances.
 RobustTwoStageEkfState state_in_use(const RobustTwoStageEkfParams& params) {
   RobustTwoStageEkf ekf(params);

@@ -46,7 +46,7 @@ struct RobustTwoStageEkfParams : EkfNoiseParams {
   /// interval's middle, which is where readings that are means (or increments) over the interval stand, as
   /// an IMU that averages or integrates internally delivers them. Used at the stamp's orientation instead,
   /// they are half a turn late, which during fast turns rectifies linear acceleration into tilt. For
-  /// readings taken at the stamp's instant (the project's simulators) it is half a turn off: false there.
+  /// readings taken at the stamp's instant (the filters' test simulator) it is half a turn off: false there.
   bool rotation_compensation = true;
   double gyro_bias_noise = 6e-5;  ///< σ_b, bias random walk (rad/s/√s); 0 with initial_bias_sigma 0: off
   double initial_bias_sigma = 0.01;  ///< σ of the bias after initialisation (rad/s)
@@ -58,7 +58,11 @@ struct RobustTwoStageEkfParams : EkfNoiseParams {
   /// Stage 1 measures the accelerometer low-passed with this time constant (s) in a gyro-propagated,
   /// almost inertial frame, where gravity stands still and linear acceleration averages out; 0 = raw.
   double accel_filter_tau = 2.0;
-  double accel_gate = 0.0;           ///< m/s²: skip stage 1 while |‖a‖ − g| exceeds it; 0 = no gate
+  double accel_gate = 0.0;  ///< m/s²: skip stage 1 while |‖a‖ − g| exceeds it; 0 = no gate
+  /// rad/s: skip stage 1 while the rate exceeds it too; 0 = no such gate. Beside accel_gate on a raw
+  /// accelerometer it lets only a standing sensor correct the tilt: a swinging foot's specific force passes
+  /// through 1 g on its way, its rate does not drop to nothing.
+  double accel_gate_rate = 0.0;
   double accel_recovery_time = 2.0;  ///< s: a gate closed this long opens anyway, so tilt is never starved
   bool rest_detection = true;    ///< learn the bias from the gyro while the sensor is at rest (VQF's test)
   double rest_filter_tau = 0.5;  ///< s: time constant of the gyro and accelerometer means rest compares with
@@ -141,7 +145,8 @@ class RobustTwoStageEkf {
   void predict(const Eigen::Vector3d& w, double dt);
   Eigen::Vector3d filtered_accel(const Eigen::Vector3d& acc_S, double dt);
   void correct_rest();
-  void correct_accel(const Eigen::Vector3d& acc_S, double dt);
+  /// Stage 1 from the accelerometer; w: the rate without the bias, for accel_gate_rate.
+  void correct_accel(const Eigen::Vector3d& acc_S, const Eigen::Vector3d& w, double dt);
   bool accept_mag(const Eigen::Vector3d& b_E, double norm, double dt);
   /// Stage 2 from the unit field m_S, seen in the earth frame as b_E.
   void correct_mag(const Eigen::Vector3d& m_S, const Eigen::Vector3d& b_E);
