@@ -104,6 +104,28 @@ std::string speed_text(double cm_s) {
   return text;
 }
 
+/// The default filter with `settings` (NAME=VALUE each) applied; nullopt after printing what is wrong.
+std::optional<mf::FilterParams> foot_params_from(const char* option,
+                                                 const std::vector<std::string>& settings) {
+  mf::FilterParams params = *mf::default_params(mf::kFilterNames[0]);
+  for (const std::string& setting : settings) {
+    const auto equals = setting.find('=');
+    const auto error = equals == std::string::npos
+                           ? std::optional<std::string>("expected NAME=VALUE")
+                           : mf::set_param(params, setting.substr(0, equals), setting.substr(equals + 1));
+    if (error) {
+      std::fprintf(stderr, "mocap-bench-root: %s %s: %s\n", option, setting.c_str(), error->c_str());
+      return std::nullopt;
+    }
+  }
+  if (const auto errors = mf::validate(params); !errors.empty()) {
+    for (const auto& e : errors)
+      std::fprintf(stderr, "mocap-bench-root: %s %s: %s\n", option, e.field.c_str(), e.message.c_str());
+    return std::nullopt;
+  }
+  return params;
+}
+
 RunResult run(mc::Move move, bool body_mode, std::uint64_t seed, double warmup_s,
               const mf::FilterParams& foot_params, bool true_orientations) {
   std::mt19937_64 rng(seed);
@@ -286,7 +308,9 @@ int main(int argc, char** argv) {
   const std::vector<std::string> all_moves = moves;
   std::vector<std::string> modes = {"body", "feet"};
   double warmup_s = 10.0;
-  std::vector<std::string> foot_filter = {"accel_filter_tau=1.5"};
+  std::vector<std::string> body_foot_filter = {"accel_filter_tau=1.5"};
+  std::vector<std::string> feet_only_filter = {"accel_filter_tau=0", "accel_gate=0.5", "accel_gate_rate=0.5",
+                                               "rest_time=0.1", "rest_filter_tau=0.05"};
   std::string orientations = "filters";
   app.add_option("--seeds", seeds, "simulator seeds (mountings, noise, the walk's heading)")
       ->capture_default_str();
@@ -304,27 +328,17 @@ int main(int argc, char** argv) {
                  "orientations: the root estimator's errors alone)")
       ->check(CLI::IsMember({"filters", "truth"}))
       ->capture_default_str();
-  app.add_option("--foot-set", foot_filter,
-                 "the foot filters' parameters as NAME=VALUE (config/full_body.yaml's feet have "
-                 "accel_filter_tau=1.5), repeatable, as mocap-eval --set; mocap-eval --help lists them")
+  app.add_option("--foot-set", body_foot_filter,
+                 "body mode: the foot filters' parameters as NAME=VALUE (config/full_body.yaml's feet), "
+                 "repeatable, as mocap-eval --set; mocap-eval --help lists them")
+      ->capture_default_str();
+  app.add_option("--feet-only-set", feet_only_filter,
+                 "feet mode: the foot filters' parameters (config/feet_only.yaml's), as --foot-set")
       ->capture_default_str();
   if (const auto rc = program::parse_command_line(app, argc, argv)) return *rc;
-  mf::FilterParams foot_params = *mf::default_params(mf::kFilterNames[0]);
-  for (const std::string& setting : foot_filter) {
-    const auto equals = setting.find('=');
-    const auto error = equals == std::string::npos ? std::optional<std::string>("expected NAME=VALUE")
-                                                   : mf::set_param(foot_params, setting.substr(0, equals),
-                                                                   setting.substr(equals + 1));
-    if (error) {
-      std::fprintf(stderr, "mocap-bench-root: --foot-set %s: %s\n", setting.c_str(), error->c_str());
-      return program::kExitUsage;
-    }
-  }
-  if (const auto errors = mf::validate(foot_params); !errors.empty()) {
-    for (const auto& e : errors)
-      std::fprintf(stderr, "mocap-bench-root: --foot-set %s: %s\n", e.field.c_str(), e.message.c_str());
-    return program::kExitUsage;
-  }
+  const auto body_foot_params = foot_params_from("--foot-set", body_foot_filter);
+  const auto feet_only_params = foot_params_from("--feet-only-set", feet_only_filter);
+  if (!body_foot_params || !feet_only_params) return program::kExitUsage;
 
   std::printf(
       "| move | mode | seed | distance (m) | distance error | end error | end error / distance | "
@@ -334,7 +348,9 @@ int main(int argc, char** argv) {
     if (!mc::parse_move(move_name, move)) return program::kExitUsage;
     for (const auto& mode : modes) {
       for (const std::uint64_t seed : seeds) {
-        const RunResult r = run(move, mode == "body", seed, warmup_s, foot_params, orientations == "truth");
+        const bool body_mode = mode == "body";
+        const RunResult r = run(move, body_mode, seed, warmup_s,
+                                body_mode ? *body_foot_params : *feet_only_params, orientations == "truth");
         std::printf("| %s | %s | %llu | %.2f | %s | %.3f m | %s | %s | %s | %s |\n", r.path.c_str(),
                     r.mode.c_str(), static_cast<unsigned long long>(r.seed), r.distance_m,
                     percent_text(r.distance_error_pct, r.distance_m, true).c_str(), r.end_error_m,

@@ -89,7 +89,8 @@ TEST(ConfigErrorsCollected, MissingFileIsAnErrorNotAnExit) {
 }
 
 TEST(ExampleConfigs, AllLoad) {
-  for (const char* name : {"full_body.yaml", "upper_body.yaml", "single_sensor.yaml", "broad_replay.yaml"}) {
+  for (const char* name :
+       {"full_body.yaml", "upper_body.yaml", "single_sensor.yaml", "broad_replay.yaml", "feet_only.yaml"}) {
     SCOPED_TRACE(name);
     ServerConfig c;
     ASSERT_NO_THROW(c = load_config(kExamples / name));

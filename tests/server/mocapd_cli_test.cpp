@@ -17,7 +17,8 @@ RunResult run_mocapd(std::vector<std::string> args, const std::string& tag) {
 }
 
 TEST(MocapdCli, CheckConfigAcceptsTheExamples) {
-  for (const char* name : {"full_body.yaml", "upper_body.yaml", "single_sensor.yaml", "broad_replay.yaml"}) {
+  for (const char* name :
+       {"full_body.yaml", "upper_body.yaml", "single_sensor.yaml", "broad_replay.yaml", "feet_only.yaml"}) {
     const auto r =
         run_mocapd({"--config", std::string(MOCAP_CONFIG_DIR) + "/" + name, "--check-config"}, "ok");
     EXPECT_EQ(r.exit_code, 0) << name << "\n" << r.output;

@@ -13,12 +13,14 @@
 namespace mocap::server {
 namespace {
 
+/// config/feet_only.yaml's feet, on sensors l and r.
 constexpr const char* kFeetOnly = R"(skeleton:
   foot_left: foot_l
   foot_right: foot_r
   segments:
-    - { name: foot_l, sensor: l, length: 0.20, direction: forward, offset: [0, 0.09, 0.08], filter: { accel_filter_tau: 1.5 } }
-    - { name: foot_r, sensor: r, length: 0.20, direction: forward, offset: [0, -0.09, 0.08], filter: { accel_filter_tau: 1.5 } }
+    - { name: foot_l, sensor: l, length: 0.20, direction: forward, offset: [0, 0.09, 0.08],
+        filter: &foot { accel_filter_tau: 0, accel_gate: 0.5, accel_gate_rate: 0.5, rest_time: 0.1, rest_filter_tau: 0.05 } }
+    - { name: foot_r, sensor: r, length: 0.20, direction: forward, offset: [0, -0.09, 0.08], filter: *foot }
 )";
 
 /// Runs the walk through a bank of `config_text`; returns each segment's displacement (origin, F = earth)
