@@ -145,15 +145,19 @@ await main(async () => {
   const floor = (v) => v.slice(0, 2);
   const apart = (p, q) => Math.hypot(p[0] - q[0], p[1] - q[1]);
   const minus = (p, q) => p.map((v, i) => v - q[i]);
-  /** A look once the root is more than `metres` along the floor from where it was in `from`. */
+  /**
+   * A look once the root is more than `metres` along the floor from where it was in `from`, at a moment it
+   * hangs from a standing foot: a walk has moments with neither foot's stance confirmed yet (the root then
+   * rides the feet's tracks), so one look alone could fall on one.
+   */
   const walkedOn = (from, metres) => until(async () => {
     const l = await look();
-    return apart(l.root.position, from.root.position) > metres ? l : null;
-  }, 10000, `the actor to walk ${metres} m further`);
+    return apart(l.root.position, from.root.position) > metres && l.root.source === 'pinned' ? l : null;
+  }, 10000, `the actor to walk ${metres} m further, its root pinned on a foot`);
   const w0 = await look();
   const w1 = await walkedOn(w0, 1.5);
   const walked = apart(w1.root.position, w0.root.position);
-  check(w1.root.source === 'pinned' && /^root pinned · L [●○] R [●○]$/.test(w1.header),
+  check(/^root pinned · L [●○] R [●○]$/.test(w1.header) && /●/.test(w1.header),
     `the walking actor's root is pinned on its feet, and the header says so: "${w1.header}"`);
   const steps = w1.path.slice(1).map((p, i) => apart(p, w1.path[i]));
   const kept = w0.path.slice(0, -1).every((p, i) => p[0] === w1.path[i][0] && p[1] === w1.path[i][1]);
