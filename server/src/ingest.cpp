@@ -85,8 +85,9 @@ Verdict IngestCheck::check(std::uint32_t seq, filters::ImuSample& sample, std::i
     }
   }
   run_length_ = 0;
+  // A field whose length overflows a double (finite components near 1e308) is as unusable as a NaN one.
   const bool some_mag = sample.mag_S.array().isFinite().any();
-  if (some_mag && !sample.mag_S.allFinite()) {
+  if (some_mag && !(sample.mag_S.allFinite() && std::isfinite(sample.mag_S.squaredNorm()))) {
     ++counters_.mag_dropped;
     sample.mag_S.setConstant(std::nan(""));
   }

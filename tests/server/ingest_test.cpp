@@ -225,6 +225,23 @@ std::vector<Verdict> feed(IngestCheck& check, std::uint32_t& seq, std::int64_t f
   return out;
 }
 
+// Found by imu_sample_fuzz (corpus/imu_sample/regression_mag_overflow.bin): finite components whose length
+// overflows a double made the filter's first orientation NaN. Such a field is absent, as a NaN one is.
+TEST(Ingest, AMagnetometerWhoseLengthOverflowsIsAbsent) {
+  IngestCheck check{IngestConfig{}};
+  auto huge = sample_at(1);
+  huge.mag_S = Eigen::Vector3d(1.7e308, 0.0, -1.7e308);
+  ASSERT_TRUE(huge.mag_S.allFinite());
+  EXPECT_EQ(check.check(0, huge, huge.stamp_ns), Verdict::kAccepted);
+  EXPECT_FALSE(huge.has_mag());
+  EXPECT_EQ(check.counters().mag_dropped, 1u);
+  auto large = sample_at(2);
+  large.mag_S = Eigen::Vector3d(1e150, 0.0, -1e150);  // its length still fits: a field in some unit
+  EXPECT_EQ(check.check(1, large, large.stamp_ns), Verdict::kAccepted);
+  EXPECT_TRUE(large.has_mag());
+  EXPECT_EQ(check.counters().mag_dropped, 1u);
+}
+
 // A sensor that reboots starts its clock again from 0: after kResyncRun samples of the new clock it is
 // followed again (its filter restarted), however long it had run before.
 TEST(Ingest, ARebootedClockIsFollowedAfterAShortRun) {

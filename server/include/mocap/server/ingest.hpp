@@ -45,7 +45,7 @@ struct IngestCounters {
   std::uint64_t sequence_gaps = 0;  ///< samples missing by sequence number (lost on the way)
   std::uint64_t gap_resets = 0;     ///< filter restarts after a stamp gap
   std::uint64_t clock_resets = 0;   ///< re-synchronisations after a clock jump
-  std::uint64_t mag_dropped = 0;    ///< magnetometer partly non-finite: used as absent
+  std::uint64_t mag_dropped = 0;    ///< magnetometer partly non-finite, or its length: used as absent
   std::uint64_t restamped = 0;      ///< new samples with their predecessor's stamp, given one a period on
   [[nodiscard]] std::uint64_t rejected() const {
     return rejected_non_finite + rejected_out_of_range + rejected_stamp_order;
