@@ -179,6 +179,24 @@ void expect_same_diagnostics(const FilterDiagnostics& view, const Filter& f) {
   EXPECT_FALSE(view.bias_estimated);
 }
 
+// Found by imu_sample_fuzz: finite magnetometer components whose squared length overflows a double. Every
+// filter takes such a field as absent and keeps a finite unit orientation.
+TEST(MakeFilter, AFieldWhoseLengthOverflowsIsAbsentForEveryFilter) {
+  ImuSample sample;
+  sample.acc_S = Eigen::Vector3d(0.0, 0.0, 9.81);
+  sample.mag_S = Eigen::Vector3d(1.7e308, 0.0, -1.7e308);
+  EXPECT_FALSE(sample.has_mag());
+  for (std::string_view name : kFilterNames) {
+    const auto filter = make_filter(params_for(name));
+    for (int i = 0; i < 3; ++i) {
+      sample.stamp_ns = 1'000'000'000 + i * 10'000'000;
+      filter->update(sample);
+      const Quat q = filter->orientation();
+      ASSERT_TRUE(q.allFinite() && std::abs(q.norm() - 1.0) < 1e-9) << name << " sample " << i;
+    }
+  }
+}
+
 TEST(MakeFilter, OutputEqualsTheConcreteClass) {
   const test::SimulatedTrace trace = test::noisy_wobble_trace(5.0);
   for (std::string_view name : kFilterNames) {

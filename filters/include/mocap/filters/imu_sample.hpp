@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -15,7 +16,12 @@ struct ImuSample {
   /// Magnetic field, any unit (only its direction is used); NaN in any component means "absent".
   Eigen::Vector3d mag_S = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
 
-  [[nodiscard]] bool has_mag() const { return mag_S.allFinite() && mag_S.squaredNorm() > 0.0; }
+  /// A field with a length: not absent, not zero, and not so large (components near 1e308) that its
+  /// squared length overflows, which a filter's normalisation would turn into NaN.
+  [[nodiscard]] bool has_mag() const {
+    const double squared = mag_S.squaredNorm();
+    return std::isfinite(squared) && squared > 0.0;
+  }
 };
 
 }  // namespace mocap::filters
