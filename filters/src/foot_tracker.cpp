@@ -40,16 +40,15 @@ bool FootTracker::integrate(const Eigen::Vector3d& gyr_S, const Eigen::Vector3d&
 
 void FootTracker::stand(const Eigen::Vector3d& gyr_S, const Eigen::Vector3d& acc_S, const Quat& q_StoE,
                         const Motion& motion, double dt) {
+  auto& lifting = state_.lifting;
   if (still(motion, params_.gyro_still_rad_s, params_.accel_still_m_s2)) {
-    state_.lifting_p_E.setZero();
-    state_.lifting_v_E.setZero();
-    state_.lifting_s = 0.0;
+    lifting = {};
     return;
   }
   bool saturated = false;
   if (dt > 0.0) {
-    saturated = !integrate(gyr_S, acc_S, q_StoE, dt, state_.lifting_p_E, state_.lifting_v_E);
-    state_.lifting_s += dt;
+    saturated = !integrate(gyr_S, acc_S, q_StoE, dt, lifting.p_E, lifting.v_E);
+    lifting.s += dt;
   }
   if (still(motion, params_.gyro_moving_rad_s, params_.accel_moving_m_s2)) return;
   // Lift-off, seen now; the swing began at the first sample that left the enter test.
@@ -59,13 +58,11 @@ void FootTracker::stand(const Eigen::Vector3d& gyr_S, const Eigen::Vector3d& acc
     ++diagnostics_.saturated_samples;
     state_.swing_valid = false;
   } else {
-    state_.p_E += state_.lifting_p_E;
-    state_.v_E = state_.lifting_v_E;
-    state_.swing_s = state_.lifting_s;
+    state_.p_E += lifting.p_E;
+    state_.v_E = lifting.v_E;
+    state_.swing_s = lifting.s;
   }
-  state_.lifting_p_E.setZero();
-  state_.lifting_v_E.setZero();
-  state_.lifting_s = 0.0;
+  lifting = {};
 }
 
 void FootTracker::update(const Eigen::Vector3d& gyr_S, const Eigen::Vector3d& acc_S, const Quat& q_StoE,

@@ -13,9 +13,8 @@ struct FilterDiagnostics {
   /// Not initialised yet (every filter), or still in its start-up phase (robust_two_stage_ekf's
   /// init_time): orientations are not to be trusted for a calibration yet.
   bool initialising = true;
-  bool at_rest = false;  ///< the sensor is still and the gyro measures its bias (robust_two_stage_ekf)
-  bool accel_gated =
-      false;  ///< the accelerometer was skipped: too far from 1 g or turning (robust_two_stage_ekf)
+  bool at_rest = false;      ///< the sensor is still and the gyro measures its bias (robust_two_stage_ekf)
+  bool accel_gated = false;  ///< accelerometer skipped: too far from 1 g, or turning (robust_two_stage_ekf)
   bool mag_rejected =
       false;  ///< the magnetometer was skipped: field off its reference (robust_two_stage_ekf)
   /// The heading comes from the magnetometer; false in 6D or before the first field sample

@@ -52,9 +52,11 @@ struct FootTrackerState {
   Eigen::Vector3d v_E = Eigen::Vector3d::Zero();  ///< its velocity, m/s (zero in stance)
   /// In stance, the track since the last sample that passed the enter test: a foot leaves the floor before
   /// its readings cross the `moving` thresholds, and what it moved in between belongs to the swing.
-  Eigen::Vector3d lifting_p_E = Eigen::Vector3d::Zero();
-  Eigen::Vector3d lifting_v_E = Eigen::Vector3d::Zero();
-  double lifting_s = 0.0;
+  struct Lifting {
+    Eigen::Vector3d p_E = Eigen::Vector3d::Zero();  ///< displacement since then, m
+    Eigen::Vector3d v_E = Eigen::Vector3d::Zero();  ///< velocity, m/s
+    double s = 0.0;                                 ///< its length
+  } lifting;
   /// In swing, what the track moved since the readings turned still: held out of p_E until the stance is
   /// confirmed (a landed foot stands where it landed, not where the velocity error takes it over
   /// `still_s`) or the motion goes on (then it is added: it was a still moment of the swing).
