@@ -19,6 +19,7 @@ CI=true, where a missing blender fails). The scratch folder stays when the test 
 
 import argparse
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -97,8 +98,10 @@ def shm_files(domain):
     return out
 
 
-def unused(names):
-    """Of `names`, those no live process has mapped or open: left behind."""
+def left_behind(names):
+    """Of `names`, those no live process has mapped or open but lone port mutexes: left behind. A port's
+    mutex whose segment is gone is Fast DDS's own, not a process that did not close (see is_lone_port_mutex
+    in tests/server/support/child_process.hpp)."""
     left = set(names)
     for pid in filter(str.isdigit, os.listdir("/proc")):
         try:
@@ -113,7 +116,9 @@ def unused(names):
                     left.discard(target[9:])
         except OSError:
             pass  # the process ended meanwhile, or is not ours to read
-    return sorted(left)
+    lone = (n for n in left if re.fullmatch(r"sem\.fastrtps_port\d+_mutex", n)
+            and not os.path.exists("/dev/shm/" + n[4:-6]))
+    return sorted(left - set(lone))
 
 
 def write_config(full_body, path):
@@ -304,7 +309,7 @@ def main():
     shm_before = shm_files(domain)
     try:
         y_take, z_take = record(args, work, domain)
-        left = unused(shm_files(domain) - shm_before)
+        left = left_behind(shm_files(domain) - shm_before)
         if left:
             raise Failure("Fast DDS files of domain %d left in /dev/shm: %s" % (domain, left))
         for name, take, axes in (("the take", y_take, ()),

@@ -52,7 +52,7 @@ struct Rig {
     // A process killed by SIGKILL keeps its references to the domain's port files, so the last live
     // participant does not remove them (toolchain.md §8): remove them once every participant is gone.
     if (killed) {
-      remove_shm_files(shm_leftovers(shm_before, domain));
+      remove_shm_files(unheld_shm_files(shm_before, domain));
     } else {
       expect_no_shm_leftovers(shm_before, domain);
     }

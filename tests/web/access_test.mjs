@@ -10,7 +10,7 @@
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { check, env, launchChromium, main, Proc, shmFilesOf, unused, until } from './support.mjs';
+import { check, env, launchChromium, leftBehind, main, Proc, shmFilesOf, until } from './support.mjs';
 import { get, RawWebSocket } from './raw_client.mjs';
 
 const web = env('MOCAP_WEB');
@@ -142,7 +142,7 @@ await main(async () => {
 
   check((await daemon.stop()) === 0, 'mocapd exits 0 on SIGTERM');
   for (const proc of [a, b]) check(!/terminate|exception/i.test(proc.output), `${proc.name}'s log has no exception`);
-  const left = unused(shmFilesOf(domain).filter((f) => !shmBefore.has(f)));
+  const left = leftBehind(shmFilesOf(domain).filter((f) => !shmBefore.has(f)));
   check(left.length === 0, `no Fast DDS files of domain ${domain} left in /dev/shm (${left.join(' ')})`);
   fs.rmSync(tmp, { recursive: true, force: true });
 });

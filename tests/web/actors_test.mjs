@@ -13,7 +13,7 @@
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { check, env, launchChromium, main, Proc, shmFilesOf, TestFailure, unused, until } from './support.mjs';
+import { check, env, launchChromium, leftBehind, main, Proc, shmFilesOf, TestFailure, until } from './support.mjs';
 
 const mocapd = env('MOCAPD');
 const sim = env('MOCAP_SIM');
@@ -200,7 +200,7 @@ await main(async () => {
   const codes = { sims: await Promise.all(sims.map((p) => p.stop())), web: await viewer.stop(), mocapd: await daemon.stop() };
   check(codes.sims.every((c) => c === 0) && codes.web === 0 && codes.mocapd === 0,
     `every process exits 0 on SIGTERM (${JSON.stringify(codes)})`);
-  const left = unused(shmFilesOf(domain).filter((f) => !shmBefore.has(f)));
+  const left = leftBehind(shmFilesOf(domain).filter((f) => !shmBefore.has(f)));
   check(left.length === 0, `no Fast DDS files of domain ${domain} left in /dev/shm (${left.join(' ')})`);
   fs.rmSync(tmp, { recursive: true, force: true });
 });

@@ -7,7 +7,7 @@
 // there.
 import fs from 'node:fs';
 import path from 'node:path';
-import { check, env, main, Proc, shmFilesOf, unused } from './support.mjs';
+import { check, env, leftBehind, main, Proc, shmFilesOf } from './support.mjs';
 import { RawWebSocket } from './raw_client.mjs';
 
 const web = env('MOCAP_WEB');
@@ -81,6 +81,6 @@ await main(async () => {
   for (const proc of [first, second]) {
     check(!/terminate|exception|type_error/i.test(proc.output), `${proc.name}'s log has no exception`);
   }
-  const left = unused(shmFilesOf(domain).filter((f) => !shmBefore.has(f)));
+  const left = leftBehind(shmFilesOf(domain).filter((f) => !shmBefore.has(f)));
   check(left.length === 0, `no Fast DDS files of domain ${domain} left in /dev/shm (${left.join(' ')})`);
 });

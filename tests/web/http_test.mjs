@@ -10,7 +10,7 @@ import fs from 'node:fs';
 import net from 'node:net';
 import os from 'node:os';
 import path from 'node:path';
-import { check, env, main, Proc, run, shmFilesOf, sleep, unused, until } from './support.mjs';
+import { check, env, leftBehind, main, Proc, run, shmFilesOf, sleep, until } from './support.mjs';
 import { frame, get, parseReply, rawRequest, RawWebSocket } from './raw_client.mjs';
 
 const web = env('MOCAP_WEB');
@@ -230,7 +230,7 @@ await main(async () => {
   check((await a.stop()) === 0, 'SIGTERM stops mocap-web with exit 0');
   check(/refused Host/.test(a.output) && /refused Origin/.test(a.output) && !/terminate|exception/i.test(a.output),
     'its log names what it refused, and no exception');
-  const left = unused(shmFilesOf(domain).filter((f) => !shmBefore.has(f)));
+  const left = leftBehind(shmFilesOf(domain).filter((f) => !shmBefore.has(f)));
   check(left.length === 0, `no Fast DDS files of domain ${domain} left in /dev/shm (${left.join(' ')})`);
   fs.rmSync(tmp, { recursive: true, force: true });
 });

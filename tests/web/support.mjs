@@ -118,8 +118,12 @@ export function shmFilesOf(domain) {
   });
 }
 
-/** Of `names`, those no live process has mapped or open: left behind. */
-export function unused(names) {
+/**
+ * Of `names`, those no live process has mapped or open but lone port mutexes: left behind. A port's
+ * mutex whose segment is gone is Fast DDS's own, not a process that did not close (see
+ * is_lone_port_mutex in tests/server/support/child_process.hpp).
+ */
+export function leftBehind(names) {
   const left = new Set(names);
   for (const pid of fs.readdirSync('/proc').filter((p) => /^\d+$/.test(p))) {
     try {
@@ -135,7 +139,10 @@ export function unused(names) {
       // the process ended meanwhile, or is not ours to read
     }
   }
-  return [...left];
+  return [...left].filter((name) => {
+    const lone = name.match(/^sem\.(fastrtps_port\d+)_mutex$/);
+    return !(lone && !fs.existsSync(`/dev/shm/${lone[1]}`));
+  });
 }
 
 /** Runs `body`; on any failure stops the children, prints their output and exits 1. */

@@ -155,9 +155,9 @@ inline int shm_port_of(const std::string& name) {
 }
 
 /// Port files of `domain` (fastrtps_port*, their lock files and mutexes) that appeared since `before`
-/// and that no live process has mapped or open: what our processes left behind. Only files named
-/// after this domain's ports count, since tests in other domains may be running at the same time.
-inline std::vector<std::string> shm_leftovers(const std::set<std::string>& before, int domain) {
+/// and that no live process has mapped or open. Only files named after this domain's ports count, since
+/// tests in other domains may be running at the same time.
+inline std::vector<std::string> unheld_shm_files(const std::set<std::string>& before, int domain) {
   const int first_port = 7400 + 250 * domain;
   std::set<std::string> candidates;
   for (const auto& f : fastdds_shm_files()) {
@@ -181,7 +181,27 @@ inline std::vector<std::string> shm_leftovers(const std::set<std::string>& befor
   return {candidates.begin(), candidates.end()};
 }
 
-/// Removes files found by shm_leftovers, so that one failing test does not litter /dev/shm.
+/// Whether `name` is a port's named mutex (sem.fastrtps_portN_mutex) whose port segment is gone. Fast DDS
+/// 2.9 makes that mutex before it looks for the segment, whoever opens the port, and on its zombie and
+/// failed-health paths removes the segment alone (SharedMemGlobal::open_port_internal), so a writer racing
+/// a closing reader can leave one under load. A process that did not close its port leaves the segment.
+inline bool is_lone_port_mutex(const std::string& name) {
+  const std::string prefix = "sem.";
+  const std::string suffix = "_mutex";
+  if (!name.starts_with(prefix + "fastrtps_port") || !name.ends_with(suffix)) return false;
+  const auto segment = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+  return !std::filesystem::exists(std::filesystem::path("/dev/shm") / segment);
+}
+
+/// Port files of `domain` that our processes left behind since `before`: unheld files but lone port
+/// mutexes.
+inline std::vector<std::string> shm_leftovers(const std::set<std::string>& before, int domain) {
+  auto files = unheld_shm_files(before, domain);
+  std::erase_if(files, is_lone_port_mutex);
+  return files;
+}
+
+/// Removes files found by unheld_shm_files, so that one failing test does not litter /dev/shm.
 inline void remove_shm_files(const std::vector<std::string>& names) {
   std::error_code ec;
   for (const auto& name : names) std::filesystem::remove(std::filesystem::path("/dev/shm") / name, ec);
@@ -194,7 +214,7 @@ inline void remove_shm_files(const std::vector<std::string>& names) {
 class ShmLeftoversRemoval {
  public:
   explicit ShmLeftoversRemoval(int domain) : domain_(domain), before_(fastdds_shm_files()) {}
-  ~ShmLeftoversRemoval() { remove_shm_files(shm_leftovers(before_, domain_)); }
+  ~ShmLeftoversRemoval() { remove_shm_files(unheld_shm_files(before_, domain_)); }
   ShmLeftoversRemoval(const ShmLeftoversRemoval&) = delete;
   ShmLeftoversRemoval& operator=(const ShmLeftoversRemoval&) = delete;
 
@@ -205,9 +225,8 @@ class ShmLeftoversRemoval {
 
 /// Fails the test if our processes left port files of `domain` in /dev/shm since `before`, and removes them.
 inline void expect_no_shm_leftovers(const std::set<std::string>& before, int domain) {
-  const auto leftovers = shm_leftovers(before, domain);
-  EXPECT_EQ(leftovers, std::vector<std::string>{}) << "fastrtps_* files left in /dev/shm";
-  remove_shm_files(leftovers);
+  EXPECT_EQ(shm_leftovers(before, domain), std::vector<std::string>{}) << "fastrtps_* files left in /dev/shm";
+  remove_shm_files(unheld_shm_files(before, domain));
 }
 
 }  // namespace mocap::test
