@@ -48,6 +48,7 @@ target_compile_features(mocap_server_core PUBLIC cxx_std_20)
 # white-box tests).
 add_library(mocap_server_dds STATIC
   src/dds/actor_pipeline.cpp
+  src/dds/batch_filter.cpp
   src/dds/calibration_channel.cpp
   src/dds/command_request.cpp
   src/dds/conversions.cpp

@@ -28,15 +28,25 @@ void UnknownSensors::record(std::string_view id) {
 }
 
 void UnknownSensors::record_invalid(std::string_view id, const std::string& problem) {
+  count_invalid(1, "sample with an invalid sensor id '" + text::escaped(id, 80) + "' (" + problem + ")");
+}
+
+void UnknownSensors::record_invalid_batch(std::string_view name, const std::string& problem,
+                                          std::uint64_t samples) {
+  const std::string named = name.empty() ? std::string() : " '" + text::escaped(name, 80) + "'";
+  count_invalid(samples,
+                "ImuBatch of " + std::to_string(samples) + " samples refused (" + problem + named + ")");
+}
+
+void UnknownSensors::count_invalid(std::uint64_t samples, const std::string& what) {
   const std::scoped_lock lock(mutex_);
-  ++counts_.invalid;
+  counts_.invalid += samples;
   if (invalid_logged_) {
-    ++invalid_not_logged_;
+    invalid_not_logged_ += samples;
     return;
   }
   invalid_logged_ = true;
-  news_.push_back("sample with an invalid sensor id '" + text::escaped(id, 80) + "' (" + problem +
-                  "): dropped, and every other one is counted in ServerStatus.invalid_samples");
+  news_.push_back(what + ": dropped, and every other one is counted in ServerStatus.invalid_samples");
 }
 
 UnknownSensors::Counts UnknownSensors::counts() const {
@@ -52,7 +62,7 @@ std::vector<std::string> UnknownSensors::take_news(std::chrono::steady_clock::ti
     if (ids_not_logged_ + invalid_not_logged_ > 0) {
       news.push_back(std::to_string(ids_not_logged_) + " more unknown sensor ids and " +
                      std::to_string(invalid_not_logged_) +
-                     " more samples with an invalid id were not logged in the last " +
+                     " more invalid samples were not logged in the last " +
                      std::to_string(kLogWindow.count()) + " s (ServerStatus counts every sample)");
     }
     window_start_.reset();

@@ -1,6 +1,6 @@
 # Label "dds": SHM only, one domain range per test (tests/dds/dds_test_support.hpp).
 mocap_add_test(mocap_dds_tests dds
-  SOURCES calibration_topic_test.cpp command_type_test.cpp config_reload_test.cpp loopback_test.cpp
+  SOURCES batch_filter_test.cpp calibration_topic_test.cpp command_type_test.cpp config_reload_test.cpp loopback_test.cpp
           crashed_shm_ports_test.cpp partitions_test.cpp pipeline_test.cpp qos_test.cpp
   LIBS mocap::server_dds mocap::clients_common)
 target_include_directories(mocap_dds_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/server/support ${MOCAP_SERVER_PRIVATE_INCLUDE})

@@ -226,7 +226,7 @@ TEST_F(FaultTable, InvalidUtf8IdAndPoseAreCountedEscapedAndRejected) {
   EXPECT_EQ(invalid_lines, 1u) << "one invalid id is logged a minute, however many turns the 50 take";
 }
 
-// An ImuBatch's samples are not filtered by mocap/imu's content filter: mocapd counts an unknown id and an
+// An ImuBatch's ids are not filtered by mocap/imu's content filter: mocapd counts an unknown id and an
 // invalid one of a batch as that filter does, and still ingests the good samples of the same batch.
 TEST_F(FaultTable, BatchWithUnknownAndInvalidIdsCountsThemAndIngestsTheRest) {
   start(7);

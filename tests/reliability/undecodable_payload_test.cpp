@@ -4,11 +4,13 @@
 // truncated sample, which it half-writes and returns false for, a result Fast DDS 2.9's take() ignores, so
 // the reader would get the rest of its fields from an older sample. The writer here is Fast DDS with a
 // type support of its own that sends whatever bytes it is given under mocap's type names. Every reader
-// must drop such a sample and go on; mocapd counts the ones on mocap/imu as invalid.
+// must drop such a sample and go on; mocapd counts the ones on mocap/imu as invalid, and on mocap/imu_batch
+// also batches over the IDL's bound and with ids that the generated code would cut at a NUL.
 #include <fastrtps/attributes/LibrarySettingsAttributes.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <fastdds/dds/topic/TopicDataType.hpp>
@@ -201,6 +203,65 @@ TEST(UndecodablePayload, ImuSamplesThatDoNotDecodeAreCountedInvalid) {
   stream(imu, "imu-01", 10, 1'100'000'000, 10);
   EXPECT_TRUE(status.await([](const auto& s) { return sensor(s, "imu-01")->accepted() == 20; }, 15s))
       << describe(status.last()) << daemon->output();
+  EXPECT_TRUE(daemon->running()) << daemon->output();
+  daemon->signal(SIGTERM);
+  EXPECT_EQ(daemon->wait(15s), 0) << daemon->output();
+}
+
+/// An ImuBatch of `hub` with `count` samples of sensor `id` at rest, from `first_seq` on at 100 Hz.
+mocap::ImuBatch batch_of(const std::string& hub, const std::string& id, std::uint32_t first_seq, int count) {
+  mocap::ImuBatch batch;
+  batch.hub(hub);
+  for (int k = 0; k < count; ++k) {
+    const auto seq = first_seq + static_cast<std::uint32_t>(k);
+    batch.samples().push_back(at_rest(id, seq, 1'000'000'000 + 10'000'000LL * seq));
+  }
+  return batch;
+}
+
+// mocapd's mocap/imu_batch reader, against a writer without the IDL's bounds (a foreign stack): a batch
+// with an id holding a NUL ("imu-01\0junk", which the generated code would cut to imu-01) and batches over
+// the bound of 256 samples do not decode as sent: refused whole and counted invalid, sample for sample. The
+// hub's next batch and the sensor's samples are taken as before.
+TEST(UndecodablePayload, BatchesWithANulInAnIdOrOverTheBoundAreCountedInvalid) {
+  without_intraprocess();
+  ServedDaemon served(23, "undecodable-batch-test");
+  const int domain = served.domain;
+  const auto& config = served.config;
+  auto& daemon = served.daemon;
+  auto& status = served.status;
+  ASSERT_TRUE(status.await([](const auto&) { return true; }, 20s)) << daemon->output();
+
+  RawWriter raw(domain, config, dds::kImuBatchTopic, "mocap::ImuBatch", config.topics.imu_batch);
+  ASSERT_TRUE(raw.wait_for_readers(1)) << daemon->output();
+  ASSERT_TRUE(raw.send(serialized<mocap::ImuBatchPubSubType>(batch_of("hub-1", "imu-01", 0, 10))));
+  ASSERT_TRUE(status.await(
+      [](const auto& s) { return sensor(s, "imu-01") != nullptr && sensor(s, "imu-01")->accepted() == 10; },
+      15s))
+      << describe(status.last()) << daemon->output();
+
+  auto with_nul = batch_of("hub-1", "imu-01", 10, 3);
+  with_nul.samples()[1].sensor_id("imu-01#junk");
+  auto bytes = serialized<mocap::ImuBatchPubSubType>(with_nul);
+  const std::string marked = "imu-01#junk";
+  const auto at = std::search(bytes.begin(), bytes.end(), marked.begin(), marked.end());
+  ASSERT_NE(at, bytes.end());
+  at[6] = 0;
+  ASSERT_TRUE(raw.send(bytes));
+  ASSERT_TRUE(raw.send(serialized<mocap::ImuBatchPubSubType>(batch_of("hub-1", "imu-01", 10, 300))));
+  ASSERT_TRUE(raw.send(serialized<mocap::ImuBatchPubSubType>(batch_of("hub-1", "imu-01", 10, 600))));
+  const auto counted = status.await([](const auto& s) { return s.invalid_samples() == 3 + 300 + 600; }, 15s);
+  ASSERT_TRUE(counted) << describe(status.last()) << daemon->output();
+  EXPECT_EQ(sensor(*counted, "imu-01")->accepted(), 10u);
+  EXPECT_NE(
+      daemon->output().find("ImuBatch of 3 samples refused (sample 1's sensor id holds a NUL at byte 6"),
+      std::string::npos)
+      << daemon->output();
+
+  ASSERT_TRUE(raw.send(serialized<mocap::ImuBatchPubSubType>(batch_of("hub-1", "imu-01", 10, 256))));
+  EXPECT_TRUE(status.await([](const auto& s) { return sensor(s, "imu-01")->accepted() == 266; }, 15s))
+      << describe(status.last()) << daemon->output();
+  EXPECT_EQ(status.last()->invalid_samples(), 903u);
   EXPECT_TRUE(daemon->running()) << daemon->output();
   daemon->signal(SIGTERM);
   EXPECT_EQ(daemon->wait(15s), 0) << daemon->output();

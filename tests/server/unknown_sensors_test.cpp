@@ -63,8 +63,7 @@ TEST(UnknownSensors, InvalidIdsAreCountedAndShownEscapedOnceAMinute) {
   EXPECT_TRUE(unknown.take_news(t0).empty()) << "one invalid id a minute";
   const auto later = unknown.take_news(t0 + seconds(60));
   ASSERT_EQ(later.size(), 1u);
-  EXPECT_NE(later[0].find("0 more unknown sensor ids and 5 more samples with an invalid id"),
-            std::string::npos)
+  EXPECT_NE(later[0].find("0 more unknown sensor ids and 5 more invalid samples"), std::string::npos)
       << later[0];
 }
 
@@ -83,8 +82,7 @@ TEST(UnknownSensors, AFloodThatOutlastsManyTurnsLogsAtMostCapacityLinesAMinute) 
   EXPECT_EQ(lines, 8u + 1u) << "8 ids and the first invalid id in the first minute";
   const auto summary = unknown.take_news(t0 + seconds(60));
   ASSERT_EQ(summary.size(), 1u);
-  EXPECT_NE(summary[0].find("11992 more unknown sensor ids and 599 more samples with an invalid id"),
-            std::string::npos)
+  EXPECT_NE(summary[0].find("11992 more unknown sensor ids and 599 more invalid samples"), std::string::npos)
       << summary[0];
   // The next minute starts with a fresh budget.
   unknown.record("late-ghost");

@@ -48,9 +48,10 @@ Daemon::Daemon(const ServerConfig& config, std::function<void()> on_fatal)
     : config_(config),
       on_fatal_(std::move(on_fatal)),
       sensor_filter_(sensor_ids(config_), unknown_),
+      batch_filter_(unknown_),
       participant_(config_.domain, daemon_transport(config_), config_.name),
       inputs_(
-          participant_, config_, sensor_filter_,
+          participant_, config_, sensor_filter_, batch_filter_,
           [this](std::string_view id, std::uint32_t seq, const filters::ImuSample& s) { route(id, seq, s); }),
       writers_(*participant_.make_writer<mocap::SegmentStatePubSubType>(
                    dds::kSegmentTopic, config_.topics.segment, &segment_matches_),
@@ -191,7 +192,7 @@ void Daemon::apply_reload() {
 void Daemon::route(std::string_view id, std::uint32_t seq, const filters::ImuSample& sample) {
   const auto owner = actor_of_sensor_.find(id);
   if (owner == actor_of_sensor_.end()) {
-    // mocap/imu's filter passes configured sensors only; an ImuBatch's samples arrive unfiltered.
+    // mocap/imu's filter passes configured sensors only; mocap/imu_batch's passes any valid id.
     record_unconfigured(unknown_, id);
     return;
   }

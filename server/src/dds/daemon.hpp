@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "actor_pipeline.hpp"
+#include "batch_filter.hpp"
 #include "calibration_channel.hpp"
 #include "calibration_coordinator.hpp"
 #include "command_handler.hpp"
@@ -99,7 +100,8 @@ class Daemon {
   std::atomic<std::uint64_t> publish_failures_{0};  ///< counted by the ingest thread and the workers
   std::uint64_t overloaded_turns_ = 0;
   UnknownSensors unknown_;
-  SensorFilter sensor_filter_;                             // outlives participant_, whose reader uses it
+  SensorFilter sensor_filter_;  // outlive participant_, whose readers use them
+  BatchFilter batch_filter_;
   MatchedReadersLog segment_matches_{dds::kSegmentTopic};  // outlive participant_'s writers
   MatchedReadersLog segment_batch_matches_{dds::kSegmentBatchTopic};
   MatchedReadersLog skeleton_matches_{dds::kSkeletonTopic};

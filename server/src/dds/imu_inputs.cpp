@@ -40,12 +40,12 @@ std::vector<std::string> sensor_ids(const ServerConfig& config) {
 }
 
 ImuInputs::ImuInputs(dds::Participant& participant, const ServerConfig& config, SensorFilter& filter,
-                     OnSample on_sample)
+                     BatchFilter& batch_filter, OnSample on_sample)
     : on_sample_(std::move(on_sample)),
       imu_reader_(participant.make_filtered_reader<mocap::ImuSamplePubSubType>(
           dds::kImuTopic, imu_reader_qos(config), SensorFilter::kClassName, filter)),
-      imu_batch_reader_(
-          participant.make_reader<mocap::ImuBatchPubSubType>(dds::kImuBatchTopic, config.topics.imu_batch)),
+      imu_batch_reader_(participant.make_filtered_reader<mocap::ImuBatchPubSubType>(
+          dds::kImuBatchTopic, config.topics.imu_batch, BatchFilter::kClassName, batch_filter)),
       ros2_input_(participant, config) {}
 
 void ImuInputs::attach(fdds::WaitSet& waitset) {

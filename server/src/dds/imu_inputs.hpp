@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "batch_filter.hpp"
 #include "mocap/dds/participant.hpp"
 #include "mocap/filters/imu_sample.hpp"
 #include "mocap/server/config.hpp"
@@ -30,10 +31,10 @@ class ImuInputs {
   /// Samples per turn at most: at 1 kHz × 17 sensors, about 0.1 s of input.
   static constexpr std::size_t kTurnBound = 2048;
 
-  /// The readers on `participant` (which outlives this, as does `filter`, the filter of mocap/imu's
-  /// reader); each sample taken goes to `on_sample`.
+  /// The readers on `participant` (which outlives this, as do `filter` and `batch_filter`, the filters
+  /// of mocap/imu's and mocap/imu_batch's readers); each sample taken goes to `on_sample`.
   ImuInputs(dds::Participant& participant, const ServerConfig& config, SensorFilter& filter,
-            OnSample on_sample);
+            BatchFilter& batch_filter, OnSample on_sample);
 
   /// Wakes `waitset` when a sample arrives.
   void attach(eprosima::fastdds::dds::WaitSet& waitset);

@@ -28,8 +28,8 @@ namespace mocap::server {
 [[nodiscard]] std::optional<std::string_view> sensor_id_of(const std::uint8_t* data, std::size_t length);
 
 /// Counts a sample of `id`, which no actor has, in `unknown`: as an unknown sensor if `id` is a valid name,
-/// as an invalid sample otherwise. The filter's count, and mocapd's for samples that arrive unfiltered (an
-/// ImuBatch's).
+/// as an invalid sample otherwise. The filter's count, and mocapd's for the samples of an ImuBatch, whose
+/// filter (BatchFilter) passes any valid id.
 void record_unconfigured(UnknownSensors& unknown, std::string_view id);
 
 class SensorFilter final : public eprosima::fastdds::dds::IContentFilterFactory,

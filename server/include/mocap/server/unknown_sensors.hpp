@@ -27,6 +27,9 @@ class UnknownSensors {
   void record(std::string_view id);
   /// Counts one sample whose id is not a valid name; `id` is shown escaped, `problem` says why.
   void record_invalid(std::string_view id, const std::string& problem);
+  /// Counts the `samples` of an ImuBatch refused whole for `problem`; `name` (shown escaped) is the hub or
+  /// sensor id that is not a valid name, if that is the problem.
+  void record_invalid_batch(std::string_view name, const std::string& problem, std::uint64_t samples);
 
   struct Counts {
     std::uint64_t samples = 0;    ///< of unknown (valid) ids
@@ -43,6 +46,9 @@ class UnknownSensors {
   static constexpr std::chrono::seconds kLogWindow{60};
 
  private:
+  /// Counts `samples` invalid ones; `what` is logged if this window has not logged an invalid one yet.
+  void count_invalid(std::uint64_t samples, const std::string& what);
+
   std::size_t capacity_;
   mutable std::mutex mutex_;
   std::set<std::string, std::less<>> ids_;
