@@ -18,7 +18,7 @@ set(MOCAP_TEST_DOMAIN_TABLE
   kTwoActorsDomains          2  # tests/clients/two_actors_test.cpp: 0 calibration and commands, 1 workers
   kSkeletonProofDomains      1  # tests/clients/skeleton_proof_test.cpp
   kRecordDomains             5  # tests/record, Rig(index)
-  kReliabilityDomains       28  # tests/reliability: 0..7 fault table, 10..12 processes, 20..23 payloads, 25..27 soak, Cyclone
+  kReliabilityDomains       28  # tests/reliability: 0..7 fault table, 10..13 processes, 20..23 payloads, 25..27 soak, Cyclone
   kRos2Domains               3  # tests/ros2
   kOneHostDomains            2  # tests/deploy/multihost_test.cpp's reference chains on this machine
   kLabDomains                2  # multi-host (0) and hot standby (1), inside network namespaces of their own

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Faults between processes (docs/reliability.md): mocapd killed with SIGKILL mid-stream and started again, a
-// sensor that stops and comes back, a replay killed mid-stream. mocapd and the clients as built, on SHM;
-// every wait is on a ServerStatus field, a file or a process, each bounded.
+// sensor that stops and comes back, a replay killed mid-stream, a stop with killed clients' readers matched.
+// mocapd and the clients as built, on SHM; every wait is on a ServerStatus field, a file or a process, each
+// bounded.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -253,6 +254,41 @@ TEST(ProcessFaults, KilledReplayLeavesTheDaemonServing) {
   }
   daemon->signal(SIGTERM);
   EXPECT_EQ(daemon->wait(15s), 0) << daemon->output();
+}
+
+// Clients killed with SIGKILL leave reliable readers that never answer until their leases run out: a
+// recorder on the skeleton and a viewer on the status. mocapd's stop waits for acknowledgements 2 s at
+// most in all (docs/daemon.md), not 2 s per writer that such a reader matches (4 s here before).
+TEST(ProcessFaults, StopWaitsForReadersThatNeverAnswerOnceForEveryWriter) {
+  ScratchDir dir;
+  const int domain = reliability_domain(13);
+  const ShmLeftoversRemoval killed_clients_files(domain);  // killed clients cannot remove them
+  const std::string config_path = write_config(dir.path());
+  const auto config = server::load_config(config_path);
+  auto daemon = start_mocapd(dir.path(), config_path, domain, dir.path() / "calibration.yaml");
+  {
+    dds::Participant participant(domain, config.transport, "reliability-test");
+    StatusProbe status(participant, config);
+    ChildProcess recorder({MOCAP_RECORD_EXE, "--config", config_path, "--domain", std::to_string(domain),
+                           "--follow", "--dir", (dir.path() / "takes").string()},
+                          dir.path() / "record.log");
+    ChildProcess viewer(
+        {MOCAP_ECHO_EXE, "--config", config_path, "--domain", std::to_string(domain), "--topic", "status"},
+        dir.path() / "echo.log");
+    ASSERT_TRUE(status.await([](const auto& s) { return s.skeleton_readers() == 1; }, 20s))
+        << describe(status.last()) << recorder.output();
+    ASSERT_TRUE(wait_for_output(viewer, "status " + kServer + " ")) << viewer.output();
+    for (ChildProcess* client : {&recorder, &viewer}) {
+      client->signal(SIGKILL);
+      ASSERT_EQ(client->wait(5s), -SIGKILL);
+    }
+  }
+  const auto stopping = Clock::now();
+  daemon->signal(SIGTERM);
+  EXPECT_EQ(daemon->wait(15s), 0) << daemon->output();
+  const double stop_s = std::chrono::duration<double>(Clock::now() - stopping).count();
+  std::printf("stop with two killed clients' readers matched: %.2f s\n", stop_s);
+  EXPECT_LT(stop_s, 3.5) << "a stop waits 2 s for acknowledgements in all, then ends" << daemon->output();
 }
 
 }  // namespace

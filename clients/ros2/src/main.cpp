@@ -22,6 +22,7 @@
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/take.hpp"
 #include "mocap/dds/topics.hpp"
+#include "mocap/dds/write.hpp"
 #include "mocap/program/exit_codes.hpp"
 #include "mocap/program/stop_signals.hpp"
 #include "mocap/ros2/actor_messages.hpp"
@@ -133,8 +134,9 @@ int publish(const mocap::server::ServerConfig& config, const mocap::server::Acto
       break;
     }
   }
-  for (auto* writer : {tf, tf_static, joints}) writer->wait_for_acknowledgments({2, 0});
-  for (auto* writer : imus) writer->wait_for_acknowledgments({2, 0});
+  const auto acknowledged_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  for (auto* writer : {tf, tf_static, joints}) mocap::dds::acknowledged_by(*writer, acknowledged_deadline);
+  for (auto* writer : imus) mocap::dds::acknowledged_by(*writer, acknowledged_deadline);
   std::printf("published %llu frames; %llu of other segments ignored; %llu writes failed\n",
               static_cast<unsigned long long>(published), static_cast<unsigned long long>(mismatched),
               static_cast<unsigned long long>(write_failures));

@@ -13,6 +13,7 @@
 #include "clock.hpp"
 #include "command_request.hpp"
 #include "mocap/dds/take.hpp"
+#include "mocap/dds/write.hpp"
 #include "mocap/server/config_reload.hpp"
 #include "mocap/text/names.hpp"
 #include "publish_cadence.hpp"
@@ -170,10 +171,11 @@ void Daemon::drain(const PublishCadence& cadence) {
   publish_status(cadence.since_status(Clock::now()));
   spdlog::info("drained {} samples at exit; {} publish failures", drained,
                publish_failures_.load() + calibration_.publish_failures());
-  writers_.wait_for_acknowledgments();
-  status_writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
-  for (CalibrationChannel& channel : channels_)
-    channel.writer().wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  // One deadline for every writer (docs/daemon.md: a stop waits 2 s at most for acknowledgements).
+  const auto deadline = Clock::now() + std::chrono::seconds(2);
+  writers_.wait_for_acknowledgments(deadline);
+  dds::acknowledged_by(*status_writer_, deadline);
+  for (CalibrationChannel& channel : channels_) dds::acknowledged_by(channel.writer(), deadline);
 }
 
 void Daemon::apply_reload() {

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 
+#include "mocap/dds/write.hpp"
+
 namespace mocap::server {
 
 SegmentDataWriters::SegmentDataWriters(eprosima::fastdds::dds::DataWriter& segment,
@@ -25,9 +27,8 @@ SegmentDataWriters::MatchedReaders SegmentDataWriters::matched_readers() const {
   return {matched(segment_), matched(batch_), matched(skeleton_)};
 }
 
-void SegmentDataWriters::wait_for_acknowledgments() {
-  for (auto* writer : {&segment_, &batch_, &skeleton_})
-    writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+void SegmentDataWriters::wait_for_acknowledgments(std::chrono::steady_clock::time_point deadline) {
+  for (auto* writer : {&segment_, &batch_, &skeleton_}) dds::acknowledged_by(*writer, deadline);
 }
 
 void SegmentDataWriters::write_segment(mocap::SegmentState& state) {

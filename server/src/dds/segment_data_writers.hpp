@@ -3,6 +3,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <mutex>
@@ -29,8 +30,8 @@ class SegmentDataWriters final : public SegmentWriters {
     std::uint32_t skeleton = 0;
   };
   [[nodiscard]] MatchedReaders matched_readers() const;
-  /// Waits up to 2 s per writer for its readers to acknowledge what it wrote.
-  void wait_for_acknowledgments();
+  /// Waits until `deadline` at most for the writers' readers to acknowledge what they wrote.
+  void wait_for_acknowledgments(std::chrono::steady_clock::time_point deadline);
 
   void write_segment(mocap::SegmentState& state) override;
   void write_batch(mocap::SegmentBatch& batch) override;
