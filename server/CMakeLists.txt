@@ -26,6 +26,7 @@ add_library(mocap_server_core STATIC
   src/config/yaml_reader.cpp
   src/config_print.cpp
   src/config_reload.cpp
+  src/daemon_announcement.cpp
   src/filter_bank.cpp
   src/ingest.cpp
   src/orientation_history.cpp

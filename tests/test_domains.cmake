@@ -11,7 +11,7 @@
 #
 #   name (C++ constant)        tests                                                        count
 set(MOCAP_TEST_DOMAIN_TABLE
-  kDdsDomains               12  # tests/dds: 0 loopback, 1..6 and 11 pipeline, 7 partitions, 8 crashed ports, 9 reload, 10 calibration
+  kDdsDomains               13  # tests/dds: 0 loopback, 1..6 and 11 pipeline, 7 and 12 partitions, 8 crashed ports, 9 reload, 10 calibration
   kCalibrationTopicDomains   3  # tests/dds/calibration_topic_test.cpp's in-process tests
   kSimChainDomains           2  # tests/clients/sim_chain_test.cpp: 0 in batches, 1 per sample
   kWalkChainDomains          1  # tests/clients/walk_chain_test.cpp

@@ -14,15 +14,18 @@ namespace mocap::dds {
 
 namespace fdds = eprosima::fastdds::dds;
 
-Participant::Participant(int domain, const TransportSpec& transport, const std::string& name) {
+Participant::Participant(int domain, const TransportSpec& transport, const std::string& name,
+                         const std::string& user_data)
+    : identities_(std::make_unique<PeerIdentities>()) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
-  // Discovery callbacks reach a participant listener whatever its mask; no other status does.
-  if (transport.security.enabled) identities_ = std::make_unique<PeerIdentities>();
+  auto qos = participant_qos(transport, name);
+  qos.user_data().data_vec({user_data.begin(), user_data.end()});
   std::optional<CrashedShmPorts> crashed_ports;  // held while the participant picks its ports
   if (transport.kind == TransportKind::kShm) crashed_ports.emplace(domain);
   participant_ =
-      factory->create_participant(static_cast<fdds::DomainId_t>(domain), participant_qos(transport, name),
-                                  identities_.get(), fdds::StatusMask::none());
+      // Discovery callbacks reach a participant listener whatever its mask; no other status does.
+      factory->create_participant(static_cast<fdds::DomainId_t>(domain), qos, identities_.get(),
+                                  fdds::StatusMask::none());
   if (participant_ == nullptr) {
     throw DdsError("cannot create DDS participant '" + name + "' on domain " + std::to_string(domain) +
                    " with transport " + to_string(transport.kind) +
@@ -63,8 +66,10 @@ Participant::~Participant() {
 }
 
 std::string Participant::peer_subject(const eprosima::fastrtps::rtps::GUID_t& guid) const {
-  return identities_ ? identities_->subject(guid.guidPrefix) : std::string();
+  return identities_->subject(guid.guidPrefix);
 }
+
+std::vector<std::string> Participant::peer_user_data() const { return identities_->user_data(); }
 
 fdds::Topic* Participant::topic_for(const std::string& name, fdds::TypeSupport type) {
   if (auto it = topics_.find(name); it != topics_.end()) return it->second;

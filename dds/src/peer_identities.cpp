@@ -4,6 +4,8 @@
 #include <fastdds/rtps/builtin/data/ParticipantProxyData.h>
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 
+#include <algorithm>
+
 namespace mocap::dds {
 
 namespace frtps = eprosima::fastrtps::rtps;
@@ -27,26 +29,38 @@ void PeerIdentities::on_participant_discovery(eprosima::fastdds::dds::DomainPart
   switch (info.status) {
     case frtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT:
     case frtps::ParticipantDiscoveryInfo::CHANGED_QOS_PARTICIPANT: {
-      std::string subject = announced_subject(info.info);
-      if (subject.empty()) {
-        subjects_.erase(prefix);
+      const auto& data = info.info.m_userData.data_vec();
+      Peer peer{announced_subject(info.info),
+                std::string(data.begin(), data.begin() + static_cast<std::ptrdiff_t>(
+                                                             std::min(data.size(), kMaxUserDataBytes)))};
+      if (peer.subject.empty() && peer.user_data.empty()) {
+        peers_.erase(prefix);
         return;
       }
-      if (subjects_.size() >= kMaxPeers && !subjects_.contains(prefix)) subjects_.erase(subjects_.begin());
-      subjects_[prefix] = std::move(subject);
+      if (peers_.size() >= kMaxPeers && !peers_.contains(prefix)) peers_.erase(peers_.begin());
+      peers_[prefix] = std::move(peer);
       return;
     }
     case frtps::ParticipantDiscoveryInfo::REMOVED_PARTICIPANT:
     case frtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT:
-      subjects_.erase(prefix);
+      peers_.erase(prefix);
       return;
   }
 }
 
 std::string PeerIdentities::subject(const frtps::GuidPrefix_t& prefix) const {
   std::lock_guard lock(mutex_);
-  const auto it = subjects_.find(prefix);
-  return it != subjects_.end() ? it->second : std::string();
+  const auto it = peers_.find(prefix);
+  return it != peers_.end() ? it->second.subject : std::string();
+}
+
+std::vector<std::string> PeerIdentities::user_data() const {
+  std::lock_guard lock(mutex_);
+  std::vector<std::string> out;
+  for (const auto& [prefix, peer] : peers_) {
+    if (!peer.user_data.empty()) out.push_back(peer.user_data);
+  }
+  return out;
 }
 
 }  // namespace mocap::dds

@@ -1,9 +1,12 @@
 // SPDX-License-Identifier: MIT
 // dds.partition / --partition: two studios on one network (here one domain over shared memory), each with a
 // mocapd and a mocap-sim actor whose sensors have the same ids; each daemon takes only its studio's samples,
-// and a viewer in one studio sees only that studio's daemon.
+// and a viewer in one studio sees only that studio's daemon. And a second daemon of one studio refuses to
+// start.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <array>
 #include <map>
 
 #include "ServerStatusPubSubTypes.h"
@@ -114,6 +117,59 @@ TEST(Partitions, DaemonsOnOneNetworkTakeOnlyTheirStudiosSensors) {
     EXPECT_TRUE(probe_default.poll().empty()) << "a viewer outside both studios saw a daemon";
     for (auto& p : processes) p->signal(SIGTERM);
     for (auto& p : processes) EXPECT_EQ(p->wait(std::chrono::seconds(15)), 0) << p->output();
+  }
+  expect_no_shm_leftovers(shm_before, domain);
+}
+
+// The operator's mistake: the same configuration started by hand a second time on the same domain and
+// partition (viewers would get two interleaved streams) refuses to start, exit 3, naming the daemon that
+// runs; so does another server name with the same actor. A daemon of another studio starts beside it.
+TEST(Partitions, ASecondDaemonOfOneStudioRefusesToStart) {
+  ScratchDir dir;
+  const int domain = test_domain(12);
+  const auto shm_before = fastdds_shm_files();
+  {
+    const std::string config = std::string(MOCAP_CONFIG_DIR) + "/full_body.yaml";
+    const auto mocapd = [&](const std::string& config_path, const std::string& name,
+                            std::vector<std::string> extra = {}) {
+      std::vector<std::string> argv{MOCAPD_EXE,
+                                    "--config",
+                                    config_path,
+                                    "--domain",
+                                    std::to_string(domain),
+                                    "--calibration-file",
+                                    (dir.path() / (name + ".calibration.yaml")).string()};
+      argv.insert(argv.end(), extra.begin(), extra.end());
+      return std::make_unique<ChildProcess>(argv, dir.path() / (name + ".log"));
+    };
+    auto first = mocapd(config, "first");
+    ASSERT_TRUE(wait_for_output(*first, "running:")) << first->output();
+    std::array<char, 256> host{};
+    ASSERT_EQ(gethostname(host.data(), host.size() - 1), 0);
+    const std::string running = "another mocapd 'mocapd' (process " + std::to_string(first->pid()) +
+                                " on host '" + host.data() + "')";
+
+    auto again = mocapd(config, "again");
+    EXPECT_EQ(again->wait(std::chrono::seconds(15)), 3) << again->output();
+    EXPECT_NE(again->output().find(running + " already serves 'mocapd' on this domain and partition"),
+              std::string::npos)
+        << again->output();
+
+    const std::string renamed = rewrite_config(config, dir.path() / "renamed.yaml", [](std::string& line) {
+      if (line.starts_with("server: ")) line = "server: { name: mocapd-2 }";
+    });
+    auto same_actor = mocapd(renamed, "same-actor");
+    EXPECT_EQ(same_actor->wait(std::chrono::seconds(15)), 3) << same_actor->output();
+    EXPECT_NE(same_actor->output().find(running + " already publishes actor 'actor1'"), std::string::npos)
+        << same_actor->output();
+
+    auto other_studio = mocapd(config, "other-studio", {"--partition", "studio-b"});
+    EXPECT_TRUE(wait_for_output(*other_studio, "running:")) << other_studio->output();
+    for (auto* daemon : {first.get(), other_studio.get()}) {
+      EXPECT_TRUE(daemon->running()) << daemon->output();
+      daemon->signal(SIGTERM);
+      EXPECT_EQ(daemon->wait(std::chrono::seconds(15)), 0) << daemon->output();
+    }
   }
   expect_no_shm_leftovers(shm_before, domain);
 }

@@ -25,7 +25,8 @@ add_dependencies(mocapd_cli_tests mocapd)
 mocap_add_test(mocap_worker_pool_test server SOURCES worker_pool_test.cpp LIBS mocap::server_core)
 target_include_directories(mocap_worker_pool_test PRIVATE ${MOCAP_SERVER_PRIVATE_INCLUDE})
 mocap_add_test(mocap_daemon_roles_test server
-  SOURCES calibration_coordinator_test.cpp command_handler_test.cpp publish_cadence_test.cpp
+  SOURCES calibration_coordinator_test.cpp command_handler_test.cpp daemon_announcement_test.cpp
+    publish_cadence_test.cpp
   LIBS mocap::server_core)
 target_include_directories(mocap_daemon_roles_test PRIVATE ${MOCAP_SERVER_PRIVATE_INCLUDE})
 target_compile_definitions(mocap_daemon_roles_test PRIVATE MOCAP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

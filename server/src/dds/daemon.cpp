@@ -3,9 +3,12 @@
 
 #include <pthread.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <stdexcept>
+#include <thread>
 
 #include "CommandPubSubTypes.h"
 #include "SegmentStatePubSubTypes.h"
@@ -43,6 +46,16 @@ dds::TransportSpec daemon_transport(const ServerConfig& config) {
   return transport;
 }
 
+/// How long a starting daemon listens for the daemons already running: it announces itself 10 times in
+/// 0.5 s (participant_qos), and a peer answers the first announcement it hears.
+constexpr auto kPeerDiscoveryWait = std::chrono::milliseconds(500);
+
+std::string host_name() {
+  std::array<char, 256> name{};
+  if (gethostname(name.data(), name.size() - 1) != 0) return {};
+  return name.data();
+}
+
 }  // namespace
 
 Daemon::Daemon(const ServerConfig& config, std::function<void()> on_fatal)
@@ -50,7 +63,8 @@ Daemon::Daemon(const ServerConfig& config, std::function<void()> on_fatal)
       on_fatal_(std::move(on_fatal)),
       sensor_filter_(sensor_ids(config_), unknown_),
       batch_filter_(unknown_),
-      participant_(config_.domain, daemon_transport(config_), config_.name),
+      announcement_(announcement_of(config_, host_name(), getpid(), wall_ns() / 1'000'000)),
+      participant_(config_.domain, daemon_transport(config_), config_.name, announcement_text(announcement_)),
       inputs_(
           participant_, config_, sensor_filter_, batch_filter_,
           [this](std::string_view id, std::uint32_t seq, const filters::ImuSample& s) { route(id, seq, s); }),
@@ -82,6 +96,20 @@ Daemon::Daemon(const ServerConfig& config, std::function<void()> on_fatal)
       channel =
           &channels_.emplace_back(participant_, config_.name, actor.name(), *config_.ownership_strength);
     calibration_.add(config_, i, actor.bank(), channel);
+  }
+  refuse_beside_another_daemon();
+}
+
+void Daemon::refuse_beside_another_daemon() const {
+  const auto deadline = Clock::now() + kPeerDiscoveryWait;
+  while (true) {
+    for (const auto& text : participant_.peer_user_data()) {
+      const auto other = parse_announcement(text);
+      if (!other) continue;
+      if (const auto problem = duplicate_problem(announcement_, *other)) throw std::runtime_error(*problem);
+    }
+    if (Clock::now() >= deadline) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
 }
 

@@ -27,6 +27,7 @@
 #include "mocap/dds/participant.hpp"
 #include "mocap/dds/topics.hpp"
 #include "mocap/server/config.hpp"
+#include "mocap/server/daemon_announcement.hpp"
 #include "mocap/server/unknown_sensors.hpp"
 #include "publish_cadence.hpp"
 #include "reload_mailbox.hpp"
@@ -60,6 +61,9 @@ class Daemon {
  private:
   using Clock = std::chrono::steady_clock;
 
+  /// Throws if a daemon that started earlier already serves this one's name or one of its actors on the
+  /// domain and partition (daemon_announcement.hpp), after waiting kPeerDiscoveryWait for discovery.
+  void refuse_beside_another_daemon() const;
   void ingest_loop();
   void run();
   /// After stop: takes and publishes whatever the readers still hold, then the last frames and status.
@@ -105,6 +109,7 @@ class Daemon {
   MatchedReadersLog segment_matches_{dds::kSegmentTopic};  // outlive participant_'s writers
   MatchedReadersLog segment_batch_matches_{dds::kSegmentBatchTopic};
   MatchedReadersLog skeleton_matches_{dds::kSkeletonTopic};
+  DaemonAnnouncement announcement_;  ///< in the participant's user data
   dds::Participant participant_;
   ImuInputs inputs_;
   SegmentDataWriters writers_;

@@ -63,6 +63,7 @@ class ChildProcess {
   ChildProcess& operator=(const ChildProcess&) = delete;
 
   [[nodiscard]] bool running() const { return pid_ > 0 && !status_; }
+  [[nodiscard]] pid_t pid() const { return pid_; }
   void signal(int sig) const {
     if (pid_ > 0 && !status_) kill(pid_, sig);
   }

@@ -17,6 +17,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "mocap/dds/decodable_type.hpp"
 #include "mocap/dds/qos_spec.hpp"
@@ -36,7 +37,9 @@ class PeerIdentities;
 /// deleted with it (delete_contained_entities), so users hold plain non-owning pointers.
 class Participant {
  public:
-  Participant(int domain, const TransportSpec& transport, const std::string& name);
+  /// `user_data` is announced in discovery, in clear without security, to every participant of the domain.
+  Participant(int domain, const TransportSpec& transport, const std::string& name,
+              const std::string& user_data = {});
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -78,6 +81,9 @@ class Participant {
   /// It is text from the network (escape it before showing it), and Fast DDS 2.9 does not compare it with
   /// the certificate it authenticated (docs/security.md, "Who sent a command").
   [[nodiscard]] std::string peer_subject(const eprosima::fastrtps::rtps::GUID_t& guid) const;
+  /// The user data that the remote participants known now announced (those that announced some): text
+  /// from the network, at most PeerIdentities::kMaxUserDataBytes each.
+  [[nodiscard]] std::vector<std::string> peer_user_data() const;
 
  private:
   template <class PubSub>
@@ -93,7 +99,7 @@ class Participant {
       eprosima::fastdds::dds::IContentFilterFactory& filter);
 
   WellFormedFilter well_formed_;                ///< registered on the participant, so it outlives it
-  std::unique_ptr<PeerIdentities> identities_;  ///< the participant's listener, with security
+  std::unique_ptr<PeerIdentities> identities_;  ///< the participant's listener
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
