@@ -85,11 +85,18 @@ fdds::DomainParticipantQos participant_qos(const TransportSpec& transport, const
   auto& announcements = qos.wire_protocol().builtin.discovery_config.initial_announcements;
   announcements.count = 10;
   announcements.period = eprosima::fastrtps::Duration_t(0, 50'000'000);
+  // And a participant that missed a peer's answer to them hears the peer's next periodic announcement:
+  // with Fast DDS's 3 s, a viewer saw a restarted mocapd's first status 1.9 s to over 10 s after it started
+  // (tests/dds/measure_restart_status.py); with 0.5 s, 0.6 s (docs/results/2026-12-restart-status.md).
+  constexpr double kAnnouncementPeriodS = 0.5;
+  qos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod =
+      eprosima::fastrtps::Duration_t(kAnnouncementPeriodS);
   if (transport.lease_s > 0.0) {
     auto& discovery = qos.wire_protocol().builtin.discovery_config;
     discovery.leaseDuration = eprosima::fastrtps::Duration_t(transport.lease_s);
     // Four announcements per lease: one lost datagram never makes a live participant look dead.
-    discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(transport.lease_s / 4.0);
+    discovery.leaseDuration_announcementperiod =
+        eprosima::fastrtps::Duration_t(std::min(transport.lease_s / 4.0, kAnnouncementPeriodS));
   }
   switch (transport.kind) {
     case TransportKind::kShm:
