@@ -27,7 +27,7 @@ set(MOCAP_TEST_DOMAIN_TABLE
   kSecurityDomains           4  # tests/security
   kBenchDomains              5  # tests/loadbench mocap-bench: 0-1 per sample, 2-3 batched, 4 security
   kHotPathAllocDomains       2  # tests/loadbench/dds_hot_path_alloc_test.cpp
-  kWebDomains                6  # tests/web, in the order of tests/web/CMakeLists.txt
+  kWebDomains                7  # tests/web, in the order of tests/web/CMakeLists.txt
   kZeroCopyDomains           2  # tests/loadbench/zero_copy_smoke_test.cpp
   kBlenderDomains            1  # tests/record/blender_take_test.py
   kVmcDomains                2  # tests/vmc

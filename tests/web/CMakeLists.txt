@@ -37,9 +37,10 @@ add_test(NAME WebViewer.Actors COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}
 add_test(NAME WebViewer.ActorsHostileNames COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/actors_test.mjs hostile-names)
 add_test(NAME WebServer.Access COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/access_test.mjs)
 add_test(NAME WebServer.HostileStatus COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/hostile_status_test.mjs)
+add_test(NAME WebServer.Slowloris COMMAND ${MOCAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/slowloris_test.mjs)
 set(index 0)
 foreach(test WebServer.Http WebViewer.Browser WebViewer.Actors WebViewer.ActorsHostileNames WebServer.Access
-             WebServer.HostileStatus)
+             WebServer.HostileStatus WebServer.Slowloris)
   mocap_test_domain(domain kWebDomains ${index})
   math(EXPR timeout "60 * ${MOCAP_SANITIZER_SLOWDOWN}")
   set_tests_properties(${test} PROPERTIES LABELS dds TIMEOUT ${timeout}

@@ -219,10 +219,10 @@ await main(async () => {
   const b = await run(web, ['--config', config, '--domain', String(domain), '--port', String(port)]);
   check(b.code === 3 && /in use/i.test(b.output), `a second mocap-web on port ${port} exits 3: ${b.output.trim()}`);
 
-  // The client that never finished its request was dropped after mocap-web's request timeout (15 s).
+  // The client that never finished its request head was dropped after mocap-web's head deadline (5 s).
   await until(() => slowClosedAt > 0, 25000 - (Date.now() - slowStart), 'mocap-web to drop the endless request');
   clearInterval(trickle);
-  check(slowClosedAt - slowStart >= 14000, `a request that never ends is dropped after ${((slowClosedAt - slowStart) / 1000).toFixed(1)} s`);
+  check(slowClosedAt - slowStart >= 4500, `a request that never ends is dropped after ${((slowClosedAt - slowStart) / 1000).toFixed(1)} s`);
   const lastLink = watcher.messages.filter((m) => m.type === 'link').at(-1);
   check(lastLink.handler_errors === 0, `no handler failed (${lastLink.handler_errors}); ${lastLink.refused} requests refused`);
   watcher.close();

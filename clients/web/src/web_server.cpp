@@ -17,6 +17,7 @@
 #include <chrono>
 #include <deque>
 #include <fstream>
+#include <list>
 #include <map>
 #include <mutex>
 #include <set>
@@ -41,8 +42,10 @@ using mocap::text::escaped;
 constexpr std::size_t kMaxQueuedMessages = 64;  // per browser; beyond this new messages are dropped
 constexpr std::size_t kMaxRequestHeader = 8 * 1024;
 constexpr std::size_t kMaxRequestBody = 8 * 1024;
-// A request (its header and body) must arrive within this, and an idle keep-alive connection ends after it:
-// a client that trickles bytes holds a connection for no longer.
+// A request's head must arrive within this from the moment the connection waits for it (an idle keep-alive
+// connection ends after it), and its body within kRequestTimeout from then: a client that trickles bytes
+// holds a connection for no longer.
+constexpr auto kRequestHeadTimeout = std::chrono::seconds(5);
 constexpr auto kRequestTimeout = std::chrono::seconds(15);
 // A WebSocket that sends nothing for this long gets a ping at half of it; without an answer it is closed.
 constexpr auto kWebSocketIdleTimeout = std::chrono::seconds(30);
@@ -116,6 +119,7 @@ std::string peer_of(const tcp::socket& socket) {
 }
 
 class WsSession;
+class HttpSession;
 
 /// What the sessions share; touched only on the I/O thread (the counters are read elsewhere).
 struct Shared {
@@ -129,6 +133,8 @@ struct Shared {
   std::set<std::shared_ptr<WsSession>> sessions;  // open WebSockets
   std::size_t websocket_slots = 0;                // open and opening WebSockets: what max_clients bounds
   std::size_t http_connections = 0;
+  std::map<net::ip::address, std::size_t> connections_of;  // HTTP connections by peer address
+  std::list<std::weak_ptr<HttpSession>> awaiting_head;     // waiting for a request head, longest first
   TokenBucket log_budget{1.0, 20};  // lines about refusals: a flood of them must not flood the log
   std::uint64_t unlogged = 0;
 
@@ -386,11 +392,16 @@ Response file_response(const http::request<http::string_body>& request, const Fi
 /// One HTTP connection: requests in turn (keep-alive), until it upgrades to a WebSocket at /ws.
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
-  HttpSession(tcp::socket&& socket, Shared& shared)
-      : peer_(peer_of(socket)), stream_(std::move(socket)), shared_(shared) {
+  HttpSession(tcp::socket&& socket, net::ip::address address, Shared& shared)
+      : peer_(peer_of(socket)), address_(address), stream_(std::move(socket)), shared_(shared) {
     ++shared_.http_connections;
+    ++shared_.connections_of[address_];
   }
-  ~HttpSession() { --shared_.http_connections; }
+  ~HttpSession() {
+    stop_awaiting_head();
+    --shared_.http_connections;
+    if (--shared_.connections_of[address_] == 0) shared_.connections_of.erase(address_);
+  }
   HttpSession(const HttpSession&) = delete;
   HttpSession& operator=(const HttpSession&) = delete;
 
@@ -398,12 +409,36 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     parser_.emplace();
     parser_->header_limit(kMaxRequestHeader);
     parser_->body_limit(kMaxRequestBody);
+    stream_.expires_after(kRequestHeadTimeout);
+    awaiting_head_ = shared_.awaiting_head.insert(shared_.awaiting_head.end(), weak_from_this());
+    http::async_read_header(stream_, buffer_, *parser_,
+                            beast::bind_front_handler(&HttpSession::on_head, shared_from_this()));
+  }
+
+  /// Closes the connection to make room for a new one (Listener): it was waiting for a request head.
+  void evict() {
+    stop_awaiting_head();
+    shared_.log(spdlog::level::warn, "closed a connection from " + peer_ +
+                                         " that sent no request head, to make room for a new one");
+    beast::error_code ec;
+    stream_.socket().close(ec);
+  }
+
+ private:
+  void stop_awaiting_head() {
+    if (!awaiting_head_) return;
+    shared_.awaiting_head.erase(*awaiting_head_);
+    awaiting_head_.reset();
+  }
+
+  void on_head(beast::error_code ec, std::size_t bytes) {
+    stop_awaiting_head();
+    if (ec) return on_read(ec, bytes);
     stream_.expires_after(kRequestTimeout);
     http::async_read(stream_, buffer_, *parser_,
                      beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
   }
 
- private:
   void on_read(beast::error_code ec, std::size_t /*bytes*/) {
     if (ec == http::error::header_limit) {
       refuse_unread(http::status::request_header_fields_too_large, "request header above 8 KiB");
@@ -500,9 +535,11 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   std::string peer_;
+  net::ip::address address_;
   beast::tcp_stream stream_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
+  std::optional<std::list<std::weak_ptr<HttpSession>>::iterator> awaiting_head_;
   std::array<char, 512> drained_{};
   Shared& shared_;
 };
@@ -548,16 +585,39 @@ class Listener : public std::enable_shared_from_this<Listener> {
       });
       return;
     }
-    if (shared_.http_connections >= kMaxHttpConnections) {
+    beast::error_code peer_ec;
+    const auto address = socket.remote_endpoint(peer_ec).address();
+    const auto refuse = [&](const std::string& why) {
       ++shared_.refused;
-      shared_.log(spdlog::level::warn, "refused a connection from " + peer_of(socket) + ": already " +
-                                           std::to_string(kMaxHttpConnections) + " HTTP connections");
+      shared_.log(spdlog::level::warn, "refused a connection from " + peer_of(socket) + ": " + why);
       beast::error_code close_ec;
       socket.close(close_ec);
+    };
+    if (peer_ec) {
+      refuse("it is gone");
+    } else if (const auto it = shared_.connections_of.find(address);
+               it != shared_.connections_of.end() && it->second >= kMaxHttpConnectionsPerClient) {
+      refuse("already " + std::to_string(kMaxHttpConnectionsPerClient) + " HTTP connections from there");
+    } else if (shared_.http_connections >= kMaxHttpConnections && !make_room()) {
+      refuse("already " + std::to_string(kMaxHttpConnections) +
+             " HTTP connections, each busy with a request");
     } else {
-      std::make_shared<HttpSession>(std::move(socket), shared_)->read();
+      std::make_shared<HttpSession>(std::move(socket), address, shared_)->read();
     }
     accept();
+  }
+
+  /// Evicts the connection that has waited longest for a request head; false if none is waiting.
+  bool make_room() {
+    while (!shared_.awaiting_head.empty()) {
+      const auto oldest = shared_.awaiting_head.front().lock();
+      if (oldest) {
+        oldest->evict();
+        return true;
+      }
+      shared_.awaiting_head.pop_front();  // ended meanwhile
+    }
+    return false;
   }
 
   net::io_context& ioc_;

@@ -31,8 +31,12 @@ inline constexpr double kMessagesPerSecond = 10;
 inline constexpr int kMessageBurst = 20;
 /// The largest message a browser may send (the page's commands are below 100 bytes).
 inline constexpr std::size_t kMaxBrowserMessage = 4096;
-/// HTTP connections (not upgraded) at once; beyond, a new one is closed at once.
+/// HTTP connections (not upgraded) at once. At the bound a new one takes the place of the one that has
+/// waited longest for a request head (a slowloris, or an idle keep-alive); when every connection is busy
+/// with a request, the new one is closed at once.
 inline constexpr std::size_t kMaxHttpConnections = 64;
+/// HTTP connections at once from one address: one client cannot hold every slot.
+inline constexpr std::size_t kMaxHttpConnectionsPerClient = 16;
 
 struct WebServerOptions {
   std::string bind = "127.0.0.1";  ///< IPv4 or IPv6 address to listen on
