@@ -15,12 +15,15 @@ else()
   set(MOCAP_SANITIZER_SLOWDOWN 1)
 endif()
 
-# mocap_discover_tests(NAME LABEL [TIMEOUT S] [COST S] [TEST_FILTER PATTERN]): NAME's gtest cases as ctest
-# tests (those PATTERN matches, default all) with LABEL and a TIMEOUT by label (dds 120 s, others 60 s) unless
-# TIMEOUT says otherwise, times MOCAP_SANITIZER_SLOWDOWN. COST, about the seconds its longest case takes, makes
-# ctest -j start them first, so that a clean tree (no timings from an earlier run) does not end on one long test.
+# mocap_discover_tests(NAME LABEL [TIMEOUT S] [COST S] [TEST_FILTER PATTERN] [RESOURCE_LOCK NAME]): NAME's
+# gtest cases as ctest tests (those PATTERN matches, default all) with LABEL and a TIMEOUT by label (dds 120 s,
+# others 60 s) unless TIMEOUT says otherwise, times MOCAP_SANITIZER_SLOWDOWN. COST, about the seconds its
+# longest case takes, makes ctest -j start them first, so that a clean tree (no timings from an earlier run)
+# does not end on one long test. Tests of one RESOURCE_LOCK never run at the same time: "realtime_chain" is the
+# live chains judged against the simulator's truth, which under ASan on two cores lost accuracy beside each
+# other (SkeletonProof, TwoActors; docs/reliability.md, "Sanitizers").
 function(mocap_discover_tests name label)
-  cmake_parse_arguments(ARG "" "TIMEOUT;COST;TEST_FILTER" "" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT;COST;TEST_FILTER;RESOURCE_LOCK" "" ${ARGN})
   if(ARG_TIMEOUT)
     set(timeout ${ARG_TIMEOUT})
   elseif(label STREQUAL "dds")
@@ -33,6 +36,9 @@ function(mocap_discover_tests name label)
   if(ARG_COST)
     list(APPEND properties COST ${ARG_COST})
   endif()
+  if(ARG_RESOURCE_LOCK)
+    list(APPEND properties RESOURCE_LOCK ${ARG_RESOURCE_LOCK})
+  endif()
   set(filter)
   if(ARG_TEST_FILTER)
     set(filter TEST_FILTER ${ARG_TEST_FILTER})
@@ -44,7 +50,7 @@ endfunction()
 # executable, its cases discovered as mocap_discover_tests says (a hung test fails instead of stalling the run;
 # multi-process DDS tests get more room).
 function(mocap_add_test name label)
-  cmake_parse_arguments(ARG "" "TIMEOUT;COST;TEST_FILTER" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT;COST;TEST_FILTER;RESOURCE_LOCK" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main mocap::warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/tests/support
@@ -53,7 +59,7 @@ function(mocap_add_test name label)
     MOCAP_TEST_DATA_DIR="${MOCAP_TEST_DATA_DIR}"
     MOCAP_BROAD_DIR_DEFAULT="${MOCAP_BROAD_DIR_DEFAULT}")
   set(discovery)
-  foreach(key TIMEOUT COST TEST_FILTER)
+  foreach(key TIMEOUT COST TEST_FILTER RESOURCE_LOCK)
     if(ARG_${key})
       list(APPEND discovery ${key} ${ARG_${key}})
     endif()

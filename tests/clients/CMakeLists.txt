@@ -35,7 +35,7 @@ if(MOCAP_BUILD_SERVER)
   add_dependencies(mocap_sim_chain_test mocapd mocap-sim)
 
   # The skeleton proof: calibration, frames, joints and positions against the sim's truth (label "dds").
-  mocap_add_test(mocap_skeleton_proof_test dds COST 60 SOURCES skeleton_proof_test.cpp
+  mocap_add_test(mocap_skeleton_proof_test dds COST 60 RESOURCE_LOCK realtime_chain SOURCES skeleton_proof_test.cpp
     LIBS mocap::clients_dds mocap::clients_common mocap::dds)
   target_include_directories(mocap_skeleton_proof_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/server/support)
   target_compile_definitions(mocap_skeleton_proof_test PRIVATE
@@ -46,7 +46,7 @@ if(MOCAP_BUILD_SERVER)
   add_dependencies(mocap_skeleton_proof_test mocapd mocap-sim mocap-command)
 
   # Two actors in one mocapd, each calibrated and turned on its own (label "dds").
-  mocap_add_test(mocap_two_actors_test dds SOURCES two_actors_test.cpp
+  mocap_add_test(mocap_two_actors_test dds RESOURCE_LOCK realtime_chain SOURCES two_actors_test.cpp
     LIBS mocap::clients_dds mocap::clients_common mocap::dds mocap::server_core)
   target_include_directories(mocap_two_actors_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/server/support)
   target_compile_definitions(mocap_two_actors_test PRIVATE
