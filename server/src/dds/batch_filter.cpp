@@ -109,25 +109,9 @@ bool BatchFilter::evaluate(const SerializedPayload& payload, const FilterSampleI
     unknown_.record_invalid_batch(check.name, *check.problem, check.samples);
     return false;
   }
-  if (decoder_->decodes(payload)) return true;
+  if (decodes(payload)) return true;
   unknown_.record_invalid_batch({}, "does not decode (truncated or not XCDR1)", check.samples);
   return false;
-}
-
-BatchFilter::ReturnCode_t BatchFilter::create_content_filter(
-    const char* /*filter_class_name*/, const char* /*type_name*/,
-    const eprosima::fastdds::dds::TopicDataType* data_type, const char* /*filter_expression*/,
-    const ParameterSeq& /*filter_parameters*/, IContentFilter*& filter_instance) {
-  // mocapd's one mocap/imu_batch reader.
-  if (decoder_ == nullptr) decoder_ = dds::make_decoder(data_type);
-  if (decoder_ == nullptr) return ReturnCode_t::RETCODE_BAD_PARAMETER;
-  filter_instance = this;
-  return ReturnCode_t::RETCODE_OK;
-}
-
-BatchFilter::ReturnCode_t BatchFilter::delete_content_filter(const char* /*filter_class_name*/,
-                                                             IContentFilter* /*filter_instance*/) {
-  return ReturnCode_t::RETCODE_OK;
 }
 
 }  // namespace mocap::server

@@ -10,15 +10,12 @@
 #pragma once
 
 #include <cstdint>
-#include <fastdds/dds/topic/IContentFilter.hpp>
-#include <fastdds/dds/topic/IContentFilterFactory.hpp>
-#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 
-#include "mocap/dds/decodable_type.hpp"
 #include "mocap/server/unknown_sensors.hpp"
+#include "reader_filter.hpp"
 
 namespace mocap::server {
 
@@ -33,8 +30,7 @@ struct BatchCheck {
 /// valid name, one of more than BATCH_LENGTH samples and one with a sensor id holding a NUL have a problem.
 [[nodiscard]] BatchCheck check_batch(const std::uint8_t* data, std::size_t length);
 
-class BatchFilter final : public eprosima::fastdds::dds::IContentFilterFactory,
-                          public eprosima::fastdds::dds::IContentFilter {
+class BatchFilter final : public ReaderFilter {
  public:
   /// The class name under which the filter is registered on a participant.
   static constexpr const char* kClassName = "MOCAP_VALID_BATCHES";
@@ -45,15 +41,8 @@ class BatchFilter final : public eprosima::fastdds::dds::IContentFilterFactory,
   bool evaluate(const SerializedPayload& payload, const FilterSampleInfo& sample_info,
                 const GUID_t& reader_guid) const override;
 
-  ReturnCode_t create_content_filter(const char* filter_class_name, const char* type_name,
-                                     const eprosima::fastdds::dds::TopicDataType* data_type,
-                                     const char* filter_expression, const ParameterSeq& filter_parameters,
-                                     IContentFilter*& filter_instance) override;
-  ReturnCode_t delete_content_filter(const char* filter_class_name, IContentFilter* filter_instance) override;
-
  private:
   UnknownSensors& unknown_;
-  std::unique_ptr<dds::PayloadDecoder> decoder_;  ///< of the type the filter was created for
 };
 
 }  // namespace mocap::server

@@ -39,28 +39,12 @@ bool SensorFilter::evaluate(const SerializedPayload& payload, const FilterSample
     return false;
   }
   if (sensor_ids_.contains(*id)) {
-    if (decoder_->decodes(payload)) return true;
+    if (decodes(payload)) return true;
     unknown_.record_invalid(*id, "does not decode (truncated or not XCDR1)");
     return false;
   }
   record_unconfigured(unknown_, *id);
   return false;
-}
-
-SensorFilter::ReturnCode_t SensorFilter::create_content_filter(
-    const char* /*filter_class_name*/, const char* /*type_name*/,
-    const eprosima::fastdds::dds::TopicDataType* data_type, const char* /*filter_expression*/,
-    const ParameterSeq& /*filter_parameters*/, IContentFilter*& filter_instance) {
-  // mocapd's one mocap/imu reader.
-  if (decoder_ == nullptr) decoder_ = dds::make_decoder(data_type);
-  if (decoder_ == nullptr) return ReturnCode_t::RETCODE_BAD_PARAMETER;
-  filter_instance = this;
-  return ReturnCode_t::RETCODE_OK;
-}
-
-SensorFilter::ReturnCode_t SensorFilter::delete_content_filter(const char* /*filter_class_name*/,
-                                                               IContentFilter* /*filter_instance*/) {
-  return ReturnCode_t::RETCODE_OK;
 }
 
 }  // namespace mocap::server

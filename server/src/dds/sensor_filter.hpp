@@ -8,18 +8,15 @@
 // UnknownSensors.
 #pragma once
 
-#include <fastdds/dds/topic/IContentFilter.hpp>
-#include <fastdds/dds/topic/IContentFilterFactory.hpp>
 #include <functional>
-#include <memory>
 #include <optional>
 #include <set>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include "mocap/dds/decodable_type.hpp"
 #include "mocap/server/unknown_sensors.hpp"
+#include "reader_filter.hpp"
 
 namespace mocap::server {
 
@@ -32,8 +29,7 @@ namespace mocap::server {
 /// filter (BatchFilter) passes any valid id.
 void record_unconfigured(UnknownSensors& unknown, std::string_view id);
 
-class SensorFilter final : public eprosima::fastdds::dds::IContentFilterFactory,
-                           public eprosima::fastdds::dds::IContentFilter {
+class SensorFilter final : public ReaderFilter {
  public:
   /// The class name under which the filter is registered on a participant.
   static constexpr const char* kClassName = "MOCAP_CONFIGURED_SENSORS";
@@ -44,16 +40,9 @@ class SensorFilter final : public eprosima::fastdds::dds::IContentFilterFactory,
   bool evaluate(const SerializedPayload& payload, const FilterSampleInfo& sample_info,
                 const GUID_t& reader_guid) const override;
 
-  ReturnCode_t create_content_filter(const char* filter_class_name, const char* type_name,
-                                     const eprosima::fastdds::dds::TopicDataType* data_type,
-                                     const char* filter_expression, const ParameterSeq& filter_parameters,
-                                     IContentFilter*& filter_instance) override;
-  ReturnCode_t delete_content_filter(const char* filter_class_name, IContentFilter* filter_instance) override;
-
  private:
   std::set<std::string, std::less<>> sensor_ids_;
   UnknownSensors& unknown_;
-  std::unique_ptr<dds::PayloadDecoder> decoder_;  ///< of the type the filter was created for
 };
 
 }  // namespace mocap::server
