@@ -26,11 +26,14 @@ const FLOOR_SIZE_M = 20;
 const FLOOR_CELL_M = 1;
 // The path walked: a point per PATH_SPACING_M at least (a standing actor adds none, only moves the last one,
 // which is always where the root is now), the last PATH_POINTS of them (100 m at least, minutes of walking).
-// A root that moves more than PATH_JUMP_M between two frames was put back (reset position, a restarted
-// mocapd) or was not seen for a while: its path starts again there.
+// A root that moves more than PATH_JUMP_M between two frames, and more than a run (PATH_SPEED_M_S) takes it
+// in the sensor time between them (up to PATH_GAP_S of it), was put back (reset position, a restarted
+// mocapd): its path starts again there. A walk whose frames came late (a busy machine) goes on.
 const PATH_SPACING_M = 0.02;
 const PATH_POINTS = 5000;
 const PATH_JUMP_M = 1.0;
+const PATH_SPEED_M_S = 4.0;
+const PATH_GAP_S = 1.0;
 const PATH_LIFT_M = 0.005; // above the grid's lines, which would hide it at z = 0
 const PATH_COLOUR = 0x4aa3ff;
 
@@ -106,7 +109,7 @@ export class SkeletonScene {
   actorFor(name, index) {
     let a = this.actors.get(name);
     if (!a) {
-      a = { index, root: null, shift: new THREE.Vector3(), lastRoot: null, path: this.newPath(), segments: new Map() };
+      a = { index, root: null, shift: new THREE.Vector3(), lastRoot: null, lastStampNs: null, path: this.newPath(), segments: new Map() };
       this.actors.set(name, a);
     }
     return a;
@@ -145,12 +148,16 @@ export class SkeletonScene {
     return { line, points, count: 0 };
   }
 
-  /** Adds `root` (the frame's root position, as sent), projected on the floor, to the actor's path. */
-  extendPath(actor, root) {
+  /** Adds `root` (the frame's root position, as sent, at `stampNs`), projected on the floor, to the actor's path. */
+  extendPath(actor, root, stampNs) {
     const path = actor.path;
     const point = (i) => new THREE.Vector2(path.points[3 * i], path.points[3 * i + 1]);
     const here = new THREE.Vector2(root.x, root.y);
-    if (actor.lastRoot && here.distanceTo(new THREE.Vector2(actor.lastRoot.x, actor.lastRoot.y)) > PATH_JUMP_M) path.count = 0;
+    if (actor.lastRoot) {
+      const gapS = Math.min(Math.max((stampNs - actor.lastStampNs) * 1e-9, 0) || 0, PATH_GAP_S);
+      const moved = here.distanceTo(new THREE.Vector2(actor.lastRoot.x, actor.lastRoot.y));
+      if (moved > PATH_JUMP_M + PATH_SPEED_M_S * gapS) path.count = 0;
+    }
     // The last point follows the root until it is PATH_SPACING_M from the one before; then it stays.
     const moving = path.count >= 2 && point(path.count - 1).distanceTo(point(path.count - 2)) < PATH_SPACING_M;
     if (!moving) {
@@ -209,9 +216,10 @@ export class SkeletonScene {
     if (hasPositions && !actor.root) this.place(actor, new THREE.Vector3(...segments[0].position));
     if (hasPositions) {
       const root = new THREE.Vector3(...frame.root.position);
-      this.extendPath(actor, root);
+      this.extendPath(actor, root, frame.stamp_ns);
       if (actor.index === 0 && actor.lastRoot) this.follow(actor.lastRoot, root, actor.shift);
       actor.lastRoot = root;
+      actor.lastStampNs = frame.stamp_ns;
       actor.path.line.material.color.set(jointColour ?? PATH_COLOUR);
     }
     segments.forEach((s, i) => {
