@@ -36,10 +36,16 @@ await main(async () => {
   const daemonEnv = { XDG_STATE_HOME: path.join(tmp, 'state') };
   const shmBefore = new Set(shmFilesOf(domain));
   // config/full_body.yaml with the feet named: mocapd moves the actor through the room (docs/root_motion.md).
+  // And mocap/imu lossless: under the sanitizers on a loaded machine, best-effort samples were lost, a gap
+  // restarted the filters and put the walking root back over the origin, which the checks of the path
+  // below would take for the page's fault.
   const config = path.join(tmp, 'walking.yaml');
   const yaml = fs.readFileSync(fullBody, 'utf8');
   check(yaml.includes('\n  floor: false'), `${fullBody} still has "  floor: false" to put the feet before`);
-  fs.writeFileSync(config, yaml.replace('\n  floor: false', '\n  foot_left: foot_l\n  foot_right: foot_r\n  floor: false'));
+  check(/^  imu: .*$/m.test(yaml), `${fullBody} still has an "  imu:" topic line`);
+  fs.writeFileSync(config, yaml
+    .replace('\n  floor: false', '\n  foot_left: foot_l\n  foot_right: foot_r\n  floor: false')
+    .replace(/^  imu: .*$/m, '  imu: { reliability: reliable, history: keep_all, depth: 200, heartbeat_ms: 2, max_blocking_ms: 5000 }'));
   const dds = ['--config', config, '--domain', String(domain)];
 
   let daemon = new Proc('mocapd', mocapd, dds, { outDir, extraEnv: daemonEnv });
