@@ -246,8 +246,9 @@ TEST_F(TwoActors, EachIsCalibratedAndTurnedOnItsOwn) {
   ChildProcess mocapd = run(MOCAPD_EXE, {}, "mocapd.log");
   ASSERT_TRUE(wait_for_output(mocapd, "running: 28 segments")) << mocapd.output();
   // Each actor its own sim, seed and facing; at twice real time, standing still first. actor1 stands in the
-  // N-pose for 12 + 5 s of its time (8.5 s here), so that its calibration, commanded once both actors
-  // stream, finds the pose held; its knees bend when it starts walking, well within the calibration's 30 s.
+  // N-pose for 12 + 5 s of its time (8.5 s here), so that its calibration, commanded once the checks below
+  // are done (4 s here in a normal build, later under the sanitizers, past the end of a 2 s warm-up), finds
+  // the pose held; its knees bend when it starts walking, well within the calibration's 30 s.
   ChildProcess sim1 = run(
       MOCAP_SIM_EXE,
       {"--actor", "actor1", "--speed", "2", "--warmup", "12", "--seed", "5", "--heading", "70"}, "sim1.log");
@@ -268,10 +269,6 @@ TEST_F(TwoActors, EachIsCalibratedAndTurnedOnItsOwn) {
   EXPECT_EQ(listener.frames.at("actor2").segments()[0].sensor_id(), "a2-imu-01");
   EXPECT_FALSE(listener.all_calibrated("actor1"));
   EXPECT_FALSE(std::filesystem::exists(calibration_file("actor1")));
-  // Calibrating actor1 while its sim holds the N-pose (it walks, bending the knees, after it): commanded
-  // now, not after the checks below, which take longer under the sanitizers than the pose lasts.
-  ChildProcess calibrate =
-      run(MOCAP_COMMAND_EXE, {"--actor", "actor1", "--timeout", "60", "calibrate"}, "calibrate.log");
   // Estimates per sample of actor1 only (actor2 has segment_per_sample: false); both actors' batches, one per
   // ingest turn, of the actor's own segments.
   ASSERT_TRUE(listener.until(
@@ -291,7 +288,9 @@ TEST_F(TwoActors, EachIsCalibratedAndTurnedOnItsOwn) {
     EXPECT_LE(mine.largest, own.size()) << actor.skeleton.name;
   }
 
-  // Calibrating actor1 (commanded above): actor1 done, actor2's file untouched.
+  // Calibrating actor1 (its sim holds the N-pose, then walks): actor1 done, actor2's file untouched.
+  ChildProcess calibrate =
+      run(MOCAP_COMMAND_EXE, {"--actor", "actor1", "--timeout", "60", "calibrate"}, "calibrate.log");
   const std::optional<int> calibrated = listener.until_exit(calibrate, std::chrono::seconds(70));
   ASSERT_TRUE(calibrated.has_value()) << calibrate.output() << mocapd.output();
   ASSERT_EQ(*calibrated, 0) << calibrate.output() << mocapd.output();
