@@ -61,7 +61,8 @@ await main(async () => {
   for (const address of ['127.0.0.3', '127.0.0.4', '127.0.0.5', '127.0.0.6']) {
     for (let i = 0; i < 16; i += 1) attackers.push(new Trickler(port, address, stats));
   }
-  await sleep(1000); // the attack in place: every slot taken or refused
+  // The attack in place: one address refused beyond its 16, and all 64 slots taken (a new one evicted one).
+  await server.waitFor(/HTTP connections from there[\s\S]*to make room for a new one|to make room for a new one[\s\S]*HTTP connections from there/, 10000);
 
   const loads = [];
   const start = Date.now();
