@@ -1,23 +1,18 @@
 // SPDX-License-Identifier: MIT
 #include "sensor_filter.hpp"
 
-#include <cstring>
-
 #include "Common.h"
+#include "cdr_cursor.hpp"
 #include "mocap/text/names.hpp"
 
 namespace mocap::server {
 
 std::optional<std::string_view> sensor_id_of(const std::uint8_t* data, std::size_t length) {
-  // 4 bytes of encapsulation (XCDR1: 0x0000 big endian, 0x0001 little endian, then options), then the
-  // string: a 4-byte length that counts its terminating NUL, and the characters.
-  constexpr std::size_t kHeader = 8;
-  if (data == nullptr || length < kHeader + 1 || data[0] != 0 || data[1] > 1) return std::nullopt;
-  std::uint32_t size = 0;
-  std::memcpy(&size, data + 4, sizeof size);
-  if (data[1] == 0) size = __builtin_bswap32(size);
-  if (size == 0 || size > length - kHeader || data[kHeader + size - 1] != 0) return std::nullopt;
-  return std::string_view(reinterpret_cast<const char*>(data + kHeader), size - 1);
+  // The string is the sample's first member: its 4-byte length (counting the terminating NUL), then its
+  // bytes.
+  CdrCursor cdr(data, length);
+  if (!cdr.header()) return std::nullopt;
+  return cdr.string();
 }
 
 void record_unconfigured(UnknownSensors& unknown, std::string_view id) {
